@@ -1,0 +1,214 @@
+"""The graph document: nodes, links and settings, with change signals.
+
+Plain data plus the signals views subscribe to. No file format here
+(``nodegraph.fileformat``), no GUI and no OpenGL. Checks that need the node
+vocabulary (pin names and types) live in ``nodegraph.checks``; the document
+itself only keeps ids unique and links pointing at existing nodes.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from codegen.errors import GraphFormatError
+from nodegraph.signal import Signal
+
+IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+DEFAULT_SETTINGS = {"size": [800, 600], "glsl": "330"}
+
+
+def check_identifier(name: str, what: str) -> None:
+    """Raise GraphFormatError unless ``name`` is a valid node id or pin name."""
+    if not isinstance(name, str) or not IDENT.match(name):
+        raise GraphFormatError(f"{what} {name!r} is not a valid identifier (letters, digits and '_', not starting with a digit)")
+
+
+@dataclass
+class Node:
+    """One node: its id, type name, parameter values and editor position.
+
+    ``params`` holds only what the user set; defaults come from the node type.
+    """
+
+    id: str
+    type: str
+    params: dict = field(default_factory=dict)
+    pos: tuple[float, float] = (0.0, 0.0)
+
+    def copy(self) -> Node:
+        return Node(self.id, self.type, copy.deepcopy(self.params), tuple(self.pos))
+
+
+@dataclass(frozen=True)
+class Link:
+    """A link from an output pin to an input pin: ``src.src_pin -> dst.dst_pin``."""
+
+    src: str
+    src_pin: str
+    dst: str
+    dst_pin: str
+
+    @classmethod
+    def parse(cls, src_ref: str, dst_ref: str) -> Link:
+        """Make a link from ``"node.pin"`` references."""
+        a = _split_ref(src_ref)
+        b = _split_ref(dst_ref)
+        return cls(a[0], a[1], b[0], b[1])
+
+    @property
+    def src_ref(self) -> str:
+        return f"{self.src}.{self.src_pin}"
+
+    @property
+    def dst_ref(self) -> str:
+        return f"{self.dst}.{self.dst_pin}"
+
+    def __str__(self) -> str:
+        return f"{self.src_ref} -> {self.dst_ref}"
+
+
+def _split_ref(ref: str) -> tuple[str, str]:
+    if not isinstance(ref, str) or ref.count(".") != 1:
+        raise GraphFormatError(f"pin reference {ref!r} is not of the form 'node.pin'")
+    node, pin = ref.split(".")
+    check_identifier(node, "node id")
+    check_identifier(pin, "pin name")
+    return node, pin
+
+
+class Document:
+    """A graph being edited or compiled.
+
+    Signals (arguments in brackets):
+    ``node_added(node)``, ``node_removed(node)``, ``param_changed(node_id, key,
+    old, new)`` (``new`` is None when a param returns to its default),
+    ``node_moved(node_id, pos)``, ``link_added(link)``, ``link_removed(link)``,
+    ``meta_changed(key)`` for name, description and settings, and
+    ``changed()`` after any edit.
+    """
+
+    def __init__(self, name: str = "untitled", description: str = "", settings: dict | None = None):
+        self.name = name
+        self.description = description
+        self.settings = dict(DEFAULT_SETTINGS if settings is None else settings)
+        self.nodes: dict[str, Node] = {}
+        self.links: list[Link] = []
+        self.path: Path | None = None
+        self.node_added = Signal()
+        self.node_removed = Signal()
+        self.param_changed = Signal()
+        self.node_moved = Signal()
+        self.link_added = Signal()
+        self.link_removed = Signal()
+        self.meta_changed = Signal()
+        self.changed = Signal()
+
+    # ---- queries -------------------------------------------------------
+    def node(self, node_id: str) -> Node:
+        try:
+            return self.nodes[node_id]
+        except KeyError:
+            raise GraphFormatError(f"no node with id '{node_id}'", node=node_id) from None
+
+    def links_into(self, node_id: str, pin: str | None = None) -> list[Link]:
+        return [k for k in self.links if k.dst == node_id and (pin is None or k.dst_pin == pin)]
+
+    def links_from(self, node_id: str, pin: str | None = None) -> list[Link]:
+        return [k for k in self.links if k.src == node_id and (pin is None or k.src_pin == pin)]
+
+    def unique_id(self, base: str) -> str:
+        """An id not yet used: ``base``, else ``base_2``, ``base_3`` ..."""
+        base = base if IDENT.match(base or "") else "node"
+        if base not in self.nodes:
+            return base
+        stem = re.sub(r"_\d+\Z", "", base)
+        i = 2
+        while f"{stem}_{i}" in self.nodes:
+            i += 1
+        return f"{stem}_{i}"
+
+    # ---- edits (each emits its signal, then ``changed``) ----------------
+    def add_node(self, node: Node) -> Node:
+        check_identifier(node.id, "node id")
+        if node.id in self.nodes:
+            raise GraphFormatError(f"duplicate node id '{node.id}'", node=node.id)
+        self.nodes[node.id] = node
+        self.node_added.emit(node)
+        self.changed.emit()
+        return node
+
+    def remove_node(self, node_id: str) -> tuple[Node, list[Link]]:
+        """Remove a node and its links; return both so the edit can be undone."""
+        node = self.node(node_id)
+        removed = [k for k in self.links if node_id in (k.src, k.dst)]
+        for k in removed:
+            self.links.remove(k)
+            self.link_removed.emit(k)
+        del self.nodes[node_id]
+        self.node_removed.emit(node)
+        self.changed.emit()
+        return node, removed
+
+    def set_param(self, node_id: str, key: str, value) -> None:
+        """Set a parameter; ``value`` None returns it to the type's default."""
+        node = self.node(node_id)
+        old = node.params.get(key)
+        if value is None:
+            node.params.pop(key, None)
+        else:
+            node.params[key] = copy.deepcopy(value)
+        self.param_changed.emit(node_id, key, old, value)
+        self.changed.emit()
+
+    def move_node(self, node_id: str, pos) -> None:
+        node = self.node(node_id)
+        node.pos = (float(pos[0]), float(pos[1]))
+        self.node_moved.emit(node_id, node.pos)
+        self.changed.emit()
+
+    def add_link(self, link: Link) -> Link:
+        for nid in (link.src, link.dst):
+            if nid not in self.nodes:
+                raise GraphFormatError(f"link {link} names missing node '{nid}'", node=nid)
+        if link in self.links:
+            raise GraphFormatError(f"duplicate link {link}", node=link.dst, pin=link.dst_pin)
+        self.links.append(link)
+        self.link_added.emit(link)
+        self.changed.emit()
+        return link
+
+    def remove_link(self, link: Link) -> None:
+        self.links.remove(link)
+        self.link_removed.emit(link)
+        self.changed.emit()
+
+    def set_meta(self, key: str, value) -> None:
+        """Change ``name``, ``description`` or a ``settings`` entry (``settings.size``)."""
+        if key.startswith("settings."):
+            self.settings[key.split(".", 1)[1]] = value
+        elif key in ("name", "description"):
+            setattr(self, key, value)
+        else:
+            raise GraphFormatError(f"unknown document field '{key}'")
+        self.meta_changed.emit(key)
+        self.changed.emit()
+
+    # ---- whole-document helpers ------------------------------------------
+    def snapshot(self) -> dict:
+        """A deep, comparable copy of the content (no path, no signals)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "settings": copy.deepcopy(self.settings),
+            "nodes": {k: (n.type, copy.deepcopy(n.params), tuple(n.pos)) for k, n in self.nodes.items()},
+            "links": sorted(str(k) for k in self.links),
+        }
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Document) and self.snapshot() == other.snapshot()
+
+    __hash__ = None
