@@ -1,0 +1,488 @@
+"""Edit commands and the undo stack: every change to a document as an object.
+
+Each command holds the old and the new state of what it changes and applies
+itself with ``do(doc)`` and reverts with ``undo(doc)``, through the
+document's own edit methods, so every view follows through the document's
+signals. :class:`UndoStack` runs commands, keeps them for undo and redo,
+merges consecutive edits of one parameter (a slider drag, typing in a code
+field) into one step, and knows whether the document differs from the last
+saved state.
+
+This module works on the model only: no GUI, no OpenGL and no file format
+here. A command that fails leaves the document as it was.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Iterable
+
+from nodegraph.document import Document, Link, Node
+from nodegraph.signal import Signal
+
+__all__ = [
+    "AddLink",
+    "AddNode",
+    "Command",
+    "Macro",
+    "MoveNodes",
+    "RemoveLink",
+    "RemoveNodes",
+    "SetMeta",
+    "SetParam",
+    "UndoStack",
+    "remove_selection",
+]
+
+
+class Command:
+    """One undoable edit.
+
+    Subclasses implement :meth:`do` and :meth:`undo`; ``do`` may be called
+    again after ``undo`` (redo). ``merge_key`` is None for commands that never
+    merge; two consecutive commands with equal keys may be merged by
+    :meth:`merge` when the stack allows it.
+    """
+
+    label: str = "edit"
+    merge_key: object = None
+
+    def do(self, doc: Document) -> None:
+        raise NotImplementedError
+
+    def undo(self, doc: Document) -> None:
+        raise NotImplementedError
+
+    def merge(self, later: Command) -> bool:
+        """Absorb ``later`` (already applied) into this command; True when done."""
+        return False
+
+    def is_noop(self) -> bool:
+        """True when doing the command would change nothing (it is then not recorded)."""
+        return False
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.label!r}>"
+
+
+class AddNode(Command):
+    """Add a node (a copy of ``node`` is stored, so later edits of it do not leak in)."""
+
+    def __init__(self, node: Node):
+        self.node = node.copy()
+        self.label = f"add {node.type} '{node.id}'"
+
+    def do(self, doc: Document) -> None:
+        doc.add_node(self.node.copy())
+
+    def undo(self, doc: Document) -> None:
+        doc.remove_node(self.node.id)
+
+
+class RemoveNodes(Command):
+    """Remove nodes with every link that touches them.
+
+    What is removed (node contents and link positions) is recorded when the
+    command is done, so undo puts links back in their old order: the order of
+    links into a multi pin (a pass's ``outputs``) is meaningful.
+    """
+
+    def __init__(self, node_ids: Iterable[str]):
+        self.node_ids = list(dict.fromkeys(node_ids))
+        self._nodes: list[Node] = []
+        self._links: list[tuple[int, Link]] = []
+        n = len(self.node_ids)
+        self.label = f"delete '{self.node_ids[0]}'" if n == 1 else f"delete {n} nodes"
+
+    def is_noop(self) -> bool:
+        return not self.node_ids
+
+    def do(self, doc: Document) -> None:
+        for nid in self.node_ids:
+            doc.node(nid)  # raise before changing anything when an id is unknown
+        gone = set(self.node_ids)
+        self._links = [(i, k) for i, k in enumerate(doc.links) if k.src in gone or k.dst in gone]
+        self._nodes = [doc.nodes[nid].copy() for nid in self.node_ids]
+        for nid in self.node_ids:
+            doc.remove_node(nid)
+
+    def undo(self, doc: Document) -> None:
+        for node in self._nodes:
+            doc.add_node(node.copy())
+        for _, link in self._links:
+            doc.add_link(link)
+        _restore_link_order(doc, self._links)
+
+
+class AddLink(Command):
+    """Add one link."""
+
+    def __init__(self, link: Link):
+        self.link = link
+        self.label = f"link {link}"
+
+    def do(self, doc: Document) -> None:
+        doc.add_link(self.link)
+
+    def undo(self, doc: Document) -> None:
+        doc.remove_link(self.link)
+
+
+class RemoveLink(Command):
+    """Remove one link; undo puts it back at its old place in the link order."""
+
+    def __init__(self, link: Link):
+        self.link = link
+        self._index = None
+        self.label = f"unlink {link}"
+
+    def do(self, doc: Document) -> None:
+        self._index = doc.links.index(self.link)  # ValueError before any change
+        doc.remove_link(self.link)
+
+    def undo(self, doc: Document) -> None:
+        doc.add_link(self.link)
+        _restore_link_order(doc, [(self._index, self.link)])
+
+
+class SetParam(Command):
+    """Set one parameter of one node; ``new`` None returns it to its default.
+
+    Consecutive edits of the same parameter merge into one step: undoing a
+    slider drag or a burst of typing goes back to the value before it.
+    """
+
+    def __init__(self, node_id: str, key: str, new, old=None):
+        self.node_id = node_id
+        self.key = key
+        self.new = copy.deepcopy(new)
+        self.old = copy.deepcopy(old)
+        self.merge_key = ("param", node_id, key)
+        self.label = f"set {node_id}.{key}"
+
+    @classmethod
+    def of(cls, doc: Document, node_id: str, key: str, new) -> SetParam:
+        """A command that takes the current value of the parameter as ``old``."""
+        return cls(node_id, key, new, doc.node(node_id).params.get(key))
+
+    def is_noop(self) -> bool:
+        return self.old == self.new
+
+    def do(self, doc: Document) -> None:
+        doc.set_param(self.node_id, self.key, self.new)
+
+    def undo(self, doc: Document) -> None:
+        doc.set_param(self.node_id, self.key, self.old)
+
+    def merge(self, later: Command) -> bool:
+        if not isinstance(later, SetParam) or later.merge_key != self.merge_key:
+            return False
+        self.new = copy.deepcopy(later.new)
+        return True
+
+
+class MoveNodes(Command):
+    """Move nodes: ``moves`` maps a node id to ``(old_pos, new_pos)``.
+
+    Moves recorded from a mouse drag are one step each; pass ``mergeable``
+    for moves that come in bursts (arrow-key nudges) so they merge while the
+    same nodes keep moving.
+    """
+
+    def __init__(self, moves: dict[str, tuple], mergeable: bool = False):
+        self.moves = {
+            k: ((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))) for k, (a, b) in moves.items()
+        }
+        self.merge_key = ("move", frozenset(self.moves)) if mergeable else None
+        n = len(self.moves)
+        self.label = f"move '{next(iter(self.moves))}'" if n == 1 else f"move {n} nodes"
+
+    @classmethod
+    def to(cls, doc: Document, positions: dict[str, tuple], mergeable: bool = False) -> MoveNodes:
+        """Moves from the nodes' current positions to ``positions``."""
+        return cls({k: (doc.node(k).pos, p) for k, p in positions.items()}, mergeable)
+
+    def is_noop(self) -> bool:
+        return all(a == b for a, b in self.moves.values())
+
+    def do(self, doc: Document) -> None:
+        for nid in self.moves:
+            doc.node(nid)
+        for nid, (_, new) in self.moves.items():
+            doc.move_node(nid, new)
+
+    def undo(self, doc: Document) -> None:
+        for nid, (old, _) in self.moves.items():
+            doc.move_node(nid, old)
+
+    def merge(self, later: Command) -> bool:
+        if not isinstance(later, MoveNodes) or later.merge_key != self.merge_key:
+            return False
+        self.moves = {k: (self.moves[k][0], later.moves[k][1]) for k in self.moves}
+        return True
+
+
+class SetMeta(Command):
+    """Change the document's name, description or a settings entry (``settings.size``)."""
+
+    def __init__(self, key: str, new, old):
+        self.key = key
+        self.new = copy.deepcopy(new)
+        self.old = copy.deepcopy(old)
+        self.merge_key = ("meta", key)
+        self.label = f"set {key}"
+
+    @classmethod
+    def of(cls, doc: Document, key: str, new) -> SetMeta:
+        """A command that takes the document's current value as ``old``."""
+        if key.startswith("settings."):
+            old = doc.settings.get(key.split(".", 1)[1])
+        else:
+            old = getattr(doc, key, None)
+        return cls(key, new, old)
+
+    def is_noop(self) -> bool:
+        return self.old == self.new
+
+    def do(self, doc: Document) -> None:
+        doc.set_meta(self.key, self.new)
+
+    def undo(self, doc: Document) -> None:
+        if self.key.startswith("settings.") and self.old is None:
+            # the entry did not exist before: drop it rather than store None
+            doc.settings.pop(self.key.split(".", 1)[1], None)
+            doc.meta_changed.emit(self.key)
+            doc.changed.emit()
+        else:
+            doc.set_meta(self.key, self.old)
+
+    def merge(self, later: Command) -> bool:
+        if not isinstance(later, SetMeta) or later.merge_key != self.merge_key:
+            return False
+        self.new = copy.deepcopy(later.new)
+        return True
+
+
+class Macro(Command):
+    """Several commands as one step, done in order and undone in reverse.
+
+    When one of them fails, the ones already done are undone before the
+    error propagates, so the document is left as it was.
+    """
+
+    def __init__(self, label: str, commands: Iterable[Command]):
+        self.label = label
+        self.commands = [c for c in commands if not c.is_noop()]
+
+    def is_noop(self) -> bool:
+        return not self.commands
+
+    def do(self, doc: Document) -> None:
+        done: list[Command] = []
+        try:
+            for c in self.commands:
+                c.do(doc)
+                done.append(c)
+        except Exception:
+            for c in reversed(done):
+                c.undo(doc)
+            raise
+
+    def undo(self, doc: Document) -> None:
+        undone: list[Command] = []
+        try:
+            for c in reversed(self.commands):
+                c.undo(doc)
+                undone.append(c)
+        except Exception:
+            for c in reversed(undone):
+                c.do(doc)
+            raise
+
+
+def remove_selection(doc: Document, node_ids: Iterable[str] = (), links: Iterable[Link] = ()) -> Command:
+    """The command that deletes selected nodes and selected links in one step.
+
+    Links that go away with a deleted node are not removed twice.
+    """
+    ids = [n for n in dict.fromkeys(node_ids) if n in doc.nodes]
+    gone = set(ids)
+    cmds: list[Command] = [RemoveLink(k) for k in dict.fromkeys(links)
+                           if k in doc.links and k.src not in gone and k.dst not in gone]
+    if ids:
+        cmds.append(RemoveNodes(ids))
+    if len(cmds) == 1:
+        return cmds[0]
+    return Macro(f"delete {len(ids)} nodes, {len(cmds) - bool(ids)} links", cmds)
+
+
+def _restore_link_order(doc: Document, placed: list[tuple[int, Link]]) -> None:
+    """Move re-added links back to their old indices (``add_link`` appends).
+
+    Only the order of ``doc.links`` changes, which no signal describes; the
+    content is already right.
+    """
+    for index, link in sorted(placed, key=lambda p: p[0]):
+        doc.links.remove(link)
+        doc.links.insert(min(index, len(doc.links)), link)
+
+
+class UndoStack:
+    """Runs commands on a document and keeps them for undo and redo.
+
+    Parameters
+    ----------
+    doc : Document
+        The document every command is applied to.
+    limit : int
+        How many steps are kept; the oldest are dropped beyond it.
+    merge_window : float
+        Seconds within which a command may merge into the previous one
+        (when both have the same ``merge_key``).
+    clock : callable
+        Time source, for tests.
+
+    Notes
+    -----
+    ``changed`` is emitted after every push, undo, redo, clear and save mark,
+    so a view can update its undo menu and the unsaved-changes mark.
+
+    Example
+    -------
+    >>> doc = Document()
+    >>> stack = UndoStack(doc)
+    >>> _ = stack.push(AddNode(Node("a", "constant")))
+    >>> "a" in doc.nodes, stack.dirty
+    (True, True)
+    >>> _ = stack.undo()
+    >>> "a" in doc.nodes, stack.dirty
+    (False, False)
+    """
+
+    def __init__(self, doc: Document, limit: int = 500, merge_window: float = 1.0,
+                 clock: Callable[[], float] = time.monotonic):
+        if limit < 1:
+            raise ValueError(f"undo limit must be at least 1, got {limit}")
+        self.doc = doc
+        self.limit = limit
+        self.merge_window = merge_window
+        self.clock = clock
+        self._done: list[Command] = []
+        self._undone: list[Command] = []
+        self._last_time = float("-inf")
+        self._sealed = True
+        # Index into _done of the saved state; None when it can no longer be reached.
+        self._clean: int | None = 0
+        self.changed = Signal()
+
+    # ---- running commands -------------------------------------------------
+    def push(self, command: Command) -> Command | None:
+        """Do ``command`` and record it; return it, or None when it changed nothing.
+
+        Raises whatever the command raises; the document is then unchanged
+        and nothing is recorded.
+        """
+        if command.is_noop():
+            return None
+        command.do(self.doc)
+        now = self.clock()
+        top = self._done[-1] if self._done else None
+        if (top is not None and not self._sealed and command.merge_key is not None
+                and top.merge_key == command.merge_key and now - self._last_time <= self.merge_window
+                and self._clean != len(self._done) and top.merge(command)):
+            self._undone.clear()
+            if top.is_noop():
+                # the burst of edits ended where it started
+                self._done.pop()
+                self._sealed = True
+        else:
+            self._done.append(command)
+            self._undone.clear()
+            if self._clean is not None and self._clean >= len(self._done):
+                self._clean = None  # the saved state was on the redo branch, now gone
+            self._sealed = False
+            if len(self._done) > self.limit:
+                drop = len(self._done) - self.limit
+                del self._done[:drop]
+                if self._clean is not None:
+                    self._clean = self._clean - drop if self._clean >= drop else None
+        self._last_time = now
+        self.changed.emit()
+        return command
+
+    def seal(self) -> None:
+        """Stop the next command from merging into the last one (e.g. a field lost focus)."""
+        self._sealed = True
+
+    def undo(self) -> Command | None:
+        """Undo the last step; return it, or None when there is nothing to undo."""
+        if not self._done:
+            return None
+        command = self._done[-1]
+        command.undo(self.doc)
+        self._done.pop()
+        self._undone.append(command)
+        self._sealed = True
+        self.changed.emit()
+        return command
+
+    def redo(self) -> Command | None:
+        """Redo the last undone step; return it, or None when there is none."""
+        if not self._undone:
+            return None
+        command = self._undone[-1]
+        command.do(self.doc)
+        self._undone.pop()
+        self._done.append(command)
+        self._sealed = True
+        self.changed.emit()
+        return command
+
+    def clear(self) -> None:
+        """Forget every step; the current state counts as saved."""
+        self._done.clear()
+        self._undone.clear()
+        self._clean = 0
+        self._sealed = True
+        self.changed.emit()
+
+    # ---- state ------------------------------------------------------------
+    @property
+    def can_undo(self) -> bool:
+        return bool(self._done)
+
+    @property
+    def can_redo(self) -> bool:
+        return bool(self._undone)
+
+    @property
+    def undo_label(self) -> str | None:
+        return self._done[-1].label if self._done else None
+
+    @property
+    def redo_label(self) -> str | None:
+        return self._undone[-1].label if self._undone else None
+
+    def __len__(self) -> int:
+        return len(self._done)
+
+    @property
+    def redo_count(self) -> int:
+        return len(self._undone)
+
+    def mark_clean(self) -> None:
+        """Record the current state as saved."""
+        self._clean = len(self._done)
+        self._sealed = True
+        self.changed.emit()
+
+    def mark_dirty(self) -> None:
+        """Record that the document no longer matches any saved state (a restored backup)."""
+        self._clean = None
+        self.changed.emit()
+
+    @property
+    def dirty(self) -> bool:
+        """True when the document differs from the last saved (or cleared) state."""
+        return self._clean != len(self._done)
