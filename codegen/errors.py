@@ -99,3 +99,7 @@ class CodegenError(PassgraphError):
 
 class ShaderCompileError(PassgraphError):
     """A driver or glslangValidator rejected generated GLSL."""
+
+
+class RenderError(PassgraphError):
+    """The renderer cannot run an effect: no OpenGL context, a model or image that cannot be read, a framebuffer that is not complete."""
