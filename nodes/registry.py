@@ -66,6 +66,9 @@ class NodeType:
 
     type_name: str = ""
     category: str = ""
+    # What the node is to the scheduler and the lowering: "pass", "texture",
+    # "output", "screen", "value", "scene", "camera", "light" or "macro".
+    role: str = ""
     version: int = 1
     aliases: tuple[str, ...] = ()
     doc: str = ""
@@ -98,6 +101,32 @@ class NodeType:
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
         return cls.output_pins
+
+    @classmethod
+    def input_pin(cls, params: dict, name: str) -> PinSpec | None:
+        """The input pin called ``name`` for these parameters, or None."""
+        for p in cls.inputs(params):
+            if p.name == name:
+                return p
+        return None
+
+    @classmethod
+    def output_pin(cls, params: dict, name: str) -> PinSpec | None:
+        """The output pin called ``name`` for these parameters, or None."""
+        for p in cls.outputs(params):
+            if p.name == name:
+                return p
+        return None
+
+    @classmethod
+    def check(cls, params: dict) -> list[str]:
+        """Type-specific problems with ``params`` (already resolved), one message each.
+
+        The generic checks against :class:`ParamSpec` are the graph layer's;
+        a type overrides this for what only it knows (a valid texture
+        format, a value that fits a GLSL type).
+        """
+        return []
 
 
 _TYPES: dict[str, type[NodeType]] = {}

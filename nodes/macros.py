@@ -1,0 +1,170 @@
+"""Macro (effect) nodes: node types that expand into primitive nodes before scheduling.
+
+A macro type defines ``expand(node_id, params)`` returning the primitive
+nodes and links that replace it, plus where its own pins lead inside. The
+graph layer (``nodegraph.expand``) performs the replacement on a copy of the
+document, so everything downstream sees primitives only.
+
+This module holds the mechanism and one macro, ``blur`` (a separable
+Gaussian blur: two 2D passes and an intermediate texture). No document, no
+OpenGL and no GUI here: expansions are plain dicts and ``"node.pin"`` strings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from codegen.ir import TEXTURE_FORMATS
+from nodes.glsl_types import CHANNEL_TYPES, float_literal
+from nodes.registry import NodeType, ParamSpec, PinSpec, register
+from nodes.textures import format_kind, parse_size
+
+
+@dataclass
+class Expansion:
+    """What a macro node becomes.
+
+    ``nodes`` maps new node ids to ``{"type": ..., "params": ...}``;
+    ``links`` are ``("node.pin", "node.pin")`` pairs among them;
+    ``input_map`` sends each of the macro's input pins to the inner input
+    pins its links are moved to; ``output_map`` sends each output pin to the
+    inner output pin its links now leave from. New ids should start with the
+    macro's id so that diagnostics still point at it.
+    """
+
+    nodes: dict[str, dict] = field(default_factory=dict)
+    links: list[tuple[str, str]] = field(default_factory=list)
+    input_map: dict[str, list[str]] = field(default_factory=dict)
+    output_map: dict[str, str] = field(default_factory=dict)
+
+    def __iter__(self):
+        # allows ``nodes, links, input_map, output_map = macro.expand(...)``
+        return iter((self.nodes, self.links, self.input_map, self.output_map))
+
+
+class MacroType(NodeType):
+    """Base of macro node types; subclasses implement :meth:`expand`."""
+
+    role = "macro"
+
+    @classmethod
+    def expand(cls, node_id: str, params: dict) -> Expansion:
+        """The primitives replacing node ``node_id`` with (resolved) ``params``."""
+        raise NotImplementedError(f"macro type '{cls.type_name}' does not implement expand()")
+
+
+def gaussian_weights(radius: int, sigma: float) -> list[float]:
+    """Normalised weights of taps 0..radius of a 1D Gaussian (tap 0 is the centre).
+
+    The weights of taps -radius..radius sum to 1.
+
+    Example
+    -------
+    >>> w = gaussian_weights(2, 1.0)
+    >>> round(w[0] + 2 * (w[1] + w[2]), 12)
+    1.0
+    """
+    raw = [math.exp(-(i * i) / (2.0 * sigma * sigma)) for i in range(radius + 1)]
+    total = raw[0] + 2.0 * sum(raw[1:])
+    return [w / total for w in raw]
+
+
+def blur_function(name: str, radius: int, sigma: float, offset: str, channels: int) -> str:
+    """GLSL of one direction of the blur: ``T name(sampler2D src, vec2 uv)``.
+
+    ``offset`` is the one-texel step (``tex_offset_hor`` or ``tex_offset_vert``).
+    The taps are unrolled with their weights as literals, so the code needs
+    no uniforms and no loop.
+    """
+    t = CHANNEL_TYPES[channels]
+    swz = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}[channels]
+    w = gaussian_weights(radius, sigma)
+    lines = [
+        f"{t} {name}(sampler2D src, vec2 uv)",
+        "{",
+        f"    // separable Gaussian: radius {radius}, sigma {float_literal(round(sigma, 6))}, {2 * radius + 1} taps",
+        f"    vec2 texel = {offset};",
+        f"    {t} sum = texture(src, uv){swz} * {float_literal(round(w[0], 8))};",
+    ]
+    for i in range(1, radius + 1):
+        d = float_literal(float(i))
+        lines.append(f"    sum += (texture(src, uv + {d} * texel){swz} + texture(src, uv - {d} * texel){swz})"
+                     f" * {float_literal(round(w[i], 8))};")
+    lines += ["    return sum;", "}"]
+    return "\n".join(lines)
+
+
+@register
+class Blur(MacroType):
+    """A separable Gaussian blur of a texture (thesis 2.x glow: 2n reads instead of n²)."""
+
+    type_name = "blur"
+    category = "effects"
+    doc = "Separable Gaussian blur: a horizontal and a vertical 2D pass with an intermediate texture."
+    params = (
+        ParamSpec("radius", "int", 4, minimum=1, maximum=32, doc="taps on each side of the centre"),
+        ParamSpec("sigma", "float", 0.0, minimum=0.0, doc="standard deviation in texels (0: radius / 2)"),
+        ParamSpec("direction", "enum", "both", choices=("both", "horizontal", "vertical")),
+        ParamSpec("format", "enum", "rgba8", choices=tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")),
+        ParamSpec("size", "size", "viewport", doc="size of the blurred texture"),
+        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+    )
+    input_pins = (PinSpec("image", "texture", optional=False, doc="the texture to blur"),)
+    output_pins = (PinSpec("read", "texture", multi=True, doc="the blurred texture (named after this node)"),)
+
+    @classmethod
+    def check(cls, params: dict) -> list[str]:
+        problems = []
+        r = params.get("radius")
+        if not (isinstance(r, int) and not isinstance(r, bool) and 1 <= r <= 32):
+            problems.append(f"radius must be a whole number from 1 to 32, got {r!r}")
+        s = params.get("sigma")
+        if not (isinstance(s, (int, float)) and not isinstance(s, bool) and s >= 0):
+            problems.append(f"sigma must be a number >= 0, got {s!r}")
+        fmt = params.get("format")
+        if fmt not in TEXTURE_FORMATS or format_kind(fmt) != "color":
+            problems.append(f"format must be a colour format, got {fmt!r}")
+        try:
+            parse_size(params.get("size"))
+        except ValueError as exc:
+            problems.append(str(exc))
+        return problems
+
+    @classmethod
+    def expand(cls, node_id: str, params: dict) -> Expansion:
+        p = cls.resolved_params(params)
+        radius = int(p["radius"])
+        sigma = float(p["sigma"]) or radius / 2.0
+        channels = TEXTURE_FORMATS[p["format"]][0]
+        steps = {"both": ("h", "v"), "horizontal": ("h",), "vertical": ("v",)}[p["direction"]]
+        exp = Expansion()
+        source_pins: list[str] = []
+        previous: str | None = None  # texture the next step reads
+        for i, step in enumerate(steps):
+            last = i == len(steps) - 1
+            pass_id = f"{node_id}_{step}"
+            fn_id = f"{pass_id}_fn"
+            out_id = f"{pass_id}_out"
+            tex_id = node_id if last else f"{node_id}_tmp"
+            offset = "tex_offset_hor" if step == "h" else "tex_offset_vert"
+            exp.nodes[pass_id] = {"type": "pass2d", "params": {"semantics": p["semantics"]}}
+            exp.nodes[fn_id] = {"type": "function", "params": {
+                "code": blur_function(f"{node_id}_blur_{step}", radius, sigma, offset, channels),
+                "defaults": {"uv": "texcoord"},
+            }}
+            exp.nodes[out_id] = {"type": "output", "params": {}}
+            exp.nodes[tex_id] = {"type": "texture", "params": {"format": p["format"], "size": p["size"]}}
+            exp.links += [
+                (f"{pass_id}.outputs", f"{out_id}.pass"),
+                (f"{fn_id}.result", f"{out_id}.value"),
+                (f"{out_id}.target", f"{tex_id}.write"),
+            ]
+            if previous is None:
+                source_pins.append(f"{fn_id}.src")
+            else:
+                exp.links.append((f"{previous}.read", f"{fn_id}.src"))
+            previous = tex_id
+        exp.input_map["image"] = source_pins
+        exp.output_map["read"] = f"{node_id}.read"
+        return exp
