@@ -1,0 +1,576 @@
+"""The graph file, format 1: JSON text <-> :class:`nodegraph.document.Document`.
+
+Loading checks the *shape* of the file (keys, JSON types, identifiers, the
+format version) and migrates older formats; it never looks at the node
+vocabulary (``nodegraph.checks`` does that) and never runs code from the file.
+Saving writes sorted keys with a two-space indent and a trailing newline,
+atomically. Params are kept exactly as the user gave them: no defaults are
+written, and paths stay relative to the graph file as written.
+
+No OpenGL, no GUI and no jsonschema here: ``schema.json`` beside this module
+describes the same format for other tools and is checked against this loader
+by the tests.
+
+Example
+-------
+>>> from nodegraph.document import Document, Node
+>>> doc = Document("Tiny")
+>>> _ = doc.add_node(Node("screen", "screen"))
+>>> print(dumps(doc), end="")
+{
+  "description": "",
+  "links": [],
+  "name": "Tiny",
+  "nodes": {
+    "screen": {"type": "screen"}
+  },
+  "passgraph": 1,
+  "settings": {
+    "glsl": "330",
+    "size": [800, 600]
+  }
+}
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from codegen.errors import Diagnostic, GraphFormatError
+from nodegraph import migrations
+from nodegraph.document import DEFAULT_SETTINGS, IDENT, Document, Link, Node
+
+FORMAT_VERSION = 1
+GLSL_TARGETS = ("330", "410", "420", "450", "300es")
+SCHEMA_PATH = Path(__file__).with_name("schema.json")
+
+TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
+NODE_KEYS = ("type", "pos", "params")
+LINK_KEYS = ("from", "to")
+SETTINGS_KEYS = ("size", "glsl")
+
+# Containers of scalars are written on one line when this short, so that
+# positions, sizes and links diff as one line each.
+_INLINE_WIDTH = 100
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key: str):
+        super().__init__(key)
+        self.key = key
+
+
+def _no_duplicates(pairs):
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise _DuplicateKey(key)
+        seen[key] = value
+    return seen
+
+
+# ---------------------------------------------------------------------------
+# loading
+
+def load(path) -> Document:
+    """Read a graph file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The graph file.
+
+    Returns
+    -------
+    Document
+        The graph, with ``path`` set to the file's absolute path.
+
+    Raises
+    ------
+    GraphFormatError
+        The file is not valid JSON or not a format-1 (or older) graph.
+    OSError
+        The file cannot be read.
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    doc = loads(text)
+    doc.path = path.resolve()
+    return doc
+
+
+def loads(text: str) -> Document:
+    """Parse graph JSON text into a Document.
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+
+    Returns
+    -------
+    Document
+        The graph; ``path`` is left None.
+
+    Raises
+    ------
+    GraphFormatError
+        Malformed JSON (with line and column), a duplicate key (with its
+        place), a newer format version, unknown keys or values of the wrong
+        JSON type.
+    """
+    try:
+        data = json.loads(text, object_pairs_hook=_no_duplicates)
+    except _DuplicateKey as dup:
+        raise _duplicate_error(text, dup.key) from None
+    except json.JSONDecodeError as exc:
+        raise GraphFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except RecursionError:
+        raise GraphFormatError("malformed JSON: nested too deeply") from None
+    return from_data(data)
+
+
+def from_data(data) -> Document:
+    """Make a Document from already parsed JSON data, migrating older formats.
+
+    Raises
+    ------
+    GraphFormatError
+        As :func:`loads`, with every shape problem found as one diagnostic.
+    """
+    if not isinstance(data, dict):
+        raise GraphFormatError(f"a graph file holds a JSON object, not {_json_kind(data)}")
+    if "passgraph" not in data:
+        raise GraphFormatError("not a passgraph graph: the format version key 'passgraph' is missing")
+    version = data["passgraph"]
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise GraphFormatError(f"the format version 'passgraph' must be an integer, got {json.dumps(version)}")
+    if version > FORMAT_VERSION:
+        raise GraphFormatError(
+            f"graph format {version} is newer than this passgraph understands ({FORMAT_VERSION}); upgrade passgraph")
+    if version < FORMAT_VERSION:
+        data = migrations.migrate(data, version)
+
+    problems: list[Diagnostic] = []
+
+    def bad(message, node=None, pin=None):
+        problems.append(Diagnostic(message, node=node, pin=pin))
+
+    for key in data:
+        if key not in TOP_KEYS:
+            bad(f"unknown top-level key '{key}' (known keys: {', '.join(TOP_KEYS)})")
+
+    name = data.get("name", "untitled")
+    if not isinstance(name, str):
+        bad(f"'name' must be a string, got {_json_kind(name)}")
+        name = "untitled"
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        bad(f"'description' must be a string, got {_json_kind(description)}")
+        description = ""
+    settings = _read_settings(data.get("settings", {}), bad)
+
+    doc = Document(name, description, settings)
+
+    nodes = data.get("nodes", {})
+    if not isinstance(nodes, dict):
+        bad(f"'nodes' must be an object mapping node ids to nodes, got {_json_kind(nodes)}")
+        nodes = {}
+    for node_id, entry in nodes.items():
+        node = _read_node(node_id, entry, bad)
+        if node is not None:
+            doc.nodes[node.id] = node
+
+    links = data.get("links", [])
+    if not isinstance(links, list):
+        bad(f"'links' must be a list of {{\"from\": \"node.pin\", \"to\": \"node.pin\"}}, got {_json_kind(links)}")
+        links = []
+    for index, entry in enumerate(links):
+        link = _read_link(index, entry, doc, bad)
+        if link is not None:
+            if link in doc.links:
+                bad(f"link {index}: duplicate link {link}", node=link.dst, pin=link.dst_pin)
+            else:
+                doc.links.append(link)
+
+    if problems:
+        first = problems[0].message if len(problems) == 1 else f"{len(problems)} problems in the graph file"
+        raise GraphFormatError(first, problems)
+    return doc
+
+
+def _read_settings(settings, bad) -> dict:
+    out = copy.deepcopy(DEFAULT_SETTINGS)
+    if not isinstance(settings, dict):
+        bad(f"'settings' must be an object, got {_json_kind(settings)}")
+        return out
+    for key, value in settings.items():
+        if key not in SETTINGS_KEYS:
+            bad(f"unknown settings key '{key}' (known keys: {', '.join(SETTINGS_KEYS)})")
+        elif key == "size":
+            if (isinstance(value, list) and len(value) == 2
+                    and all(isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in value)):
+                out["size"] = list(value)
+            else:
+                bad(f"settings 'size' must be [width, height] in whole pixels above 0, got {json.dumps(value)}")
+        elif key == "glsl":
+            if value in GLSL_TARGETS:
+                out["glsl"] = value
+            else:
+                bad(f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {json.dumps(value)}")
+    return out
+
+
+def _read_node(node_id, entry, bad) -> Node | None:
+    # A node with a usable type is kept even when other parts are wrong, so
+    # that links to it do not add a second, misleading "missing node" error.
+    if not IDENT.match(node_id):
+        bad(f"node id '{node_id}' is not a valid identifier (letters, digits and '_', not starting with a digit)")
+        return None
+    if not isinstance(entry, dict):
+        bad(f"a node is an object with 'type', 'params' and 'pos', got {_json_kind(entry)}", node=node_id)
+        return None
+    for key in entry:
+        if key not in NODE_KEYS:
+            bad(f"unknown node key '{key}' (known keys: {', '.join(NODE_KEYS)})", node=node_id)
+    pos = entry.get("pos", [0, 0])
+    if not (isinstance(pos, list) and len(pos) == 2 and all(_is_number(v) for v in pos)):
+        bad(f"'pos' must be [x, y], got {json.dumps(pos)}", node=node_id)
+        pos = [0, 0]
+    params = entry.get("params", {})
+    if not isinstance(params, dict):
+        bad(f"'params' must be an object, got {_json_kind(params)}", node=node_id)
+        params = {}
+    for key in params:
+        if not IDENT.match(key):
+            bad(f"parameter name '{key}' is not a valid identifier", node=node_id)
+    node_type = entry.get("type")
+    if not isinstance(node_type, str) or not IDENT.match(node_type):
+        bad("the node has no 'type' (a node type name such as 'pass3d')" if node_type is None
+            else f"'type' must be a node type name, got {json.dumps(node_type)}", node=node_id)
+        return None
+    return Node(node_id, node_type, params, (float(pos[0]), float(pos[1])))
+
+
+def _read_link(index, entry, doc: Document, bad) -> Link | None:
+    if not isinstance(entry, dict):
+        bad(f"link {index}: a link is {{\"from\": \"node.pin\", \"to\": \"node.pin\"}}, got {_json_kind(entry)}")
+        return None
+    ok = True
+    for key in entry:
+        if key not in LINK_KEYS:
+            bad(f"link {index}: unknown link key '{key}' (known keys: from, to)")
+            ok = False
+    refs = []
+    for key in LINK_KEYS:
+        ref = entry.get(key)
+        if ref is None:
+            bad(f"link {index}: missing '{key}' (a 'node.pin' reference)")
+            ok = False
+            continue
+        split = _split(ref)
+        if split is None:
+            bad(f"link {index}: '{key}' must be a 'node.pin' reference of identifiers, got {json.dumps(ref)}")
+            ok = False
+            continue
+        refs.append(split)
+    if not ok:
+        return None
+    link = Link(refs[0][0], refs[0][1], refs[1][0], refs[1][1])
+    for node_id in (link.src, link.dst):
+        if node_id not in doc.nodes:
+            bad(f"link {link} names missing node '{node_id}'", node=node_id)
+            ok = False
+    return link if ok else None
+
+
+def _split(ref) -> tuple[str, str] | None:
+    if not isinstance(ref, str) or ref.count(".") != 1:
+        return None
+    node, pin = ref.split(".")
+    if not IDENT.match(node) or not IDENT.match(pin):
+        return None
+    return node, pin
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _json_kind(value) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"the boolean {json.dumps(value)}"
+    if isinstance(value, (int, float)):
+        return f"the number {json.dumps(value)}"
+    if isinstance(value, str):
+        return f"the string {json.dumps(value)}"
+    if isinstance(value, list):
+        return "a list"
+    return "an object"
+
+
+# ---------------------------------------------------------------------------
+# duplicate keys: find where the second one is, on the error path only
+
+def _duplicate_error(text: str, key: str) -> GraphFormatError:
+    found = _find_duplicate(text)
+    if found is None:  # cannot happen for text json accepted, but never hide the key
+        return GraphFormatError(f"duplicate key '{key}' in the JSON")
+    path, key, pos = found
+    line = text.count("\n", 0, pos) + 1
+    col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    at = f"(line {line}, column {col})"
+    if path == ():
+        return GraphFormatError(f"duplicate top-level key '{key}' {at}")
+    if path == ("nodes",):
+        return GraphFormatError(f"duplicate node id '{key}' {at}", node=key)
+    if len(path) == 2 and path[0] == "nodes":
+        return GraphFormatError(f"duplicate key '{key}' in the node {at}", node=str(path[1]))
+    if len(path) >= 3 and path[0] == "nodes" and path[2] == "params":
+        if len(path) == 3:
+            return GraphFormatError(f"duplicate parameter '{key}' {at}", node=str(path[1]))
+        return GraphFormatError(f"duplicate key '{key}' in parameter '{path[3]}' {at}", node=str(path[1]))
+    dotted = ".".join(str(p) for p in path)
+    return GraphFormatError(f"duplicate key '{key}' in '{dotted}' {at}")
+
+
+def _find_duplicate(text: str):
+    """Walk the JSON text and return (path, key, offset) of the first repeated key."""
+    decoder = json.JSONDecoder()
+    ws = " \t\n\r"
+
+    def skip(i):
+        while i < len(text) and text[i] in ws:
+            i += 1
+        return i
+
+    def value(i, path):
+        i = skip(i)
+        ch = text[i]
+        if ch == "{":
+            i = skip(i + 1)
+            seen = set()
+            if text[i] == "}":
+                return i + 1
+            while True:
+                i = skip(i)
+                key, end = json.decoder.scanstring(text, i + 1)
+                if key in seen:
+                    raise _Found(path, key, i)
+                seen.add(key)
+                i = skip(end)
+                i = value(i + 1, (*path, key))  # past ':'
+                i = skip(i)
+                if text[i] == "}":
+                    return i + 1
+                i += 1  # ','
+        if ch == "[":
+            i = skip(i + 1)
+            if text[i] == "]":
+                return i + 1
+            index = 0
+            while True:
+                i = skip(value(i, (*path, index)))
+                index += 1
+                if text[i] == "]":
+                    return i + 1
+                i += 1
+        _, end = decoder.raw_decode(text, i)
+        return end
+
+    try:
+        value(0, ())
+    except _Found as found:
+        return found.path, found.key, found.pos
+    except (ValueError, IndexError):
+        return None
+    return None
+
+
+class _Found(Exception):
+    def __init__(self, path, key, pos):
+        super().__init__(key)
+        self.path, self.key, self.pos = path, key, pos
+
+
+# ---------------------------------------------------------------------------
+# saving
+
+def to_data(doc: Document) -> dict:
+    """The JSON data of a document (format 1), ready for :func:`json.dumps`.
+
+    Tuples become lists; ``pos`` is left out at the origin and ``params``
+    when empty. Parameters are written exactly as set, defaults are not added.
+
+    Raises
+    ------
+    GraphFormatError
+        A parameter value that JSON cannot hold (a set, NaN, an object...).
+    """
+    nodes = {}
+    for node_id, node in doc.nodes.items():
+        entry: dict = {"type": node.type}
+        if node.params:
+            entry["params"] = {k: _jsonable(v, node_id, k) for k, v in node.params.items()}
+        if tuple(node.pos) != (0.0, 0.0):
+            entry["pos"] = [_plain_number(v) for v in node.pos]
+        nodes[node_id] = entry
+    return {
+        "passgraph": FORMAT_VERSION,
+        "name": doc.name,
+        "description": doc.description,
+        "settings": {k: _jsonable(v, None, f"settings.{k}") for k, v in doc.settings.items()},
+        "nodes": nodes,
+        "links": [{"from": k.src_ref, "to": k.dst_ref} for k in doc.links],
+    }
+
+
+def dumps(doc: Document) -> str:
+    """The text of a graph file: sorted keys, two-space indent, trailing newline.
+
+    Lists and objects of plain values are written on one line when short.
+    ``dumps(loads(dumps(doc))) == dumps(doc)`` holds for every document.
+    """
+    return _write(to_data(doc), 0) + "\n"
+
+
+def save(doc: Document, path=None) -> Path:
+    """Write a graph file atomically and set ``doc.path``.
+
+    The text goes to a temporary file in the same folder, is flushed to disk,
+    and replaces the target in one step, so a failure leaves the old file
+    untouched.
+
+    Parameters
+    ----------
+    doc : Document
+        The graph.
+    path : str or os.PathLike, optional
+        Where to write; defaults to ``doc.path``.
+
+    Returns
+    -------
+    Path
+        The absolute path written.
+
+    Raises
+    ------
+    GraphFormatError
+        No path was given and the document has none, or a value cannot be
+        written as JSON.
+    OSError
+        The file cannot be written.
+    """
+    if path is None:
+        if doc.path is None:
+            raise GraphFormatError("the document has no file yet: give a path to save it to")
+        path = doc.path
+    path = Path(path).resolve()
+    text = dumps(doc)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        try:
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
+        except FileNotFoundError:
+            os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    _fsync_dir(path.parent)
+    doc.path = path
+    return path
+
+
+def schema() -> dict:
+    """The JSON Schema of format 1 shipped with the package (``schema.json``)."""
+    return json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _fsync_dir(folder: Path) -> None:
+    # The rename itself must reach the disk too; not every system can open a folder.
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _plain_number(value):
+    value = float(value)
+    return int(value) if value.is_integer() and abs(value) < 2**53 else value
+
+
+def _jsonable(value, node, key):
+    if isinstance(value, bool) or value is None or isinstance(value, (str, int)):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise GraphFormatError(f"parameter '{key}' is {value}, which JSON cannot hold", node=node)
+        return value
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v, node, key) for v in value]
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise GraphFormatError(f"parameter '{key}' has the non-string key {k!r}", node=node)
+            out[k] = _jsonable(v, node, key)
+        return out
+    # numpy scalars and arrays: keep their values, not their types
+    if callable(getattr(value, "tolist", None)):
+        return _jsonable(value.tolist(), node, key)
+    raise GraphFormatError(f"parameter '{key}' holds {type(value).__name__}, which JSON cannot hold", node=node)
+
+
+def _scalar(value) -> bool:
+    return not isinstance(value, (list, dict))
+
+
+def _write(value, level: int) -> str:
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        items = sorted(value.items())
+        if all(_scalar(v) for _, v in items):
+            inline = "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)}: {_write(v, 0)}" for k, v in items) + "}"
+            if len(inline) <= _INLINE_WIDTH:
+                return inline
+        pad = "  " * (level + 1)
+        body = ",\n".join(f"{pad}{json.dumps(k, ensure_ascii=False)}: {_write(v, level + 1)}" for k, v in items)
+        return "{\n" + body + "\n" + "  " * level + "}"
+    if isinstance(value, list):
+        if not value:
+            return "[]"
+        if all(_scalar(v) for v in value):
+            inline = "[" + ", ".join(_write(v, 0) for v in value) + "]"
+            if len(inline) <= _INLINE_WIDTH:
+                return inline
+        pad = "  " * (level + 1)
+        return "[\n" + ",\n".join(pad + _write(v, level + 1) for v in value) + "\n" + "  " * level + "]"
+    return json.dumps(value, ensure_ascii=False, allow_nan=False)

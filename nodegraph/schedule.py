@@ -1,0 +1,300 @@
+"""Scheduling: which passes run, in which order, and how long each texture lives.
+
+From a document of primitive nodes (macros already expanded) this builds a
+networkx dependency graph of passes and textures, culls the passes nothing
+shown depends on, orders the rest with a deterministic topological sort and
+computes each rendered texture's lifetime for the renderer's aliasing.
+
+Roles of the node types (``NodeType.role``) drive it; pin names are those of
+the format-1 vocabulary:
+
+* a pass *writes* a texture through ``pass.outputs -> output.pass`` and
+  ``output.target -> texture.write``, or ``pass.depth -> texture.write``;
+* a pass *reads* a texture linked into its ``textures`` pin, or into any value
+  node (a ``sampler2D`` function parameter, say) reached backwards through
+  value links from its outputs' ``value`` pins and from its ``uniforms``,
+  ``functions`` and ``varyings`` pins;
+* ``a.done -> b.after`` makes ``b`` follow ``a``.
+
+No OpenGL, no GUI, no code generation here, and the document is never changed.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+import nodes  # noqa: F401  (registers the built-in node types)
+from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
+from nodegraph.document import Document, Node
+from nodes import registry
+
+#: tie-break of the topological sort, before the node id
+SEMANTICS_ORDER = {"pre": 0, "surface": 1, "post": 2}
+
+_NO_BLEND = (None, False, "", "none", "off", "replace")
+
+
+@dataclass
+class Schedule:
+    """The result of :func:`schedule`.
+
+    Attributes
+    ----------
+    passes : list of str
+        Ids of the live passes, in the order they run.
+    culled : list of str
+        Ids of the passes dropped because nothing shown or kept depends on
+        them, sorted.
+    lifetimes : dict of str to (int, int)
+        Rendered texture id -> (index in ``passes`` of its first writer,
+        index of its last reader). Textures shown on screen or kept last to
+        the end of the frame. Only textures a live pass writes appear.
+    reads, writes : dict of str to list of str
+        Pass id -> ids of the textures it samples / renders into, in link
+        order, for every pass (culled ones too).
+    graph : networkx.DiGraph
+        Passes, textures and the screen node; edges ``pass -> texture``
+        (``kind="write"``), ``texture -> pass`` (``"read"``), ``pass -> pass``
+        (``"after"``) and ``texture -> screen`` (``"show"``).
+    screen : str or None
+        Id of the texture shown by the ``screen`` node.
+    kept : list of str
+        Ids of the textures with ``keep`` set, sorted.
+    outputs : dict of str to list of str
+        Pass id -> ids of its ``output`` nodes, in link order.
+    """
+
+    passes: list[str]
+    culled: list[str]
+    lifetimes: dict[str, tuple[int, int]]
+    reads: dict[str, list[str]]
+    writes: dict[str, list[str]]
+    graph: nx.DiGraph
+    screen: str | None = None
+    kept: list[str] = field(default_factory=list)
+    outputs: dict[str, list[str]] = field(default_factory=dict)
+
+
+def node_role(node: Node) -> str | None:
+    """The ``role`` of a node's type, or None for an unknown type or one without a role."""
+    try:
+        cls = registry.get_type(node.type, node=node.id)
+    except GraphFormatError:
+        return None
+    return getattr(cls, "role", None)
+
+
+def _resolved(node: Node) -> dict:
+    try:
+        return registry.get_type(node.type, node=node.id).resolved_params(node.params)
+    except GraphFormatError:
+        return dict(node.params)
+
+
+def _add_unique(items: list, value) -> None:
+    if value not in items:
+        items.append(value)
+
+
+def schedule(doc: Document) -> Schedule:
+    """Order the passes of a document and cull the ones that show nothing.
+
+    Parameters
+    ----------
+    doc : Document
+        A graph of primitive nodes (macros expanded), ideally already passed
+        through :func:`nodegraph.checks.check_document`; nodes of unknown
+        types are ignored here.
+
+    Returns
+    -------
+    Schedule
+
+    Raises
+    ------
+    GraphCycleError
+        A pass reads a texture it writes (the message names both), or the
+        dependencies form a cycle (the message prints it node by node:
+        ``cycle: blur_h -> tmp -> blur_v -> tmp2 -> blur_h``).
+    GraphFormatError
+        No ``screen`` node and no kept texture, more than one ``screen``, a
+        screen with no texture, or two passes writing one texture with no
+        order between them and no blending.
+
+    Example
+    -------
+    >>> s = schedule(doc)                                      # doctest: +SKIP
+    >>> s.passes, s.culled, s.lifetimes["shadow_map"]          # doctest: +SKIP
+    (['shadow_pass', 'surface'], [], (0, 1))
+    """
+    roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
+    params = {nid: _resolved(n) for nid, n in doc.nodes.items() if roles[nid] is not None}
+    pass_ids = [nid for nid, r in roles.items() if r == "pass"]
+    texture_ids = [nid for nid, r in roles.items() if r == "texture"]
+    screen_ids = [nid for nid, r in roles.items() if r == "screen"]
+
+    def diag(message, node, pin=None):
+        return Diagnostic(message, node=node, node_type=doc.nodes[node].type if node in doc.nodes else None, pin=pin)
+
+    into: dict[str, list] = {nid: [] for nid in doc.nodes}
+    out_of: dict[str, list] = {nid: [] for nid in doc.nodes}
+    for link in doc.links:
+        if link.src in doc.nodes and link.dst in doc.nodes:
+            out_of[link.src].append(link)
+            into[link.dst].append(link)
+
+    # ---- what each pass writes and reads -----------------------------------
+    writes: dict[str, list[str]] = {p: [] for p in pass_ids}
+    reads: dict[str, list[str]] = {p: [] for p in pass_ids}
+    outputs: dict[str, list[str]] = {p: [] for p in pass_ids}
+    # (pass, texture) -> True when every write of that pass into it blends
+    blends: dict[tuple[str, str], bool] = {}
+    for p in pass_ids:
+        for link in out_of[p]:
+            if link.src_pin == "outputs" and roles[link.dst] == "output":
+                _add_unique(outputs[p], link.dst)
+                blending = params[link.dst].get("blend") not in _NO_BLEND
+                for target in out_of[link.dst]:
+                    if target.src_pin == "target" and roles[target.dst] == "texture":
+                        _add_unique(writes[p], target.dst)
+                        key = (p, target.dst)
+                        blends[key] = blends.get(key, True) and blending
+            elif link.src_pin == "depth" and roles[link.dst] == "texture":
+                _add_unique(writes[p], link.dst)
+                blends[(p, link.dst)] = False
+
+        # Everything upstream of the pass's own inputs and of its outputs'
+        # inputs, through value nodes, belongs to the pass.
+        seen: set[str] = set()
+        frontier = deque(k for k in into[p] if k.dst_pin != "after")
+        for o in outputs[p]:
+            frontier.extend(k for k in into[o] if k.dst_pin != "pass")
+        while frontier:
+            link = frontier.popleft()
+            role = roles[link.src]
+            if role == "texture":
+                _add_unique(reads[p], link.src)
+            elif role == "value" and link.src not in seen:
+                seen.add(link.src)
+                frontier.extend(into[link.src])
+
+    after = [(k.src, k.dst) for k in doc.links
+             if k.src_pin == "done" and k.dst_pin == "after"
+             and roles.get(k.src) == "pass" and roles.get(k.dst) == "pass"]
+
+    # ---- the dependency graph ----------------------------------------------
+    graph = nx.DiGraph()
+    for nid in (*pass_ids, *texture_ids, *screen_ids):
+        graph.add_node(nid, role=roles[nid], type=doc.nodes[nid].type)
+    for p in pass_ids:
+        for t in writes[p]:
+            graph.add_edge(p, t, kind="write")
+        for t in reads[p]:
+            graph.add_edge(t, p, kind="read")
+    for a, b in after:
+        graph.add_edge(a, b, kind="after")
+    shown: list[str] = []
+    for s in screen_ids:
+        for link in into[s]:
+            if link.dst_pin == "image" and roles[link.src] == "texture":
+                graph.add_edge(link.src, s, kind="show")
+                _add_unique(shown, link.src)
+
+    # ---- errors: self reads, cycles ------------------------------------------
+    self_rw = [(p, t) for p in pass_ids for t in writes[p] if t in reads[p]]
+    if self_rw:
+        found = [diag(f"pass '{p}' reads and writes texture '{t}': a pass cannot sample its own target; "
+                      f"render into another texture and read that one", p) for p, t in self_rw]
+        p, t = self_rw[0]
+        raise GraphCycleError(found[0].message if len(found) == 1 else f"{len(found)} passes read their own targets",
+                              [p, t], found)
+    try:
+        edges = nx.find_cycle(graph)
+    except nx.NetworkXNoCycle:
+        edges = None
+    if edges:
+        cycle = [u for u, _ in edges]
+        # Start at the first pass by id so the same cycle always prints the same way.
+        start = min(range(len(cycle)), key=lambda i: (roles[cycle[i]] != "pass", cycle[i]))
+        cycle = cycle[start:] + cycle[:start]
+        text = "cycle: " + " -> ".join([*cycle, cycle[0]])
+        raise GraphCycleError(text, cycle, [diag(text, cycle[0])])
+
+    # ---- what is shown or kept ---------------------------------------------
+    if len(screen_ids) > 1:
+        names = ", ".join(f"'{s}'" for s in sorted(screen_ids))
+        raise GraphFormatError(f"the graph has {len(screen_ids)} 'screen' nodes ({names}): only one image can be shown",
+                               [diag(f"one of {len(screen_ids)} 'screen' nodes; only one image can be shown", s)
+                                for s in sorted(screen_ids)])
+    kept = sorted(t for t in texture_ids if params[t].get("keep") is True)
+    if not screen_ids and not kept:
+        raise GraphFormatError("the graph has no 'screen' node: nothing is shown")
+    if screen_ids and not shown and not kept:
+        s = screen_ids[0]
+        message = "the screen shows nothing: link a texture's 'read' pin to its 'image' pin"
+        raise GraphFormatError(message, [diag(message, s, "image")])
+    sinks = [*shown, *kept]
+    live: set[str] = set()
+    for sink in sinks:
+        live.update(n for n in nx.ancestors(graph, sink) if roles[n] == "pass")
+    culled = sorted(p for p in pass_ids if p not in live)
+
+    # ---- passes ordered among themselves -----------------------------------
+    writers: dict[str, list[str]] = {}
+    readers: dict[str, list[str]] = {}
+    for p in pass_ids:
+        for t in writes[p]:
+            writers.setdefault(t, []).append(p)
+        for t in reads[p]:
+            readers.setdefault(t, []).append(p)
+    order_graph = nx.DiGraph()
+    order_graph.add_nodes_from(pass_ids)
+    for t, ws in writers.items():
+        order_graph.add_edges_from((w, r) for w in ws for r in readers.get(t, ()))
+    order_graph.add_edges_from(after)
+
+    problems = []
+    implicit = []
+    for t, ps in writers.items():
+        for i, a in enumerate(ps):
+            for b in ps[i + 1:]:
+                if nx.has_path(order_graph, a, b) or nx.has_path(order_graph, b, a):
+                    continue
+                blend_a, blend_b = blends[(a, t)], blends[(b, t)]
+                if not blend_a and not blend_b:
+                    problems.append(diag(
+                        f"texture '{t}' is written by passes '{a}' and '{b}' with no order between them: "
+                        f"link '{a}.done' to '{b}.after' (or the reverse), or let one of them blend into it", t))
+                elif blend_a != blend_b:
+                    # The pass that replaces the texture goes first, the one that blends onto it after.
+                    implicit.append((b, a) if blend_a else (a, b))
+    if problems:
+        raise GraphFormatError(problems[0].message if len(problems) == 1
+                               else f"{len(problems)} textures have unordered writers", problems)
+    order_graph.add_edges_from(implicit)
+
+    live_graph = order_graph.subgraph(p for p in pass_ids if p in live)
+    semantics = {p: SEMANTICS_ORDER.get(params[p].get("semantics"), SEMANTICS_ORDER["surface"]) for p in pass_ids}
+    try:
+        passes = list(nx.lexicographical_topological_sort(live_graph, key=lambda p: (semantics[p], p)))
+    except nx.NetworkXUnfeasible:  # only the implicit blend order can add a cycle here
+        cycle = [u for u, _ in nx.find_cycle(live_graph)]
+        text = "cycle: " + " -> ".join([*cycle, cycle[0]]) + " (through the order of blending writers)"
+        raise GraphCycleError(text, cycle, [diag(text, cycle[0])]) from None
+
+    # ---- lifetimes -----------------------------------------------------------
+    index = {p: i for i, p in enumerate(passes)}
+    lifetimes: dict[str, tuple[int, int]] = {}
+    for t in texture_ids:
+        written = [index[p] for p in writers.get(t, []) if p in index]
+        if not written:
+            continue
+        used = [index[p] for p in passes if t in reads[p]]
+        last = len(passes) - 1 if t in sinks else max(used + written)
+        lifetimes[t] = (min(written), last)
+
+    return Schedule(passes=passes, culled=culled, lifetimes=lifetimes, reads=reads, writes=writes, graph=graph,
+                    screen=shown[0] if shown else None, kept=kept, outputs=outputs)
