@@ -1,0 +1,313 @@
+"""Checks of a document against the node vocabulary: types, parameters, pins and links.
+
+:func:`check_document` lists every problem it finds as a
+:class:`codegen.errors.Diagnostic` (it raises nothing for bad input), so the
+command line can print them all and the editor can colour the nodes;
+:func:`check_link` lets the editor refuse one link, with the reason, before
+adding it.
+
+Messages about one node do not repeat its id (the diagnostic carries
+``node``, ``node_type`` and ``pin`` and the printed form names the node);
+messages about a link name both ends. What a graph means as a whole (a
+screen, cycles, passes writing one texture) is ``nodegraph.schedule``'s to
+check. No OpenGL, no GUI and no changes to the document here.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+
+import nodes  # noqa: F401  (registers the built-in node types)
+from codegen.errors import Diagnostic, GraphFormatError
+from nodegraph.document import Document, Link, Node
+from nodes import pins, registry
+from nodes.registry import NodeType, ParamSpec
+from nodes.textures import parse_size
+
+_VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
+
+
+def _shown(value, limit: int = 60) -> str:
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _close(word: str, choices) -> list[str]:
+    return difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
+
+
+def param_problem(spec: ParamSpec, value) -> str | None:
+    """Why ``value`` does not fit parameter ``spec``, or None when it does.
+
+    Checks the JSON shape for the spec's ``kind``, ``choices`` and
+    ``minimum``/``maximum``; what only the node type knows (a value that
+    fits a GLSL type, say) is left to ``NodeType.check``.
+
+    Example
+    -------
+    >>> param_problem(ParamSpec("near", "float", 0.1, minimum=0.0), -1)
+    'expects a number >= 0.0, got -1'
+    """
+    kind = spec.kind
+    if value is None:
+        return None if spec.default is None else f"expects {_expected(spec)}, got null"
+    if kind in ("float", "int"):
+        whole = kind == "int"
+        if not _is_number(value) or (whole and not isinstance(value, int)):
+            return f"expects {_expected(spec)}, got {_shown(value)}"
+        if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
+            return f"expects {_expected(spec)}, got {_shown(value)}"
+        return None
+    if kind == "bool":
+        return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
+    if kind in ("str", "glsl", "path"):
+        return None if isinstance(value, str) else f"expects {_expected(spec)}, got {_shown(value)}"
+    if kind == "enum":
+        if value in spec.choices:
+            return None
+        hint = _close(value, [str(c) for c in spec.choices]) if isinstance(value, str) else []
+        guess = f"; did you mean {_shown(hint[0])}?" if hint else ""
+        return f"expects one of {', '.join(_shown(c) for c in spec.choices)}, got {_shown(value)}{guess}"
+    if kind in _VECTOR_SIZES:
+        n = _VECTOR_SIZES[kind]
+        if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
+            return None
+        return f"expects {_expected(spec)}, got {_shown(value)}"
+    if kind == "size":
+        try:
+            parse_size(value)
+        except ValueError as exc:
+            return str(exc)
+        return None
+    if kind == "list":
+        return None if isinstance(value, list) else f"expects a list, got {_shown(value)}"
+    if kind == "dict":
+        return None if isinstance(value, dict) else f"expects an object, got {_shown(value)}"
+    if kind == "value":
+        return None if _plain_value(value) else f"expects a number, a boolean or a list of them, got {_shown(value)}"
+    return None  # a kind this layer does not know: the node type checks it
+
+
+def _plain_value(value) -> bool:
+    if isinstance(value, bool) or _is_number(value):
+        return True
+    return isinstance(value, list) and all(_plain_value(v) for v in value)
+
+
+def _expected(spec: ParamSpec) -> str:
+    kind = spec.kind
+    if kind in ("float", "int"):
+        what = "a whole number" if kind == "int" else "a number"
+        if spec.minimum is not None and spec.maximum is not None:
+            return f"{what} from {spec.minimum} to {spec.maximum}"
+        if spec.minimum is not None:
+            return f"{what} >= {spec.minimum}"
+        if spec.maximum is not None:
+            return f"{what} <= {spec.maximum}"
+        return what
+    return {
+        "bool": "true or false", "str": "a string", "glsl": "a string of GLSL", "path": "a file path (a string)",
+        "vec2": "[x, y]", "vec3": "[x, y, z]", "vec4": "[x, y, z, w]", "color": "[r, g, b]",
+        "size": "[w, h], \"viewport\" or {\"scale\": s}", "list": "a list", "dict": "an object",
+        "enum": f"one of {', '.join(_shown(c) for c in spec.choices)}",
+        "value": "a number, a boolean or a list of them",
+    }.get(kind, kind)
+
+
+def node_type_of(node: Node) -> type[NodeType] | None:
+    """The registered type of a node (aliases resolved), or None when unknown."""
+    try:
+        return registry.get_type(node.type, node=node.id)
+    except GraphFormatError:
+        return None
+
+
+def unknown_type_message(type_name: str) -> str:
+    """"unknown node type 'pas3d'; did you mean pass3d?" (or the list of known types)."""
+    known = sorted(registry.all_types())
+    close = _close(type_name, known)
+    if close:
+        return f"unknown node type '{type_name}'; did you mean {', '.join(close)}?"
+    return f"unknown node type '{type_name}' (known types: {', '.join(known)})"
+
+
+def check_params(node: Node) -> list[Diagnostic]:
+    """Problems with one node's type and parameters.
+
+    Unknown parameter names, values of the wrong kind or out of range, then
+    (when those are fine) the type's own :meth:`NodeType.check`.
+    """
+    cls = node_type_of(node)
+    if cls is None:
+        return [Diagnostic(unknown_type_message(node.type), node=node.id, node_type=node.type)]
+
+    def diag(message):
+        return Diagnostic(message, node=node.id, node_type=node.type)
+
+    found = []
+    known = [p.name for p in cls.params]
+    for key, value in node.params.items():
+        spec = cls.param(key)
+        if spec is None:
+            hint = _close(key, known)
+            guess = f"; did you mean '{hint[0]}'?" if hint else ""
+            listed = ", ".join(known) if known else "none"
+            found.append(diag(f"unknown parameter '{key}'{guess} (parameters of {cls.type_name}: {listed})"))
+            continue
+        why = param_problem(spec, value)
+        if why:
+            found.append(diag(f"parameter '{key}' {why}"))
+    if not found:
+        for message in cls.check(cls.resolved_params(node.params)):
+            found.append(diag(message))
+    return found
+
+
+def _pin_names(specs) -> str:
+    return ", ".join(p.name for p in specs) or "none"
+
+
+def _link_problem(doc: Document, link: Link) -> Diagnostic | None:
+    """What is wrong with one link on its own (not counting other links)."""
+    for nid in (link.src, link.dst):
+        if nid not in doc.nodes:
+            return Diagnostic(f"link {link} names missing node '{nid}'", node=nid)
+    src, dst = doc.nodes[link.src], doc.nodes[link.dst]
+    src_t, dst_t = node_type_of(src), node_type_of(dst)
+    if src_t is None or dst_t is None:
+        return None  # the node itself is reported as having an unknown type
+    if link.src == link.dst:
+        return Diagnostic(f"link {link} joins node '{src.id}' to itself", node=src.id, node_type=src.type,
+                          pin=link.dst_pin)
+
+    src_outputs = src_t.outputs(src.params)
+    if not any(p.name == link.src_pin for p in src_outputs):
+        src_inputs = src_t.inputs(src.params)
+        if any(p.name == link.src_pin for p in src_inputs):
+            message = (f"link {link} starts at '{link.src_ref}', an input pin: a link goes from an output pin "
+                       f"to an input pin (output pins of '{src.id}' ({src.type}): {_pin_names(src_outputs)})")
+        else:
+            message = (f"node '{src.id}' ({src.type}) has no output pin '{link.src_pin}'; "
+                       f"its output pins are: {_pin_names(src_outputs)}")
+        return Diagnostic(message, node=src.id, node_type=src.type, pin=link.src_pin)
+
+    dst_inputs = dst_t.inputs(dst.params)
+    if not any(p.name == link.dst_pin for p in dst_inputs):
+        dst_outputs = dst_t.outputs(dst.params)
+        if any(p.name == link.dst_pin for p in dst_outputs):
+            message = (f"link {link} ends at '{link.dst_ref}', an output pin: a link goes into an input pin "
+                       f"(input pins of '{dst.id}' ({dst.type}): {_pin_names(dst_inputs)})")
+        else:
+            message = (f"node '{dst.id}' ({dst.type}) has no input pin '{link.dst_pin}'; "
+                       f"its input pins are: {_pin_names(dst_inputs)}")
+        return Diagnostic(message, node=dst.id, node_type=dst.type, pin=link.dst_pin)
+
+    why = pins.link_problem(src, link.src_pin, dst, link.dst_pin)
+    if why:
+        return Diagnostic(why, node=dst.id, node_type=dst.type, pin=link.dst_pin)
+    return None
+
+
+def check_link(doc: Document, link: Link) -> Diagnostic | None:
+    """Why ``link`` cannot be added to ``doc``, or None when it can.
+
+    Refused: a missing node or pin, a link from an input pin or into an
+    output pin, pin types that do not fit (only ``float -> vecN`` and
+    ``vec3 -> vec4`` convert implicitly), a second link into a pin that takes
+    one, a link already present, and a node linked to itself.
+
+    Parameters
+    ----------
+    doc : Document
+        The graph the link would join.
+    link : Link
+        The candidate link.
+
+    Returns
+    -------
+    Diagnostic or None
+        The reason, pointing at the node and pin at fault.
+
+    Example
+    -------
+    >>> why = check_link(doc, Link.parse("noise.result", "blur_h.uv"))  # doctest: +SKIP
+    >>> why.message                                                   # doctest: +SKIP
+    "pin 'uv' of node 'blur_h' expects vec2, got vec3 from 'noise.result'"
+    """
+    problem = _link_problem(doc, link)
+    if problem is not None:
+        return problem
+    dst = doc.nodes[link.dst]
+    if link in doc.links:
+        return Diagnostic(f"link {link} is already there", node=dst.id, node_type=dst.type, pin=link.dst_pin)
+    cls = node_type_of(dst)
+    spec = cls.input_pin(dst.params, link.dst_pin) if cls is not None else None
+    if spec is not None and not spec.multi:
+        existing = doc.links_into(dst.id, link.dst_pin)
+        if existing:
+            return Diagnostic(f"pin '{link.dst_pin}' of node '{dst.id}' takes one link and already has one "
+                              f"from '{existing[0].src_ref}'", node=dst.id, node_type=dst.type, pin=link.dst_pin)
+    return None
+
+
+def check_document(doc: Document) -> list[Diagnostic]:
+    """Every problem of a document against the node vocabulary.
+
+    Parameters
+    ----------
+    doc : Document
+
+    Returns
+    -------
+    list of Diagnostic
+        In document order: each node's type and parameters, then each link,
+        then pins taking too many links and required pins left unlinked.
+        Empty when all is well.
+    """
+    found: list[Diagnostic] = []
+    for node in doc.nodes.values():
+        found.extend(check_params(node))
+
+    # Only links that are fine on their own count towards a pin's links, so
+    # one bad link is not reported a second time as "too many links".
+    counts: dict[tuple[str, str], list[Link]] = {}
+    for link in doc.links:
+        problem = _link_problem(doc, link)
+        if problem is not None:
+            found.append(problem)
+        else:
+            counts.setdefault((link.dst, link.dst_pin), []).append(link)
+    for node in doc.nodes.values():
+        cls = node_type_of(node)
+        if cls is None:
+            continue
+        for spec in cls.inputs(node.params):
+            linked = counts.get((node.id, spec.name), [])
+            if not spec.multi and len(linked) > 1:
+                sources = ", ".join(f"'{k.src_ref}'" for k in linked)
+                found.append(Diagnostic(f"pin '{spec.name}' takes one link, but has {len(linked)}: from {sources}",
+                                        node=node.id, node_type=node.type, pin=spec.name))
+            if not spec.optional and not linked:
+                found.append(Diagnostic(f"required input pin '{spec.name}' ({spec.type}) is not linked",
+                                        node=node.id, node_type=node.type, pin=spec.name))
+    return found
+
+
+def raise_for(diagnostics: list[Diagnostic]) -> None:
+    """Raise GraphFormatError holding every error among ``diagnostics`` (warnings pass).
+
+    The summary is the only error's message, or how many there are.
+    """
+    errors = [d for d in diagnostics if d.severity == "error"]
+    if errors:
+        summary = errors[0].format() if len(errors) == 1 else f"{len(errors)} problems in the graph"
+        raise GraphFormatError(summary, errors)
