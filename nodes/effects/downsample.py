@@ -1,0 +1,158 @@
+"""The ``downsample`` effect node: a box-filtered copy of a texture at a smaller size.
+
+Glow and bloom blur a reduced copy of the image (thesis 2.3: 1/2 to 1/4 of
+the size with bilinear filtering), which makes the same Gaussian reach
+further for a fraction of the reads. The macro expands into one 2D pass, one
+``function`` node and the smaller texture; the GLSL works out the reduction
+from the two sizes, so it needs to know neither.
+
+No OpenGL, no document and no GUI here: the expansion is plain dicts.
+"""
+
+from __future__ import annotations
+
+from codegen.ir import TEXTURE_FORMATS
+from nodes.glsl_types import CHANNEL_TYPES
+from nodes.macros import Expansion, MacroType
+from nodes.registry import ParamSpec, PinSpec, register
+from nodes.textures import format_kind, parse_size
+
+COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
+FILTERS = ("box", "bilinear")
+SWIZZLES = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}
+
+
+def box_body(src: str, uv: str, result: str = "sum") -> list[str]:
+    """GLSL statements that average, into ``vec4 result``, the texels of ``src`` under this pixel.
+
+    The ratio of the source's size to this pass's viewport is the footprint
+    of one output pixel in source texels; bilinear taps two texels apart,
+    each placed where four texels meet, read that footprint with a quarter
+    of the fetches. For a 2x reduction it is one tap, for 4x four taps (16
+    texels); for equal sizes it is a plain copy.
+    """
+    return [
+        f"    vec2 src_size = vec2(textureSize({src}, 0));",
+        "    vec2 src_texel = 1.0 / src_size;",
+        "    // source texels per output pixel, from the pass's own one-texel steps",
+        "    vec2 ratio = src_size * vec2(tex_offset_hor.x, tex_offset_vert.y);",
+        "    ivec2 taps = max(ivec2(ceil(ratio * 0.5 - 0.01)), ivec2(1));",
+        f"    vec4 {result} = vec4(0.0);",
+        "    for (int y = 0; y < taps.y; ++y) {",
+        "        for (int x = 0; x < taps.x; ++x) {",
+        "            vec2 offset = vec2(float(2 * x - (taps.x - 1)), float(2 * y - (taps.y - 1)));",
+        f"            {result} += texture({src}, {uv} + offset * src_texel);",
+        "        }",
+        "    }",
+        f"    {result} /= float(taps.x * taps.y);",
+    ]
+
+
+def downsample_function(name: str, channels: int = 4, filter: str = "box") -> str:
+    """GLSL of ``T name(sampler2D src, vec2 uv)``: the reduced texel at ``uv``.
+
+    Parameters
+    ----------
+    name : str
+        The GLSL function name.
+    channels : int
+        Channels of the target texture (1 to 4); picks ``T``.
+    filter : str
+        ``"box"`` averages every source texel under the pixel;
+        ``"bilinear"`` takes one bilinear tap (cheaper; skips texels
+        beyond a 2x reduction).
+
+    Example
+    -------
+    >>> print(downsample_function("shrink", 3, "bilinear"))
+    vec3 shrink(sampler2D src, vec2 uv)
+    {
+        return texture(src, uv).rgb;
+    }
+    """
+    t = CHANNEL_TYPES[channels]
+    swz = SWIZZLES[channels]
+    lines = [f"{t} {name}(sampler2D src, vec2 uv)", "{"]
+    if filter == "bilinear":
+        lines.append(f"    return texture(src, uv){swz};")
+    else:
+        lines += box_body("src", "uv")
+        lines.append(f"    return sum{swz};")
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def check_color_format(params: dict, key: str = "format") -> list[str]:
+    """A problem message when ``params[key]`` is not a colour texture format."""
+    fmt = params.get(key)
+    if fmt not in COLOR_FORMATS:
+        return [f"{key} must be a colour format ({', '.join(COLOR_FORMATS)}), got {fmt!r}"]
+    return []
+
+
+def check_size(params: dict, key: str = "size") -> list[str]:
+    """A problem message when ``params[key]`` is not a texture size."""
+    try:
+        parse_size(params.get(key))
+    except ValueError as exc:
+        return [f"{key}: {exc}"]
+    return []
+
+
+def add_pass(exp: Expansion, pass_id: str, code: str, target: str, target_params: dict,
+             semantics: str = "post", defaults: dict | None = None, output_value: bool = True) -> str:
+    """Add a 2D pass that writes the value of one function into a new texture.
+
+    Adds nodes ``pass_id`` (pass2d), ``pass_id + "_fn"`` (function with
+    ``code``), ``pass_id + "_out"`` (output) and ``target`` (texture with
+    ``target_params``), linked pass -> output <- function, output -> texture.
+    Returns the function node's id, whose parameter pins the caller links.
+    """
+    fn_id = f"{pass_id}_fn"
+    out_id = f"{pass_id}_out"
+    exp.nodes[pass_id] = {"type": "pass2d", "params": {"semantics": semantics}}
+    exp.nodes[fn_id] = {"type": "function", "params": {"code": code, "defaults": dict(defaults or {"uv": "texcoord"})}}
+    exp.nodes[out_id] = {"type": "output", "params": {}}
+    exp.nodes[target] = {"type": "texture", "params": dict(target_params)}
+    exp.links += [
+        (f"{pass_id}.outputs", f"{out_id}.pass"),
+        (f"{fn_id}.result", f"{out_id}.value"),
+        (f"{out_id}.target", f"{target}.write"),
+    ]
+    return fn_id
+
+
+@register
+class Downsample(MacroType):
+    """A smaller, box-filtered copy of a texture (one 2D pass)."""
+
+    type_name = "downsample"
+    category = "effects"
+    doc = "Reduces a texture to a smaller size with a box filter: one 2D pass and the smaller texture."
+    params = (
+        ParamSpec("size", "size", {"scale": 0.5}, doc="size of the result: {\"scale\": s} of the viewport or [w, h]"),
+        ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
+        ParamSpec("filter", "enum", "box", choices=FILTERS,
+                  doc="box: average every texel under the pixel; bilinear: one bilinear tap"),
+        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+    )
+    input_pins = (PinSpec("image", "texture", optional=False, doc="the texture to reduce"),)
+    output_pins = (PinSpec("read", "texture", multi=True, doc="the reduced texture (named after this node)"),)
+
+    @classmethod
+    def check(cls, params: dict) -> list[str]:
+        problems = check_color_format(params) + check_size(params)
+        if params.get("filter") not in FILTERS:
+            problems.append(f"filter must be one of {', '.join(FILTERS)}, got {params.get('filter')!r}")
+        return problems
+
+    @classmethod
+    def expand(cls, node_id: str, params: dict) -> Expansion:
+        p = cls.resolved_params(params)
+        channels = TEXTURE_FORMATS[p["format"]][0]
+        exp = Expansion()
+        fn = add_pass(exp, f"{node_id}_pass", downsample_function(f"{node_id}_reduce", channels, p["filter"]),
+                      node_id, {"format": p["format"], "size": p["size"]}, p["semantics"])
+        exp.input_map["image"] = [f"{fn}.src"]
+        exp.output_map["read"] = f"{node_id}.read"
+        return exp
