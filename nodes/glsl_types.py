@@ -29,6 +29,14 @@ _ARRAY = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*(\d+)\s*\]\Z")
 CHANNEL_TYPES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 
 
+PRECISIONS = ("lowp", "mediump", "highp", "precise")
+
+
+def strip_precision(text: str) -> str:
+    """A type without precision words: ``"highp vec2"`` -> ``"vec2"``."""
+    return " ".join(w for w in text.split() if w not in PRECISIONS)
+
+
 def parse_type(text: str) -> tuple[str, int]:
     """Split a type such as ``"float[8]"`` into ``("float", 8)``; scalars give array 0.
 

@@ -222,12 +222,12 @@ class Function(NodeType):
         spec = cls.signature(params)
         if spec is None:
             return ()
-        return tuple(PinSpec(p.name, p.type, doc=f"parameter {p.name} of {spec.name}()") for p in spec.params)
+        return tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()") for p in spec.params)
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
         spec = cls.signature(params)
-        rtype = spec.return_type if spec is not None else "void"
+        rtype = glsl_types.strip_precision(spec.return_type) if spec is not None else "void"
         return (PinSpec("result", rtype, multi=True, doc="the function's value, or the function itself for a pass"),)
 
     @classmethod

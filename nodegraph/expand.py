@@ -1,0 +1,126 @@
+"""Macro expansion: replace every macro node (``role == "macro"``) by the primitives it stands for.
+
+Works on a copy of the document, so the user's graph (and the editor showing
+it) never changes; everything after this step (scheduling, lowering) sees
+primitive nodes only. Macros may expand into other macros; expansion repeats
+until none is left, with a bound so a macro that expands into itself is an
+error rather than a hang. No OpenGL, no GUI and no code generation here.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import nodes  # noqa: F401  (registers the node types)
+from codegen.errors import Diagnostic, GraphFormatError
+from nodegraph.document import Document, Link, Node
+from nodes.registry import get_type
+
+MAX_DEPTH = 16
+
+
+def copy_document(doc: Document) -> Document:
+    """A deep copy of ``doc``'s content (nodes, links, settings, path), with fresh signals."""
+    out = Document(doc.name, doc.description, copy.deepcopy(doc.settings))
+    out.path = doc.path
+    for node in doc.nodes.values():
+        out.nodes[node.id] = node.copy()
+    out.links = list(doc.links)
+    return out
+
+
+def _is_macro(node: Node) -> bool:
+    try:
+        return get_type(node.type, node=node.id).role == "macro"
+    except GraphFormatError:
+        return False  # unknown types are reported by the checks, not here
+
+
+def expand_macros(doc: Document) -> Document:
+    """A copy of ``doc`` with every macro node replaced by primitive nodes.
+
+    Links into a macro's input pins are moved to the inner pins of its
+    ``input_map``; links from its output pins now leave from the inner pin of
+    its ``output_map``.
+
+    Parameters
+    ----------
+    doc : Document
+        The graph; it is not changed.
+
+    Returns
+    -------
+    Document
+        The expanded copy (``doc`` itself when it has no macros is never
+        returned: the result is always a copy).
+
+    Raises
+    ------
+    GraphFormatError
+        An expansion creates a node id that already exists, names an inner
+        pin of a node it did not create, leaves a linked macro pin unmapped,
+        or macros keep expanding past ``MAX_DEPTH`` rounds.
+    """
+    out = copy_document(doc)
+    for depth in range(MAX_DEPTH + 1):
+        macros = [n for n in out.nodes.values() if _is_macro(n)]
+        if not macros:
+            return out
+        if depth == MAX_DEPTH:
+            ids = ", ".join(sorted(n.id for n in macros))
+            raise GraphFormatError(f"macros still expanding after {MAX_DEPTH} rounds (left: {ids}); "
+                                   f"does a macro expand into itself?", node=macros[0].id)
+        for node in sorted(macros, key=lambda n: n.id):
+            _expand_one(out, node)
+    return out  # pragma: no cover - the loop always returns or raises
+
+
+def _expand_one(doc: Document, node: Node) -> None:
+    mtype = get_type(node.type, node=node.id)
+    params = mtype.resolved_params(node.params)
+    problems = mtype.check(params)
+    if problems:
+        raise GraphFormatError(f"node '{node.id}' ({node.type}): {problems[0]}",
+                               [Diagnostic(p, node=node.id, node_type=node.type) for p in problems])
+    new_nodes, inner_links, input_map, output_map = mtype.expand(node.id, params)
+
+    def fail(message: str) -> GraphFormatError:
+        return GraphFormatError(f"macro node '{node.id}' ({node.type}): {message}",
+                                [Diagnostic(message, node=node.id, node_type=node.type)])
+
+    outer_in = [k for k in doc.links if k.dst == node.id]
+    outer_out = [k for k in doc.links if k.src == node.id]
+    doc.links = [k for k in doc.links if node.id not in (k.src, k.dst)]
+    del doc.nodes[node.id]
+    for nid, spec in new_nodes.items():
+        if nid in doc.nodes:
+            raise fail(f"its expansion creates node '{nid}', but the graph already has a node with that id; "
+                       f"rename one of them")
+        doc.nodes[nid] = Node(nid, spec["type"], copy.deepcopy(spec.get("params", {})), tuple(node.pos))
+
+    def inner(ref: str) -> tuple[str, str]:
+        nid, pin = ref.split(".")
+        if nid not in new_nodes:
+            raise fail(f"its expansion refers to '{ref}', a node it did not create")
+        return nid, pin
+
+    added: list[Link] = []
+    for a, b in inner_links:
+        (sn, sp), (dn, dp) = inner(a), inner(b)
+        added.append(Link(sn, sp, dn, dp))
+    for link in outer_in:
+        targets = input_map.get(link.dst_pin)
+        if not targets:
+            raise fail(f"pin '{link.dst_pin}' is linked (from '{link.src_ref}') but leads nowhere inside the macro")
+        for ref in targets:
+            dn, dp = inner(ref)
+            added.append(Link(link.src, link.src_pin, dn, dp))
+    for link in outer_out:
+        ref = output_map.get(link.src_pin)
+        if not ref:
+            raise fail(f"pin '{link.src_pin}' is linked (to '{link.dst_ref}') but leads nowhere inside the macro")
+        sn, sp = inner(ref)
+        added.append(Link(sn, sp, link.dst, link.dst_pin))
+    for link in added:
+        if link not in doc.links:
+            doc.links.append(link)
