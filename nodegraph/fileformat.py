@@ -52,7 +52,7 @@ SCHEMA_PATH = Path(__file__).with_name("schema.json")
 TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
 NODE_KEYS = ("type", "pos", "params")
 LINK_KEYS = ("from", "to")
-SETTINGS_KEYS = ("size", "glsl")
+SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths")
 
 # Containers of scalars are written on one line when this short, so that
 # positions, sizes and links diff as one line each.
@@ -223,6 +223,11 @@ def _read_settings(settings, bad) -> dict:
                 out["glsl"] = value
             else:
                 bad(f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {json.dumps(value)}")
+        elif key == "allow_outside_paths":
+            if isinstance(value, bool):
+                out[key] = value
+            else:
+                bad(f"settings 'allow_outside_paths' must be true or false, got {json.dumps(value)}")
     return out
 
 

@@ -1,6 +1,6 @@
 """Scheduling: which passes run, in which order, and how long each texture lives.
 
-From a document of primitive nodes (macros already expanded) this builds a
+From a document (its macros expanded first, on a copy) this builds a
 networkx dependency graph of passes and textures, culls the passes nothing
 shown depends on, orders the rest with a deterministic topological sort and
 computes each rendered texture's lifetime for the renderer's aliasing.
@@ -105,9 +105,10 @@ def schedule(doc: Document) -> Schedule:
     Parameters
     ----------
     doc : Document
-        A graph of primitive nodes (macros expanded), ideally already passed
-        through :func:`nodegraph.checks.check_document`; nodes of unknown
-        types are ignored here.
+        The graph, ideally already passed through
+        :func:`nodegraph.checks.check_document`; nodes of unknown types are
+        ignored here. Macro nodes are expanded first, on a copy, so the ids
+        in the result are those of the expanded graph.
 
     Returns
     -------
@@ -131,6 +132,11 @@ def schedule(doc: Document) -> Schedule:
     (['shadow_pass', 'surface'], [], (0, 1))
     """
     roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
+    if "macro" in roles.values():
+        from nodegraph.expand import expand_macros  # only graphs with macros need it
+
+        doc = expand_macros(doc)
+        roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
     params = {nid: _resolved(n) for nid, n in doc.nodes.items() if roles[nid] is not None}
     pass_ids = [nid for nid, r in roles.items() if r == "pass"]
     texture_ids = [nid for nid, r in roles.items() if r == "texture"]
