@@ -1,0 +1,256 @@
+"""Reading GLSL snippets: a function's signature, and the identifiers a snippet uses.
+
+The node layer gives every ``function`` node's code to :func:`parse_function`
+to learn its name, return type and parameters (one input pin per parameter);
+the validator and the generator use it to check varyings' ``tout_``/``tin_``
+functions, and :func:`identifiers` to find which built-in names a snippet uses
+(whole words, comments ignored).
+
+This is a small scanner, not a GLSL compiler: it understands comments,
+qualifiers, arrays and signatures over several lines, and checks that the code
+is exactly one function with balanced braces. It never runs a compiler and
+imports no OpenGL.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+from codegen.errors import CodegenError, Diagnostic
+from codegen.ir import FunctionSpec, Param
+
+_PARAM_QUALIFIERS = ("const", "in", "out", "inout")
+_PRECISIONS = ("lowp", "mediump", "highp")
+# words that can start a statement or declaration but never a function's return type
+_NOT_TYPES = frozenset(
+    "return else case default do if for while switch break continue discard uniform in out inout "
+    "const layout struct attribute varying flat smooth centroid invariant precision buffer".split()
+)
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_ARRAY = r"(?:\s*\[\s*[A-Za-z0-9_]*\s*\])?"
+_SIGNATURE = re.compile(
+    r"\s*(?P<ret>(?:(?:lowp|mediump|highp|precise)\s+)*[A-Za-z_][A-Za-z0-9_]*" + _ARRAY + r")"
+    r"\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*\("
+)
+_PARAM = re.compile(
+    r"\s*(?P<quals>(?:(?:const|in|out|inout|lowp|mediump|highp|precise)\s+)*)"
+    r"(?P<type>[A-Za-z_][A-Za-z0-9_]*)(?P<tarr>" + _ARRAY + r")"
+    r"(?:\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)(?P<narr>" + _ARRAY + r"))?\s*\Z"
+)
+
+
+def strip_comments(code: str) -> str:
+    """Return ``code`` with every comment replaced by spaces, newlines kept.
+
+    Offsets and line numbers of the result match the input, so a position
+    found in the stripped text is a position in the original.
+
+    Examples
+    --------
+    >>> strip_comments("a; // b\\nc /* d */;")
+    'a;     \\nc        ;'
+    """
+    out = []
+    i, n = 0, len(code)
+    while i < n:
+        if code.startswith("//", i):
+            end = code.find("\n", i)
+            end = n if end < 0 else end
+            out.append(" " * (end - i))
+            i = end
+        elif code.startswith("/*", i):
+            end = code.find("*/", i + 2)
+            end = n if end < 0 else end + 2
+            out.append(re.sub(r"[^\n]", " ", code[i:end]))
+            i = end
+        else:
+            nxt = min((j for j in (code.find("//", i), code.find("/*", i)) if j >= 0), default=n)
+            out.append(code[i:nxt])
+            i = nxt
+    return "".join(out)
+
+
+@lru_cache(maxsize=4096)
+def identifiers(code: str) -> frozenset[str]:
+    """Every identifier (whole word) that ``code`` uses outside comments.
+
+    Member names after a dot are left out (``material.diffuse`` uses
+    ``material``, not ``diffuse``), so a swizzle or field never looks like a
+    use of a built-in of the same name.
+    """
+    text = strip_comments(code)
+    found = set()
+    for m in _IDENT.finditer(text):
+        start = m.start()
+        j = start - 1
+        while j >= 0 and text[j] in " \t\r\n":
+            j -= 1
+        if j >= 0 and text[j] == ".":
+            continue
+        if start > 0 and text[start - 1].isdigit():
+            continue  # a literal suffix such as the 'u' of 1u or the 'e5' of 1e5
+        found.add(m.group())
+    return frozenset(found)
+
+
+def _error(message: str, node: str | None, line: int | None = None) -> CodegenError:
+    return CodegenError(message, [Diagnostic(message, node=node, line=line)])
+
+
+def _line_of(text: str, offset: int) -> int:
+    return text.count("\n", 0, offset) + 1
+
+
+def _excerpt(text: str, offset: int) -> str:
+    line = text[offset:].lstrip().split("\n", 1)[0].strip()
+    return line if len(line) <= 60 else line[:57] + "..."
+
+
+def _match_close(text: str, start: int, open_ch: str, close_ch: str) -> int:
+    """Index of the bracket closing the one at ``start``, or -1."""
+    depth = 0
+    for i in range(start, len(text)):
+        ch = text[i]
+        if ch == open_ch:
+            depth += 1
+        elif ch == close_ch:
+            depth -= 1
+            if depth == 0:
+                return i
+    return -1
+
+
+def _normalise_array(text: str) -> str:
+    return re.sub(r"\s+", "", text)
+
+
+def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
+    body = text.strip()
+    if body in ("", "void"):
+        return ()
+    params = []
+    for index, chunk in enumerate(body.split(","), start=1):
+        m = _PARAM.match(chunk)
+        if m is None:
+            raise _error(
+                f"{where}: cannot read parameter {index} '{' '.join(chunk.split())}': "
+                f"expected '[const] [in|out|inout] TYPE NAME'", origin or None, line)
+        quals = m.group("quals").split()
+        if m.group("name") is None:
+            raise _error(
+                f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no name; "
+                f"every parameter needs one", origin or None, line)
+        type_name = m.group("type")
+        if type_name in _PARAM_QUALIFIERS + _PRECISIONS or type_name == "void":
+            raise _error(
+                f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no type", origin or None, line)
+        precision = [q for q in quals if q in _PRECISIONS]
+        qualifier = " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")
+        array = _normalise_array(m.group("tarr") or "") + _normalise_array(m.group("narr") or "")
+        full_type = " ".join(precision + [type_name + array])
+        params.append(Param(type=full_type, name=m.group("name"), qualifier=qualifier))
+    names = [p.name for p in params]
+    for name in names:
+        if names.count(name) > 1:
+            raise _error(f"{where}: two parameters are named '{name}'", origin or None, line)
+    return tuple(params)
+
+
+def parse_function(code: str, origin: str = "", stage: str = "fragment", priority: int = 0) -> FunctionSpec:
+    """Read one whole GLSL function and return it as a :class:`~codegen.ir.FunctionSpec`.
+
+    Parameters
+    ----------
+    code : str
+        The function's source: ``TYPE NAME(PARAMS) { BODY }``, with comments
+        anywhere, qualifiers (``const``, ``in``, ``out``, ``inout``,
+        precision), arrays (``float w[5]`` or ``float[5] w``) and a signature
+        over several lines.
+    origin : str
+        Id of the node the code belongs to, named in errors.
+    stage, priority : str, int
+        Copied into the result.
+
+    Returns
+    -------
+    FunctionSpec
+        ``code`` unchanged; parameters with the precision in ``type`` and an
+        array size moved onto the type (``float[5]``).
+
+    Raises
+    ------
+    CodegenError
+        When the code is empty, is not a function, is only a prototype, has
+        unbalanced braces or holds more than one function. The diagnostic
+        names ``origin`` and the line inside ``code``.
+
+    Examples
+    --------
+    >>> f = parse_function("vec3 tint(in vec3 c, float k) { return c * k; }", "tint_fn")
+    >>> f.name, f.return_type, f.prototype
+    ('tint', 'vec3', 'vec3 tint(in vec3 c, float k);')
+    """
+    return _parse_cached(code.replace("\r\n", "\n"), origin, stage, priority)
+
+
+@lru_cache(maxsize=4096)
+def _parse_cached(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
+    where = f"function of node '{origin}'" if origin else "function"
+    node = origin or None
+    text = strip_comments(code)
+    if not text.strip():
+        raise _error(
+            f"{where}: the code is empty; expected one GLSL function such as 'float f() {{ return 1.0; }}'", node)
+    first = len(text) - len(text.lstrip())
+    if text[first] == "#":
+        raise _error(
+            f"{where}: the code must be exactly one function; preprocessor line "
+            f"'{_excerpt(text, first)}' before it is not allowed", node, _line_of(text, first))
+    m = _SIGNATURE.match(text)
+    if m is None:
+        raise _error(
+            f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found '{_excerpt(text, first)}'", node, _line_of(text, first))
+    base_type = re.sub(r"\[.*", "", m.group("ret").split()[-1])
+    if base_type in _NOT_TYPES:
+        raise _error(
+            f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found the statement "
+            f"'{_excerpt(text, first)}'", node, _line_of(text, first))
+    name = m.group("name")
+    where = f"function '{name}' of node '{origin}'" if origin else f"function '{name}'"
+    sig_line = _line_of(text, m.start("name"))
+    ret = " ".join(m.group("ret").split())
+    ret = re.sub(r"\s*\[\s*", "[", re.sub(r"\s*\]", "]", ret))
+    open_paren = m.end() - 1
+    close_paren = _match_close(text, open_paren, "(", ")")
+    if close_paren < 0:
+        raise _error(f"{where}: the parameter list has no closing ')'", node, sig_line)
+    params = _parse_params(text[open_paren + 1:close_paren], where, origin, sig_line)
+    rest = close_paren + 1
+    while rest < len(text) and text[rest].isspace():
+        rest += 1
+    if rest >= len(text) or text[rest] != "{":
+        found = "';'" if rest < len(text) and text[rest] == ";" else (
+            f"'{_excerpt(text, rest)}'" if rest < len(text) else "the end of the code")
+        raise _error(
+            f"{where}: expected the function body '{{ ... }}' after the parameters, found {found}",
+            node, _line_of(text, min(rest, len(text) - 1)))
+    close_brace = _match_close(text, rest, "{", "}")
+    if close_brace < 0:
+        raise _error(
+            f"{where}: the body has no closing '}}' (unbalanced braces)", node, _line_of(text, rest))
+    tail = close_brace + 1
+    extra = text[tail:]
+    if extra.strip():
+        at = tail + len(extra) - len(extra.lstrip())
+        raise _error(
+            f"{where}: the code must be exactly one function, but more follows its closing '}}': "
+            f"'{_excerpt(text, at)}' (one function per node)", node, _line_of(text, at))
+    return FunctionSpec(name=name, code=code, return_type=ret, params=params, stage=stage,
+                        priority=priority, origin=origin)
+
+
+def signature_line(code: str) -> int:
+    """1-based line of ``code`` holding the function's name (1 when it cannot be found)."""
+    m = _SIGNATURE.match(strip_comments(code.replace("\r\n", "\n")))
+    return _line_of(code, m.start("name")) if m else 1

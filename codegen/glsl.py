@@ -1,0 +1,562 @@
+"""The GLSL generator: one pass of the IR in, a vertex and a fragment shader out.
+
+The layout and every name follow docs/generated-glsl.md, the contract with the
+renderer and with the people who write GLSL inside graphs. Sections come in
+the thesis's order; user functions are prototyped before any body, so they may
+call each other; built-in uniforms are declared only in the stages whose code
+uses them; every line records the node it came from (:class:`LineOrigin`), so
+a compiler error can be shown on the node and the line of its own code.
+
+The same pass always gives the same bytes: everything is emitted in the order
+of the IR's tuples or of fixed tables, never of a set or a clock.
+
+Pure text: no OpenGL, no files, no GUI.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+from codegen import names
+from codegen.errors import CodegenError
+from codegen.functions import identifiers, parse_function, signature_line
+from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
+from codegen.linemap import LineOrigin, PassSource, ShaderSource
+from codegen.validate import errors_of, validate_effect, validate_pass
+
+__all__ = [
+    "GLSL_TARGETS", "LineOrigin", "ShaderSource", "PassSource", "generate_pass", "generate_effect", "version_line",
+]
+
+GLSL_TARGETS = ("330", "410", "420", "450", "300es")
+
+_VERSION_LINES = {
+    "330": ("#version 330 core",),
+    "410": ("#version 410 core",),
+    "420": ("#version 420 core",),
+    "450": ("#version 450 core",),
+    "300es": ("#version 300 es", "precision highp float;", "precision highp int;", "precision highp sampler2D;"),
+}
+
+_BUILTIN_NOTES = {
+    "model_matrix": "model -> world",
+    "view_matrix": "world -> view",
+    "projection_matrix": "view -> clip",
+    "mv_matrix": "view_matrix * model_matrix",
+    "mvp_matrix": "projection_matrix * mv_matrix",
+    "normal_matrix": "inverse transpose of the model matrix",
+    "camera_position": "in the pass's space",
+    "time": "seconds since the start",
+    "frame": "frame number, from 0",
+    "resolution": "viewport in pixels",
+    "tex_offset_hor": "vec2(1 / width, 0): one texel to the right",
+    "tex_offset_vert": "vec2(0, 1 / height): one texel up",
+}
+
+_ATTRIBUTE_TRANSFORMS = {
+    # (world space, view space) expressions for the vertex stage
+    "position": ("(model_matrix * vec4(position, 1.0)).xyz", "(mv_matrix * vec4(position, 1.0)).xyz"),
+    "normal": ("normalize(normal_matrix * normal)", "normalize(normal_matrix * normal)"),
+    "tangent": ("vec4(normalize(normal_matrix * tangent.xyz), tangent.w)",
+                "vec4(normalize(normal_matrix * tangent.xyz), tangent.w)"),
+    "texcoord": ("texcoord", "texcoord"),
+    "color": ("color", "color"),
+}
+
+_FRAGMENT_GLOBALS = {
+    # how the fragment stage sets each attribute's global from its interpolated input
+    "position": "vs_position",
+    "normal": "normalize(vs_normal)",
+    "tangent": "vec4(normalize(vs_tangent.xyz), vs_tangent.w)",
+    "texcoord": "vs_texcoord",
+    "color": "vs_color",
+}
+
+_LIGHTS_BLOCK = """\
+struct Light {
+    vec3 position;               // offset 0, in the pass's space
+    int type;                    // 0 directional, 1 point, 2 spot
+    vec3 direction;              // 16: from the light into the scene, normalised
+    int enabled;                 // 1 on, 0 off
+    vec3 intensity;              // 32: rgb
+    float spot_cutoff;           // 44: cosine of the cone's half angle
+    float spot_exponent;         // 48
+    float constant_attenuation;  // 52
+    float linear_attenuation;    // 56
+    float quadratic_attenuation; // 60: 64 bytes in all
+};
+layout(std140) uniform LightBlock {
+    Light lights[{N}];
+};
+uniform int light_count;         // lights actually filled, <= {N}"""
+
+_MATERIAL_BLOCK = """\
+layout(std140) uniform MaterialBlock {
+    vec3 ambient;  float alpha;               // offsets 0, 12
+    vec3 diffuse;  float shininess;           // 16, 28
+    vec3 specular; float shininess_strength;  // 32, 44
+    vec3 emissive; uint flags;                // 48, 60: bits 24-31 mark the textures
+} material;"""
+
+
+class _Writer:
+    """Lines of one shader with the origin of each."""
+
+    def __init__(self, stage: str) -> None:
+        self.stage = stage
+        self.lines: list[str] = []
+        self.origins: list[LineOrigin | None] = []
+
+    def line(self, text: str = "", origin: LineOrigin | None = None) -> None:
+        self.lines.append(text.rstrip())
+        self.origins.append(origin)
+
+    def section(self, title: str) -> None:
+        if self.lines and self.lines[-1]:
+            self.line()
+        self.line(f"// ---- {title} ----")
+
+    def block(self, text: str, origin: LineOrigin | None = None) -> None:
+        for raw in text.split("\n"):
+            self.line(raw, origin)
+
+    def code(self, code: str, node: str | None, part: str = "", indent: str = "") -> None:
+        """User code, dedented and re-indented, each line mapped to its line in the node's code."""
+        lines = code.replace("\r\n", "\n").split("\n")
+        first = 0
+        while first < len(lines) and not lines[first].strip():
+            first += 1
+        last = len(lines)
+        while last > first and not lines[last - 1].strip():
+            last -= 1
+        body = textwrap.dedent("\n".join(lines[first:last])).split("\n") if last > first else []
+        for offset, text in enumerate(body):
+            origin = LineOrigin(node, first + offset + 1, part) if node else None
+            self.line(f"{indent}{text}" if text.strip() else "", origin)
+
+    def result(self) -> ShaderSource:
+        return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
+
+
+def version_line(target: str) -> str:
+    """The ``#version`` line of a target (``"330"`` -> ``"#version 330 core"``)."""
+    _check_target(target)
+    return _VERSION_LINES[target][0]
+
+
+def _check_target(target: str) -> None:
+    if target not in GLSL_TARGETS:
+        raise CodegenError(f"unknown GLSL target '{target}': expected one of {', '.join(GLSL_TARGETS)}")
+
+
+def _comment_text(text: str) -> str:
+    """Text safe inside a ``//`` comment on one line (GLSL 3.30 allows ASCII only)."""
+    flat = " ".join(text.split())
+    return "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in flat)
+
+
+def _output_type(channels: int) -> str:
+    return {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}[channels]
+
+
+def _node(origin: str, p: Pass) -> str | None:
+    return origin or p.origin or None
+
+
+def _at(node: str | None, line: int | None = None, part: str = "") -> LineOrigin | None:
+    return LineOrigin(node, line, part) if node else None
+
+
+def _unique(items):
+    """Items in order with exact repeats dropped (a uniform listed twice is one uniform)."""
+    seen = []
+    for item in items:
+        if item not in seen:
+            seen.append(item)
+    return seen
+
+
+class _PassGenerator:
+    def __init__(self, p: Pass, target: str, effect_name: str) -> None:
+        self.p = p
+        self.target = target
+        self.effect_name = effect_name
+        self.attrs = [a for a in ATTRIBUTES if a in p.attributes] if p.kind == "3d" else []
+        self.uniforms = _unique(p.uniforms)
+        self.varyings: list[VaryingSpec] = _unique(p.varyings)
+        self.functions: list[FunctionSpec] = _unique(p.functions)
+
+    # ---- shared pieces -------------------------------------------------------------------------
+
+    def header(self, w: _Writer) -> None:
+        for text in _VERSION_LINES[self.target]:
+            w.line(text)
+        p = self.p
+        node = f" (node {p.origin})" if p.origin and p.origin != p.name else ""
+        effect = f" of effect '{_comment_text(self.effect_name)}'" if self.effect_name else ""
+        w.line(f"// {w.stage} shader of {p.kind.upper()} pass '{p.name}'{node}{effect}")
+        w.line("// generated by passgraph from the effect's graph: edit the graph, not this file")
+
+    def stage_functions(self, stage: str) -> list[FunctionSpec]:
+        return [f for f in self.functions if f.stage in (stage, "both")]
+
+    def user_code(self, stage: str) -> list[str]:
+        """Every user snippet compiled in ``stage`` (for the whole-word scans)."""
+        codes = [f.code for f in self.stage_functions(stage)]
+        if stage == "vertex":
+            codes += [v.vertex_code for v in self.varyings]
+        else:
+            codes += [v.fragment_code for v in self.varyings if v.fragment_code]
+            codes += [o.code for o in self.p.outputs]
+        return codes
+
+    def builtins_used(self, texts: list[str]) -> list[str]:
+        used = set().union(*(identifiers(t) for t in texts)) if texts else set()
+        return [name for name in names.BUILTIN_UNIFORMS if name in used]
+
+    def uniforms_section(self, w: _Writer, stage: str, texts: list[str]) -> None:
+        builtins = self.builtins_used(texts)
+        user = [u for u in self.uniforms if u.stage in (stage, "both")]
+        if not builtins and not user:
+            return
+        w.section("uniforms")
+        lines = []
+        for b in builtins:
+            note = _BUILTIN_NOTES[b]
+            if b == "normal_matrix" and self.p.space == "view":
+                note = "inverse transpose of mv_matrix"
+            lines.append((f"uniform {names.BUILTIN_UNIFORMS[b]} {b};", note, None))
+        for u in user:
+            node = _node(u.origin, self.p)
+            array = f"[{u.array}]" if u.array else ""
+            note = f"node {node}" if node else ""
+            if u.source:
+                note += f"{', ' if note else ''}set from {u.source.node}.{u.source.pin}"
+            lines.append((f"uniform {u.type} {u.name}{array};", note, _at(node)))
+        width = max(len(decl) for decl, _, _ in lines)
+        for decl, note, origin in lines:
+            w.line(f"{decl:<{width}}  // {note}" if note else decl, origin)
+
+    def samplers_section(self, w: _Writer, stage: str) -> None:
+        inputs = []
+        for i in self.p.inputs:
+            if i.stage in (stage, "both") and all(i.texture.name != j.texture.name for j in inputs):
+                inputs.append(i)
+        if not inputs:
+            return
+        w.section("input textures")
+        for i in inputs:
+            t = i.texture
+            node = _node(i.origin or t.origin, self.p)
+            what = "depth" if t.is_depth else t.format
+            note = f"  // {what}" + (f", node {node}" if node else "")
+            w.line(f"uniform sampler2D {t.name};{note}", _at(node))
+
+    def lights_section(self, w: _Writer) -> None:
+        w.section(f"lights ({self.p.lights})")
+        w.block(_LIGHTS_BLOCK.replace("{N}", str(self.p.lights)))
+
+    def functions_section(self, w: _Writer, fns: list[FunctionSpec], accessors: list[str] | None = None) -> None:
+        if fns:
+            w.section("function prototypes")
+            for f in fns:
+                node = _node(f.origin, self.p)
+                parsed = parse_function(f.code, node or "")
+                w.line(parsed.prototype, _at(node, signature_line(f.code)))
+        if accessors:
+            self.accessors_section(w, accessors)
+        if fns:
+            w.section("functions")
+            for k, f in enumerate(fns):
+                if k:
+                    w.line()
+                node = _node(f.origin, self.p)
+                w.line(f"// function '{f.name}'" + (f" (node {node})" if node else ""), _at(node))
+                w.code(f.code, node)
+
+    # ---- vertex stage ----------------------------------------------------------------------------
+
+    def vertex(self) -> ShaderSource:
+        p = self.p
+        w = _Writer("vertex")
+        self.header(w)
+        main = self.vertex_main()
+        fns = self.stage_functions("vertex")
+        texts = self.user_code("vertex") + [main]
+        if p.kind == "3d":
+            w.section("vertex inputs")
+            w.line("in vec3 position;")
+            for a in self.attrs:
+                if a != "position":
+                    w.line(f"in {names.ATTRIBUTE_TYPES[a]} {a};")
+        outs = [(names.ATTRIBUTE_TYPES[a], f"vs_{a}", None) for a in self.attrs]
+        if p.kind == "2d":
+            outs.append(("vec2", "vs_texcoord", None))
+        outs += [(v.type, f"vs_{v.name}", v) for v in self.varyings]
+        if outs:
+            w.section("interpolated outputs")
+            for type_name, name, v in outs:
+                self.interface_line(w, "out", type_name, name, v)
+        self.uniforms_section(w, "vertex", texts)
+        used = set().union(*(identifiers(t) for t in self.user_code("vertex")))
+        if p.lights > 0 and used & {"lights", "light_count"}:
+            self.lights_section(w)
+        self.samplers_section(w, "vertex")
+        self.functions_section(w, fns)
+        if self.varyings:
+            w.section("varying transforms")
+            for k, v in enumerate(self.varyings):
+                if k:
+                    w.line()
+                node = _node(v.origin, p)
+                w.line(f"// varying '{v.name}', vertex transform" + (f" (node {node})" if node else ""), _at(node))
+                w.code(v.vertex_code, node, "vertex")
+        w.section("main")
+        w.block(main)
+        for k, v in enumerate(self.varyings):
+            # the varying lines of main belong to their nodes: a type mismatch there is theirs
+            w.origins[len(w.origins) - len(self.varyings) - 1 + k] = _at(_node(v.origin, p))
+        return w.result()
+
+    def interface_line(self, w: _Writer, direction: str, type_name: str, name: str, v: VaryingSpec | None) -> None:
+        if v is None:
+            w.line(f"{direction} {type_name} {name};")
+            return
+        node = _node(v.origin, self.p)
+        flat = "flat " if v.flat else ""
+        w.line(f"{flat}{direction} {type_name} {name};" + (f"  // varying '{v.name}', node {node}" if node else ""),
+               _at(node))
+
+    def vertex_main(self) -> str:
+        p = self.p
+        body = []
+        if p.kind == "3d":
+            body.append("gl_Position = mvp_matrix * vec4(position, 1.0);")
+            space = 0 if p.space == "world" else 1
+            for a in self.attrs:
+                body.append(f"vs_{a} = {_ATTRIBUTE_TRANSFORMS[a][space]};")
+        else:
+            body += [
+                "// one triangle covering the viewport: vertex 0 at (-1, -1), 1 at (3, -1), 2 at (-1, 3)",
+                "vec2 corner = vec2(float((gl_VertexID & 1) << 2), float((gl_VertexID & 2) << 1));",
+                "gl_Position = vec4(corner - 1.0, 0.0, 1.0);",
+                "vs_texcoord = 0.5 * corner;",
+            ]
+        for v in self.varyings:
+            body.append(f"vs_{v.name} = tout_{v.name}();")
+        return "void main()\n{\n" + "\n".join(f"    {line}" for line in body) + "\n}"
+
+    # ---- fragment stage --------------------------------------------------------------------------
+
+    def accessors_used(self) -> list[str]:
+        if not self.p.materials:
+            return []
+        used = set().union(*(identifiers(t) for t in self.user_code("fragment")))
+        return [a for a in names.MATERIAL_ACCESSORS if a in used]
+
+    def accessor_code(self, name: str) -> str:
+        kind = name[len("get_"):]
+        ret = names.MATERIAL_ACCESSORS[name]
+        has_uv = "texcoord" in self.attrs
+        if name == "get_normal":
+            if not (has_uv and "tangent" in self.attrs):
+                return "vec3 get_normal()\n{\n    return normal;\n}"
+            bit = names.MATERIAL_FLAG_BIT["normal"]
+            return (
+                "vec3 get_normal()\n{\n"
+                f"    if ((material.flags & (1u << {bit})) == 0u)\n"
+                "        return normal;\n"
+                "    // tangent space (tangent, bitangent, normal) -> the pass's space\n"
+                "    vec3 t = normalize(tangent.xyz - normal * dot(normal, tangent.xyz));\n"
+                "    vec3 b = cross(normal, t) * tangent.w;\n"
+                "    vec3 n = texture(material_normal_map, texcoord).xyz * 2.0 - 1.0;\n"
+                "    return normalize(mat3(t, b, normal) * n);\n"
+                "}"
+            )
+        field = kind
+        if not has_uv:
+            return f"{ret} {name}()\n{{\n    return material.{field};\n}}"
+        bit = names.MATERIAL_FLAG_BIT[kind]
+        swizzle = ".rgb" if ret == "vec3" else ".r"
+        return (
+            f"{ret} {name}()\n{{\n"
+            f"    {ret} value = material.{field};\n"
+            f"    if ((material.flags & (1u << {bit})) != 0u)\n"
+            f"        value *= texture(material_{kind}_map, texcoord){swizzle};\n"
+            "    return value;\n"
+            "}"
+        )
+
+    def accessors_section(self, w: _Writer, accessors: list[str]) -> None:
+        w.section("material accessors")
+        for k, a in enumerate(accessors):
+            if k:
+                w.line()
+            w.block(self.accessor_code(a))
+
+    def fragment_main(self) -> str:
+        p = self.p
+        body = []
+        if p.kind == "3d":
+            for a in self.attrs:
+                body.append(f"{a} = {_FRAGMENT_GLOBALS[a]};")
+        else:
+            body.append("texcoord = vs_texcoord;")
+        for v in self.varyings:
+            value = f"tin_{v.name}(vs_{v.name})" if v.fragment_code else f"vs_{v.name}"
+            body.append(f"{v.name} = {value};")
+        return "\n".join(body)
+
+    def fragment(self) -> ShaderSource:
+        p = self.p
+        w = _Writer("fragment")
+        self.header(w)
+        fns = self.stage_functions("fragment")
+        accessors = self.accessors_used()
+        accessor_texts = [self.accessor_code(a) for a in accessors]
+        main_head = self.fragment_main()
+        texts = self.user_code("fragment") + accessor_texts + [main_head]
+        ins = [(names.ATTRIBUTE_TYPES[a], a, None) for a in self.attrs]
+        if p.kind == "2d":
+            ins.append(("vec2", "texcoord", None))
+        ins += [(v.type, v.name, v) for v in self.varyings]
+        if ins:
+            w.section("interpolated inputs")
+            for type_name, name, v in ins:
+                self.interface_line(w, "in", type_name, f"vs_{name}", v)
+            w.section("interpolated values, set at the top of main")
+            for type_name, name, v in ins:
+                node = _node(v.origin, p) if v is not None else None
+                w.line(f"{type_name} {name};", _at(node))
+        self.uniforms_section(w, "fragment", texts)
+        if p.lights > 0:
+            self.lights_section(w)
+        if p.materials:
+            w.section("material")
+            w.block(_MATERIAL_BLOCK)
+            used = set().union(*(identifiers(t) for t in texts))
+            for s in names.MATERIAL_SAMPLERS:
+                if s in used:
+                    w.line(f"uniform sampler2D {s};")
+        self.samplers_section(w, "fragment")
+        if p.outputs:
+            w.section("outputs")
+            for loc, o in enumerate(p.outputs):
+                t = o.texture
+                node = _node(o.origin or t.origin, p)
+                note = f"  // {t.format}" + (f", node {node}" if node else "")
+                w.line(f"layout(location = {loc}) out {_output_type(t.channels)} {t.name};{note}", _at(node))
+        self.functions_section(w, fns, accessors)
+        tins = [v for v in self.varyings if v.fragment_code]
+        if tins:
+            w.section("varying transforms")
+            for k, v in enumerate(tins):
+                if k:
+                    w.line()
+                node = _node(v.origin, p)
+                w.line(f"// varying '{v.name}', fragment transform" + (f" (node {node})" if node else ""),
+                       _at(node))
+                w.code(v.fragment_code, node, "fragment")
+        w.section("main")
+        w.line("void main()")
+        w.line("{")
+        if not p.outputs:
+            w.line("    // no colour outputs: the pass writes depth only")
+        for k, text in enumerate(main_head.split("\n") if main_head else []):
+            v_index = k - (len(self.attrs) if p.kind == "3d" else 1)
+            node = _node(self.varyings[v_index].origin, p) if v_index >= 0 else None
+            w.line(f"    {text}", _at(node))
+        several = len(p.outputs) > 1
+        for o in p.outputs:
+            t = o.texture
+            node = _node(o.origin or t.origin, p)
+            w.line()
+            w.line(f"    // output '{t.name}'" + (f" (node {node})" if node else ""), _at(node))
+            if several:
+                w.line("    {", _at(node))
+                w.code(o.code, node, indent="        ")
+                w.line("    }", _at(node))
+            else:
+                w.code(o.code, node, indent="    ")
+        w.line("}")
+        return w.result()
+
+
+def generate_pass(p: Pass, target: str = "330", effect_name: str = "") -> PassSource:
+    """Generate the vertex and fragment shaders of one pass.
+
+    Parameters
+    ----------
+    p : Pass
+        The pass; it is validated first (:func:`codegen.validate.validate_pass`).
+    target : str
+        One of :data:`GLSL_TARGETS`.
+    effect_name : str
+        Named in the header comment.
+
+    Returns
+    -------
+    PassSource
+        Both shaders with a line map: ``source.fragment.origin_of(n)`` is
+        the node (and line of its code) behind line ``n``.
+
+    Raises
+    ------
+    CodegenError
+        When validation finds errors (name collisions, reserved names, code
+        that does not parse...), with every diagnostic, or for an unknown
+        target.
+
+    Examples
+    --------
+    A 2D pass reading ``scene_color`` and writing ``blurred`` gives a
+    fragment shader that ends::
+
+        // ---- main ----
+        void main()
+        {
+            texcoord = vs_texcoord;
+
+            // output 'blurred' (node blur_out)
+            blurred = vec4(blur(scene_color), 1.0);
+        }
+    """
+    _check_target(target)
+    problems = errors_of(validate_pass(p))
+    if problems:
+        raise CodegenError(_summary(f"pass '{p.name}'", problems), problems)
+    return _generate(p, target, effect_name)
+
+
+def _generate(p: Pass, target: str, effect_name: str) -> PassSource:
+    gen = _PassGenerator(p, target, effect_name)
+    return PassSource(p.name, gen.vertex(), gen.fragment())
+
+
+def _summary(where: str, problems) -> str:
+    more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+    return f"cannot generate GLSL for {where}: {problems[0].format()}{more}"
+
+
+def generate_effect(effect: Effect, target: str | None = None) -> list[PassSource]:
+    """Generate the shaders of every pass of ``effect``, in pass order.
+
+    Parameters
+    ----------
+    effect : Effect
+        The effect; it is validated as a whole first, so one error report
+        lists the problems of every pass.
+    target : str, optional
+        One of :data:`GLSL_TARGETS`; None means ``effect.glsl``.
+
+    Raises
+    ------
+    CodegenError
+        With the diagnostics of every pass when any has an error.
+    """
+    target = effect.glsl if target is None else target
+    _check_target(target)
+    problems = errors_of(validate_effect(effect))
+    if problems:
+        raise CodegenError(_summary(f"effect '{effect.name}'", problems), problems)
+    return [_generate(p, target, effect.name) for p in effect.passes]
