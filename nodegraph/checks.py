@@ -20,7 +20,7 @@ import json
 import math
 
 import nodes  # noqa: F401  (registers the built-in node types)
-from codegen.errors import Diagnostic, GraphFormatError
+from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
 from nodes.registry import NodeType, ParamSpec
@@ -178,16 +178,21 @@ def _pin_names(specs) -> str:
 
 def _link_problem(doc: Document, link: Link) -> Diagnostic | None:
     """What is wrong with one link on its own (not counting other links)."""
+    found = _link_problem_kind(doc, link)
+    return None if found is None else found[0]
+
+
+def _link_problem_kind(doc: Document, link: Link) -> tuple[Diagnostic, type[PassgraphError]] | None:
     for nid in (link.src, link.dst):
         if nid not in doc.nodes:
-            return Diagnostic(f"link {link} names missing node '{nid}'", node=nid)
+            return Diagnostic(f"link {link} names missing node '{nid}'", node=nid), GraphFormatError
     src, dst = doc.nodes[link.src], doc.nodes[link.dst]
     src_t, dst_t = node_type_of(src), node_type_of(dst)
     if src_t is None or dst_t is None:
         return None  # the node itself is reported as having an unknown type
     if link.src == link.dst:
         return Diagnostic(f"link {link} joins node '{src.id}' to itself", node=src.id, node_type=src.type,
-                          pin=link.dst_pin)
+                          pin=link.dst_pin), GraphFormatError
 
     src_outputs = src_t.outputs(src.params)
     if not any(p.name == link.src_pin for p in src_outputs):
@@ -198,7 +203,7 @@ def _link_problem(doc: Document, link: Link) -> Diagnostic | None:
         else:
             message = (f"node '{src.id}' ({src.type}) has no output pin '{link.src_pin}'; "
                        f"its output pins are: {_pin_names(src_outputs)}")
-        return Diagnostic(message, node=src.id, node_type=src.type, pin=link.src_pin)
+        return Diagnostic(message, node=src.id, node_type=src.type, pin=link.src_pin), GraphFormatError
 
     dst_inputs = dst_t.inputs(dst.params)
     if not any(p.name == link.dst_pin for p in dst_inputs):
@@ -209,11 +214,11 @@ def _link_problem(doc: Document, link: Link) -> Diagnostic | None:
         else:
             message = (f"node '{dst.id}' ({dst.type}) has no input pin '{link.dst_pin}'; "
                        f"its input pins are: {_pin_names(dst_inputs)}")
-        return Diagnostic(message, node=dst.id, node_type=dst.type, pin=link.dst_pin)
+        return Diagnostic(message, node=dst.id, node_type=dst.type, pin=link.dst_pin), GraphFormatError
 
     why = pins.link_problem(src, link.src_pin, dst, link.dst_pin)
     if why:
-        return Diagnostic(why, node=dst.id, node_type=dst.type, pin=link.dst_pin)
+        return Diagnostic(why, node=dst.id, node_type=dst.type, pin=link.dst_pin), PinTypeError
     return None
 
 
@@ -257,6 +262,22 @@ def check_link(doc: Document, link: Link) -> Diagnostic | None:
             return Diagnostic(f"pin '{link.dst_pin}' of node '{dst.id}' takes one link and already has one "
                               f"from '{existing[0].src_ref}'", node=dst.id, node_type=dst.type, pin=link.dst_pin)
     return None
+
+
+def link_error(doc: Document, link: Link) -> PassgraphError | None:
+    """:func:`check_link`'s reason as an exception to raise, or None.
+
+    :class:`codegen.errors.PinTypeError` when the pin types do not fit,
+    :class:`codegen.errors.GraphFormatError` for every other reason.
+    """
+    found = _link_problem_kind(doc, link)
+    if found is None:
+        problem = check_link(doc, link)
+        if problem is None:
+            return None
+        found = (problem, GraphFormatError)
+    diag, cls = found
+    return cls(diag.format(), [diag])
 
 
 def check_document(doc: Document) -> list[Diagnostic]:

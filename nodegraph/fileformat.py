@@ -423,7 +423,7 @@ def to_data(doc: Document) -> dict:
     for node_id, node in doc.nodes.items():
         entry: dict = {"type": node.type}
         if node.params:
-            entry["params"] = {k: _jsonable(v, node_id, k) for k, v in node.params.items()}
+            entry["params"] = {k: jsonable(v, node_id, k) for k, v in node.params.items()}
         if tuple(node.pos) != (0.0, 0.0):
             entry["pos"] = [_plain_number(v) for v in node.pos]
         nodes[node_id] = entry
@@ -431,7 +431,7 @@ def to_data(doc: Document) -> dict:
         "passgraph": FORMAT_VERSION,
         "name": doc.name,
         "description": doc.description,
-        "settings": {k: _jsonable(v, None, f"settings.{k}") for k, v in doc.settings.items()},
+        "settings": {k: jsonable(v, None, f"settings.{k}") for k, v in doc.settings.items()},
         "nodes": nodes,
         "links": [{"from": k.src_ref, "to": k.dst_ref} for k in doc.links],
     }
@@ -531,7 +531,15 @@ def _plain_number(value):
     return int(value) if value.is_integer() and abs(value) < 2**53 else value
 
 
-def _jsonable(value, node, key):
+def jsonable(value, node=None, key=""):
+    """``value`` as plain JSON data: tuples and numpy values become lists and numbers.
+
+    Raises
+    ------
+    GraphFormatError
+        A value JSON cannot hold (NaN, a set, an object...), naming ``node``
+        and the parameter ``key``.
+    """
     if isinstance(value, bool) or value is None or isinstance(value, (str, int)):
         return value
     if isinstance(value, float):
@@ -539,17 +547,17 @@ def _jsonable(value, node, key):
             raise GraphFormatError(f"parameter '{key}' is {value}, which JSON cannot hold", node=node)
         return value
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v, node, key) for v in value]
+        return [jsonable(v, node, key) for v in value]
     if isinstance(value, dict):
         out = {}
         for k, v in value.items():
             if not isinstance(k, str):
                 raise GraphFormatError(f"parameter '{key}' has the non-string key {k!r}", node=node)
-            out[k] = _jsonable(v, node, key)
+            out[k] = jsonable(v, node, key)
         return out
     # numpy scalars and arrays: keep their values, not their types
     if callable(getattr(value, "tolist", None)):
-        return _jsonable(value.tolist(), node, key)
+        return jsonable(value.tolist(), node, key)
     raise GraphFormatError(f"parameter '{key}' holds {type(value).__name__}, which JSON cannot hold", node=node)
 
 

@@ -1,0 +1,478 @@
+"""The ``passgraph`` command line: compile, validate, render, combine, edit, demo.
+
+Each command is a function taking the parsed arguments and returning the
+exit status: 0 when all is well, 1 for problems in the input (printed as
+``FILE: node 'ID' (TYPE): error: MESSAGE``, one a line, on stderr), 2 for
+wrong usage (argparse's own status). Bad input never prints a traceback: every
+:class:`codegen.errors.PassgraphError` becomes diagnostics and every
+``OSError`` on a file one line naming it.
+
+``compile`` and ``validate`` need no OpenGL: the renderer (moderngl), the
+effect combiner and the editor (Dear PyGui) are imported inside the commands
+that use them, never at the top of this module.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from pathlib import Path
+
+from codegen.errors import Diagnostic, PassgraphError
+from nodegraph import fileformat
+from nodegraph.checks import check_document
+from nodegraph.document import Document
+from nodegraph.examples import example_path
+
+GLSL_TARGETS = fileformat.GLSL_TARGETS
+DEFAULT_EXAMPLE = "shadow_mapping"
+
+
+# ---------------------------------------------------------------------------
+# printing problems
+
+def _fill_types(diagnostics, doc: Document | None) -> list[Diagnostic]:
+    out = []
+    for d in diagnostics:
+        if doc is not None and d.node_type is None and d.node in doc.nodes:
+            d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
+        out.append(d)
+    return out
+
+
+def _report(file: str, diagnostics, doc: Document | None = None) -> int:
+    """Print diagnostics on stderr; return 1 when one of them is an error."""
+    status = 0
+    for d in _fill_types(diagnostics, doc):
+        print(d.format(file), file=sys.stderr)
+        if d.severity == "error":
+            status = 1
+    return status
+
+
+def _os_error(exc: OSError, file=None) -> int:
+    name = file or exc.filename or "?"
+    reason = exc.strerror or str(exc)
+    print(f"{name}: error: {reason}", file=sys.stderr)
+    return 1
+
+
+def _load(path: str) -> Document:
+    return fileformat.load(path)
+
+
+def _compile(path: str, target: str | None, doc: Document | None = None):
+    """Load, check and compile one graph; raise PassgraphError for its problems.
+
+    Returns ``(doc, result)``.
+    """
+    from nodegraph.compiler import compile_document  # the lowering and the GLSL generator
+
+    if doc is None:
+        doc = _load(path)
+    problems = check_document(doc)
+    if any(d.severity == "error" for d in problems):
+        raise PassgraphError(f"{len(problems)} problems in {path}", problems)
+    result = compile_document(doc, target=target)
+    return doc, result
+
+
+# ---------------------------------------------------------------------------
+# the plan written beside the shaders
+
+def _size(size) -> object:
+    if size.width is not None:
+        return [size.width, size.height]
+    if size.scale == 1.0:
+        return "viewport"
+    return {"scale": size.scale}
+
+
+def _plain(value):
+    """Dataclasses, tuples and IR sizes as JSON data."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        if type(value).__name__ == "Size":
+            return _size(value)
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+def _texture(tex) -> dict:
+    return {"name": tex.name, "kind": tex.kind, "format": tex.format, "size": _size(tex.size),
+            "samples": tex.samples, "semantic": tex.semantic, "image": tex.image, "origin": tex.origin}
+
+
+def build_plan(effect, sources, culled=(), lifetimes=None, target: str = "330") -> dict:
+    """The content of ``plan.json``: what a renderer needs to run the shaders.
+
+    Parameters
+    ----------
+    effect : codegen.ir.Effect
+        The compiled effect.
+    sources : list
+        One ``PassSource`` per pass (``name``, ``vertex.text``, ``fragment.text``).
+    culled : sequence of str
+        Passes dropped because nothing shown depends on them.
+    lifetimes : dict, optional
+        Texture -> (first writer, last reader) pass indices; defaults to
+        ``effect.lifetimes``.
+    target : str
+        The GLSL target the shaders were generated for.
+
+    Returns
+    -------
+    dict
+        ``passes`` in order, each with its files, kind, semantics, render
+        state, inputs and outputs (with formats and sizes), depth target,
+        uniforms and their sources; ``culled``; ``lifetimes``; ``screen``.
+    """
+    files = {s.name: s for s in sources}
+    passes = []
+    for index, p in enumerate(effect.passes):
+        entry = {
+            "index": index,
+            "name": p.name,
+            "origin": p.origin,
+            "kind": p.kind,
+            "semantics": p.semantics,
+            "vertex": f"{p.name}.vert" if p.name in files else None,
+            "fragment": f"{p.name}.frag" if p.name in files else None,
+            "state": _plain(p.state),
+            "camera": p.camera.id if p.camera is not None else None,
+            "scene": p.scene.id if p.scene is not None else None,
+            "lights": p.lights,
+            "materials": p.materials,
+            "attributes": list(p.attributes),
+            "space": p.space,
+            "viewport": _size(p.viewport),
+            "inputs": [{**_texture(i.texture), "stage": i.stage} for i in p.inputs],
+            "outputs": [{**_texture(o.texture), "location": n, "blend": _plain(o.blend),
+                         "color_mask": list(o.color_mask), "origin": o.origin}
+                        for n, o in enumerate(p.outputs)],
+            "depth": _texture(p.depth) if p.depth is not None else None,
+            "uniforms": [{"name": u.name, "type": u.type, "array": u.array, "stage": u.stage,
+                          "value": _plain(u.value),
+                          "source": {"node": u.source.node, "pin": u.source.pin} if u.source else None,
+                          "origin": u.origin}
+                         for u in p.uniforms],
+            "varyings": [{"name": v.name, "type": v.type, "flat": v.flat, "origin": v.origin} for v in p.varyings],
+            "functions": [{"name": f.name, "stage": f.stage, "priority": f.priority, "origin": f.origin}
+                          for f in p.functions],
+            "after": list(p.after),
+        }
+        passes.append(entry)
+    lifetimes = effect.lifetimes if lifetimes is None else lifetimes
+    return {
+        "graph": effect.name,
+        "glsl": target,
+        "size": list(effect.size),
+        "screen": effect.screen,
+        "passes": passes,
+        "culled": list(culled or effect.culled),
+        "lifetimes": {k: list(v) for k, v in sorted(lifetimes.items())},
+        "textures": {name: _texture(t) for name, t in sorted(effect.textures.items())},
+    }
+
+
+def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for s in sources:
+        for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
+            path = out_dir / f"{s.name}.{suffix}"
+            path.write_text(stage.text, encoding="utf-8")
+            written.append(path)
+    plan_path = out_dir / "plan.json"
+    plan_path.write_text(json.dumps(plan, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    written.append(plan_path)
+    return written
+
+
+def _print_sources(sources, header: str) -> None:
+    print(f"// {header}")
+    for s in sources:
+        for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
+            print(f"// ===== {s.name}.{suffix} =====")
+            text = stage.text
+            print(text, end="" if text.endswith("\n") else "\n")
+
+
+# ---------------------------------------------------------------------------
+# commands
+
+def cmd_compile(args) -> int:
+    """``passgraph compile GRAPH [-o DIR] [--glsl T]``."""
+    doc = None
+    try:
+        doc = _load(args.graph)
+        doc, result = _compile(args.graph, args.glsl, doc)
+    except PassgraphError as exc:
+        return _report(args.graph, exc.diagnostics, doc)
+    except OSError as exc:
+        return _os_error(exc, args.graph)
+    status = _report(args.graph, result.diagnostics, doc)
+    if status:
+        return status
+    target = args.glsl or result.effect.glsl
+    plan = build_plan(result.effect, result.sources, result.schedule.culled if result.schedule else (),
+                      None, target)
+    if args.output:
+        try:
+            written = _write_outputs(Path(args.output), result.sources, plan)
+        except OSError as exc:
+            return _os_error(exc)
+        culled = f", culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
+        print(f"{args.graph}: {len(result.sources)} passes{culled}; wrote {len(written)} files to {args.output}")
+    else:
+        culled = f"; culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
+        order = ", ".join(p["name"] for p in plan["passes"])
+        _print_sources(result.sources, f"{args.graph}: GLSL {target}, passes in order: {order}{culled}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation."""
+    status = 0
+    for path in args.graphs:
+        doc = None
+        try:
+            doc = _load(path)
+            doc, result = _compile(path, None, doc)
+        except PassgraphError as exc:
+            status = max(status, _report(path, exc.diagnostics, doc))
+            continue
+        except OSError as exc:
+            status = max(status, _os_error(exc, path))
+            continue
+        if _report(path, result.diagnostics, doc):
+            status = 1
+            continue
+        culled = f", {len(result.schedule.culled)} culled" if result.schedule and result.schedule.culled else ""
+        print(f"{path}: ok ({len(result.effect.passes)} passes{culled})")
+    return status
+
+
+def _apply_scene(doc: Document, scene_file: str) -> None:
+    """Show ``scene_file`` instead of the models of every scene node (on this copy only)."""
+    source = str(Path(scene_file).resolve())
+    if not Path(source).is_file():
+        raise FileNotFoundError(2, "no such file", scene_file)
+    for node in doc.nodes.values():
+        if node.type == "scene":
+            node.params["models"] = [{"source": source}]
+
+
+def _graph_or_default(graph: str | None) -> str:
+    return str(example_path(DEFAULT_EXAMPLE)) if graph is None else graph
+
+
+def cmd_render(args) -> int:
+    """``passgraph render [GRAPH] [-o out.png] [--size WxH] [--scene FILE] [--frames N] [--time T] [--profile]``."""
+    try:
+        graph = _graph_or_default(args.graph)
+    except PassgraphError as exc:
+        return _report("passgraph", exc.diagnostics)
+    output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
+    doc = None
+    try:
+        doc = _load(graph)
+        if args.scene:
+            _apply_scene(doc, args.scene)
+        doc, result = _compile(graph, None, doc)
+        if _report(graph, result.diagnostics, doc):
+            return 1
+        import renderer  # moderngl: only this command and demo need it
+
+        output.parent.mkdir(parents=True, exist_ok=True)
+        size = args.size or tuple(result.effect.size)
+        timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
+                                      profile=args.profile, base_dir=Path(graph).resolve().parent)
+    except PassgraphError as exc:
+        return _report(graph, exc.diagnostics, doc)
+    except OSError as exc:
+        return _os_error(exc)
+    if args.profile and timings:
+        _print_profile(timings)
+    print(f"wrote {output}")
+    return 0
+
+
+def _print_profile(timings) -> None:
+    items = timings.items() if isinstance(timings, dict) else getattr(timings, "passes", {}).items() \
+        if isinstance(getattr(timings, "passes", None), dict) else None
+    if items is None:
+        print(timings)
+        return
+    for name, value in items:
+        print(f"{name:<24} {value:8.3f} ms" if isinstance(value, (int, float)) else f"{name:<24} {value}")
+
+
+def cmd_combine(args) -> int:
+    """``passgraph combine GRAPH GRAPH... [-o DIR] [--render out.png]``."""
+    effects, docs = [], []
+    for path in args.graphs:
+        doc = None
+        try:
+            doc = _load(path)
+            doc, result = _compile(path, args.glsl, doc)
+        except PassgraphError as exc:
+            return _report(path, exc.diagnostics, doc)
+        except OSError as exc:
+            return _os_error(exc, path)
+        if _report(path, result.diagnostics, doc):
+            return 1
+        effects.append(result.effect)
+        docs.append(doc)
+    label = " + ".join(args.graphs)
+    try:
+        from codegen.combine import combine_effects, format_log
+
+        effect, log = combine_effects(effects)
+        print(format_log(log))
+        if args.output:
+            from codegen.glsl import generate_effect
+
+            sources = generate_effect(effect, target=args.glsl)
+            written = _write_outputs(Path(args.output), sources, build_plan(effect, sources, target=args.glsl or effect.glsl))
+            print(f"{label}: {len(effect.passes)} passes; wrote {len(written)} files to {args.output}")
+        if args.render:
+            import renderer
+
+            out = Path(args.render)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            renderer.render_png(effect, out, size=tuple(effect.size), frames=1, time=0.0, profile=False,
+                                base_dir=Path(args.graphs[0]).resolve().parent)
+            print(f"wrote {out}")
+    except PassgraphError as exc:
+        return _report(label, exc.diagnostics)
+    except OSError as exc:
+        return _os_error(exc)
+    return 0
+
+
+def cmd_edit(args) -> int:
+    """``passgraph edit [GRAPH]``: the Dear PyGui editor."""
+    if args.graph is not None and not Path(args.graph).is_file():
+        print(f"{args.graph}: error: no such file", file=sys.stderr)
+        return 1
+    try:
+        from nodegraph.editor.app import run
+
+        status = run(args.graph)
+    except PassgraphError as exc:
+        return _report(args.graph or "passgraph", exc.diagnostics)
+    except OSError as exc:
+        return _os_error(exc)
+    return int(status or 0)
+
+
+def cmd_demo(args) -> int:
+    """``passgraph demo``: the editor on the shadow-mapping example, or a PNG of it without a display."""
+    try:
+        graph = str(example_path(DEFAULT_EXAMPLE))
+    except PassgraphError as exc:
+        return _report("passgraph", exc.diagnostics)
+    if os.environ.get("DISPLAY"):
+        return cmd_edit(argparse.Namespace(graph=graph))
+    print("no display: rendering the example instead of opening the editor")
+    return cmd_render(argparse.Namespace(graph=graph, output=str(Path("out") / f"{DEFAULT_EXAMPLE}.png"),
+                                         size=None, scene=None, frames=1, time=0.0, profile=False))
+
+
+# ---------------------------------------------------------------------------
+# arguments
+
+def _size_arg(text: str) -> tuple[int, int]:
+    try:
+        w, h = text.lower().split("x")
+        size = (int(w), int(h))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, like 800x600, got {text!r}") from None
+    if min(size) < 1 or max(size) > 16384:
+        raise argparse.ArgumentTypeError(f"size must be from 1x1 to 16384x16384, got {text!r}")
+    return size
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expects a whole number of at least 1, got {text!r}")
+    return n
+
+
+def _seconds(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expects a time in seconds, got {text!r}") from None
+
+
+def make_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``passgraph`` (exposed for the docs and tests)."""
+    parser = argparse.ArgumentParser(
+        prog="passgraph",
+        description="Multi-pass rendering effects as node graphs: compile them to GLSL, check, render, combine, edit.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("compile", help="GLSL per pass + plan.json (no OpenGL needed)",
+                       description="Write PASS.vert and PASS.frag for each live pass and plan.json into DIR, "
+                                   "or print the shaders when no DIR is given.")
+    p.add_argument("graph", metavar="GRAPH")
+    p.add_argument("-o", "--output", metavar="DIR", help="folder to write the shaders and plan.json into")
+    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graph's settings.glsl)")
+    p.set_defaults(func=cmd_compile)
+
+    p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
+    p.add_argument("graphs", metavar="GRAPH", nargs="+")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("render", help="render a graph to a PNG (headless OpenGL)")
+    p.add_argument("graph", metavar="GRAPH", nargs="?", help=f"default: examples/{DEFAULT_EXAMPLE}.json")
+    p.add_argument("-o", "--output", metavar="PNG", help="image to write (default: out/GRAPH.png)")
+    p.add_argument("--size", type=_size_arg, metavar="WxH", help="image size (default: the graph's settings.size)")
+    p.add_argument("--scene", metavar="FILE", help="a model file (OBJ, glTF/GLB, PLY, STL, OFF) to show instead of the graph's scene")
+    p.add_argument("--frames", type=_positive, default=1, metavar="N", help="frames to render before saving (default 1)")
+    p.add_argument("--time", type=_seconds, default=0.0, metavar="T", help="value of the 'time' uniform in seconds")
+    p.add_argument("--profile", action="store_true", help="print the GPU time of each pass")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("combine", help="merge several effects into one and print the merge log")
+    p.add_argument("graphs", metavar="GRAPH", nargs="+")
+    p.add_argument("-o", "--output", metavar="DIR", help="write the combined shaders and plan.json here")
+    p.add_argument("--render", metavar="PNG", help="render the combined effect to this image")
+    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target")
+    p.set_defaults(func=cmd_combine)
+
+    p = sub.add_parser("edit", help="the node editor")
+    p.add_argument("graph", metavar="GRAPH", nargs="?")
+    p.set_defaults(func=cmd_edit)
+
+    p = sub.add_parser("demo", help="the editor on the shadow-mapping example (a PNG of it without a display)")
+    p.set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run ``passgraph`` with ``argv`` (default: the process's arguments); return the exit status."""
+    parser = make_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command == "combine" and len(args.graphs) < 2:
+            parser.error("combine needs at least two graphs")
+    except SystemExit as exc:  # usage errors (2) and --help (0) end here, not in the caller
+        return exc.code if isinstance(exc.code, int) else 2
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
