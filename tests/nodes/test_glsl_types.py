@@ -1,0 +1,51 @@
+"""GLSL type names, literals and the implicit conversions of value links."""
+
+from __future__ import annotations
+
+import pytest
+
+from nodes import glsl_types as g
+
+
+def test_parse_type_splits_arrays_and_refuses_unknown_types():
+    assert g.parse_type("float[8]") == ("float", 8)
+    assert g.parse_type("mat4") == ("mat4", 0)
+    with pytest.raises(ValueError, match="'colour' is not a GLSL value type"):
+        g.parse_type("colour")
+    with pytest.raises(ValueError, match="at least 1"):
+        g.parse_type("vec2[0]")
+
+
+@pytest.mark.parametrize("type_name, value, text", [
+    ("float", 1, "1.0"),
+    ("float", 0.25, "0.25"),
+    ("float", 1e-7, "1.0e-7"),
+    ("int", 3, "3"),
+    ("uint", 3, "3u"),
+    ("bool", True, "true"),
+    ("vec3", [1, 0.5, 0], "vec3(1.0, 0.5, 0.0)"),
+    ("bvec2", [True, False], "bvec2(true, false)"),
+    ("mat2", [[1, 0], [0, 1]], "mat2(1.0, 0.0, 0.0, 1.0)"),
+    ("vec2[2]", [[1, 2], [3, 4]], "vec2[2](vec2(1.0, 2.0), vec2(3.0, 4.0))"),
+])
+def test_literal_writes_glsl_of_the_type(type_name, value, text):
+    assert g.literal(type_name, value) == text
+
+
+def test_value_problem_names_the_expected_shape():
+    assert g.value_problem("vec4", [1, 2, 3]) == "a vec4 value must have 4 numbers, got 3 in [1, 2, 3]"
+    assert g.value_problem("uint", -1) == "a uint component must not be negative, got -1"
+    assert g.value_problem("float", "x") == "a float component must be a number, got 'x'"
+    assert g.value_problem("mat3", list(range(9))) is None
+
+
+def test_only_splat_and_alpha_convert_implicitly():
+    assert g.conversion("vec3", "vec3") == "same"
+    assert g.conversion("float", "vec4") == "splat"
+    assert g.conversion("vec3", "vec4") == "alpha"
+    for src, dst in [("vec4", "vec3"), ("int", "float"), ("vec2", "vec3"), ("float", "mat4"), ("vec3", "float")]:
+        assert g.conversion(src, dst) is None
+    assert g.convert("x", "float", "vec3") == "vec3(x)"
+    assert g.convert("c", "vec3", "vec4") == "vec4(c, 1.0)"
+    with pytest.raises(ValueError, match="no implicit conversion from vec4 to vec3"):
+        g.convert("c", "vec4", "vec3")
