@@ -16,14 +16,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import sys
 from pathlib import Path
 
 from codegen.errors import Diagnostic, PassgraphError
 from nodegraph import fileformat
-from nodegraph.checks import check_document
 from nodegraph.document import Document
 from nodegraph.examples import example_path
 
@@ -65,17 +63,14 @@ def _load(path: str) -> Document:
 
 
 def _compile(path: str, target: str | None, doc: Document | None = None):
-    """Load, check and compile one graph; raise PassgraphError for its problems.
+    """Load (unless given), check and compile one graph; raise PassgraphError for its problems.
 
     Returns ``(doc, result)``.
     """
-    from nodegraph.compiler import compile_document  # the lowering and the GLSL generator
+    from nodegraph.compiler import compile_document  # checks, schedule, lowering, GLSL
 
     if doc is None:
         doc = _load(path)
-    problems = check_document(doc)
-    if any(d.severity == "error" for d in problems):
-        raise PassgraphError(f"{len(problems)} problems in {path}", problems)
     result = compile_document(doc, target=target)
     return doc, result
 
@@ -174,6 +169,7 @@ def build_plan(effect, sources, culled=(), lifetimes=None, target: str = "330") 
         "glsl": target,
         "size": list(effect.size),
         "screen": effect.screen,
+        "order": [p.name for p in effect.passes],
         "passes": passes,
         "culled": list(culled or effect.culled),
         "lifetimes": {k: list(v) for k, v in sorted(lifetimes.items())},
@@ -190,7 +186,7 @@ def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
             path.write_text(stage.text, encoding="utf-8")
             written.append(path)
     plan_path = out_dir / "plan.json"
-    plan_path.write_text(json.dumps(plan, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    plan_path.write_text(fileformat.format_json(plan), encoding="utf-8")
     written.append(plan_path)
     return written
 

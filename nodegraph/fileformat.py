@@ -443,7 +443,13 @@ def dumps(doc: Document) -> str:
     Lists and objects of plain values are written on one line when short.
     ``dumps(loads(dumps(doc))) == dumps(doc)`` holds for every document.
     """
-    return _write(to_data(doc), 0) + "\n"
+    return format_json(to_data(doc))
+
+
+def format_json(data) -> str:
+    """JSON text in the graph file's style: sorted keys, two-space indent,
+    short lists and objects of plain values on one line, a trailing newline."""
+    return _write(data, 0) + "\n"
 
 
 def save(doc: Document, path=None) -> Path:

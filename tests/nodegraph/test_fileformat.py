@@ -1,0 +1,327 @@
+"""The graph file format 1: round trips, the written layout, atomic saves, and every kind of bad file."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from codegen.errors import GraphFormatError
+from nodegraph import fileformat, migrations
+from nodegraph.document import Document, Link, Node
+from nodegraph.fileformat import dumps, load, loads, save
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = sorted((ROOT / "examples").glob("*.json"))
+
+
+def _doc() -> Document:
+    doc = Document("Odd values", "unicode: é ✓, quotes \" and a\nnewline", {"size": [640, 480], "glsl": "410"})
+    doc.add_node(Node("scene", "scene", {"models": [{"source": "models/teapot.obj", "scale": 0.5}]}, (12.5, -3.25)))
+    doc.add_node(Node("fn", "function", {"code": "vec3 f(vec3 c)\n{\n    return c * 0.5;\n}", "priority": 2}))
+    doc.add_node(Node("tex", "texture", {"size": {"scale": 0.5}, "format": "rgba16f", "keep": True}, (300, 40)))
+    doc.add_node(Node("screen", "screen"))
+    doc.add_link(Link.parse("tex.read", "screen.image"))
+    return doc
+
+
+def _error(text: str) -> GraphFormatError:
+    with pytest.raises(GraphFormatError) as info:
+        loads(text)
+    return info.value
+
+
+def _graph(**top) -> str:
+    data = {"passgraph": 1, "name": "g", "nodes": {"screen": {"type": "screen"}}, "links": []}
+    data.update(top)
+    return json.dumps(data)
+
+
+# ---- round trips ----------------------------------------------------------
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
+def test_every_example_survives_load_save_load(path, tmp_path):
+    doc = load(path)
+    copy = tmp_path / path.name
+    save(doc, copy)
+    again = load(copy)
+    assert again == doc
+    assert copy.read_text(encoding="utf-8") == dumps(again)
+
+
+def test_examples_exist_to_round_trip():
+    assert {p.stem for p in EXAMPLES} >= {"shadow_mapping"}
+
+
+def test_dumps_of_loaded_text_is_byte_identical():
+    text = dumps(_doc())
+    assert dumps(loads(text)) == text
+
+
+def test_load_save_load_keeps_odd_values_exactly(tmp_path):
+    doc = _doc()
+    path = save(doc, tmp_path / "odd.json")
+    again = load(path)
+    assert again == doc
+    assert again.description == "unicode: é ✓, quotes \" and a\nnewline"
+    assert again.nodes["scene"].pos == (12.5, -3.25)
+    assert again.nodes["fn"].params["code"].splitlines()[0] == "vec3 f(vec3 c)"
+    assert again.settings == {"size": [640, 480], "glsl": "410"}
+
+
+def test_output_has_sorted_keys_two_space_indent_and_trailing_newline():
+    text = dumps(_doc())
+    assert text.endswith("}\n") and not text.endswith("\n\n")
+    top = [line.split('"')[1] for line in text.splitlines() if line.startswith('  "')]
+    assert top == sorted(top) == ["description", "links", "name", "nodes", "passgraph", "settings"]
+    assert '\n  "nodes": {\n    "fn": {\n      "params": {' in text
+    # short lists of numbers and links stay on one line, so they diff as one line
+    assert '"pos": [12.5, -3.25]' in text
+    assert '{"from": "tex.read", "to": "screen.image"}' in text
+
+
+def test_params_are_stored_as_given_without_defaults():
+    data = json.loads(dumps(_doc()))
+    assert data["nodes"]["tex"]["params"] == {"format": "rgba16f", "keep": True, "size": {"scale": 0.5}}
+    assert data["nodes"]["screen"] == {"type": "screen"}  # no params, no pos at the origin
+
+
+def test_paths_inside_a_graph_are_kept_as_written(tmp_path):
+    (tmp_path / "sub").mkdir()
+    path = save(_doc(), tmp_path / "sub" / "g.json")
+    assert load(path).nodes["scene"].params["models"][0]["source"] == "models/teapot.obj"
+
+
+def test_tuples_are_written_as_lists():
+    doc = Document("t")
+    doc.add_node(Node("light", "light", {"position": (10, 10.5, 10), "attenuation": [1, (0, 0)]}))
+    assert json.loads(dumps(doc))["nodes"]["light"]["params"] == {"position": [10, 10.5, 10], "attenuation": [1, [0, 0]]}
+    assert fileformat.jsonable((1, (2.5, 3))) == [1, [2.5, 3]]
+
+
+def test_values_json_cannot_hold_are_refused_naming_the_node():
+    doc = Document("t")
+    doc.add_node(Node("u", "uniform", {"value": float("nan")}))
+    with pytest.raises(GraphFormatError, match="parameter 'value' is nan") as info:
+        dumps(doc)
+    assert info.value.diagnostics[0].node == "u"
+
+
+# ---- saving ---------------------------------------------------------------
+
+def test_save_sets_path_and_load_sets_path(tmp_path):
+    doc = _doc()
+    written = save(doc, tmp_path / "a.json")
+    assert doc.path == written == (tmp_path / "a.json").resolve()
+    assert load(tmp_path / "a.json").path == written
+    doc.name = "renamed"
+    save(doc)  # to its own path
+    assert load(written).name == "renamed"
+
+
+def test_save_without_a_path_is_refused():
+    with pytest.raises(GraphFormatError, match="give a path"):
+        save(Document("t"))
+
+
+def test_failed_save_leaves_the_old_file_untouched(tmp_path, monkeypatch):
+    target = tmp_path / "g.json"
+    target.write_text("old content\n", encoding="utf-8")
+
+    def broken_replace(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", broken_replace)
+    with pytest.raises(OSError, match="No space left"):
+        save(_doc(), target)
+    assert target.read_text(encoding="utf-8") == "old content\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]  # no temporary file left behind
+
+
+def test_save_keeps_the_files_permissions(tmp_path):
+    target = tmp_path / "g.json"
+    target.write_text("{}", encoding="utf-8")
+    target.chmod(0o640)
+    save(_doc(), target)
+    assert target.stat().st_mode & 0o777 == 0o640
+
+
+# ---- bad files ------------------------------------------------------------
+
+def test_malformed_json_gives_line_and_column():
+    err = _error('{\n  "passgraph": 1,\n  "nodes": {,}\n}')
+    assert err.message == "malformed JSON at line 3, column 13: Expecting property name enclosed in double quotes"
+
+
+def test_duplicate_node_id_names_the_id_and_its_line():
+    err = _error('{"passgraph": 1,\n "nodes": {\n  "blur": {"type": "pass2d"},\n  "blur": {"type": "pass3d"}\n }\n}')
+    assert err.message == "duplicate node id 'blur' (line 4, column 3)"
+    assert err.diagnostics[0].node == "blur"
+
+
+def test_duplicate_keys_are_named_at_every_level():
+    assert _error('{"passgraph": 1, "name": "a", "name": "b"}').message == \
+        "duplicate top-level key 'name' (line 1, column 31)"
+    err = _error('{"passgraph": 1, "nodes": {"t": {"type": "texture", "params": {"size": [1, 1], "size": [2, 2]}}}}')
+    assert err.message.startswith("duplicate parameter 'size' (line 1, column")
+    assert err.diagnostics[0].node == "t"
+    assert _error('{"passgraph": 1, "nodes": {"t": {"type": "a", "type": "b"}}}').message.startswith(
+        "duplicate key 'type' in the node")
+    assert _error('{"passgraph": 1, "links": [{"from": "a.b", "from": "c.d"}]}').message.startswith(
+        "duplicate key 'from' in 'links.0'")
+
+
+def test_a_newer_format_is_refused_with_upgrade_advice():
+    assert _error(_graph(passgraph=2)).message == \
+        "graph format 2 is newer than this passgraph understands (1); upgrade passgraph"
+
+
+def test_the_version_field_is_required_and_an_integer():
+    assert "format version key 'passgraph' is missing" in _error('{"nodes": {}}').message
+    assert _error(_graph(passgraph="1")).message == "the format version 'passgraph' must be an integer, got \"1\""
+    assert "holds a JSON object, not a list" in _error("[]").message
+
+
+def test_unknown_keys_are_errors_at_every_level():
+    text = json.dumps({
+        "passgraph": 1, "extra": 1,
+        "settings": {"size": [8, 8], "vsync": True},
+        "nodes": {"screen": {"type": "screen", "colour": "red"}, "tex": {"type": "texture"}},
+        "links": [{"from": "tex.read", "to": "screen.image", "label": "x"}],
+    })
+    messages = [d.message for d in _error(text).diagnostics]
+    assert messages == [
+        "unknown top-level key 'extra' (known keys: passgraph, name, description, settings, nodes, links)",
+        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths)",
+        "unknown node key 'colour' (known keys: type, pos, params)",
+        "link 0: unknown link key 'label' (known keys: from, to)",
+    ]
+
+
+def test_identifiers_and_pin_references_are_checked():
+    err = _error(json.dumps({"passgraph": 1, "nodes": {"2d": {"type": "pass2d"}, "ok": {"type": "screen"}},
+                             "links": [{"from": "ok.a.b", "to": "ok.image"}, {"from": "ok.x"}]}))
+    assert [d.message for d in err.diagnostics] == [
+        "node id '2d' is not a valid identifier (letters, digits and '_', not starting with a digit)",
+        "link 0: 'from' must be a 'node.pin' reference of identifiers, got \"ok.a.b\"",
+        "link 1: missing 'to' (a 'node.pin' reference)",
+    ]
+
+
+def test_links_to_missing_nodes_and_duplicate_links_are_errors():
+    err = _error(_graph(links=[{"from": "tex.read", "to": "screen.image"},
+                               {"from": "screen.x", "to": "screen.y"}, {"from": "screen.x", "to": "screen.y"}]))
+    assert [d.message for d in err.diagnostics] == [
+        "link tex.read -> screen.image names missing node 'tex'",
+        "link 2: duplicate link screen.x -> screen.y",
+    ]
+
+
+def test_json_types_of_fields_are_checked():
+    err = _error(json.dumps({"passgraph": 1, "name": 3, "settings": {"size": [0, 10], "glsl": "460"},
+                             "nodes": {"a": {"type": "screen", "pos": [1], "params": []}}}))
+    assert [d.message for d in err.diagnostics] == [
+        "'name' must be a string, got the number 3",
+        "settings 'size' must be [width, height] in whole pixels above 0, got [0, 10]",
+        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\"",
+        "'pos' must be [x, y], got [1]",
+        "'params' must be an object, got a list",
+    ]
+
+
+def test_settings_default_and_allow_outside_paths():
+    doc = loads('{"passgraph": 1, "settings": {"allow_outside_paths": true}}')
+    assert doc.settings == {"size": [800, 600], "glsl": "330", "allow_outside_paths": True}
+    assert loads('{"passgraph": 1}').settings == {"size": [800, 600], "glsl": "330"}
+
+
+# ---- migrations -----------------------------------------------------------
+
+FORMAT0 = {
+    "passgraph": 0, "name": "old",
+    "nodes": {"tex": {"type": "texture"}, "screen": {"type": "screen"}},
+    "edges": [{"source": "tex.read", "target": "screen.image"}],
+}
+
+
+def test_format_0_edges_become_links():
+    doc = loads(json.dumps(FORMAT0))
+    assert doc.links == [Link("tex", "read", "screen", "image")]
+    assert json.loads(dumps(doc))["passgraph"] == 1
+
+
+def test_format0_to_1_leaves_its_input_alone_and_is_registered():
+    data = json.loads(json.dumps(FORMAT0))
+    out = migrations.format0_to_1(data)
+    assert data == FORMAT0
+    assert out["links"] == [{"from": "tex.read", "to": "screen.image"}] and "edges" not in out
+    assert migrations.MIGRATIONS[0] is migrations.format0_to_1
+
+
+def test_format_0_with_a_bad_edge_is_an_error():
+    bad = dict(FORMAT0, edges=[{"source": "tex.read"}])
+    assert _error(json.dumps(bad)).message == "format 0: edge 0 must be an object with exactly 'source' and 'target'"
+
+
+def test_migrations_chain_one_step_per_version(monkeypatch):
+    seen = []
+
+    def step(n):
+        def run(data):
+            seen.append(n)
+            return {**data, "passgraph": n + 1, f"step{n}": True}
+        return run
+
+    monkeypatch.setattr(migrations, "MIGRATIONS", {0: step(0), 1: step(1), 2: step(2)})
+    out = migrations.migrate({"passgraph": 0}, 0, target=3)
+    assert seen == [0, 1, 2]
+    assert out == {"passgraph": 3, "step0": True, "step1": True, "step2": True}
+
+
+def test_a_format_older_than_every_migration_is_refused():
+    assert _error(_graph(passgraph=-1)).message == \
+        "graph format -1 is too old: this passgraph reads formats 0 to 1"
+
+
+# ---- the JSON Schema ------------------------------------------------------
+
+def _validator():
+    jsonschema = pytest.importorskip("jsonschema")
+    schema = fileformat.schema()
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
+def test_examples_follow_the_schema(path):
+    errors = list(_validator().iter_errors(json.loads(path.read_text(encoding="utf-8"))))
+    assert errors == []
+
+
+def test_written_files_follow_the_schema():
+    assert list(_validator().iter_errors(json.loads(dumps(_doc())))) == []
+
+
+@pytest.mark.parametrize("text", [
+    _graph(extra=1),
+    _graph(passgraph=2),
+    _graph(nodes={"1x": {"type": "screen"}}),
+    _graph(nodes={"a": {"type": "screen", "colour": 1}}),
+    _graph(nodes={"a": {"pos": [0, 0]}}),
+    _graph(links=[{"from": "a.b.c", "to": "d.e"}]),
+    _graph(links=[{"from": "a.b", "to": "d.e", "x": 1}]),
+    _graph(settings={"glsl": "460"}),
+    _graph(settings={"size": [0, 600]}),
+], ids=["top key", "version", "node id", "node key", "no type", "pin ref", "link key", "glsl", "size"])
+def test_schema_and_loader_refuse_the_same_files(text):
+    assert list(_validator().iter_errors(json.loads(text))) != []
+    with pytest.raises(GraphFormatError):
+        loads(text)
+
+
+def test_schema_is_shipped_as_package_data():
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    assert '"*.json"' in pyproject
+    assert fileformat.SCHEMA_PATH.parent.name == "nodegraph" and fileformat.SCHEMA_PATH.is_file()
