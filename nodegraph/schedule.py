@@ -14,7 +14,10 @@ the format-1 vocabulary:
   node (a ``sampler2D`` function parameter, say) reached backwards through
   value links from its outputs' ``value`` pins and from its ``uniforms``,
   ``functions`` and ``varyings`` pins;
-* ``a.done -> b.after`` makes ``b`` follow ``a``.
+* ``a.done -> b.after`` makes ``b`` follow ``a``;
+* a pass that blends onto a texture runs after the passes that replace it,
+  and after the readers of the texture that lead to it (so a glow can read
+  the frame and add itself back onto it); other readers come after it.
 
 No OpenGL, no GUI, no code generation here, and the document is never changed.
 """
@@ -57,8 +60,11 @@ class Schedule:
         order, for every pass (culled ones too).
     graph : networkx.DiGraph
         Passes, textures and the screen node; edges ``pass -> texture``
-        (``kind="write"``), ``texture -> pass`` (``"read"``), ``pass -> pass``
-        (``"after"``) and ``texture -> screen`` (``"show"``).
+        (``kind="write"``, or ``"blend"`` when the pass blends onto it),
+        ``texture -> pass`` (``"read"``), ``pass -> pass`` (``"after"``) and
+        ``texture -> screen`` (``"show"``). It may loop through a ``"blend"``
+        edge: a pass that reads a texture and leads to a pass blending onto
+        it runs before that pass.
     screen : str or None
         Id of the texture shown by the ``screen`` node.
     kept : list of str
@@ -197,7 +203,7 @@ def schedule(doc: Document) -> Schedule:
         graph.add_node(nid, role=roles[nid], type=doc.nodes[nid].type)
     for p in pass_ids:
         for t in writes[p]:
-            graph.add_edge(p, t, kind="write")
+            graph.add_edge(p, t, kind="blend" if blends[(p, t)] else "write")
         for t in reads[p]:
             graph.add_edge(t, p, kind="read")
     for a, b in after:
@@ -217,8 +223,16 @@ def schedule(doc: Document) -> Schedule:
         p, t = self_rw[0]
         raise GraphCycleError(found[0].message if len(found) == 1 else f"{len(found)} passes read their own targets",
                               [p, t], found)
+    # A pass blending onto a texture makes a new version of it: passes that
+    # read the texture and lead to that pass read the version before it (a
+    # glow reads the frame, is blurred, and is added back onto the frame).
+    # So a loop through a blending write is no cycle, and only the graph
+    # without those edges has to be acyclic.
+    unblended = nx.DiGraph()
+    unblended.add_nodes_from(graph.nodes)
+    unblended.add_edges_from((u, v) for u, v, kind in graph.edges(data="kind") if kind != "blend")
     try:
-        edges = nx.find_cycle(graph)
+        edges = nx.find_cycle(unblended)
     except nx.NetworkXNoCycle:
         edges = None
     if edges:
@@ -259,7 +273,12 @@ def schedule(doc: Document) -> Schedule:
     order_graph = nx.DiGraph()
     order_graph.add_nodes_from(pass_ids)
     for t, ws in writers.items():
-        order_graph.add_edges_from((w, r) for w in ws for r in readers.get(t, ()))
+        for w in ws:
+            if blends[(w, t)]:
+                feeding = nx.ancestors(unblended, w)
+                order_graph.add_edges_from((r, w) if r in feeding else (w, r) for r in readers.get(t, ()))
+            else:
+                order_graph.add_edges_from((w, r) for r in readers.get(t, ()))
     order_graph.add_edges_from(after)
 
     problems = []

@@ -254,3 +254,21 @@ def test_shadow_mapping_example_schedule():
     assert s.passes == ["shadow_pass", "surface"]
     assert s.culled == []
     assert s.lifetimes["shadow_map"] == (0, 1)
+
+
+def test_a_glow_reads_the_frame_and_blends_back_onto_it():
+    g = (G().pass_("surface", writes=["frame"]).pass_("bright", reads=["frame"], writes=["small"])
+         .pass_("blur", reads=["small"], writes=["glow"]).pass_("add", reads=["glow"], writes=["frame"], blend=True)
+         .pass_("later", reads=["frame"], writes=["final"]).screen("final"))
+    s = schedule(g.doc)
+    # 'bright' reads the frame before the glow is added; 'later' reads it after
+    assert s.passes == ["surface", "bright", "blur", "add", "later"]
+    assert s.graph.edges["add", "frame"]["kind"] == "blend"
+    assert s.lifetimes["frame"] == (0, 4)
+
+
+def test_a_loop_without_blending_is_still_a_cycle():
+    g = (G().pass_("surface", writes=["frame"]).pass_("bright", reads=["frame"], writes=["small"])
+         .pass_("add", reads=["small"], writes=["frame"]).screen("frame"))
+    with pytest.raises(GraphCycleError, match=r"^cycle: add -> frame -> bright -> small -> add$"):
+        schedule(g.doc)
