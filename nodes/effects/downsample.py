@@ -19,17 +19,20 @@ from nodes.textures import format_kind, parse_size
 
 COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
 FILTERS = ("box", "bilinear")
+MASKS = ("none", "alpha")
 SWIZZLES = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}
 
 
-def box_body(src: str, uv: str, result: str = "sum") -> list[str]:
+def box_body(src: str, uv: str, result: str = "sum", mask: str = "none") -> list[str]:
     """GLSL statements that average, into ``vec4 result``, the texels of ``src`` under this pixel.
 
     The ratio of the source's size to this pass's viewport is the footprint
     of one output pixel in source texels; bilinear taps two texels apart,
     each placed where four texels meet, read that footprint with a quarter
     of the fetches. For a 2x reduction it is one tap, for 4x four taps (16
-    texels); for equal sizes it is a plain copy.
+    texels); for equal sizes it is a plain copy. With ``mask == "alpha"``
+    each tap's colour is weighted by its alpha (the glow mask of thesis
+    2.3) and the result's alpha is 1.
     """
     return [
         f"    vec2 src_size = vec2(textureSize({src}, 0));",
@@ -41,14 +44,15 @@ def box_body(src: str, uv: str, result: str = "sum") -> list[str]:
         "    for (int y = 0; y < taps.y; ++y) {",
         "        for (int x = 0; x < taps.x; ++x) {",
         "            vec2 offset = vec2(float(2 * x - (taps.x - 1)), float(2 * y - (taps.y - 1)));",
-        f"            {result} += texture({src}, {uv} + offset * src_texel);",
+        f"            vec4 tap = texture({src}, {uv} + offset * src_texel);",
+        f"            {result} += {'vec4(tap.rgb * tap.a, 1.0)' if mask == 'alpha' else 'tap'};",
         "        }",
         "    }",
         f"    {result} /= float(taps.x * taps.y);",
     ]
 
 
-def downsample_function(name: str, channels: int = 4, filter: str = "box") -> str:
+def downsample_function(name: str, channels: int = 4, filter: str = "box", mask: str = "none") -> str:
     """GLSL of ``T name(sampler2D src, vec2 uv)``: the reduced texel at ``uv``.
 
     Parameters
@@ -61,6 +65,9 @@ def downsample_function(name: str, channels: int = 4, filter: str = "box") -> st
         ``"box"`` averages every source texel under the pixel;
         ``"bilinear"`` takes one bilinear tap (cheaper; skips texels
         beyond a 2x reduction).
+    mask : str
+        ``"alpha"`` multiplies each colour by its alpha (a glow mask) and
+        sets alpha to 1; ``"none"`` keeps the texels as they are.
 
     Example
     -------
@@ -74,9 +81,12 @@ def downsample_function(name: str, channels: int = 4, filter: str = "box") -> st
     swz = SWIZZLES[channels]
     lines = [f"{t} {name}(sampler2D src, vec2 uv)", "{"]
     if filter == "bilinear":
-        lines.append(f"    return texture(src, uv){swz};")
+        if mask == "alpha":
+            lines += ["    vec4 tap = texture(src, uv);", f"    return vec4(tap.rgb * tap.a, 1.0){swz};"]
+        else:
+            lines.append(f"    return texture(src, uv){swz};")
     else:
-        lines += box_body("src", "uv")
+        lines += box_body("src", "uv", mask=mask)
         lines.append(f"    return sum{swz};")
     lines.append("}")
     return "\n".join(lines)
@@ -134,6 +144,8 @@ class Downsample(MacroType):
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("filter", "enum", "box", choices=FILTERS,
                   doc="box: average every texel under the pixel; bilinear: one bilinear tap"),
+        ParamSpec("mask", "enum", "none", choices=MASKS,
+                  doc="alpha: weight each colour by its alpha (a glow mask) and write alpha 1"),
         ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
     )
     input_pins = (PinSpec("image", "texture", optional=False, doc="the texture to reduce"),)
@@ -144,6 +156,8 @@ class Downsample(MacroType):
         problems = check_color_format(params) + check_size(params)
         if params.get("filter") not in FILTERS:
             problems.append(f"filter must be one of {', '.join(FILTERS)}, got {params.get('filter')!r}")
+        if params.get("mask") not in MASKS:
+            problems.append(f"mask must be one of {', '.join(MASKS)}, got {params.get('mask')!r}")
         return problems
 
     @classmethod
@@ -151,7 +165,7 @@ class Downsample(MacroType):
         p = cls.resolved_params(params)
         channels = TEXTURE_FORMATS[p["format"]][0]
         exp = Expansion()
-        fn = add_pass(exp, f"{node_id}_pass", downsample_function(f"{node_id}_reduce", channels, p["filter"]),
+        fn = add_pass(exp, f"{node_id}_pass", downsample_function(f"{node_id}_reduce", channels, p["filter"], p["mask"]),
                       node_id, {"format": p["format"], "size": p["size"]}, p["semantics"])
         exp.input_map["image"] = [f"{fn}.src"]
         exp.output_map["read"] = f"{node_id}.read"
