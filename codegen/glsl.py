@@ -155,6 +155,11 @@ def _comment_text(text: str) -> str:
     return "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in flat)
 
 
+def _zero(type_name: str) -> str:
+    """A constant zero of a value type; globals start from it so no driver warns they are read unset."""
+    return f"{type_name}(0)" if names.is_integer_type(type_name) else f"{type_name}(0.0)"
+
+
 def _output_type(channels: int) -> str:
     return {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}[channels]
 
@@ -427,7 +432,7 @@ class _PassGenerator:
             w.section("interpolated values, set at the top of main")
             for type_name, name, v in ins:
                 node = _node(v.origin, p) if v is not None else None
-                w.line(f"{type_name} {name};", _at(node))
+                w.line(f"{type_name} {name} = {_zero(type_name)};", _at(node))
         self.uniforms_section(w, "fragment", texts)
         if p.lights > 0:
             self.lights_section(w)

@@ -90,6 +90,9 @@ class LogEntry:
 _MESA = re.compile(
     r"^\s*\d+:(?P<line>\d+)\((?P<col>\d+)\):\s*(?P<sev>preprocessor error|error|warning)\s*:\s*(?P<msg>.*)$"
 )
+# Mesa lists the overloads of a call it cannot match on lines of their own,
+# indented after "error:"; they repeat the line's first error and are dropped
+_MESA_CANDIDATE = re.compile(r"^\s*\d+:\d+\(\d+\):\s*error:\s{2,}\S")
 _NVIDIA = re.compile(r"^\s*\d+\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning)\s*(?P<msg>.*)$", re.IGNORECASE)
 _COLON = re.compile(r"^\s*(?P<sev>ERROR|WARNING)\s*:\s*(?:\d+|[^:\s][^:]*?):(?P<line>\d+):\s*(?P<msg>.*)$")
 _NO_LINE = re.compile(r"^\s*(?P<sev>error|warning)\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
@@ -111,7 +114,7 @@ def parse_log_entries(log: str) -> list[LogEntry]:
     entries: list[LogEntry] = []
     seen = set()
     for raw in log.replace("\r\n", "\n").split("\n"):
-        if not raw.strip() or _NOISE.search(raw):
+        if not raw.strip() or _NOISE.search(raw) or _MESA_CANDIDATE.match(raw):
             continue
         entry = None
         for pattern in (_MESA, _NVIDIA, _COLON):
@@ -119,7 +122,8 @@ def parse_log_entries(log: str) -> list[LogEntry]:
             if m:
                 sev = "warning" if m.group("sev").lower() == "warning" else "error"
                 col = int(m.group("col")) if "col" in m.groupdict() and m.group("col") else None
-                entry = LogEntry(int(m.group("line")), m.group("msg").strip(), sev, col)
+                message = re.sub(r";\s*candidates are:\s*$", "", m.group("msg").strip())
+                entry = LogEntry(int(m.group("line")), message, sev, col)
                 break
         if entry is None:
             m = _NO_LINE.match(raw)
@@ -216,22 +220,24 @@ def split_program_log(log: str) -> list[tuple[str | None, str]]:
     driver's log; link errors come under ``Program`` (stage None). A log with
     no such headers is returned whole with stage None.
     """
-    parts: list[tuple[str | None, list[str]]] = []
-    current: tuple[str | None, list[str]] | None = None
+    parts: list[tuple[str | None, list[str]]] = [(None, [])]
     lines = log.replace("\r\n", "\n").split("\n")
-    for i, line in enumerate(lines):
-        key = line.strip().lower()
-        underlined = i + 1 < len(lines) and re.fullmatch(r"=+", lines[i + 1].strip() or "-")
-        if key in _STAGE_HEADERS and underlined:
-            current = (_STAGE_HEADERS[key], [])
-            parts.append(current)
+    i = 0
+    while i < len(lines):
+        key = lines[i].strip().lower()
+        if key in _STAGE_HEADERS and i + 1 < len(lines) and re.fullmatch(r"=+", lines[i + 1].strip()):
+            parts.append((_STAGE_HEADERS[key], []))
+            i += 2
             continue
-        if current is None:
-            current = (None, [])
-            parts.append(current)
-        current[1].append(line)
-    return [(stage, "\n".join(body)) for stage, body in parts if "\n".join(body).strip()
-            and not (stage is None and not parse_log_entries("\n".join(body)))]
+        parts[-1][1].append(lines[i])
+        i += 1
+    found = []
+    for stage, body in parts:
+        text = "\n".join(body)
+        # the part before any header is moderngl's title; keep it only if it holds messages
+        if text.strip() and (stage is not None or parse_log_entries(text)):
+            found.append((stage, text))
+    return found
 
 
 def _declaring_origin(name: str, sources: tuple[ShaderSource, ...]) -> LineOrigin | None:

@@ -44,6 +44,12 @@ class Snippet:
     stage: str
     node: str | None
     what: str
+    defines: str = ""      # the function the snippet defines (not a use of that name)
+
+    @property
+    def used(self) -> frozenset[str]:
+        """Identifiers the snippet uses, its own function's name left out."""
+        return identifiers(self.code) - {self.defines}
 
 
 def snippets(p: Pass) -> list[Snippet]:
@@ -51,12 +57,13 @@ def snippets(p: Pass) -> list[Snippet]:
     found = []
     for f in p.functions:
         for stage in stages_of(f.stage):
-            found.append(Snippet(f.code, stage, _node(f.origin, p), f"function '{f.name}'"))
+            found.append(Snippet(f.code, stage, _node(f.origin, p), f"function '{f.name}'", f.name))
     for v in p.varyings:
-        found.append(Snippet(v.vertex_code, "vertex", _node(v.origin, p), f"vertex code of varying '{v.name}'"))
+        found.append(Snippet(v.vertex_code, "vertex", _node(v.origin, p), f"vertex code of varying '{v.name}'",
+                             f"tout_{v.name}"))
         if v.fragment_code:
             found.append(Snippet(v.fragment_code, "fragment", _node(v.origin, p),
-                                 f"fragment code of varying '{v.name}'"))
+                                 f"fragment code of varying '{v.name}'", f"tin_{v.name}"))
     for o in p.outputs:
         found.append(Snippet(o.code, "fragment", _node(o.origin or o.texture.origin, p),
                              f"code of output '{o.texture.name}'"))
@@ -106,6 +113,17 @@ def _symbols(p: Pass) -> list[_Symbol]:
     return syms
 
 
+def declared_attributes(p: Pass) -> tuple[str, ...]:
+    """The standard attribute names the generated shaders of ``p`` declare.
+
+    3D passes always have ``position`` (a vertex input) and the attributes
+    they ask for; 2D passes have ``texcoord`` (a fragment global).
+    """
+    if p.kind == "2d":
+        return ("texcoord",)
+    return tuple(a for a in ATTRIBUTES if a == "position" or a in p.attributes)
+
+
 def _check_names(p: Pass, out: list[Diagnostic]) -> None:
     syms = _symbols(p)
     for s in syms:
@@ -123,6 +141,8 @@ def _check_names(p: Pass, out: list[Diagnostic]) -> None:
             out.append(Diagnostic(f"{s.what}{of}: '{s.name}' is {owner}; choose another name", node=s.node))
             continue
         owner = names.project_owner(s.name)
+        if owner == "standard attribute" and s.name not in declared_attributes(p):
+            owner = None  # the generator declares an attribute's name only in passes that use it
         if owner:
             out.append(Diagnostic(f"{s.what}{of} collides with the {owner} '{s.name}' of the generated shader "
                                   f"(docs/generated-glsl.md); choose another name", node=s.node))
@@ -279,8 +299,10 @@ def _size_text(t: TextureSpec) -> str:
 def _check_uses(p: Pass, out: list[Diagnostic], where: str) -> None:
     """Built-in names that user code uses without the pass providing them."""
     attrs = set(p.attributes)
+    # a user's own uniform, texture or output may take an attribute's name where the pass lacks it
+    own = {sym.name for sym in _symbols(p)}
     for s in snippets(p):
-        used = identifiers(s.code)
+        used = s.used
         label = f"the {s.what} (node '{s.node}')"
         if p.lights <= 0 and used & {"lights", "light_count"}:
             out.append(Diagnostic(f"{label} uses lights[...] but {where} has no lights: set its light count to "
@@ -299,7 +321,7 @@ def _check_uses(p: Pass, out: list[Diagnostic], where: str) -> None:
                 for acc, attrs_needed in _ACCESSOR_NEEDS.items():
                     if acc in used and p.materials:
                         need |= set(attrs_needed)
-            for a in sorted(need - attrs):
+            for a in sorted(need - attrs - own):
                 if not _declares(s.code, a) or a in _accessor_needs(used):
                     out.append(Diagnostic(f"{label} uses the attribute '{a}' but {where} does not interpolate it: "
                                           f"add '{a}' to its attributes", node=s.node))
@@ -312,7 +334,7 @@ def _check_uses(p: Pass, out: list[Diagnostic], where: str) -> None:
                     out.append(Diagnostic(f"{label} uses '{b}' but 2D {where} has no camera: link one to its "
                                           f"camera pin", node=s.node))
             attrs2d = {"position", "normal", "tangent", "color"} | ({"texcoord"} if s.stage == "vertex" else set())
-            for a in sorted(used & attrs2d):
+            for a in sorted((used & attrs2d) - own):
                 if not _declares(s.code, a):
                     extra = " (the full-screen triangle's texcoord is a fragment value)" if a == "texcoord" else ""
                     out.append(Diagnostic(f"{label} uses the attribute '{a}' but 2D passes draw a full-screen "
@@ -395,7 +417,7 @@ def validate_pass(p: Pass) -> list[Diagnostic]:
     _check_targets(p, out, where, pnode)
     _check_uses(p, out, where)
     if p.materials and "texcoord" not in p.attributes and p.kind == "3d":
-        used = set().union(*(identifiers(s.code) for s in snippets(p) if s.stage == "fragment"))
+        used = set().union(*(s.used for s in snippets(p) if s.stage == "fragment"))
         textured = sorted(used & (set(names.MATERIAL_ACCESSORS) - {"get_normal"}))
         if textured:
             out.append(Diagnostic(f"{where} uses {', '.join(textured)} without the texcoord attribute: the "

@@ -1,0 +1,89 @@
+"""Checking generated shaders with glslangValidator, the Khronos reference compiler.
+
+``glslangValidator`` is an external program (Debian package
+``glslang-tools``); this module runs it on one shader and maps its log through
+the shader's line map, so each error names the node and the line of its code.
+It is how a graph is checked for every target on a machine with no OpenGL:
+this module never imports OpenGL.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from codegen.errors import Diagnostic, ShaderCompileError
+from codegen.linemap import PassSource, ShaderSource, map_log
+
+EXECUTABLE = "glslangValidator"
+_SUFFIX = {"vertex": "vert", "fragment": "frag"}
+_VERSIONS = {"330": "#version 330 core", "410": "#version 410 core", "420": "#version 420 core",
+             "450": "#version 450 core", "300es": "#version 300 es"}
+
+
+class GlslangNotFound(ShaderCompileError):
+    """glslangValidator is not installed, so shaders cannot be checked without OpenGL."""
+
+
+def available() -> bool:
+    """True when glslangValidator can be run."""
+    return shutil.which(EXECUTABLE) is not None
+
+
+def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diagnostic]:
+    """Compile one generated shader with glslangValidator and return its problems.
+
+    Parameters
+    ----------
+    source : ShaderSource
+        The shader; its ``stage`` picks the file suffix (``.vert``/``.frag``).
+    target : str
+        The GLSL target it was generated for; its ``#version`` line must be
+        the first line of the source.
+    timeout : float
+        Seconds before the validator is given up on.
+
+    Returns
+    -------
+    list of Diagnostic
+        Empty when the shader is accepted; otherwise errors and warnings
+        mapped to nodes (:func:`codegen.linemap.map_log`).
+
+    Raises
+    ------
+    GlslangNotFound
+        When glslangValidator is not installed.
+    ValueError
+        When ``target`` is unknown or does not match the source.
+    """
+    if target not in _VERSIONS:
+        raise ValueError(f"unknown GLSL target {target!r}: expected one of {', '.join(_VERSIONS)}")
+    first = source.text.split("\n", 1)[0].strip()
+    if first != _VERSIONS[target]:
+        raise ValueError(f"the {source.stage} shader starts with {first!r}, not {_VERSIONS[target]!r} of target "
+                         f"{target!r}")
+    exe = shutil.which(EXECUTABLE)
+    if exe is None:
+        raise GlslangNotFound(f"{EXECUTABLE} not found: install Debian's glslang-tools to check shaders "
+                              f"without OpenGL")
+    if source.stage not in _SUFFIX:
+        raise ValueError(f"unknown shader stage {source.stage!r}: expected 'vertex' or 'fragment'")
+    with tempfile.TemporaryDirectory(prefix="passgraph-glslang-") as folder:
+        name = f"shader.{_SUFFIX[source.stage]}"
+        Path(folder, name).write_text(source.text, encoding="utf-8")
+        # run inside the folder with a relative name, so the log never holds a path
+        done = subprocess.run([exe, name], cwd=folder, capture_output=True, text=True, timeout=timeout)
+    log = done.stdout + done.stderr
+    found = map_log(log, source)
+    if done.returncode != 0 and not any(d.severity == "error" for d in found):
+        # the validator failed without a message we can read: keep its words
+        found.append(Diagnostic(f"{source.stage} shader: {EXECUTABLE} failed (exit {done.returncode}): "
+                                f"{' '.join(log.split())[:300]}"))
+    return found
+
+
+def check_pass(source: PassSource, target: str) -> list[Diagnostic]:
+    """:func:`check` both shaders of a pass, vertex first."""
+    return check(source.vertex, target) + check(source.fragment, target)

@@ -1,0 +1,143 @@
+"""parse_function reads one GLSL function's signature; identifiers finds the names a snippet uses."""
+
+from __future__ import annotations
+
+import pytest
+
+from codegen.errors import CodegenError
+from codegen.functions import identifiers, parse_function, signature_line, strip_comments
+from codegen.ir import Param
+
+
+def test_simple_function_signature():
+    f = parse_function("float shadow() { return 1.0; }", "shadow_fn")
+    assert (f.name, f.return_type, f.params, f.origin) == ("shadow", "float", (), "shadow_fn")
+    assert f.prototype == "float shadow();"
+    assert f.code == "float shadow() { return 1.0; }"
+
+
+def test_void_parameter_list_means_no_parameters():
+    assert parse_function("vec3 f(void) { return vec3(0.0); }").params == ()
+
+
+def test_comments_qualifiers_arrays_and_multiline_signature():
+    code = """// tints a colour
+    /* several
+       lines */
+    highp vec3
+    tint(in vec3 c,            // the colour
+         const float k /* factor */,
+         float weights[5],
+         inout float[2] acc,
+         out mediump vec2 uv)
+    {
+        acc[0] += k;             // braces in comments do not count: }
+        uv = vec2(0.0);
+        return c * k * weights[0];
+    }
+    """
+    f = parse_function(code, "tint_fn", stage="both", priority=3)
+    assert f.name == "tint"
+    assert f.return_type == "highp vec3"
+    assert f.params == (
+        Param("vec3", "c", "in"),
+        Param("float", "k", "const"),
+        Param("float[5]", "weights", ""),
+        Param("float[2]", "acc", "inout"),
+        Param("mediump vec2", "uv", "out"),
+    )
+    assert (f.stage, f.priority) == ("both", 3)
+    assert f.prototype == (
+        "highp vec3 tint(in vec3 c, const float k, float[5] weights, inout float[2] acc, out mediump vec2 uv);"
+    )
+
+
+def test_sampler_parameter_and_array_return_type():
+    f = parse_function("float[3] taps(sampler2D img, vec2 uv) { return float[3](0.0, 1.0, 0.0); }")
+    assert f.return_type == "float[3]"
+    assert f.params == (Param("sampler2D", "img"), Param("vec2", "uv"))
+
+
+def test_nested_braces_in_body():
+    f = parse_function("int f(int n) { for (int i = 0; i < n; i++) { if (i > 2) { return i; } } return 0; }")
+    assert f.name == "f"
+
+
+def _error(code: str) -> CodegenError:
+    with pytest.raises(CodegenError) as info:
+        parse_function(code, "fn_node")
+    diag = info.value.diagnostics[0]
+    assert diag.node == "fn_node"
+    return info.value
+
+
+def test_empty_code_is_an_error():
+    err = _error("   \n // only a comment\n")
+    assert "the code is empty" in err.message
+
+
+def test_two_functions_are_an_error_naming_the_second():
+    err = _error("float a() { return 1.0; }\n\nfloat b() { return 2.0; }")
+    assert "exactly one function" in err.message
+    assert "'float b() { return 2.0; }'" in err.message
+    assert err.diagnostics[0].line == 3
+
+
+def test_prototype_without_body_is_an_error():
+    err = _error("float a(vec2 uv);")
+    assert "expected the function body" in err.message and "found ';'" in err.message
+
+
+def test_unbalanced_braces_are_an_error():
+    err = _error("float a() {\n  if (true) {\n    return 1.0;\n}\n")
+    assert "no closing '}' (unbalanced braces)" in err.message
+
+
+def test_statement_instead_of_function_is_an_error():
+    err = _error("return texture(img, uv);")
+    assert "expected a GLSL function" in err.message and "return texture(img, uv);" in err.message
+
+
+def test_expression_is_not_a_function():
+    err = _error("color = vec4(1.0);")
+    assert "expected a GLSL function 'TYPE NAME(PARAMS) { ... }'" in err.message
+
+
+def test_preprocessor_line_before_function_is_an_error():
+    err = _error("#define K 2.0\nfloat a() { return K; }")
+    assert "preprocessor line '#define K 2.0'" in err.message
+
+
+def test_parameter_without_name_is_an_error():
+    err = _error("float a(float, vec2 uv) { return 1.0; }")
+    assert "parameter 1 ('float') has no name" in err.message
+
+
+def test_duplicate_parameter_names_are_an_error():
+    err = _error("float a(float x, vec2 x) { return 1.0; }")
+    assert "two parameters are named 'x'" in err.message
+
+
+def test_error_line_counts_lines_of_the_node_code():
+    err = _error("// header\n\nfloat a()\n{\n    return 1.0;\n}\nfloat b;\n")
+    assert err.diagnostics[0].line == 7
+
+
+def test_signature_line_finds_the_name_line():
+    assert signature_line("// a comment\n\nvec3\nshade()\n{ return vec3(1.0); }") == 4
+
+
+def test_strip_comments_keeps_offsets_and_lines():
+    code = "a = 1; // one\n/* two\nlines */ b = 2;"
+    stripped = strip_comments(code)
+    assert len(stripped) == len(code)
+    assert stripped.count("\n") == 2
+    assert "one" not in stripped and "two" not in stripped and "b = 2;" in stripped
+
+
+def test_identifiers_skip_comments_members_and_literal_suffixes():
+    used = identifiers("vec3 c = material.diffuse * time; // frame\nuint k = 1u + 0x1Fu; float e = 1e5;")
+    assert {"vec3", "c", "material", "time", "uint", "k", "float", "e"} <= used
+    assert "diffuse" not in used      # a member, not a use of a global
+    assert "frame" not in used        # inside a comment
+    assert "u" not in used and "x1Fu" not in used and "e5" not in used
