@@ -263,6 +263,10 @@ def _apply_scene(doc: Document, scene_file: str) -> None:
     for node in doc.nodes.values():
         if node.type == "scene":
             node.params["models"] = [{"source": source}]
+    # The user named this file on the command line, so it may lie outside the
+    # graph's folder. The setting is graph-wide, so for this run (and this
+    # in-memory copy only) the graph's images may leave its folder as well.
+    doc.settings["allow_outside_paths"] = True
 
 
 def _graph_or_default(graph: str | None) -> str:

@@ -1,0 +1,370 @@
+"""The passgraph command line: outputs, exit statuses, and the documented message for each bad input,
+never a traceback."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+import renderer
+from nodegraph import cli
+
+ROOT = Path(__file__).resolve().parents[2]
+SHADOW = ROOT / "examples" / "shadow_mapping.json"
+BLUR = ROOT / "examples" / "blur.json"
+
+BASE = {
+    "passgraph": 1,
+    "name": "Gradient",
+    "nodes": {
+        "post": {"type": "pass2d"},
+        "shade": {"type": "function", "params": {"code": "vec4 shade(vec2 uv, vec3 tint) { return vec4(uv * tint.xy, tint.z, 1.0); }",
+                                                 "defaults": {"uv": "texcoord"}}},
+        "tint": {"type": "constant", "params": {"type": "vec3", "value": [1.0, 0.5, 0.25]}},
+        "out": {"type": "output"},
+        "final": {"type": "texture"},
+        "screen": {"type": "screen"},
+    },
+    "links": [
+        {"from": "post.outputs", "to": "out.pass"},
+        {"from": "tint.value", "to": "shade.tint"},
+        {"from": "shade.result", "to": "out.value"},
+        {"from": "out.target", "to": "final.write"},
+        {"from": "final.read", "to": "screen.image"},
+    ],
+}
+
+
+def _write(tmp_path, data, name="g.json") -> str:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else json.dumps(data, indent=2), encoding="utf-8")
+    return str(path)
+
+
+def _run(capsys, *argv):
+    status = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    assert "Traceback" not in out + err
+    return status, out, err
+
+
+def _variant(edit):
+    data = copy.deepcopy(BASE)
+    edit(data)
+    return data
+
+
+def _add_pass(data, pid, reads, writes):
+    data["nodes"][pid] = {"type": "pass2d"}
+    data["nodes"][f"{pid}_out"] = {"type": "output", "params": {"code": f"{writes} = texture({reads}, texcoord);"}}
+    data["nodes"].setdefault(writes, {"type": "texture"})
+    data["nodes"].setdefault(reads, {"type": "texture"})
+    data["links"] += [{"from": f"{reads}.read", "to": f"{pid}.textures"},
+                      {"from": f"{pid}.outputs", "to": f"{pid}_out.pass"},
+                      {"from": f"{pid}_out.target", "to": f"{writes}.write"}]
+
+
+def _cycle(data):
+    _add_pass(data, "blur_h", "tmp2", "tmp")
+    _add_pass(data, "blur_v", "tmp", "tmp2")
+    data["links"].append({"from": "tmp2.read", "to": "post.textures"})
+
+
+def _self_read(data):
+    data["links"].append({"from": "final.read", "to": "post.textures"})
+
+
+def _wrong_type(data):
+    data["nodes"]["tint"]["params"] = {"type": "vec2", "value": [1, 0]}
+
+
+BAD = {
+    "malformed JSON": ('{\n  "passgraph": 1,\n  "nodes": {\n    "a": {"type": "screen"},,\n  }\n}',
+                       "g.json: error: malformed JSON at line 4, column 29: Expecting property name enclosed in double quotes"),
+    "duplicate node id": (json.dumps(BASE, indent=2).replace('"tint": {', '"tint": {"type": "constant"},\n    "tint": {', 1),
+                          "g.json: node 'tint': error: duplicate node id 'tint' (line "),
+    "unknown node type": (_variant(lambda d: d["nodes"]["post"].update(type="pass2", params={})),
+                          "g.json: node 'post' (pass2): error: unknown node type 'pass2'; did you mean pass2d, pass3d?"),
+    "unknown parameter": (_variant(lambda d: d["nodes"]["final"].update(params={"colour": "red"})),
+                          "g.json: node 'final' (texture): error: unknown parameter 'colour' (parameters of texture: "),
+    "link to a missing pin": (_variant(lambda d: d["links"].append({"from": "final.read", "to": "post.texture"})),
+                              "g.json: node 'post' (pass2d): error: node 'post' (pass2d) has no input pin 'texture'; "
+                              "its input pins are: scene, camera, textures, uniforms, functions, after"),
+    "wrong pin types": (_variant(_wrong_type),
+                        "g.json: node 'shade' (function): error: pin 'tint' of node 'shade' expects vec3, got vec2 from 'tint.value'"),
+    "cycle": (_variant(_cycle), "g.json: node 'blur_h' (pass2d): error: cycle: blur_h -> tmp -> blur_v -> tmp2 -> blur_h"),
+    "pass reads its own target": (_variant(_self_read),
+                                  "g.json: node 'post' (pass2d): error: pass 'post' reads and writes texture 'final'"),
+    "missing screen": (_variant(lambda d: (d["nodes"].pop("screen"), d["links"].pop())),
+                       "g.json: error: the graph has no 'screen' node: nothing is shown"),
+    "newer format": (_variant(lambda d: d.update(passgraph=2)),
+                     "g.json: error: graph format 2 is newer than this passgraph understands (1); upgrade passgraph"),
+}
+
+
+@pytest.mark.parametrize("command", ["compile", "validate"])
+@pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
+def test_each_bad_input_gives_its_message_and_exit_status_1(case, command, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    text, expected = BAD[case]
+    _write(tmp_path, text)
+    status, out, err = _run(capsys, command, "g.json")
+    assert status == 1
+    assert expected in err, err
+    assert err.splitlines()[0].startswith("g.json: ")
+    assert "ok" not in out
+
+
+def test_the_base_graph_of_the_bad_inputs_is_good(tmp_path, capsys):
+    status, out, err = _run(capsys, "validate", _write(tmp_path, BASE))
+    assert status == 0
+    assert "error:" not in err  # a warning (a 2D pass with no input texture) is fine
+    assert out.endswith("g.json: ok (1 passes)\n")
+
+
+def test_bad_input_through_the_console_script_prints_no_traceback(tmp_path):
+    path = _write(tmp_path, BAD["cycle"][0])
+    proc = subprocess.run([sys.executable, "-m", "nodegraph.cli", "compile", path], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.strip().endswith("error: cycle: blur_h -> tmp -> blur_v -> tmp2 -> blur_h")
+
+
+# ---- usage and files ------------------------------------------------------
+
+@pytest.mark.parametrize("argv, fragment", [
+    ([], "the following arguments are required: COMMAND"),
+    (["compile"], "the following arguments are required: GRAPH"),
+    (["compile", "g.json", "--glsl", "460"], "invalid choice: '460'"),
+    (["render", "g.json", "--size", "big"], "size must be WIDTHxHEIGHT, like 800x600, got 'big'"),
+    (["render", "g.json", "--frames", "0"], "expects a whole number of at least 1, got '0'"),
+    (["combine", "g.json"], "combine needs at least two graphs"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+])
+def test_wrong_usage_exits_2(argv, fragment, capsys):
+    status, out, err = _run(capsys, *argv)
+    assert status == 2
+    assert fragment in err
+
+
+def test_help_exits_0(capsys):
+    status, out, _ = _run(capsys, "--help")
+    assert status == 0 and "compile" in out and "validate" in out
+
+
+def test_a_missing_file_is_one_line_naming_it(tmp_path, capsys):
+    missing = str(tmp_path / "nope.json")
+    status, out, err = _run(capsys, "compile", missing)
+    assert status == 1
+    assert err == f"{missing}: error: No such file or directory\n"
+
+
+# ---- compile ----------------------------------------------------------------
+
+def test_compile_writes_shaders_per_live_pass_and_a_plan(tmp_path, capsys):
+    out_dir = tmp_path / "out"
+    status, out, err = _run(capsys, "compile", str(SHADOW), "-o", str(out_dir))
+    assert (status, err) == (0, "")
+    assert sorted(p.name for p in out_dir.iterdir()) == [
+        "plan.json", "shadow_pass.frag", "shadow_pass.vert", "surface.frag", "surface.vert"]
+    assert (out_dir / "surface.vert").read_text().startswith("#version 330 core\n")
+    plan = json.loads((out_dir / "plan.json").read_text())
+    assert plan["order"] == ["shadow_pass", "surface"]
+    assert plan["culled"] == []
+    assert plan["lifetimes"] == {"color_buffer": [1, 1], "shadow_map": [0, 1]}
+    shadow, surface = plan["passes"]
+    assert (shadow["kind"], shadow["semantics"], shadow["state"]["cull"]) == ("3d", "pre", "front")
+    assert shadow["depth"]["format"] == "depth32f" and shadow["depth"]["size"] == [1024, 1024]
+    assert [i["name"] for i in surface["inputs"]] == ["shadow_map"]
+    assert surface["outputs"][0]["name"] == "color_buffer" and surface["outputs"][0]["location"] == 0
+    sources = {u["name"]: u["source"] for u in surface["uniforms"]}
+    assert sources["light_vp_matrix"] == {"node": "light_cam", "pin": "view_projection"}
+    assert f"wrote 5 files to {out_dir}" in out
+
+
+def test_compile_for_another_target(tmp_path, capsys):
+    status, _, _ = _run(capsys, "compile", str(BLUR), "-o", str(tmp_path), "--glsl", "300es")
+    assert status == 0
+    assert (tmp_path / "blur_h.frag").read_text().startswith("#version 300 es\n")
+    assert json.loads((tmp_path / "plan.json").read_text())["glsl"] == "300es"
+
+
+def test_compile_without_output_prints_the_shaders_with_headers(capsys):
+    status, out, err = _run(capsys, "compile", str(BLUR))
+    assert status == 0 and err == ""
+    assert out.splitlines()[0] == f"// {BLUR}: GLSL 330, passes in order: surface, blur_h, blur_v"
+    headers = [line for line in out.splitlines() if line.startswith("// ===== ")]
+    assert headers == [f"// ===== {n}.{s} =====" for n in ("surface", "blur_h", "blur_v") for s in ("vert", "frag")]
+
+
+def test_compile_is_deterministic(tmp_path, capsys):
+    _run(capsys, "compile", str(SHADOW), "-o", str(tmp_path / "a"))
+    _run(capsys, "compile", str(SHADOW), "-o", str(tmp_path / "b"))
+    for p in (tmp_path / "a").iterdir():
+        assert p.read_bytes() == (tmp_path / "b" / p.name).read_bytes()
+
+
+def test_culled_passes_are_warnings_and_listed(tmp_path, capsys):
+    data = copy.deepcopy(BASE)
+    _add_pass(data, "unused", "final", "junk")
+    status, out, err = _run(capsys, "compile", _write(tmp_path, data), "-o", str(tmp_path / "out"))
+    assert status == 0
+    assert "node 'unused' (pass2d): warning: pass 'unused' is culled" in err
+    assert json.loads((tmp_path / "out" / "plan.json").read_text())["culled"] == ["unused"]
+
+
+def test_compile_never_imports_opengl_or_the_gui(tmp_path):
+    code = ("import sys; from nodegraph import cli; "
+            f"status = cli.main(['compile', {str(SHADOW)!r}, '-o', {str(tmp_path)!r}]); "
+            "assert status == 0, status; "
+            "bad = [m for m in ('moderngl', 'dearpygui', 'glcontext') if m in sys.modules]; "
+            "assert not bad, bad")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+
+
+# ---- validate -------------------------------------------------------------
+
+def test_validate_several_graphs_reports_each_and_fails_if_one_fails(tmp_path, capsys):
+    bad = _write(tmp_path, BAD["missing screen"][0])
+    status, out, err = _run(capsys, "validate", str(SHADOW), bad, str(BLUR))
+    assert status == 1
+    assert out.splitlines() == [f"{SHADOW}: ok (2 passes)", f"{BLUR}: ok (3 passes)"]
+    assert err == f"{bad}: error: the graph has no 'screen' node: nothing is shown\n"
+
+
+def test_validate_prints_every_problem_of_a_graph(tmp_path, capsys):
+    data = _variant(lambda d: d["nodes"]["final"].update(params={"colour": 1, "format": "rgb9"}))
+    status, _, err = _run(capsys, "validate", _write(tmp_path, data))
+    assert status == 1
+    assert len(err.splitlines()) == 2
+    assert "parameter 'format' expects one of" in err
+
+
+# ---- render, combine, edit, demo (the renderer and editor replaced by stand-ins) ----
+
+@pytest.fixture()
+def fake_render(monkeypatch):
+    calls = []
+
+    def render_png(effect, path, size, frames, time, profile, base_dir):
+        calls.append(dict(effect=effect, path=Path(path), size=tuple(size), frames=frames, time=time,
+                          profile=profile, base_dir=Path(base_dir)))
+        Path(path).write_bytes(b"\x89PNG stand-in")
+        return {p.name: 1.25 for p in effect.passes} if profile else None
+
+    monkeypatch.setattr(renderer, "render_png", render_png, raising=False)
+    return calls
+
+
+def test_render_passes_the_effect_and_options_to_the_renderer(fake_render, tmp_path, capsys):
+    png = tmp_path / "shot.png"
+    status, out, err = _run(capsys, "render", str(SHADOW), "-o", str(png), "--size", "320x200", "--frames", "3",
+                            "--time", "1.5", "--profile")
+    assert (status, err) == (0, "")
+    (call,) = fake_render
+    assert [p.name for p in call["effect"].passes] == ["shadow_pass", "surface"]
+    assert (call["path"], call["size"], call["frames"], call["time"], call["profile"]) == (png, (320, 200), 3, 1.5, True)
+    assert call["base_dir"] == SHADOW.parent
+    assert "shadow_pass" in out and "1.250 ms" in out
+    assert out.endswith(f"wrote {png}\n")
+
+
+def test_render_without_a_graph_renders_the_shadow_example_into_out(fake_render, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = _run(capsys, "render")
+    assert status == 0
+    assert fake_render[0]["path"] == Path("out") / "shadow_mapping.png"
+    assert fake_render[0]["size"] == (800, 600)
+    assert (tmp_path / "out" / "shadow_mapping.png").is_file()
+
+
+def test_render_scene_option_replaces_the_models(fake_render, tmp_path, capsys):
+    model = tmp_path / "thing.obj"
+    model.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    sub = tmp_path / "graphs"
+    sub.mkdir()
+    graph = _write(sub, json.loads(SHADOW.read_text()))  # the model lies outside the graph's folder
+    status, _, err = _run(capsys, "render", graph, "-o", str(tmp_path / "x.png"), "--scene", str(model))
+    assert status == 0, err
+    (scene,) = fake_render[0]["effect"].scenes.values()
+    assert [m.source for m in scene.models] == [str(model.resolve())]
+
+
+def test_render_with_a_missing_scene_file_names_it(fake_render, tmp_path, capsys):
+    status, _, err = _run(capsys, "render", str(SHADOW), "--scene", str(tmp_path / "none.obj"))
+    assert status == 1
+    assert err == f"{tmp_path / 'none.obj'}: error: no such file\n"
+    assert fake_render == []
+
+
+def test_render_errors_of_the_renderer_are_diagnostics(monkeypatch, tmp_path, capsys):
+    from codegen.errors import RenderError
+
+    def failing(*args, **kwargs):
+        raise RenderError("cannot create a headless EGL context")
+
+    monkeypatch.setattr(renderer, "render_png", failing, raising=False)
+    status, _, err = _run(capsys, "render", str(SHADOW), "-o", str(tmp_path / "x.png"))
+    assert status == 1
+    assert err == f"{SHADOW}: error: cannot create a headless EGL context\n"
+
+
+def test_combine_prints_the_merge_log_and_writes_the_combined_shaders(tmp_path, capsys):
+    status, out, err = _run(capsys, "combine", str(SHADOW), str(BLUR), "-o", str(tmp_path))
+    assert status == 0, err
+    assert "'surface' (Shadow mapping) and 'surface' (Separable blur)" in out
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert plan["order"][0] == "shadow_pass" and len(plan["order"]) == 5
+    for name in plan["order"]:
+        assert (tmp_path / f"{name}.vert").is_file() and (tmp_path / f"{name}.frag").is_file()
+
+
+def test_combine_stops_at_the_first_bad_graph(tmp_path, capsys):
+    bad = _write(tmp_path, BAD["cycle"][0])
+    status, out, err = _run(capsys, "combine", str(SHADOW), bad)
+    assert status == 1 and out == ""
+    assert "cycle: blur_h" in err
+
+
+@pytest.fixture()
+def fake_editor(monkeypatch):
+    opened = []
+    app = types.ModuleType("nodegraph.editor.app")
+    app.run = lambda path=None: opened.append(path) or 0
+    monkeypatch.setitem(sys.modules, "nodegraph.editor.app", app)
+    return opened
+
+
+def test_edit_opens_the_editor_on_the_graph(fake_editor, capsys):
+    assert _run(capsys, "edit", str(SHADOW))[0] == 0
+    assert _run(capsys, "edit")[0] == 0
+    assert fake_editor == [str(SHADOW), None]
+
+
+def test_edit_of_a_missing_file_is_an_error(fake_editor, tmp_path, capsys):
+    status, _, err = _run(capsys, "edit", str(tmp_path / "none.json"))
+    assert status == 1 and fake_editor == []
+    assert err == f"{tmp_path / 'none.json'}: error: no such file\n"
+
+
+def test_demo_opens_the_editor_with_a_display(fake_editor, fake_render, monkeypatch, capsys):
+    monkeypatch.setenv("DISPLAY", ":99")
+    assert _run(capsys, "demo")[0] == 0
+    assert fake_editor == [str(SHADOW)] and fake_render == []
+
+
+def test_demo_renders_a_png_without_a_display(fake_editor, fake_render, monkeypatch, tmp_path, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = _run(capsys, "demo")
+    assert status == 0 and fake_editor == []
+    assert out.splitlines()[-1] == f"wrote {Path('out') / 'shadow_mapping.png'}"
+    assert (tmp_path / "out" / "shadow_mapping.png").is_file()
