@@ -286,7 +286,7 @@ class _Lowering:
                 raise self.fail(GraphFormatError, f"output '{out_id}' has both code and a linked value; "
                                                   f"use one of them", out_id, "value")
             if value_linked:
-                comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels])
+                comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels], self.into)
                 code = comp.code
                 for fid in comp.functions:
                     functions[fid] = self.function(fid)

@@ -65,13 +65,19 @@ def glsl_name(node) -> str:
     return name or node.id
 
 
+def links_into(graph) -> dict[tuple[str, str], list]:
+    """Index of a graph's links by ``(destination node, destination pin)``, for :func:`compose_output`."""
+    into: dict[tuple[str, str], list] = {}
+    for link in graph.links:
+        into.setdefault((link.dst, link.dst_pin), []).append(link)
+    return into
+
+
 class _Composer:
-    def __init__(self, graph, output_id: str):
+    def __init__(self, graph, output_id: str, into=None):
         self.graph = graph
         self.output_id = output_id
-        self.into: dict[tuple[str, str], list] = {}
-        for link in graph.links:
-            self.into.setdefault((link.dst, link.dst_pin), []).append(link)
+        self.into = into if into is not None else links_into(graph)
         self.uses: dict[str, int] = {}
         self.result = Composition(code="", value_type="")
         self.temps: dict[str, str] = {}      # function node id -> temporary name
@@ -98,7 +104,7 @@ class _Composer:
         spec = ftype.signature(node.params, node_id)
         if spec is None:
             raise CodegenError(f"function node '{node_id}' has code that is not one GLSL function", node=node_id)
-        stage = ftype.resolved_params(node.params).get("stage")
+        stage = ftype.param_value(node.params, "stage")
         if stage == "vertex":
             raise CodegenError(f"function '{spec.name}' of node '{node_id}' is called in output '{self.output_id}', "
                                f"a fragment-stage value, but its stage is 'vertex' (expected fragment or both)",
@@ -152,7 +158,7 @@ class _Composer:
                                        node=src.id, pin=pin)
             return self.call(src.id)
         ntype = get_type(t, node=src.id)
-        params = ntype.resolved_params(src.params)
+        params = {k: ntype.param_value(src.params, k) for k in ("type", "value")}
         if t == "uniform" and pin == "value":
             self._add(self.result.uniforms, src.id)
             return glsl_name(src), params["type"]
@@ -184,7 +190,7 @@ class _Composer:
             raise PinTypeError(f"function '{spec.name}' of node '{fn_id}' returns void: its result is not a value",
                                node=fn_id, pin="result")
         node = self.node(fn_id)
-        defaults = get_type("function").resolved_params(node.params).get("defaults") or {}
+        defaults = get_type("function").param_value(node.params, "defaults") or {}
         args = []
         for p in spec.params:
             if p.qualifier in ("out", "inout"):
@@ -219,7 +225,7 @@ class _Composer:
             raise GraphFormatError(f"default of pin '{p.name}' of node '{fn_id}': {exc}", node=fn_id, pin=p.name) from None
 
 
-def compose_output(graph, output_id: str, target_name: str, target_type: str) -> Composition:
+def compose_output(graph, output_id: str, target_name: str, target_type: str, into=None) -> Composition:
     """Compose the code of output node ``output_id`` from the value linked into its ``value`` pin.
 
     Parameters
@@ -233,6 +239,8 @@ def compose_output(graph, output_id: str, target_name: str, target_type: str) ->
         The GLSL name of the texture written (the output variable).
     target_type : str
         The output variable's GLSL type (by the texture's channel count).
+    into : dict, optional
+        :func:`links_into` of ``graph``, when the caller composes many outputs of one graph.
 
     Returns
     -------
@@ -248,7 +256,7 @@ def compose_output(graph, output_id: str, target_name: str, target_type: str) ->
     GraphCycleError
         Function results feed each other in a circle.
     """
-    comp = _Composer(graph, output_id)
+    comp = _Composer(graph, output_id, into)
     link = comp.link_into(output_id, "value")
     if link is None:
         raise GraphFormatError(f"pin 'value' of node '{output_id}' is not linked", node=output_id, pin="value")

@@ -85,14 +85,26 @@ class NodeType:
 
     @classmethod
     def defaults(cls) -> dict:
-        return {p.name: copy.deepcopy(p.default) for p in cls.params}
+        return {p.name: _copied(p.default) for p in cls.params}
 
     @classmethod
     def resolved_params(cls, params: dict) -> dict:
-        """Defaults overlaid with the node's own values."""
+        """Defaults overlaid with the node's own values (a deep copy: changing it changes neither)."""
         out = cls.defaults()
-        out.update(copy.deepcopy(params))
+        for key, value in params.items():
+            out[key] = _copied(value)
         return out
+
+    @classmethod
+    def param_value(cls, params: dict, name: str):
+        """One parameter's value, the node's own or the default, *not* copied: read it, never change it.
+
+        Cheaper than :meth:`resolved_params` where pins are computed often.
+        """
+        if name in params:
+            return params[name]
+        spec = cls.param(name)
+        return spec.default if spec is not None else None
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
@@ -127,6 +139,12 @@ class NodeType:
         format, a value that fits a GLSL type).
         """
         return []
+
+
+def _copied(value):
+    # Only containers need copying; deepcopy of the scalars that make up most
+    # parameters costs more than the rest of a compile of a large graph.
+    return copy.deepcopy(value) if isinstance(value, (list, dict, tuple, set)) else value
 
 
 _TYPES: dict[str, type[NodeType]] = {}

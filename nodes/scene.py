@@ -155,7 +155,7 @@ class Camera(NodeType):
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        light_mode = cls.resolved_params(params).get("mode") == "light"
+        light_mode = cls.param_value(params, "mode") == "light"
         return (PinSpec("light", "light", optional=not light_mode, doc="the light a light camera follows"),)
 
     @classmethod

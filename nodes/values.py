@@ -10,6 +10,7 @@ and no GUI here.
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 from codegen.errors import PassgraphError
 from codegen.ir import STAGES, FunctionSpec
@@ -80,16 +81,16 @@ class Uniform(NodeType):
 
     @classmethod
     def _type(cls, params: dict) -> str:
-        t = params.get("type", "float")
+        t = cls.param_value(params, "type")
         return t if glsl_types.is_value_type(t) else "float"
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return (PinSpec("value", cls._type(cls.resolved_params(params)), doc="from a camera or light value pin"),)
+        return (PinSpec("value", cls._type(params), doc="from a camera or light value pin"),)
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return (PinSpec("value", cls._type(cls.resolved_params(params)), multi=True),)
+        return (PinSpec("value", cls._type(params), multi=True),)
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
@@ -121,7 +122,7 @@ class Constant(NodeType):
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        t = cls.resolved_params(params).get("type")
+        t = cls.param_value(params, "type")
         return (PinSpec("value", t if glsl_types.is_value_type(t) else "float", multi=True),)
 
     @classmethod
@@ -152,7 +153,7 @@ class Varying(NodeType):
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        t = cls.resolved_params(params).get("type")
+        t = cls.param_value(params, "type")
         return (PinSpec("varying", t if glsl_types.is_value_type(t) else "vec4", multi=True),)
 
     @classmethod
@@ -194,6 +195,18 @@ class Varying(NodeType):
         return problems
 
 
+@lru_cache(maxsize=4096)
+def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
+    # Pins are asked for on every check and link; the code of a node rarely changes.
+    spec, _ = try_parse(code)
+    result_doc = "the function's value, or the function itself for a pass"
+    if spec is None:
+        return (), (PinSpec("result", "void", multi=True, doc=result_doc),)
+    ins = tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()")
+                for p in spec.params)
+    return ins, (PinSpec("result", glsl_types.strip_precision(spec.return_type), multi=True, doc=result_doc),)
+
+
 @register
 class Function(NodeType):
     """A whole GLSL function; its parameters become input pins and its value the ``result`` pin."""
@@ -214,21 +227,16 @@ class Function(NodeType):
     @classmethod
     def signature(cls, params: dict, node_id: str = "") -> FunctionSpec | None:
         """The parsed function, or None when the code does not parse."""
-        spec, _ = try_parse(cls.resolved_params(params).get("code"), node_id)
+        spec, _ = try_parse(cls.param_value(params, "code"), node_id)
         return spec
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        spec = cls.signature(params)
-        if spec is None:
-            return ()
-        return tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()") for p in spec.params)
+        return _function_pins(cls.param_value(params, "code"))[0]
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        spec = cls.signature(params)
-        rtype = glsl_types.strip_precision(spec.return_type) if spec is not None else "void"
-        return (PinSpec("result", rtype, multi=True, doc="the function's value, or the function itself for a pass"),)
+        return _function_pins(cls.param_value(params, "code"))[1]
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
