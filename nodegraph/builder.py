@@ -66,7 +66,7 @@ class NodeRef:
         """The ``"id.pin"`` reference of pin ``name``."""
         return self[name]
 
-    def set(self, **params) -> NodeRef:
+    def set(self, /, **params) -> NodeRef:
         """Set parameters of this node (checked); return the handle."""
         self.graph.set(self.id, **params)
         return self
@@ -121,20 +121,24 @@ class Graph:
         g._placed = set(doc.nodes)
         return g
 
-    def node(self, node_id: str, type: str, pos=None, **params) -> NodeRef:
-        """Add a node of type ``type`` with the given parameters.
+    def node(self, node_id: str, node_type: str, /, *, pos=None, params: dict | None = None, **kwargs) -> NodeRef:
+        """Add a node of type ``node_type`` with the given parameters.
 
         Parameters
         ----------
         node_id : str
             Its id, an identifier (``[A-Za-z_][A-Za-z0-9_]*``), unique in the graph.
-        type : str
+        node_type : str
             A registered node type (``pass3d``, ``texture``, ``function`` ...).
         pos : (float, float), optional
             Editor position; nodes without one are laid out on save.
-        **params
-            Parameter values; tuples become lists. Only these are stored:
-            the type supplies the defaults.
+        params : dict, optional
+            Parameter values, for names that are not Python identifiers or
+            that clash with ``pos``/``params``.
+        **kwargs
+            More parameter values (``type="vec3"`` is the constant's
+            ``type`` parameter). Tuples become lists. Only these are stored:
+            the node type supplies the defaults.
 
         Returns
         -------
@@ -146,7 +150,8 @@ class Graph:
             A bad or duplicate id, an unknown type or parameter, or a value
             of the wrong kind; nothing is added then.
         """
-        node = Node(node_id, type, {k: fileformat.jsonable(v, node_id, k) for k, v in params.items()},
+        params = {**(params or {}), **kwargs}
+        node = Node(node_id, node_type, {k: fileformat.jsonable(v, node_id, k) for k, v in params.items()},
                     (0.0, 0.0) if pos is None else (float(pos[0]), float(pos[1])))
         problems = checks.check_params(node)
         if problems:
@@ -156,7 +161,7 @@ class Graph:
             self._placed.add(node_id)
         return NodeRef(self, node_id)
 
-    def set(self, node_id, **params) -> None:
+    def set(self, node_id, /, **params) -> None:
         """Change parameters of a node (a value of None returns one to its default); checked first."""
         node_id = _ref(node_id)
         current = self.document.node(node_id)

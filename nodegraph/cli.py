@@ -305,12 +305,11 @@ def cmd_render(args) -> int:
 
 
 def _print_profile(timings) -> None:
-    items = timings.items() if isinstance(timings, dict) else getattr(timings, "passes", {}).items() \
-        if isinstance(getattr(timings, "passes", None), dict) else None
-    if items is None:
+    """Print per-pass GPU times: a mapping of pass name to milliseconds, or the renderer's own report."""
+    if not isinstance(timings, dict):
         print(timings)
         return
-    for name, value in items:
+    for name, value in timings.items():
         print(f"{name:<24} {value:8.3f} ms" if isinstance(value, (int, float)) else f"{name:<24} {value}")
 
 

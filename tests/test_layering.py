@@ -1,0 +1,81 @@
+"""Imports point one way: nodegraph -> nodes -> codegen and nodegraph -> renderer -> codegen.
+
+Importing the headless layers (and the command line's headless commands) must
+not pull in moderngl or Dear PyGui; no lower layer may import a higher one.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GL = ("moderngl", "glcontext")
+GUI = ("dearpygui",)
+
+# package -> top-level modules it must never import
+FORBIDDEN = {
+    "codegen": ("nodegraph", "nodes", "renderer", *GL, *GUI),
+    "nodes": ("nodegraph", "renderer", *GL, *GUI),
+    "renderer": ("nodegraph", "nodes", *GUI),
+    "nodegraph": GUI,  # outside nodegraph/editor/, checked below
+}
+
+
+def _imported_in_subprocess(code: str) -> set[str]:
+    probe = f"{code}\nimport sys\nprint(' '.join(sorted(m.split('.')[0] for m in sys.modules)))"
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    return set(proc.stdout.split())
+
+
+# The road from a graph file to GLSL, and the command line that drives it:
+# none of it may need OpenGL (nodegraph modules that drive the renderer may).
+HEADLESS_NODEGRAPH = ("document", "fileformat", "migrations", "checks", "expand", "schedule", "lower",
+                      "compiler", "builder", "examples", "cli", "commands", "clipboard")
+
+
+def _headless_nodegraph_modules() -> list[str]:
+    return [f"nodegraph.{m}" for m in HEADLESS_NODEGRAPH if (ROOT / "nodegraph" / f"{m}.py").is_file()]
+
+
+def test_headless_layers_import_neither_opengl_nor_the_gui():
+    modules = ["codegen", "nodes", "nodegraph", *_headless_nodegraph_modules()]
+    modules += [f"codegen.{p.stem}" for p in sorted((ROOT / "codegen").glob("*.py")) if p.stem != "__init__"]
+    loaded = _imported_in_subprocess("\n".join(f"import {m}" for m in modules))
+    assert {"codegen", "nodes", "nodegraph"} <= loaded
+    assert loaded.isdisjoint(GL + GUI), sorted(loaded & set(GL + GUI))
+
+
+def test_the_renderer_imports_no_gui():
+    if not (ROOT / "renderer" / "__init__.py").is_file():
+        pytest.skip("no renderer package")
+    loaded = _imported_in_subprocess("import renderer")
+    assert loaded.isdisjoint(GUI)
+
+
+def _top_imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(alias.name.split(".")[0] for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module.split(".")[0])
+    return found
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_no_module_imports_a_layer_above_it(package):
+    offenders = []
+    for path in sorted((ROOT / package).rglob("*.py")):
+        if package == "nodegraph" and "editor" in path.relative_to(ROOT / package).parts:
+            continue  # the editor is the one place Dear PyGui may be imported
+        bad = _top_imports(path) & set(FORBIDDEN[package])
+        if bad:
+            offenders.append(f"{path.relative_to(ROOT)}: {', '.join(sorted(bad))}")
+    assert offenders == []
