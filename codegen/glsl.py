@@ -155,6 +155,13 @@ def _comment_text(text: str) -> str:
     return "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in flat)
 
 
+def _aligned(w: _Writer, rows: list[tuple[str, str, LineOrigin | None]]) -> None:
+    """Declarations with their trailing comments lined up in one column."""
+    width = max(len(decl) for decl, _, _ in rows)
+    for decl, note, origin in rows:
+        w.line(f"{decl:<{width}}  // {note}" if note else decl, origin)
+
+
 def _zero(type_name: str) -> str:
     """A constant zero of a value type; globals start from it so no driver warns they are read unset."""
     return f"{type_name}(0)" if names.is_integer_type(type_name) else f"{type_name}(0.0)"
@@ -238,9 +245,7 @@ class _PassGenerator:
             if u.source:
                 note += f"{', ' if note else ''}set from {u.source.node}.{u.source.pin}"
             lines.append((f"uniform {u.type} {u.name}{array};", note, _at(node)))
-        width = max(len(decl) for decl, _, _ in lines)
-        for decl, note, origin in lines:
-            w.line(f"{decl:<{width}}  // {note}" if note else decl, origin)
+        _aligned(w, lines)
 
     def samplers_section(self, w: _Writer, stage: str) -> None:
         inputs = []
@@ -250,12 +255,13 @@ class _PassGenerator:
         if not inputs:
             return
         w.section("input textures")
+        rows = []
         for i in inputs:
             t = i.texture
             node = _node(i.origin or t.origin, self.p)
             what = "depth" if t.is_depth else t.format
-            note = f"  // {what}" + (f", node {node}" if node else "")
-            w.line(f"uniform sampler2D {t.name};{note}", _at(node))
+            rows.append((f"uniform sampler2D {t.name};", what + (f", node {node}" if node else ""), _at(node)))
+        _aligned(w, rows)
 
     def lights_section(self, w: _Writer) -> None:
         w.section(f"lights ({self.p.lights})")
@@ -446,11 +452,13 @@ class _PassGenerator:
         self.samplers_section(w, "fragment")
         if p.outputs:
             w.section("outputs")
+            rows = []
             for loc, o in enumerate(p.outputs):
                 t = o.texture
                 node = _node(o.origin or t.origin, p)
-                note = f"  // {t.format}" + (f", node {node}" if node else "")
-                w.line(f"layout(location = {loc}) out {_output_type(t.channels)} {t.name};{note}", _at(node))
+                rows.append((f"layout(location = {loc}) out {_output_type(t.channels)} {t.name};",
+                             t.format + (f", node {node}" if node else ""), _at(node)))
+            _aligned(w, rows)
         self.functions_section(w, fns, accessors)
         tins = [v for v in self.varyings if v.fragment_code]
         if tins:

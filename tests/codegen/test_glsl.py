@@ -228,7 +228,7 @@ def test_uniform_arrays_and_both_stage_uniforms():
 
 def test_several_outputs_get_locations_and_their_own_blocks():
     frag = generate_pass(rich_pass()).fragment.text
-    assert "layout(location = 0) out vec4 albedo;  // rgba8, node albedo_out" in frag
+    assert "layout(location = 0) out vec4 albedo;   // rgba8, node albedo_out" in frag
     assert "layout(location = 1) out vec3 normals;  // rgb16f, node normals_out" in frag
     assert ("    // output 'normals' (node normals_out)\n    {\n        vec3 n = get_normal();\n"
             "        normals = 0.5 * n + 0.5;\n    }\n") in frag
