@@ -1,0 +1,614 @@
+"""Scenes: meshes from model files (through trimesh) or built-in primitives, and their GPU buffers.
+
+Loading gives :class:`MeshData` (numpy arrays: triangulated, indexed,
+normals generated where missing, tangents when asked for) with a
+:class:`~renderer.materials.Material` each; :class:`Scene` holds the meshes
+of all models with each model's transform. :class:`GpuScene` uploads every
+mesh as one interleaved vertex buffer and one index buffer, and makes a
+vertex array per (program, mesh) binding only the attributes the program
+reads, by the names of docs/generated-glsl.md.
+
+Built-in sources need no files: ``builtin:default`` (a ground plane with a
+sphere, a cube, a torus, a cylinder and a cone, laid out for the tutorial
+light at (10, 10, 10) and the viewer at (0, 1.5, 5)) and the primitives
+``builtin:plane``, ``cube``, ``sphere``, ``torus``, ``cylinder``, ``cone``,
+``capsule`` (each about one unit across, centred at the origin; the plane is
+the XZ square at y = 0).
+
+No GUI here. Only :class:`GpuScene` touches OpenGL.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from codegen.errors import RenderError
+from codegen.ir import ModelSpec, SceneSpec
+from renderer.materials import DEFAULT_MATERIAL, GpuMaterial, Material, TextureLayer
+
+MODEL_SUFFIXES = {".obj": "obj", ".gltf": "gltf", ".glb": "glb", ".ply": "ply", ".stl": "stl", ".off": "off"}
+PRIMITIVES = ("plane", "cube", "sphere", "torus", "cylinder", "cone", "capsule")
+BUILTINS = ("default",) + PRIMITIVES
+
+# Interleaved vertex layout: (attribute name, float count).
+LAYOUT = (("position", 3), ("normal", 3), ("texcoord", 2), ("color", 4))
+TANGENT = ("tangent", 4)
+
+
+@dataclass
+class MeshData:
+    """One mesh on the CPU: float32 vertex arrays, uint32 triangle indices, one material."""
+
+    positions: np.ndarray                 # (n, 3)
+    normals: np.ndarray                   # (n, 3)
+    indices: np.ndarray                   # (m, 3)
+    texcoords: np.ndarray | None = None   # (n, 2)
+    colors: np.ndarray | None = None      # (n, 4)
+    tangents: np.ndarray | None = None    # (n, 4): xyz tangent, w handedness
+    material: Material = field(default_factory=lambda: DEFAULT_MATERIAL)
+    name: str = ""
+
+    def bounds(self, matrix: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned (min, max) of the positions, transformed by ``matrix`` if given."""
+        p = self.positions.astype(np.float64)
+        if matrix is not None:
+            p = p @ matrix[:3, :3].T + matrix[:3, 3]
+        return p.min(axis=0), p.max(axis=0)
+
+    def interleaved(self, with_tangents: bool = False) -> np.ndarray:
+        """The vertex buffer: position, normal, texcoord, colour (and tangent) per vertex, float32."""
+        n = len(self.positions)
+        tex = self.texcoords if self.texcoords is not None else np.zeros((n, 2), np.float32)
+        col = self.colors if self.colors is not None else np.ones((n, 4), np.float32)
+        parts = [self.positions, self.normals, tex, col]
+        if with_tangents:
+            if self.tangents is None:
+                self.tangents = compute_tangents(self)
+            parts.append(self.tangents)
+        return np.ascontiguousarray(np.hstack([np.asarray(a, np.float32) for a in parts]))
+
+
+def compute_tangents(mesh: MeshData) -> np.ndarray:
+    """Per-vertex tangents (xyz, w = handedness) from positions, normals and texcoords.
+
+    Each triangle's tangent follows its texture's u direction; vertex
+    tangents are the normalised sums, made orthogonal to the normal. A mesh
+    without texcoords (or a degenerate mapping) gets any vector
+    perpendicular to the normal.
+    """
+    p = mesh.positions.astype(np.float64)
+    n = mesh.normals.astype(np.float64)
+    tan = np.zeros_like(p)
+    bit = np.zeros_like(p)
+    if mesh.texcoords is not None:
+        uv = mesh.texcoords.astype(np.float64)
+        i0, i1, i2 = mesh.indices[:, 0], mesh.indices[:, 1], mesh.indices[:, 2]
+        e1, e2 = p[i1] - p[i0], p[i2] - p[i0]
+        d1, d2 = uv[i1] - uv[i0], uv[i2] - uv[i0]
+        det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+        r = np.where(np.abs(det) > 1e-12, 1.0 / np.where(det == 0, 1.0, det), 0.0)[:, None]
+        t = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
+        b = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
+        for idx in (i0, i1, i2):
+            np.add.at(tan, idx, t)
+            np.add.at(bit, idx, b)
+    # Gram-Schmidt against the normal; fall back where the sum vanished.
+    tan = tan - n * np.sum(n * tan, axis=1, keepdims=True)
+    length = np.linalg.norm(tan, axis=1)
+    bad = length < 1e-9
+    if np.any(bad):
+        helper = np.where(np.abs(n[bad, 0:1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        alt = np.cross(n[bad], helper)
+        alt = np.cross(alt, n[bad])
+        tan[bad] = alt
+        length = np.linalg.norm(tan, axis=1)
+    tan = tan / np.maximum(length, 1e-12)[:, None]
+    w = np.where(np.sum(np.cross(n, tan) * bit, axis=1) < 0.0, -1.0, 1.0)
+    return np.hstack([tan, w[:, None]]).astype(np.float32)
+
+
+# ---------------------------------------------------------------- primitives
+
+def _mesh(pos, nrm, uv, idx, name, material=None) -> MeshData:
+    pos = np.asarray(pos, np.float32).reshape(-1, 3)
+    nrm = np.asarray(nrm, np.float32).reshape(-1, 3)
+    idx = np.asarray(idx, np.uint32).reshape(-1, 3)
+    # Make every triangle counter-clockwise seen from the side its normals
+    # face, so back-face culling works without per-generator care.
+    e = np.cross(pos[idx[:, 1]] - pos[idx[:, 0]], pos[idx[:, 2]] - pos[idx[:, 0]])
+    facing = np.sum(e * (nrm[idx[:, 0]] + nrm[idx[:, 1]] + nrm[idx[:, 2]]), axis=1)
+    flip = facing < 0
+    idx[flip] = idx[flip][:, [0, 2, 1]]
+    return MeshData(pos, nrm, idx, np.asarray(uv, np.float32).reshape(-1, 2), None, None,
+                    material or DEFAULT_MATERIAL, name)
+
+
+def _grid(rows: int, cols: int) -> np.ndarray:
+    """Two triangles per cell of a (rows+1) × (cols+1) vertex grid, row-major."""
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    a = (r * (cols + 1) + c).ravel()
+    b, d = a + cols + 1, a + 1
+    return np.stack([np.stack([a, b, d], 1), np.stack([d, b, b + 1], 1)], 1).reshape(-1, 3)
+
+
+def make_plane(size: float = 1.0, segments: int = 1, material=None) -> MeshData:
+    """The XZ square ``size`` across at y = 0, normal +y, in ``segments``² cells."""
+    t = np.linspace(-size / 2.0, size / 2.0, segments + 1)
+    x, z = np.meshgrid(t, t, indexing="xy")
+    pos = np.stack([x.ravel(), np.zeros(x.size), z.ravel()], 1)
+    nrm = np.tile([0.0, 1.0, 0.0], (x.size, 1))
+    uv = np.stack([(x.ravel() / size) + 0.5, 0.5 - (z.ravel() / size)], 1)
+    return _mesh(pos, nrm, uv, _grid(segments, segments), "plane", material)
+
+
+def make_cube(size: float = 1.0, material=None) -> MeshData:
+    """A cube ``size`` across with flat faces (24 vertices) and a 0..1 UV square per face."""
+    pos, nrm, uv, idx = [], [], [], []
+    h = size / 2.0
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            u = np.zeros(3)
+            u[(axis + 1) % 3] = 1.0
+            v = np.cross(n, u)
+            base = len(pos)
+            for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                pos.append(n * h + u * su * h + v * sv * h)
+                nrm.append(n)
+                uv.append(((su + 1) / 2.0, (sv + 1) / 2.0))
+            idx += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    return _mesh(pos, nrm, uv, idx, "cube", material)
+
+
+def _revolve(profile: np.ndarray, normals: np.ndarray, segments: int, name: str, material,
+             v_coords: np.ndarray | None = None) -> MeshData:
+    """Revolve a (radius, y) profile and its 2D normals around the y axis."""
+    rings = len(profile)
+    phi = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    cos, sin = np.cos(phi), np.sin(phi)
+    r, y = profile[:, 0:1], profile[:, 1:2]
+    pos = np.stack([r * sin, np.repeat(y, segments + 1, 1), r * cos], -1).reshape(-1, 3)
+    nr, ny = normals[:, 0:1], normals[:, 1:2]
+    nrm = np.stack([nr * sin, np.repeat(ny, segments + 1, 1), nr * cos], -1).reshape(-1, 3)
+    nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    v = v_coords if v_coords is not None else np.linspace(1.0, 0.0, rings)
+    uu, vv = np.meshgrid(phi / (2.0 * math.pi), v, indexing="xy")
+    uv = np.stack([uu.ravel(), vv.ravel()], 1)
+    return _mesh(pos, nrm, uv, _grid(rings - 1, segments), name, material)
+
+
+def _merge(parts: list[MeshData], name: str, material=None) -> MeshData:
+    pos, nrm, uv, idx, base = [], [], [], [], 0
+    for m in parts:
+        pos.append(m.positions)
+        nrm.append(m.normals)
+        uv.append(m.texcoords)
+        idx.append(m.indices + base)
+        base += len(m.positions)
+    return MeshData(np.vstack(pos), np.vstack(nrm), np.vstack(idx).astype(np.uint32), np.vstack(uv),
+                    None, None, material or DEFAULT_MATERIAL, name)
+
+
+def make_sphere(radius: float = 0.5, rings: int = 24, segments: int = 48, material=None) -> MeshData:
+    """A UV sphere."""
+    theta = np.linspace(0.0, math.pi, rings + 1)
+    n = np.stack([np.sin(theta), np.cos(theta)], 1)
+    return _revolve(n * radius, n, segments, "sphere", material)
+
+
+def make_torus(major: float = 0.35, minor: float = 0.15, rings: int = 24, segments: int = 48,
+               material=None) -> MeshData:
+    """A torus around the y axis (lying flat), ``major`` + ``minor`` wide in each half."""
+    a = np.linspace(0.0, 2.0 * math.pi, rings + 1)
+    n = np.stack([np.cos(a), np.sin(a)], 1)
+    profile = np.stack([major + minor * n[:, 0], minor * n[:, 1]], 1)
+    return _revolve(profile, n, segments, "torus", material)
+
+
+def _disc(radius: float, y: float, up: bool, segments: int) -> MeshData:
+    phi = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    ring = np.stack([radius * np.sin(phi), np.full_like(phi, y), radius * np.cos(phi)], 1)
+    pos = np.vstack([[0.0, y, 0.0], ring])
+    ny = 1.0 if up else -1.0
+    nrm = np.tile([0.0, ny, 0.0], (len(pos), 1))
+    uv = np.vstack([[0.5, 0.5], np.stack([0.5 + 0.5 * np.sin(phi), 0.5 + 0.5 * np.cos(phi)], 1)])
+    idx = [(0, i + 1, i + 2) for i in range(segments)]
+    return _mesh(pos, nrm, uv, idx, "disc")
+
+
+def make_cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 48, material=None) -> MeshData:
+    """A capped cylinder along y."""
+    h = height / 2.0
+    side = _revolve(np.array([[radius, h], [radius, -h]]), np.array([[1.0, 0.0], [1.0, 0.0]]), segments,
+                    "side", None)
+    return _merge([side, _disc(radius, h, True, segments), _disc(radius, -h, False, segments)],
+                  "cylinder", material)
+
+
+def make_cone(radius: float = 0.5, height: float = 1.0, segments: int = 48, material=None) -> MeshData:
+    """A cone along y with its tip at +height/2 and a capped base."""
+    h = height / 2.0
+    slope = np.array([height, radius]) / math.hypot(height, radius)
+    side = _revolve(np.array([[0.0, h], [radius, -h]]), np.array([slope, slope]), segments, "side", None)
+    return _merge([side, _disc(radius, -h, False, segments)], "cone", material)
+
+
+def make_capsule(radius: float = 0.25, height: float = 1.0, rings: int = 12, segments: int = 48,
+                 material=None) -> MeshData:
+    """A capsule along y, ``height`` tall in all (two hemispheres joined by a cylinder)."""
+    half = max(height / 2.0 - radius, 0.0)
+    top = np.linspace(0.0, math.pi / 2.0, rings + 1)
+    bottom = np.linspace(math.pi / 2.0, math.pi, rings + 1)
+    n = np.vstack([np.stack([np.sin(top), np.cos(top)], 1), np.stack([np.sin(bottom), np.cos(bottom)], 1)])
+    offset = np.concatenate([np.full(rings + 1, half), np.full(rings + 1, -half)])
+    profile = np.stack([n[:, 0] * radius, n[:, 1] * radius + offset], 1)
+    v = 0.5 + profile[:, 1] / max(height, 1e-6)
+    return _revolve(profile, n, segments, "capsule", material, v_coords=v)
+
+
+def make_primitive(name: str, material=None) -> MeshData:
+    """A built-in primitive by name (one of ``PRIMITIVES``)."""
+    makers = {"plane": lambda: make_plane(1.0, 8, material), "cube": lambda: make_cube(1.0, material),
+              "sphere": lambda: make_sphere(0.5, material=material),
+              "torus": lambda: make_torus(material=material), "cylinder": lambda: make_cylinder(material=material),
+              "cone": lambda: make_cone(material=material), "capsule": lambda: make_capsule(material=material)}
+    if name not in makers:
+        raise RenderError(f"built-in model 'builtin:{name}' does not exist; expected one of "
+                          f"{', '.join('builtin:' + n for n in BUILTINS)}")
+    mesh = makers[name]()
+    mesh.name = name
+    return mesh
+
+
+def _material(name, diffuse, shininess=32.0, specular=(0.5, 0.5, 0.5)) -> Material:
+    return Material(name=name, diffuse=diffuse, ambient=tuple(0.25 * c for c in diffuse),
+                    specular=specular, shininess=shininess)
+
+
+def default_scene_meshes() -> list[tuple[MeshData, np.ndarray]]:
+    """The meshes of ``builtin:default`` with their model matrices.
+
+    A 12×12 ground plane and five objects standing on it at different
+    depths (so depth of field has near and far things), with contact points
+    and gaps for ambient occlusion, and room behind them for the shadows of
+    a light at (10, 10, 10).
+    """
+    ground = make_plane(12.0, 12, _material("ground", (0.75, 0.75, 0.72), 8.0, (0.1, 0.1, 0.1)))
+    ground.name = "ground"
+    items = [
+        (ground, model_matrix()),
+        (make_sphere(0.6, material=_material("red", (0.8, 0.2, 0.15), 64.0)), model_matrix((-1.3, 0.6, 0.2))),
+        (make_cube(0.9, _material("blue", (0.2, 0.35, 0.8), 16.0)), model_matrix((0.3, 0.45, -0.6), (0, 30, 0))),
+        (make_torus(0.4, 0.16, material=_material("gold", (0.85, 0.65, 0.2), 96.0)),
+         model_matrix((1.5, 0.56, 0.4), (90, 0, 0))),
+        (make_cylinder(0.35, 1.6, material=_material("green", (0.25, 0.7, 0.3), 24.0)),
+         model_matrix((-0.6, 0.8, -2.4))),
+        (make_cone(0.35, 0.8, material=_material("white", (0.9, 0.9, 0.9), 32.0)), model_matrix((0.5, 0.4, 1.6))),
+    ]
+    for (mesh, _), name in zip(items, ("ground", "sphere", "cube", "torus", "cylinder", "cone")):
+        mesh.name = name
+    return items
+
+
+# ---------------------------------------------------------------- transforms
+
+def model_matrix(translate=(0.0, 0.0, 0.0), rotate_deg=(0.0, 0.0, 0.0), scale=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """``T @ Rz @ Ry @ Rx @ S``: scale, then rotate about x, y, z (degrees), then translate."""
+    rx, ry, rz = (math.radians(a) for a in rotate_deg)
+
+    def rot(axis, a):
+        c, s = math.cos(a), math.sin(a)
+        m = np.identity(4)
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+        return m
+
+    t = np.identity(4)
+    t[:3, 3] = translate
+    s = np.diag([*scale, 1.0])
+    return t @ rot(2, rz) @ rot(1, ry) @ rot(0, rx) @ s
+
+
+# ---------------------------------------------------------------- files
+
+def _color(value, default):
+    if value is None:
+        return default
+    arr = np.asarray(value, dtype=np.float64).ravel()
+    if arr.size == 1:
+        arr = np.repeat(arr, 3)
+    if arr.dtype.kind in "ui" or arr.max(initial=0.0) > 1.0:
+        arr = arr / 255.0
+    return tuple(float(x) for x in arr[:3])
+
+
+def _pil_layer(image) -> TextureLayer:
+    return TextureLayer(pixels=np.asarray(image.convert("RGBA"), dtype=np.uint8).copy())
+
+
+# MTL keys trimesh keeps as extra arguments -> our texture kinds.
+_MTL_MAPS = {"map_ka": "ambient", "map_ks": "specular", "map_ke": "emissive", "map_ns": "shininess",
+             "map_d": "alpha", "map_bump": "normal", "bump": "normal", "norm": "normal", "disp": "height",
+             "map_disp": "height"}
+
+
+def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
+    import trimesh
+
+    mat = getattr(visual, "material", None)
+    if mat is None:
+        return DEFAULT_MATERIAL
+    out = Material(name=getattr(mat, "name", None) or name)
+    if isinstance(mat, trimesh.visual.material.PBRMaterial):
+        factor = mat.baseColorFactor
+        out.diffuse = _color(factor, (1.0, 1.0, 1.0))
+        if factor is not None:
+            alpha = np.asarray(factor, dtype=np.float64).ravel()[3]
+            out.alpha = float(alpha / 255.0 if np.asarray(factor).dtype.kind in "ui" else alpha)
+        out.ambient = tuple(0.2 * c for c in out.diffuse)
+        rough = 1.0 if mat.roughnessFactor is None else float(mat.roughnessFactor)
+        out.shininess = float(min(256.0, 2.0 / max(rough, 0.05) ** 4 - 2.0)) if rough < 1.0 else 4.0
+        out.specular = (0.04, 0.04, 0.04)
+        out.emissive = _color(mat.emissiveFactor, (0.0, 0.0, 0.0))
+        for attr, kind in (("baseColorTexture", "diffuse"), ("normalTexture", "normal"),
+                           ("emissiveTexture", "emissive")):
+            image = getattr(mat, attr, None)
+            if image is not None:
+                out.textures[kind] = [_pil_layer(image)]
+        return out
+    out.diffuse = _color(getattr(mat, "diffuse", None), out.diffuse)
+    out.ambient = _color(getattr(mat, "ambient", None), out.ambient)
+    out.specular = _color(getattr(mat, "specular", None), out.specular)
+    gloss = getattr(mat, "glossiness", None)
+    if gloss is not None:
+        out.shininess = float(np.asarray(gloss).ravel()[0])
+    if getattr(mat, "image", None) is not None:
+        out.textures["diffuse"] = [_pil_layer(mat.image)]
+    extra = getattr(mat, "kwargs", {}) or {}
+    for key, kind in _MTL_MAPS.items():
+        value = extra.get(key)
+        if value and kind not in out.textures:
+            # Options such as "-bm 1.0" come before the file name, which is last.
+            path = folder / str(value[-1] if isinstance(value, (list, tuple)) else value)
+            if path.is_file():
+                out.textures[kind] = [TextureLayer(path=str(path))]
+    if "d" in extra:
+        try:
+            out.alpha = float(extra["d"][0])
+        except (TypeError, ValueError, IndexError):
+            pass
+    ke = extra.get("ke")
+    if ke:
+        try:
+            out.emissive = _color([float(x) for x in ke], out.emissive)
+        except ValueError:
+            pass
+    return out
+
+
+def _meshes_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: str) -> MeshData | None:
+    import trimesh
+
+    if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
+        return None
+    positions = np.asarray(geometry.vertices, dtype=np.float64)
+    faces = np.asarray(geometry.faces, dtype=np.int64)
+    normals = np.asarray(geometry.vertex_normals, dtype=np.float64)   # generated when the file has none
+    visual = geometry.visual
+    texcoords = colors = None
+    material = DEFAULT_MATERIAL
+    if isinstance(visual, trimesh.visual.TextureVisuals):
+        if visual.uv is not None and len(visual.uv) == len(positions):
+            texcoords = np.asarray(visual.uv, dtype=np.float32)[:, :2]
+        material = _material_from_trimesh(visual, folder, name)
+    elif isinstance(visual, trimesh.visual.ColorVisuals):
+        if visual.kind == "vertex":
+            colors = np.asarray(visual.vertex_colors, dtype=np.float32) / 255.0
+        elif visual.kind == "face":
+            # Unshare vertices so each face keeps its own colour.
+            face_colors = np.asarray(visual.face_colors, dtype=np.float32) / 255.0
+            positions = positions[faces].reshape(-1, 3)
+            normals = normals[faces].reshape(-1, 3)
+            colors = np.repeat(face_colors, 3, axis=0)
+            faces = np.arange(len(positions)).reshape(-1, 3)
+    if not np.allclose(transform, np.identity(4)):
+        positions = positions @ transform[:3, :3].T + transform[:3, 3]
+        nm = np.linalg.inv(transform[:3, :3]).T
+        normals = normals @ nm.T
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+    return MeshData(positions.astype(np.float32), normals.astype(np.float32), faces.astype(np.uint32),
+                    texcoords, colors, None, material, name)
+
+
+def load_model_file(path: str | Path) -> list[MeshData]:
+    """Read a model file (OBJ with MTL and textures, glTF/GLB, PLY, STL, OFF) into meshes.
+
+    Raises
+    ------
+    RenderError
+        The file is missing, has an unknown suffix, or cannot be parsed; the
+        message names the file.
+    """
+    import trimesh
+
+    path = Path(path)
+    if not path.is_file():
+        raise RenderError(f"model file '{path}' does not exist")
+    kind = MODEL_SUFFIXES.get(path.suffix.lower())
+    if kind is None:
+        raise RenderError(f"model file '{path}' has suffix '{path.suffix}'; expected one of "
+                          f"{', '.join(sorted(MODEL_SUFFIXES))}")
+    try:
+        loaded = trimesh.load(str(path), force="scene", process=False)
+    except Exception as exc:  # trimesh's parsers raise many unrelated types on bad input
+        raise RenderError(f"model file '{path}' cannot be read as {kind.upper()}: {exc}") from None
+    meshes = []
+    for node in loaded.graph.nodes_geometry:
+        transform, geom_name = loaded.graph[node]
+        geometry = loaded.geometry.get(geom_name)
+        mesh = _meshes_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
+                                    str(geom_name))
+        if mesh is not None:
+            meshes.append(mesh)
+    if not meshes:
+        raise RenderError(f"model file '{path}' holds no triangles")
+    return meshes
+
+
+# ---------------------------------------------------------------- scene
+
+@dataclass
+class SceneMesh:
+    """A mesh placed in the world by its model's matrix."""
+
+    mesh: MeshData
+    matrix: np.ndarray
+
+
+@dataclass
+class Scene:
+    """All meshes of a scene's models, in world space through their matrices."""
+
+    meshes: list[SceneMesh]
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World-space axis-aligned bounds of every mesh."""
+        lo = np.full(3, np.inf)
+        hi = np.full(3, -np.inf)
+        for item in self.meshes:
+            a, b = item.mesh.bounds(item.matrix)
+            lo, hi = np.minimum(lo, a), np.maximum(hi, b)
+        if not np.all(np.isfinite(lo)):
+            return np.zeros(3), np.zeros(3)
+        return lo, hi
+
+
+def resolve_source(source: str, base_dir: str | Path | None) -> str:
+    """A model source as given (``builtin:NAME`` or absolute) or made absolute against ``base_dir``."""
+    if source.startswith("builtin:") or base_dir is None or Path(source).is_absolute():
+        return source
+    return str(Path(base_dir) / source)
+
+
+def load_model(spec: ModelSpec, base_dir: str | Path | None = None) -> list[SceneMesh]:
+    """The meshes of one model, each with the model's translate/rotate/scale matrix.
+
+    Raises
+    ------
+    RenderError
+        An unknown built-in or a file that cannot be read.
+    """
+    matrix = model_matrix(spec.translate, spec.rotate_deg, spec.scale)
+    source = resolve_source(spec.source, base_dir)
+    if source.startswith("builtin:"):
+        name = source[len("builtin:"):]
+        if name == "default":
+            return [SceneMesh(mesh, matrix @ m) for mesh, m in default_scene_meshes()]
+        return [SceneMesh(make_primitive(name), matrix)]
+    return [SceneMesh(mesh, matrix) for mesh in load_model_file(source)]
+
+
+def load_scene(spec: SceneSpec, base_dir: str | Path | None = None) -> Scene:
+    """All models of a scene; a scene with no models is the built-in default scene."""
+    models = spec.models or (ModelSpec("builtin:default"),)
+    meshes = []
+    for model in models:
+        meshes.extend(load_model(model, base_dir))
+    return Scene(meshes)
+
+
+# ---------------------------------------------------------------- GPU
+
+class GpuMesh:
+    """One mesh's interleaved vertex buffer and index buffer."""
+
+    def __init__(self, ctx, item: SceneMesh, with_tangents: bool):
+        self.item = item
+        self.matrix = item.matrix
+        self.with_tangents = with_tangents
+        self.vbo = ctx.buffer(item.mesh.interleaved(with_tangents).tobytes())
+        self.ibo = ctx.buffer(np.ascontiguousarray(item.mesh.indices, dtype=np.uint32).tobytes())
+        self.count = item.mesh.indices.size
+
+    def layout(self, program) -> tuple[str, list[str]]:
+        """moderngl buffer format and attribute names: what the program reads, padding for the rest."""
+        import moderngl
+
+        attrs = LAYOUT + ((TANGENT,) if self.with_tangents else ())
+        fmt, names = [], []
+        for name, count in attrs:
+            if isinstance(program.get(name, None), moderngl.Attribute):
+                fmt.append(f"{count}f")
+                names.append(name)
+            else:
+                fmt.append(f"{4 * count}x")
+        return " ".join(fmt), names
+
+    def release(self) -> None:
+        self.vbo.release()
+        self.ibo.release()
+
+
+class GpuScene:
+    """A scene on the GPU: meshes grouped by material, vertex arrays made per program on demand.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    scene : Scene
+    with_tangents : bool
+        Compute and upload tangents (some pass reads the ``tangent`` attribute).
+    """
+
+    def __init__(self, ctx, scene: Scene, with_tangents: bool = False):
+        self.ctx = ctx
+        self.scene = scene
+        self.with_tangents = with_tangents
+        self._texture_cache: dict = {}
+        self.meshes = [GpuMesh(ctx, item, with_tangents) for item in scene.meshes]
+        by_key: dict[tuple, list[GpuMesh]] = {}
+        materials: dict[tuple, Material] = {}
+        for mesh in self.meshes:
+            key = mesh.item.mesh.material.key()
+            by_key.setdefault(key, []).append(mesh)
+            materials.setdefault(key, mesh.item.mesh.material)
+        # Draw order: one group per material, so its block and textures bind once.
+        self.groups: list[tuple[GpuMaterial, list[GpuMesh]]] = [
+            (GpuMaterial(ctx, materials[key], self._texture_cache), meshes) for key, meshes in by_key.items()]
+        self._vaos: dict[tuple[int, int], object] = {}
+
+    def bounds(self):
+        return self.scene.bounds()
+
+    def vertex_array(self, program, mesh: GpuMesh):
+        """The vertex array binding ``mesh``'s buffers to ``program``'s inputs (cached)."""
+        key = (program.glo, id(mesh))
+        vao = self._vaos.get(key)
+        if vao is None:
+            fmt, names = mesh.layout(program)
+            content = [(mesh.vbo, fmt, *names)] if names else []
+            vao = self.ctx.vertex_array(program, content, index_buffer=mesh.ibo, index_element_size=4)
+            self._vaos[key] = vao
+        return vao
+
+    def forget_program(self, program) -> None:
+        """Release the vertex arrays made for a program that is going away."""
+        for key in [k for k in self._vaos if k[0] == program.glo]:
+            self._vaos.pop(key).release()
+
+    def release(self) -> None:
+        for vao in self._vaos.values():
+            vao.release()
+        self._vaos.clear()
+        for mesh in self.meshes:
+            mesh.release()
+        for material, _ in self.groups:
+            material.release()
+        for tex in self._texture_cache.values():
+            tex.release()
+        self._texture_cache.clear()

@@ -1,0 +1,187 @@
+"""The render-state cache: applies a pass's rendering context, issuing only what differs.
+
+State is split in two by where OpenGL keeps it:
+
+* per framebuffer in moderngl — viewport, scissor, colour masks and the
+  depth write mask are stored on each pass's own ``moderngl.Framebuffer``
+  and applied by ``Framebuffer.use()``;
+* global — culling, depth test and function, stencil test, functions,
+  operations and write masks, blending (enabled per colour attachment,
+  factors and equations), multisampling. :class:`StateCache` owns these: it
+  remembers what it last set and issues a GL call only for a value that
+  changed. ``calls`` counts the calls it issued, so tests can prove it.
+
+Anything else drawing into the same context (an editor's UI) changes this
+state behind the cache's back, so the runner calls :meth:`StateCache.invalidate`
+at the start of every frame. No GUI here.
+"""
+
+from __future__ import annotations
+
+from codegen.errors import RenderError
+from codegen.ir import Blend, RenderState, Stencil
+from renderer import gl as G
+
+_CULL = {"front": G.FRONT, "back": G.BACK, "both": G.FRONT_AND_BACK}
+
+
+def _compare(name: str, what: str) -> int:
+    try:
+        return G.COMPARE[name]
+    except KeyError:
+        raise RenderError(f"{what} '{name}' is unknown; expected one of {', '.join(sorted(G.COMPARE))}") from None
+
+
+def _stencil_op(name: str) -> int:
+    try:
+        return G.STENCIL_OPS[name]
+    except KeyError:
+        raise RenderError(f"stencil operation '{name}' is unknown; expected one of "
+                          f"{', '.join(sorted(G.STENCIL_OPS))}") from None
+
+
+def _blend_codes(blend: Blend) -> tuple[int, int, int]:
+    try:
+        return G.BLEND_FACTORS[blend.src], G.BLEND_FACTORS[blend.dst], G.BLEND_OPS[blend.op]
+    except KeyError as exc:
+        raise RenderError(f"blend setting {exc.args[0]!r} is unknown; factors are "
+                          f"{', '.join(sorted(G.BLEND_FACTORS))}; operations "
+                          f"{', '.join(sorted(G.BLEND_OPS))}") from None
+
+
+class StateCache:
+    """Global GL state of the renderer's passes, applied by difference.
+
+    Parameters
+    ----------
+    gl : renderer.gl.GL, optional
+        The function table (the process-wide one by default).
+    """
+
+    def __init__(self, gl: G.GL | None = None):
+        self.gl = gl or G.GL.get()
+        self.current: dict = {}
+        self.calls = 0
+        self._per_buffer_blend = self.gl.glBlendFuncSeparatei is not None
+
+    def invalidate(self) -> None:
+        """Forget what was set: the next :meth:`apply` issues every value again."""
+        self.current.clear()
+
+    def _set(self, key, value, issue) -> None:
+        if self.current.get(key, _UNSET) != value:
+            issue(value)
+            self.current[key] = value
+            self.calls += 1
+
+    def _cap(self, cap: int, on: bool) -> None:
+        self._set(("enable", cap), on, lambda v: (self.gl.glEnable if v else self.gl.glDisable)(cap))
+
+    def apply(self, state: RenderState, blends: tuple[Blend | None, ...] = (), where: str = "") -> None:
+        """Make ``state`` and the per-output ``blends`` current.
+
+        Parameters
+        ----------
+        state : RenderState
+            Culling, depth, stencil and multisampling of the pass (viewport,
+            scissor and masks live on its framebuffer).
+        blends : tuple of Blend or None
+            One per colour output, in attachment order.
+        where : str
+            The pass name, for error messages.
+
+        Raises
+        ------
+        RenderError
+            Unknown GL names, or outputs that blend differently on a driver
+            without per-buffer blending (OpenGL < 4.0).
+        """
+        gl = self.gl
+        # Culling.
+        if state.cull == "none":
+            self._cap(G.CULL_FACE, False)
+        elif state.cull in _CULL:
+            self._cap(G.CULL_FACE, True)
+            self._set("cull_face", _CULL[state.cull], gl.glCullFace)
+        else:
+            raise RenderError(f"pass '{where}': cull '{state.cull}' is unknown; expected none, back, front or both",
+                              node=where)
+        # Depth: OpenGL writes no depth while the test is off, so a pass that
+        # writes without testing runs the test with "always".
+        testing = state.depth_test or state.depth_write
+        self._cap(G.DEPTH_TEST, testing)
+        if testing:
+            func = _compare(state.depth_func, f"pass '{where}': depth function") if state.depth_test \
+                else G.COMPARE["always"]
+            self._set("depth_func", func, gl.glDepthFunc)
+        # Stencil.
+        self._apply_stencil(state.stencil, where)
+        # Multisampling only matters for multisampled targets; keep it on for them.
+        self._cap(G.MULTISAMPLE, state.samples > 0)
+        # Blending, per colour attachment.
+        self._apply_blend(blends, where)
+
+    def _apply_stencil(self, stencil: Stencil | None, where: str) -> None:
+        gl = self.gl
+        self._cap(G.STENCIL_TEST, stencil is not None)
+        if stencil is None:
+            return
+        func = _compare(stencil.func, f"pass '{where}': stencil function")
+        self._set("stencil_func", (func, stencil.ref, stencil.mask),
+                  lambda v: gl.glStencilFuncSeparate(G.FRONT_AND_BACK, *v))
+        front = tuple(_stencil_op(x) for x in (stencil.fail, stencil.depth_fail, stencil.depth_pass))
+        back = tuple(_stencil_op(x) for x in stencil.back) if stencil.back is not None else front
+        self._set("stencil_op_front", front, lambda v: gl.glStencilOpSeparate(G.FRONT, *v))
+        self._set("stencil_op_back", back, lambda v: gl.glStencilOpSeparate(G.BACK, *v))
+        self._set("stencil_write", stencil.write_mask, lambda v: gl.glStencilMaskSeparate(G.FRONT_AND_BACK, v))
+
+    def _apply_blend(self, blends: tuple[Blend | None, ...], where: str) -> None:
+        gl = self.gl
+        for i, blend in enumerate(blends):
+            self._set(("blend", i), blend is not None,
+                      lambda v, i=i: (gl.glEnablei if v else gl.glDisablei)(G.BLEND, i))
+        used = [(i, _blend_codes(b)) for i, b in enumerate(blends) if b is not None]
+        if not used:
+            return
+        distinct = {codes for _, codes in used}
+        if len(distinct) == 1:
+            src, dst, op = used[0][1]
+            self._set("blend_func", (src, dst), lambda v: gl.glBlendFuncSeparate(v[0], v[1], v[0], v[1]))
+            self._set("blend_eq", op, lambda v: gl.glBlendEquationSeparate(v, v))
+            # Per-buffer values set earlier no longer hold after the global call.
+            for key in [k for k in self.current if isinstance(k, tuple) and k[0] in ("blend_func_i", "blend_eq_i")]:
+                del self.current[key]
+            return
+        if not self._per_buffer_blend:
+            raise RenderError(f"pass '{where}': its outputs blend in different ways, which needs OpenGL 4.0 "
+                              f"(per-buffer blending); give them the same blend", node=where)
+        self.current.pop("blend_func", None)
+        self.current.pop("blend_eq", None)
+        for i, (src, dst, op) in used:
+            self._set(("blend_func_i", i), (src, dst),
+                      lambda v, i=i: gl.glBlendFuncSeparatei(i, v[0], v[1], v[0], v[1]))
+            self._set(("blend_eq_i", i), op, lambda v, i=i: gl.glBlendEquationSeparatei(i, v, v))
+
+    def stencil_write_mask(self, mask: int) -> None:
+        """Set the stencil write mask alone (stencil clears honour it even with the test off)."""
+        self._set("stencil_write", mask, lambda v: self.gl.glStencilMaskSeparate(G.FRONT_AND_BACK, v))
+
+    def reset_defaults(self) -> None:
+        """Put the global state back to OpenGL's defaults (for code sharing the context)."""
+        gl = self.gl
+        gl.glDisable(G.CULL_FACE)
+        gl.glCullFace(G.BACK)
+        gl.glDisable(G.DEPTH_TEST)
+        gl.glDepthFunc(G.COMPARE["less"])
+        gl.glDisable(G.STENCIL_TEST)
+        gl.glStencilFuncSeparate(G.FRONT_AND_BACK, G.COMPARE["always"], 0, 0xFFFFFFFF)
+        gl.glStencilOpSeparate(G.FRONT_AND_BACK, G.STENCIL_OPS["keep"], G.STENCIL_OPS["keep"], G.STENCIL_OPS["keep"])
+        gl.glStencilMaskSeparate(G.FRONT_AND_BACK, 0xFFFFFFFF)
+        gl.glDisable(G.BLEND)
+        gl.glBlendFuncSeparate(1, 0, 1, 0)
+        gl.glBlendEquationSeparate(G.BLEND_OPS["add"], G.BLEND_OPS["add"])
+        gl.glEnable(G.MULTISAMPLE)
+        self.invalidate()
+
+
+_UNSET = object()
