@@ -306,8 +306,7 @@ class _PassGenerator:
         outs += [(v.type, f"vs_{v.name}", v) for v in self.varyings]
         if outs:
             w.section("interpolated outputs")
-            for type_name, name, v in outs:
-                self.interface_line(w, "out", type_name, name, v)
+            _aligned(w, [self.interface_row("out", type_name, name, v) for type_name, name, v in outs])
         self.uniforms_section(w, "vertex", texts)
         used = set().union(*(identifiers(t) for t in self.user_code("vertex")))
         if p.lights > 0 and used & {"lights", "light_count"}:
@@ -329,14 +328,14 @@ class _PassGenerator:
             w.origins[len(w.origins) - len(self.varyings) - 1 + k] = _at(_node(v.origin, p))
         return w.result()
 
-    def interface_line(self, w: _Writer, direction: str, type_name: str, name: str, v: VaryingSpec | None) -> None:
+    def interface_row(self, direction: str, type_name: str, name: str, v: VaryingSpec | None):
+        """An ``in``/``out`` declaration as an aligned row: (text, comment, origin)."""
         if v is None:
-            w.line(f"{direction} {type_name} {name};")
-            return
+            return (f"{direction} {type_name} {name};", "", None)
         node = _node(v.origin, self.p)
         flat = "flat " if v.flat else ""
-        w.line(f"{flat}{direction} {type_name} {name};" + (f"  // varying '{v.name}', node {node}" if node else ""),
-               _at(node))
+        note = f"varying '{v.name}'" + (f", node {node}" if node else "")
+        return (f"{flat}{direction} {type_name} {name};", note, _at(node))
 
     def vertex_main(self) -> str:
         p = self.p
@@ -433,8 +432,7 @@ class _PassGenerator:
         ins += [(v.type, v.name, v) for v in self.varyings]
         if ins:
             w.section("interpolated inputs")
-            for type_name, name, v in ins:
-                self.interface_line(w, "in", type_name, f"vs_{name}", v)
+            _aligned(w, [self.interface_row("in", type_name, f"vs_{name}", v) for type_name, name, v in ins])
             w.section("interpolated values, set at the top of main")
             for type_name, name, v in ins:
                 node = _node(v.origin, p) if v is not None else None

@@ -181,7 +181,7 @@ def components(type_name: str) -> int:
 
 def is_integer_type(type_name: str) -> bool:
     """True for types built of ``int``, ``uint`` or ``bool`` (they cannot be interpolated smoothly)."""
-    return type_name in ("int", "uint", "bool") or type_name[:1] in ("i", "u", "b") and "vec" in type_name
+    return type_name in ("int", "uint", "bool") or (type_name[:1] in ("i", "u", "b") and "vec" in type_name)
 
 
 def glsl_owner(name: str) -> str | None:
