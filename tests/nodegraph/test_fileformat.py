@@ -325,3 +325,43 @@ def test_schema_is_shipped_as_package_data():
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     assert '"*.json"' in pyproject
     assert fileformat.SCHEMA_PATH.parent.name == "nodegraph" and fileformat.SCHEMA_PATH.is_file()
+
+
+# ---- docs/format.md, the reference ----------------------------------------
+
+def _node_tables():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("node_tables", ROOT / "docs" / "node_tables.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_format_doc_node_tables_match_the_registry():
+    tables = _node_tables()
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    current = page[page.index(tables.BEGIN):page.index(tables.END) + len(tables.END)]
+    assert current == tables.node_tables(), "docs/format.md is out of date: run python docs/node_tables.py"
+
+
+def test_format_doc_lists_every_registered_type_and_parameter():
+    from nodes.registry import all_types
+
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    for name, cls in all_types().items():
+        section = page.split(f"#### `{name}`\n", 1)
+        assert len(section) == 2, f"type {name} missing from docs/format.md"
+        body = section[1].split("\n#### ", 1)[0]
+        for p in cls.params:
+            assert f"| `{p.name}` |" in body, f"parameter {name}.{p.name} missing from docs/format.md"
+
+
+def test_format_doc_example_file_loads_checks_and_round_trips():
+    from nodegraph.checks import check_document
+
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    text = page.split("```json\n", 1)[1].split("```", 1)[0]
+    doc = loads(text)
+    assert [d for d in check_document(doc) if d.severity == "error"] == []
+    assert dumps(doc) == text  # the example is written exactly as dumps writes
