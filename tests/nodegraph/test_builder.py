@@ -132,3 +132,14 @@ def test_the_module_example_runs():
 
     result = doctest.testmod(nodegraph.builder)
     assert (result.failed, result.attempted) == (0, 13)
+
+
+def test_the_readme_python_example_runs(tmp_path, monkeypatch, capsys):
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    code = readme.split("## Python API", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert load(tmp_path / "gradient.json").nodes["tint"].params == {"type": "vec3", "value": [1.0, 0.5, 0.25]}
+    assert "vec4 shade(vec2 uv, vec3 tint)" in capsys.readouterr().out
