@@ -15,7 +15,13 @@ import statistics
 import time
 from pathlib import Path
 
+from codegen.glsl import generate_effect
+from codegen.validate import validate_effect
+from nodegraph.checks import check_document
 from nodegraph.compiler import compile_document
+from nodegraph.expand import expand_macros
+from nodegraph.lower import lower
+from nodegraph.schedule import schedule
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import load
 
@@ -103,6 +109,19 @@ def main() -> None:
     print(f"compile 1000-node/100-pass graph: median {big_med:.1f} ms, best {big_best:.1f} ms (goal < 100 ms)")
     print(f"compile shadow-mapping tutorial:  median {tut_med:.2f} ms, best {tut_best:.2f} ms (goal < 5 ms)")
     print(f"ratio big / tutorial (medians): {big_med / tut_med:.1f}")
+    expanded = expand_macros(big)
+    sched = schedule(expanded)
+    effect = lower(expanded, sched)
+    phases = [
+        ("check", lambda: check_document(big)),
+        ("expand", lambda: expand_macros(big)),
+        ("schedule", lambda: schedule(expanded)),
+        ("lower", lambda: lower(expanded, sched)),
+        ("validate", lambda: validate_effect(effect)),
+        ("generate (validates again)", lambda: generate_effect(effect)),
+    ]
+    parts = ", ".join(f"{name} {_time(fn, 9)[0]:.1f}" for name, fn in phases)
+    print(f"big graph by phase, median ms: {parts}")
 
 
 if __name__ == "__main__":

@@ -81,6 +81,7 @@ class _Composer:
         self.uses: dict[str, int] = {}
         self.result = Composition(code="", value_type="")
         self.temps: dict[str, str] = {}      # function node id -> temporary name
+        self.specs: dict = {}                # function node id -> parsed FunctionSpec
         self.lines: list[str] = []
 
     # ---- helpers ---------------------------------------------------------
@@ -99,6 +100,12 @@ class _Composer:
         return links[0] if links else None
 
     def signature(self, node_id: str):
+        spec = self.specs.get(node_id)
+        if spec is None:
+            spec = self.specs[node_id] = self._signature(node_id)
+        return spec
+
+    def _signature(self, node_id: str):
         node = self.node(node_id)
         ftype = get_type(node.type, node=node_id)
         spec = ftype.signature(node.params, node_id)
