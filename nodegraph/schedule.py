@@ -143,7 +143,8 @@ def schedule(doc: Document) -> Schedule:
 
         doc = expand_macros(doc)
         roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
-    params = {nid: _resolved(n) for nid, n in doc.nodes.items() if roles[nid] is not None}
+    # Only these roles have parameters the schedule reads (semantics, blend, keep).
+    params = {nid: _resolved(n) for nid, n in doc.nodes.items() if roles[nid] in ("pass", "output", "texture")}
     pass_ids = [nid for nid, r in roles.items() if r == "pass"]
     texture_ids = [nid for nid, r in roles.items() if r == "texture"]
     screen_ids = [nid for nid, r in roles.items() if r == "screen"]
