@@ -36,7 +36,6 @@ from codegen.ir import (
     Effect,
     FunctionSpec,
     InputSpec,
-    OutputSpec,
     Pass,
     Size,
     TextureSpec,
@@ -274,6 +273,13 @@ def _symbols(p: Pass) -> dict[str, str]:
     return sym
 
 
+def _declared_attributes(p: Pass) -> tuple[str, ...]:
+    """The standard attributes whose names the generated shaders of a pass declare."""
+    if p.kind != "3d":
+        return ()
+    return tuple(x for x in ATTRIBUTES if x == "position" or x in p.attributes)
+
+
 def _clear_parts(p: Pass) -> tuple[bool, bool]:
     """Whether the pass's colour clear and its depth clear matter at all."""
     uses_depth = p.kind == "3d" and (p.depth is not None or p.state.depth_test or p.state.depth_write)
@@ -480,12 +486,17 @@ def can_merge(a: Pass, b: Pass, effect_a: str = "A", effect_b: str = "B", *,
         if w is not None and (w.vertex_code != v.vertex_code or w.fragment_code != v.fragment_code):
             which = "vertex" if w.vertex_code != v.vertex_code else "fragment"
             return no("16 geometry varyings", f"varying '{v.name}' has a different {which} transform in {A} and in {B}")
-    # names
-    syms_a = _symbols(a)
-    for name, kind in _symbols(b).items():
+    # names: one name, one thing; a standard attribute's name is taken only
+    # where the pass declares it, which the merged pass does if either half does
+    syms_a, syms_b = _symbols(a), _symbols(b)
+    for name, kind in syms_b.items():
         other = syms_a.get(name)
         if other is not None and other != kind:
             return no("names", f"'{name}' is a {other} in {A} and a {kind} in {B}")
+    for syms, attrs, user, owner in ((syms_b, _declared_attributes(a), B, A), (syms_a, _declared_attributes(b), A, B)):
+        for name in attrs:
+            if name in syms:
+                return no("names", f"'{name}' is a {syms[name]} in {user} and a standard attribute in {owner}")
     # clear
     (ca_col, ca_dep), (cb_col, cb_dep) = _clear_parts(a), _clear_parts(b)
     if ca_col and cb_col and sa.clear.color != sb.clear.color:
@@ -839,11 +850,15 @@ def _same_texture(t: TextureSpec, u: TextureSpec) -> bool:
 # combine_effects
 
 
-def _canon(value, pool: dict, taken_ids) -> str:
-    """Id under which ``value`` (a spec with an ``id``) lives in ``pool``: an equal
-    definition's id, or a fresh one."""
+def _canon(value, candidates: Mapping, taken_ids) -> str:
+    """The id of an equal definition among ``candidates`` (the earlier effects'),
+    else ``value.id`` made unique among ``taken_ids``.
+
+    Only the earlier effects' definitions are candidates: two equal lights of
+    one effect are two lights.
+    """
     bare = replace(value, id="")
-    for key, other in pool.items():
+    for key, other in candidates.items():
         if replace(other, id="") == bare:
             return key
     return _unique(value.id, taken_ids)
@@ -858,9 +873,10 @@ def _unify_ids(a: Effect, b: Effect):
             cameras.setdefault(p.camera.id, p.camera)
         if p.scene is not None:
             scenes.setdefault(p.scene.id, p.scene)
+    old_lights, old_cameras, old_scenes = dict(lights), dict(cameras), dict(scenes)
     light_map: dict[str, str] = {}
     for lid, light in b.lights.items():
-        new = _canon(light, lights, lights)
+        new = _canon(light, old_lights, lights)
         light_map[lid] = new
         lights.setdefault(new, replace(light, id=new))
 
@@ -874,7 +890,7 @@ def _unify_ids(a: Effect, b: Effect):
         if got is not None:
             return got
         c = replace(cam, light=light_map.get(cam.light, cam.light)) if cam.light else cam
-        new = _canon(c, cameras, cameras)
+        new = _canon(c, old_cameras, cameras)
         cameras.setdefault(new, replace(c, id=new))
         cam_map[cam.id] = new
         cam_spec[cam.id] = cameras[new]
@@ -889,7 +905,7 @@ def _unify_ids(a: Effect, b: Effect):
         if got is not None:
             return got
         s = replace(sc, lights=tuple(light_map.get(x, x) for x in sc.lights))
-        new = _canon(s, scenes, scenes)
+        new = _canon(s, old_scenes, scenes)
         scenes.setdefault(new, replace(s, id=new))
         scene_spec[sc.id] = scenes[new]
         return scenes[new]

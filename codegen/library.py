@@ -13,19 +13,24 @@ Building is a hook: ``build`` is called with each new combination (and with
 each single effect when it is added) and what it returns is cached beside
 the effect, so a cache hit reuses it. The renderer layer passes a hook that
 generates GLSL and builds GL programs; ``release`` is called when a built
-object is dropped. This module itself never imports OpenGL or a GUI.
+object is dropped. A combination shares every pass it did not change with
+the effects it came from (same object), so a hook can redo work only for the
+new passes, as the thesis compiles only those: :class:`PassCache` keeps what
+was made from each pass while the pass lives. This module itself never
+imports OpenGL or a GUI.
 """
 
 from __future__ import annotations
 
 import time
+import weakref
 from collections import OrderedDict, deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from codegen.combine import MergeLogEntry, combine_into
-from codegen.ir import Effect
+from codegen.ir import Effect, Pass
 
 #: what ``Action.cache`` says about the cache for one action
 HIT, PARTIAL, MISS, NONE = "hit", "partial", "miss", "n/a"
@@ -138,12 +143,13 @@ class EffectLibrary:
         Replacing drops every cached combination that contains the id and,
         when the effect is active, rebuilds the current combination.
         """
+        # build first: an effect the hook refuses leaves the library as it was
+        single = _Entry(effect, {p.name: effect.name for p in effect.passes}, [], self._build(effect), (effect_id,))
         replacing = effect_id in self._effects
         if replacing:
             self._forget(effect_id)
         self._effects[effect_id] = effect
-        self._singles[effect_id] = _Entry(effect, {p.name: effect.name for p in effect.passes}, [],
-                                          self._build(effect), (effect_id,))
+        self._singles[effect_id] = single
         if replacing and effect_id in self._active:
             self._refresh(effect_id, "replace")
 
@@ -214,11 +220,23 @@ class EffectLibrary:
         -------
         bool
             False (and nothing happens) when the effect is missing or already active.
+
+        Raises
+        ------
+        PassgraphError
+            Whatever the build hook raises for the new combination (a
+            :class:`~codegen.errors.CodegenError` from GLSL generation, say);
+            the library then stays as it was.
         """
         if effect_id not in self._effects or effect_id in self._active:
             return False
         self._active.append(effect_id)
-        self._refresh(effect_id, "activate")
+        try:
+            self._refresh(effect_id, "activate")
+        except BaseException:
+            # combining or the build hook failed: stay as before
+            self._active.remove(effect_id)
+            raise
         return True
 
     def deactivate(self, effect_id: str) -> bool:
@@ -231,8 +249,13 @@ class EffectLibrary:
         """
         if effect_id not in self._effects or effect_id not in self._active:
             return False
-        self._active.remove(effect_id)
-        self._refresh(effect_id, "deactivate")
+        index = self._active.index(effect_id)
+        del self._active[index]
+        try:
+            self._refresh(effect_id, "deactivate")
+        except BaseException:
+            self._active.insert(index, effect_id)
+            raise
         return True
 
     def _refresh(self, effect_id: str, action: str) -> None:
@@ -255,13 +278,9 @@ class EffectLibrary:
                 self._cache.move_to_end(key)
             else:
                 base = self._best_match(key)
+                cache = MISS if base is None else PARTIAL
                 if base is None:
-                    cache = MISS
-                    self.stats.misses += 1
                     base = self._singles[wanted[0]]
-                else:
-                    cache = PARTIAL
-                    self.stats.partial_hits += 1
                 rest = [i for i in wanted if i not in base.order]
                 c0 = time.perf_counter()
                 effect, labels, log = combine_into(base.effect, base.labels, [self._effects[i] for i in rest])
@@ -272,6 +291,11 @@ class EffectLibrary:
                 built = self._build(effect)
                 build_s = time.perf_counter() - b0
                 entry = _Entry(effect, labels, base.log + log, built, base.order + tuple(rest))
+                # counted once it worked: a failed build leaves the statistics alone
+                if cache == MISS:
+                    self.stats.misses += 1
+                else:
+                    self.stats.partial_hits += 1
                 self._store(key, entry)
         previous = self._current
         self._current = entry
@@ -318,3 +342,46 @@ class EffectLibrary:
     def combinations(self) -> Mapping[frozenset[str], Effect]:
         """The cached combinations by id set (a copy)."""
         return {k: e.effect for k, e in self._cache.items()}
+
+
+class PassCache:
+    """What a build hook made from each pass, kept while that pass object lives.
+
+    Combining keeps the passes it does not change (the same objects), so a
+    hook that asks this cache builds only the passes a combination created.
+    Passes are told apart by identity, not by value: comparing two passes by
+    value would cost more than it saves.
+
+    Example
+    -------
+    >>> glsl = PassCache()                                          # doctest: +SKIP
+    >>> def build(effect):
+    ...     return [glsl.get(p, lambda p: generate_pass(p, "330")) for p in effect.passes]
+    >>> lib = EffectLibrary(build=build)
+    """
+
+    def __init__(self):
+        self._items: dict[int, tuple[weakref.ref, Any]] = {}
+        self.made = 0
+        self.reused = 0
+
+    def get(self, p: Pass, make: Callable[[Pass], Any]) -> Any:
+        """``make(p)``, or what it returned the last time for this same pass object."""
+        key = id(p)
+        item = self._items.get(key)
+        if item is not None and item[0]() is p:
+            self.reused += 1
+            return item[1]
+        value = make(p)
+        self.made += 1
+
+        def forget(ref, key=key, items=self._items):
+            # only this entry: a newer pass may have been given the same id since
+            if items.get(key, (None,))[0] is ref:
+                del items[key]
+
+        self._items[key] = (weakref.ref(p, forget), value)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._items)

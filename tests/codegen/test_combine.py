@@ -659,3 +659,21 @@ def test_combined_effect_generates_glsl_that_glslang_accepts(glslang, tmp_path):
             path.write_text(src.stage(stage).text)
             run = subprocess.run([glslang, path.name], cwd=tmp_path, capture_output=True, text=True)
             assert run.returncode == 0, f"{path.name}:\n{run.stdout}\n{src.stage(stage).text}"
+
+
+def test_a_name_taken_by_an_attribute_of_the_other_pass_refuses():
+    a = p3("a", attributes=("normal", "color"))
+    b = p3("b", attributes=("normal",), inputs=(InputSpec(tex("color")),))
+    check = can_merge(a, b)
+    assert (check.condition, check.reason) == (
+        "names", "'color' is a texture in pass 'p_b' of effect B and a standard attribute in pass 'p_a' of effect A")
+
+
+def test_equal_lights_of_one_effect_stay_two_lights():
+    one = LightSpec("l1")
+    a = Effect("a", (p3("a"),), lights={"sun": LightSpec("sun", position=(9.0, 9.0, 9.0))})
+    b = Effect("b", (p3("b", scene=SceneSpec("s", lights=("l1", "l2"))),), lights={"l1": one, "l2": replace(one, id="l2")})
+    combined, _ = combine_effects([a, b])
+    assert set(combined.lights) == {"sun", "l1", "l2"}
+    assert [p.name for p in combined.passes] == ["p_a", "p_b"]
+    assert combined.passes[1].scene.lights == ("l1", "l2")

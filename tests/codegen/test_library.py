@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import random
 import subprocess
+from dataclasses import replace
 
 import pytest
 
@@ -349,3 +350,29 @@ def test_adding_under_an_active_id_rebuilds_the_current_combination():
     assert lib.last_action.action == "replace"
     assert "fx5" in lib.current.name
     assert all(key != frozenset({"e0", "e1"}) or lib.combinations()[key] is lib.current for key in lib.cached)
+
+
+def test_a_failing_build_leaves_the_library_as_it_was():
+    from codegen.errors import CodegenError
+
+    def build(effect):
+        if "+" in effect.name and "fx2" in effect.name:
+            raise CodegenError(f"cannot build '{effect.name}'")
+        return effect.name
+
+    lib = lib_with(build=build)
+    lib.activate("e0")
+    lib.activate("e1")
+    before = (lib.active_ids, lib.current, lib.stats.misses, lib.stats.partial_hits, lib.cached)
+    with pytest.raises(CodegenError, match="cannot build 'fx0\\+fx1\\+fx2'"):
+        lib.activate("e2")
+    assert (lib.active_ids, lib.current, lib.stats.misses, lib.stats.partial_hits, lib.cached) == before
+    lib.activate("e3")
+    with pytest.raises(CodegenError):
+        lib.activate("e2")
+    lib.deactivate("e3")
+    assert lib.active_ids == ("e0", "e1")
+    fresh = EffectLibrary(build=build)
+    with pytest.raises(CodegenError, match="cannot build 'fx2\\+y'"):
+        fresh.add("x", replace(small(1)[0], name="fx2+y"))
+    assert "x" not in fresh and len(fresh) == 0
