@@ -292,25 +292,17 @@ def cmd_render(args) -> int:
 
         output.parent.mkdir(parents=True, exist_ok=True)
         size = args.size or tuple(result.effect.size)
+        # returns the timings table that renderer.format_profile prints
         timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
                                       profile=args.profile, base_dir=Path(graph).resolve().parent)
     except PassgraphError as exc:
         return _report(graph, exc.diagnostics, doc)
     except OSError as exc:
         return _os_error(exc)
-    if args.profile and timings:
-        _print_profile(timings)
+    if args.profile:
+        print(renderer.format_profile(timings))
     print(f"wrote {output}")
     return 0
-
-
-def _print_profile(timings) -> None:
-    """Print per-pass GPU times: a mapping of pass name to milliseconds, or the renderer's own report."""
-    if not isinstance(timings, dict):
-        print(timings)
-        return
-    for name, value in timings.items():
-        print(f"{name:<24} {value:8.3f} ms" if isinstance(value, (int, float)) else f"{name:<24} {value}")
 
 
 def cmd_combine(args) -> int:

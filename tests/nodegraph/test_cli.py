@@ -258,7 +258,8 @@ def fake_render(monkeypatch):
         calls.append(dict(effect=effect, path=Path(path), size=tuple(size), frames=frames, time=time,
                           profile=profile, base_dir=Path(base_dir)))
         Path(path).write_bytes(b"\x89PNG stand-in")
-        return {p.name: 1.25 for p in effect.passes} if profile else None
+        rows = [{"pass": p.name, "node": p.origin, "gpu_ms": 1.25, "cpu_us": 80.0} for p in effect.passes]
+        return {"passes": rows if profile else [], "path": str(path)}
 
     monkeypatch.setattr(renderer, "render_png", render_png, raising=False)
     return calls
@@ -273,7 +274,7 @@ def test_render_passes_the_effect_and_options_to_the_renderer(fake_render, tmp_p
     assert [p.name for p in call["effect"].passes] == ["shadow_pass", "surface"]
     assert (call["path"], call["size"], call["frames"], call["time"], call["profile"]) == (png, (320, 200), 3, 1.5, True)
     assert call["base_dir"] == SHADOW.parent
-    assert "shadow_pass" in out and "1.250 ms" in out
+    assert out.splitlines()[1].split() == ["shadow_pass", "1.250", "80.0"]  # renderer.format_profile's table
     assert out.endswith(f"wrote {png}\n")
 
 
@@ -368,3 +369,17 @@ def test_demo_renders_a_png_without_a_display(fake_editor, fake_render, monkeypa
     assert status == 0 and fake_editor == []
     assert out.splitlines()[-1] == f"wrote {Path('out') / 'shadow_mapping.png'}"
     assert (tmp_path / "out" / "shadow_mapping.png").is_file()
+
+
+@pytest.mark.gl
+def test_render_draws_the_shadow_example_for_real(tmp_path, capsys):
+    from PIL import Image
+
+    png = tmp_path / "shadow.png"
+    status, out, err = _run(capsys, "render", str(SHADOW), "-o", str(png), "--size", "96x64")
+    assert status == 0, err
+    with Image.open(png) as im:
+        assert im.size == (96, 64)
+        colours = len(set(im.convert("RGB").getdata()))
+    assert colours > 10  # a lit, shadowed scene, not a cleared target
+    assert out == f"wrote {png}\n"
