@@ -380,6 +380,6 @@ def test_render_draws_the_shadow_example_for_real(tmp_path, capsys):
     assert status == 0, err
     with Image.open(png) as im:
         assert im.size == (96, 64)
-        colours = len(set(im.convert("RGB").getdata()))
+        colours = len(im.convert("RGB").getcolors(maxcolors=1 << 20))
     assert colours > 10  # a lit, shadowed scene, not a cleared target
     assert out == f"wrote {png}\n"
