@@ -244,3 +244,12 @@ def test_blur_macro_lowers_to_two_2d_passes_reading_each_other():
     assert v.outputs[0].code == "blur = blur_blur_v(blur_tmp, texcoord);"
     assert effect.screen == "blur"
     assert [f.origin for f in h.functions] == ["blur_h_fn"]
+
+
+def test_the_allow_outside_paths_setting_works_from_a_saved_file(tmp_path):
+    from nodegraph.fileformat import save
+
+    doc = image_graph(tmp_path, "../shared.png", allow_outside_paths=True)
+    save(doc, tmp_path / "g.json")
+    effect = lowered(load(tmp_path / "g.json"))
+    assert effect.textures["pic"].image == str((tmp_path.parent / "shared.png").resolve())
