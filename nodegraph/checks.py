@@ -225,8 +225,8 @@ def _link_problem_kind(doc: Document, link: Link) -> tuple[Diagnostic, type[Pass
 def check_link(doc: Document, link: Link) -> Diagnostic | None:
     """Why ``link`` cannot be added to ``doc``, or None when it can.
 
-    Refused: a missing node or pin, a link from an input pin or into an
-    output pin, pin types that do not fit (only ``float -> vecN`` and
+    Refused: a missing node or pin, a node of an unknown type, a link from
+    an input pin or into an output pin, pin types that do not fit (only ``float -> vecN`` and
     ``vec3 -> vec4`` convert implicitly), a second link into a pin that takes
     one, a link already present, and a node linked to itself.
 
@@ -251,6 +251,9 @@ def check_link(doc: Document, link: Link) -> Diagnostic | None:
     problem = _link_problem(doc, link)
     if problem is not None:
         return problem
+    for end in (doc.nodes[link.src], doc.nodes[link.dst]):
+        if node_type_of(end) is None:  # no pins to check against: refuse rather than guess
+            return Diagnostic(unknown_type_message(end.type), node=end.id, node_type=end.type)
     dst = doc.nodes[link.dst]
     if link in doc.links:
         return Diagnostic(f"link {link} is already there", node=dst.id, node_type=dst.type, pin=link.dst_pin)

@@ -462,7 +462,11 @@ def main(argv=None) -> int:
             parser.error("combine needs at least two graphs")
     except SystemExit as exc:  # usage errors (2) and --help (0) end here, not in the caller
         return exc.code if isinstance(exc.code, int) else 2
-    return args.func(args)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:  # Ctrl+C ends the command quietly, with the shell's status for it
+        print("passgraph: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -256,3 +256,10 @@ def test_diagnostics_point_at_node_type_and_pin_in_document_order():
     assert [(d.node, d.node_type, d.pin) for d in found] == [("bad", "output", None), ("bad", "output", "value")]
     assert found[0].message == "parameter 'blend' expects an object, got \"yes\""
     assert found[1].message == "pin 'value' of node 'bad' expects a GLSL value, got texture from 'src.read'"
+
+
+def test_check_link_refuses_a_node_of_unknown_type():
+    doc = _post()
+    doc.add_node(Node("mystery", "pas2d"))
+    d = check_link(doc, Link.parse("mystery.done", "blur.after"))
+    assert (d.node, d.message) == ("mystery", "unknown node type 'pas2d'; did you mean pass2d, pass3d?")
