@@ -372,14 +372,17 @@ def test_demo_renders_a_png_without_a_display(fake_editor, fake_render, monkeypa
 
 
 @pytest.mark.gl
-def test_render_draws_the_shadow_example_for_real(tmp_path, capsys):
+def test_render_draws_the_shadow_example_for_real(tmp_path):
     from PIL import Image
 
     png = tmp_path / "shadow.png"
-    status, out, err = _run(capsys, "render", str(SHADOW), "-o", str(png), "--size", "96x64")
-    assert status == 0, err
+    # In its own process, as a user runs it: the renderer makes (and drops) its own
+    # headless context, which must not disturb the test session's shared one.
+    proc = subprocess.run([sys.executable, "-m", "nodegraph.cli", "render", str(SHADOW), "-o", str(png),
+                           "--size", "96x64"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
     with Image.open(png) as im:
         assert im.size == (96, 64)
         colours = len(im.convert("RGB").getcolors(maxcolors=1 << 20))
     assert colours > 10  # a lit, shadowed scene, not a cleared target
-    assert out == f"wrote {png}\n"
+    assert proc.stdout == f"wrote {png}\n"
