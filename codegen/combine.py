@@ -1049,14 +1049,16 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], b: Effect, log: list,
     def kept(n: str | None) -> str | None:
         return drop[n].name if n is not None and n in drop else n
 
-    screen = None
-    for p in passes:
-        for o in p.outputs:
-            if o.texture.semantic == "surface":
-                screen = o.texture.name
-    if screen is None:
-        b_screen = tex_renames[b.screen].name if b.screen in tex_renames else b.screen
-        screen = kept(b_screen) if b_screen is not None else kept(a.screen)
+    # the screen: of the two effects' screens, the one written last (the later
+    # effect's on a tie). A 'surface' semantic alone does not decide: an effect
+    # may give it to an intermediate image (FXAA's scene before antialiasing).
+    b_screen = tex_renames[b.screen].name if b.screen in tex_renames else b.screen
+    last_write: dict[str, int] = {}
+    for k, p in enumerate(passes):
+        for n in _written(p):
+            last_write[n] = k
+    candidates = [n for n in (kept(a.screen), kept(b_screen)) if n is not None]
+    screen = max(reversed(candidates), key=lambda n: last_write.get(n, -1)) if candidates else None
     textures: dict[str, TextureSpec] = {}
     for p in passes:
         for t in _pass_textures(p):
@@ -1094,8 +1096,8 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     definition are shared), merges the passes group by group with
     :func:`merge_ranges`, points readers of dropped textures at the kept
     ones, resolves inputs by semantic against what earlier passes produced,
-    and recomputes lifetimes. The screen is the ``surface`` texture written
-    last, else the later effect's screen.
+    and recomputes lifetimes. The screen is whichever of the effects' screens
+    is written last (the later effect's when they tie).
 
     Parameters
     ----------

@@ -677,3 +677,22 @@ def test_equal_lights_of_one_effect_stay_two_lights():
     assert set(combined.lights) == {"sun", "l1", "l2"}
     assert [p.name for p in combined.passes] == ["p_a", "p_b"]
     assert combined.passes[1].scene.lights == ("l1", "l2")
+
+
+def test_screen_is_the_effect_screen_written_last_in_either_order():
+    lit = Effect("lit", (Pass("shade", camera=CAM, scene=SCENE,
+                              outputs=(OutputSpec(TextureSpec("shaded", semantic="surface"), "shaded = vec4(1.0);"),)),),
+                 screen="shaded")
+    src = TextureSpec("scene_in", semantic="surface")
+    aa = Effect("aa", (
+        # its own scene (semantic 'surface' on an intermediate) is not what it shows
+        Pass("aa_pass", kind="2d", semantics="post", state=state(cull="none", depth_test=False, depth_write=False),
+             inputs=(InputSpec(src),),
+             outputs=(OutputSpec(TextureSpec("antialiased"), "antialiased = texture(scene_in, texcoord);"),)),),
+        screen="antialiased")
+    for order in ([lit, aa], [aa, lit]):
+        combined, _ = combine_effects(order)
+        assert [p.name for p in combined.passes] == ["shade", "aa_pass"]
+        assert combined.screen == "antialiased"
+        # the post effect reads the other effect's image through the semantic
+        assert combined.passes[1].outputs[0].code == "antialiased = texture(shaded, texcoord);"
