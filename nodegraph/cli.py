@@ -52,7 +52,8 @@ def _report(file: str, diagnostics, doc: Document | None = None) -> int:
 
 
 def _os_error(exc: OSError, file=None) -> int:
-    name = file or exc.filename or "?"
+    """One line naming the file the OSError is about (else ``file``); status 1."""
+    name = exc.filename or file or "passgraph"
     reason = exc.strerror or str(exc)
     print(f"{name}: error: {reason}", file=sys.stderr)
     return 1
