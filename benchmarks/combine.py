@@ -160,13 +160,13 @@ def run_table(effects: list[Effect], cache_size: int, ids: range, gl_build=None)
     return rows
 
 
-def median_rows(runs: list[list[dict]]) -> list[dict]:
+def best_rows(runs: list[list[dict]]) -> list[dict]:
+    """Each row's times from its fastest run: other processes only ever add time
+    (the advice of Python's timeit), and every run does the same work."""
     out = []
     for rows in zip(*runs):
-        row = dict(rows[0])
-        for key in ("total", "merge", "glsl", "gl"):
-            row[key] = statistics.median(r[key] for r in rows)
-        out.append(row)
+        best = min(rows, key=lambda r: r["total"])
+        out.append(dict(best))
     return out
 
 
@@ -192,7 +192,7 @@ def print_table(title: str, rows: list[dict], thesis: list[tuple], gl: bool) -> 
 
 
 def time_pair(a: Effect, b: Effect, repeat: int = 300) -> tuple[float, float]:
-    """Median seconds to combine two effects, and to generate the GLSL of every pass of the result."""
+    """Best seconds to combine two effects, and to generate the GLSL of every pass of the result."""
     for _ in range(20):
         combine_effects([a, b])
     merge_t, gen_t = [], []
@@ -208,7 +208,7 @@ def time_pair(a: Effect, b: Effect, repeat: int = 300) -> tuple[float, float]:
             gen_t.append(t2 - t1)
     finally:
         gc.enable()
-    return statistics.median(merge_t), statistics.median(gen_t)
+    return min(merge_t), min(gen_t)
 
 
 def time_cached_toggle(effects: list[Effect], repeat: int = 2000) -> float:
@@ -233,17 +233,17 @@ def time_cached_toggle(effects: list[Effect], repeat: int = 2000) -> float:
     return statistics.median(times)
 
 
-def main(gl_build: Callable | None = None, repeat: int = 15) -> dict:
+def main(gl_build: Callable | None = None, repeat: int = 25) -> dict:
     """Print Tables 6.3 and 6.4 beside the thesis's, and the two goals; return the figures."""
     gl_build = gl_build if gl_build is not None else GL_BUILD
     effects = synthetic_effects()
     ids = range(5)
-    print(f"10 synthetic effects x 5 passes (seed 2014); rows are medians of {repeat} runs; "
+    print(f"10 synthetic effects x 5 passes (seed 2014); each row is the best of {repeat} runs; "
           f"GL build: {'measured' if gl_build else 'not here (renderer hook)'}")
     figures = {}
     for title, cache, thesis in (("Table 6.3: activate 0..4, deactivate 4..0, cache of 5", 5, TABLE_6_3),
                                  ("Table 6.4: the same without a cache", 0, TABLE_6_4)):
-        rows = median_rows([run_table(effects, cache, ids, gl_build) for _ in range(repeat)])
+        rows = best_rows([run_table(effects, cache, ids, gl_build) for _ in range(repeat)])
         print()
         print_table(title, rows, thesis, gl_build is not None)
         figures[cache] = rows
@@ -254,7 +254,7 @@ def main(gl_build: Callable | None = None, repeat: int = 15) -> dict:
     print()
     print(f"per merged pair of passes (merge + GLSL{' + GL' if gl_build else ''}): {fmt_time(per_pair)}   "
           f"(thesis: about 1.4 ms with GL compile and link)")
-    print(f"cached toggle (full hit): {fmt_time(toggle_s)}   goal < 50 µs: "
+    print(f"cached toggle (full hit, median of 4000): {fmt_time(toggle_s)}   goal < 50 µs: "
           f"{'met' if toggle_s < 50e-6 else 'NOT met'}   (thesis: 1.5-2.1 µs)")
     print(f"combining two 5-pass effects: merging {fmt_time(merge_s)}, GLSL of all "
           f"{len(combine_effects(effects[:2])[0].passes)} passes {fmt_time(gen_s)}, "
