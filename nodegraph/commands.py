@@ -18,7 +18,8 @@ import copy
 import time
 from collections.abc import Callable, Iterable
 
-from nodegraph.document import Document, Link, Node
+from codegen.errors import GraphFormatError
+from nodegraph.document import Document, Link, Node, check_identifier
 from nodegraph.signal import Signal
 
 __all__ = [
@@ -29,6 +30,7 @@ __all__ = [
     "MoveNodes",
     "RemoveLink",
     "RemoveNodes",
+    "RenameNode",
     "SetMeta",
     "SetParam",
     "UndoStack",
@@ -221,6 +223,58 @@ class MoveNodes(Command):
             return False
         self.moves = {k: (self.moves[k][0], later.moves[k][1]) for k in self.moves}
         return True
+
+
+class RenameNode(Command):
+    """Give a node a new id, keeping its links (and their order) and its place.
+
+    The node's ``name`` parameter, when it equals the old id, is dropped so
+    the GLSL name keeps following the id.
+    """
+
+    def __init__(self, old_id: str, new_id: str):
+        self.old_id = old_id
+        self.new_id = new_id
+        self._before: list[Link] = []
+        self._node: Node | None = None
+        self.label = f"rename '{old_id}' to '{new_id}'"
+
+    def is_noop(self) -> bool:
+        return self.old_id == self.new_id
+
+    def do(self, doc: Document) -> None:
+        check_identifier(self.new_id, "node id")
+        node = doc.node(self.old_id)
+        if self.new_id in doc.nodes:
+            raise GraphFormatError(f"cannot rename '{self.old_id}' to '{self.new_id}': that id is taken",
+                                   node=self.old_id)
+        self._node = node.copy()
+        self._before = list(doc.links)
+        self._swap(doc, self._node, self.old_id, self.new_id, self._before)
+
+    def undo(self, doc: Document) -> None:
+        renamed = [_rename_link(k, self.old_id, self.new_id) for k in self._before]
+        current = doc.node(self.new_id).copy()
+        current.id = self.old_id
+        current.params = copy.deepcopy(self._node.params)
+        self._swap(doc, current, self.new_id, self.old_id, renamed)
+
+    @staticmethod
+    def _swap(doc: Document, node: Node, old: str, new: str, links_before: list[Link]) -> None:
+        fresh = Node(new, node.type, copy.deepcopy(node.params), tuple(node.pos))
+        if fresh.params.get("name") == old:
+            del fresh.params["name"]
+        doc.remove_node(old)
+        doc.add_node(fresh)
+        target = [_rename_link(k, old, new) for k in links_before]
+        for k in target:
+            if k not in doc.links:
+                doc.add_link(k)
+        doc.links[:] = target  # same set, original order
+
+
+def _rename_link(k: Link, old: str, new: str) -> Link:
+    return Link(new if k.src == old else k.src, k.src_pin, new if k.dst == old else k.dst, k.dst_pin)
 
 
 class SetMeta(Command):

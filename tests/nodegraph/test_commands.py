@@ -274,3 +274,29 @@ def test_signals_let_a_view_follow_undo(doc, stack):
     stack.push(RemoveNodes(["a"]))
     stack.undo()
     assert events == [("remove", "a"), ("add", "a"), ("link", "a.result -> b.functions")]
+
+
+def test_rename_keeps_links_in_order_and_undo_restores_everything(doc, stack):
+    from nodegraph.commands import RenameNode
+
+    doc.set_param("c", "name", "c")
+    snap = doc.snapshot()
+    order = [str(k) for k in doc.links]
+    stack.push(RenameNode("c", "color"))
+    assert "c" not in doc.nodes and doc.nodes["color"].type == "texture"
+    assert [str(k) for k in doc.links] == [s.replace("c.write", "color.write") for s in order]
+    # a name equal to the old id is dropped so the GLSL name follows the id
+    assert "name" not in doc.nodes["color"].params
+    stack.undo()
+    assert doc.snapshot() == snap
+    assert [str(k) for k in doc.links] == order
+
+
+def test_rename_to_a_taken_or_invalid_id_is_refused(doc, stack):
+    from nodegraph.commands import RenameNode
+
+    with pytest.raises(GraphFormatError, match="that id is taken"):
+        stack.push(RenameNode("c", "d"))
+    with pytest.raises(GraphFormatError, match="not a valid identifier"):
+        stack.push(RenameNode("c", "2c"))
+    assert set(doc.nodes) == {"a", "b", "c", "d"} and len(stack) == 0

@@ -1,0 +1,396 @@
+"""The live preview: compile and render the graph off the UI thread, show the image.
+
+:class:`PreviewWorker` owns a thread with its own headless EGL OpenGL context
+(contexts are current per thread, and a context made on Dear PyGui's thread
+breaks its drawing, DPG_NOTES.md). Given a copy of the document it compiles
+it (GLSL, diagnostics), builds or updates the renderer (which recompiles only
+the passes whose source changed), renders a frame and reads it back as
+float RGBA. The UI thread picks up results and frames without waiting.
+
+:class:`PreviewPanel` is the Dear PyGui side: a raw float texture, the frame
+time, and orbit / zoom / pan by mouse on the image.
+
+The worker never touches Dear PyGui or the editor's document: it gets copies
+and hands back plain results.
+"""
+
+from __future__ import annotations
+
+import copy
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from codegen.errors import Diagnostic, PassgraphError
+from nodegraph.document import Document, Link
+
+
+def copy_document(doc: Document) -> Document:
+    """A signal-free copy of ``doc`` for another thread (same content, same path)."""
+    out = Document(doc.name, doc.description, copy.deepcopy(doc.settings))
+    out.path = doc.path
+    for n in doc.nodes.values():
+        out.nodes[n.id] = n.copy()
+    out.links = [Link(k.src, k.src_pin, k.dst, k.dst_pin) for k in doc.links]
+    return out
+
+
+@dataclass
+class BuildResult:
+    """What one build of the graph produced, for the problems and GLSL panels.
+
+    ``sources`` are the compiler's per-pass sources (``name``, ``vertex``,
+    ``fragment`` as text); ``log`` the phase-by-phase report.
+    """
+
+    serial: int
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    sources: list = field(default_factory=list)
+    log: str = ""
+    compiled: bool = False
+    rendered: bool = False
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class PassText:
+    """A pass's generated shaders as plain text (whatever shape the compiler returns)."""
+
+    name: str
+    vertex: str
+    fragment: str
+
+
+def _text(stage) -> str:
+    if stage is None:
+        return ""
+    return stage if isinstance(stage, str) else str(getattr(stage, "text", stage))
+
+
+def default_compile(doc: Document):
+    """Compile with ``nodegraph.compiler`` (imported late, so the editor runs while it is missing)."""
+    from nodegraph.compiler import compile_document
+
+    return compile_document(doc)
+
+
+def default_checks(doc: Document) -> list[Diagnostic]:
+    from nodegraph.checks import check_document
+
+    return list(check_document(doc))
+
+
+def default_context():
+    """A headless OpenGL context, current on the calling (worker) thread."""
+    from renderer.context import create_headless
+
+    return create_headless()
+
+
+def default_renderer(ctx, effect, size):
+    """A renderer for ``effect`` on ``ctx`` (not yet built)."""
+    from renderer.runner import EffectRenderer
+
+    return EffectRenderer(ctx, effect, size)
+
+
+class PreviewWorker:
+    """A thread that compiles and renders the latest submitted document.
+
+    Parameters
+    ----------
+    size : (int, int)
+        Preview image size in pixels.
+    render : bool
+        False compiles only (no OpenGL at all).
+    compile_fn, checks_fn, context_fn, renderer_fn : callables
+        Injected for tests; the defaults use ``nodegraph.compiler``,
+        ``nodegraph.checks`` and ``renderer``.
+    """
+
+    def __init__(self, size=(448, 336), render: bool = True, compile_fn=default_compile,
+                 checks_fn=default_checks, context_fn=default_context, renderer_fn=default_renderer):
+        self.size = (int(size[0]), int(size[1]))
+        self.render_enabled = render
+        self.compile_fn = compile_fn
+        self.checks_fn = checks_fn
+        self.context_fn = context_fn
+        self.renderer_fn = renderer_fn
+        self.animate = False
+        self.frame_ms: float | None = None
+        self.status = "waiting for the first build"
+        self._cv = threading.Condition()
+        self._pending: tuple[int, Document] | None = None
+        self._camera: list[tuple[str, float, float]] = []
+        self._results: list[BuildResult] = []
+        self._frame: np.ndarray | None = None
+        self._frame_serial = 0
+        self._taken_serial = 0
+        self._stop = False
+        self._ctx = None
+        self._renderer = None
+        self._render_ok = False
+        self._t0 = time.monotonic()
+        self._thread = threading.Thread(target=self._run, name="passgraph-preview", daemon=True)
+        self._thread.start()
+
+    # ---- UI thread side ---------------------------------------------------
+    def submit(self, doc: Document, serial: int) -> None:
+        """Build ``doc`` (a copy owned by the worker from now on); newer submits replace older ones."""
+        with self._cv:
+            self._pending = (serial, doc)
+            self._cv.notify()
+
+    def camera(self, action: str, a: float, b: float = 0.0) -> None:
+        """Queue a camera move: ``"rotate"`` (dx, dy), ``"zoom"`` (d) or ``"pan"`` (dx, dy), in pixels."""
+        with self._cv:
+            self._camera.append((action, float(a), float(b)))
+            self._cv.notify()
+
+    def set_animate(self, on: bool) -> None:
+        with self._cv:
+            self.animate = bool(on)
+            self._cv.notify()
+
+    def results(self) -> list[BuildResult]:
+        """Build results finished since the last call, oldest first."""
+        with self._cv:
+            out, self._results = self._results, []
+        return out
+
+    def take_frame(self, out: np.ndarray) -> bool:
+        """Copy the newest frame into ``out`` (h*w*4 float32) if there is one not yet taken."""
+        with self._cv:
+            if self._frame is None or self._frame_serial == self._taken_serial:
+                return False
+            np.copyto(out, self._frame.reshape(out.shape))
+            self._taken_serial = self._frame_serial
+        return True
+
+    @property
+    def busy(self) -> bool:
+        with self._cv:
+            return self._pending is not None
+
+    def stop(self, timeout: float = 5.0) -> None:
+        with self._cv:
+            self._stop = True
+            self._cv.notify()
+        self._thread.join(timeout)
+
+    # ---- worker thread ------------------------------------------------------
+    def _run(self) -> None:
+        try:
+            while True:
+                with self._cv:
+                    while not (self._stop or self._pending or self._camera or (self.animate and self._render_ok)):
+                        self._cv.wait()
+                    if self._stop:
+                        break
+                    job, self._pending = self._pending, None
+                    moves, self._camera = self._camera, []
+                if job is not None:
+                    result = self._build(*job)
+                    with self._cv:
+                        self._results.append(result)
+                if moves and self._render_ok:
+                    self._apply_camera(moves)
+                if self._render_ok and (job is not None or moves or self.animate):
+                    self._render()
+                    if self.animate and not moves and job is None:
+                        time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
+        finally:
+            self._release()
+
+    def _build(self, serial: int, doc: Document) -> BuildResult:
+        t0 = time.perf_counter()
+        res = BuildResult(serial)
+        log: list[str] = [f"graph '{doc.name}': {len(doc.nodes)} nodes, {len(doc.links)} links"]
+        effect = None
+        try:
+            compiled = self.compile_fn(doc)
+        except PassgraphError as exc:
+            res.diagnostics = list(exc.diagnostics)
+            log.append("generating GLSL ... FAILED")
+            log.extend(f"  {d.format()}" for d in res.diagnostics)
+        except ImportError as exc:
+            log.append(f"generating GLSL ... not available ({exc})")
+            try:
+                res.diagnostics = self.checks_fn(doc)
+            except ImportError:
+                pass
+            except PassgraphError as exc2:
+                res.diagnostics = list(exc2.diagnostics)
+        else:
+            res.compiled = True
+            effect = getattr(compiled, "effect", None)
+            res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
+            res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
+                           for s in getattr(compiled, "sources", []) or []]
+            log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
+            for d in res.diagnostics:
+                log.append(f"  {d.format()}")
+        if effect is not None and self.render_enabled:
+            self._build_renderer(effect, res, log)
+        res.log = "\n".join(log)
+        res.seconds = time.perf_counter() - t0
+        return res
+
+    def _build_renderer(self, effect, res: BuildResult, log: list[str]) -> None:
+        self._render_ok = False
+        try:
+            if self._ctx is None:
+                self._ctx = self.context_fn()
+            if self._renderer is None:
+                r = self.renderer_fn(self._ctx, effect, self.size)
+                try:
+                    r.build()
+                except BaseException:
+                    r.release()
+                    raise
+                self._renderer = r
+            else:
+                self._renderer.update(effect)
+            self._render_ok = True
+            log.append("building programs ... OK")
+            res.rendered = True
+            self.status = "ok"
+        except PassgraphError as exc:
+            # a driver's compile error names the node and the line in that node's code
+            res.diagnostics = res.diagnostics + list(exc.diagnostics)
+            log.append("building programs ... FAILED")
+            log.extend(f"  {d.format()}" for d in exc.diagnostics)
+            self.status = "shader error: see problems"
+        except ImportError as exc:
+            self.render_enabled = False
+            self.status = f"no preview: {exc}"
+            log.append(f"building programs ... not available ({exc})")
+        except Exception as exc:  # a renderer bug must not stop the worker: report it
+            self.status = f"preview failed: {exc}"
+            log.append(f"building programs ... FAILED ({type(exc).__name__}: {exc})")
+            log.append(traceback.format_exc(limit=4))
+            if self._ctx is None:
+                self.render_enabled = False
+        renderer_log = getattr(self._renderer, "log", None)
+        if isinstance(renderer_log, (list, tuple)) and renderer_log:
+            log.extend(f"  {line}" for line in renderer_log[-40:])
+
+    def _apply_camera(self, moves) -> None:
+        ctl = getattr(self._renderer, "camera_controller", None)
+        if ctl is None:
+            return
+        for action, a, b in moves:
+            if action == "rotate":
+                ctl.rotate(a, b)
+            elif action == "zoom":
+                ctl.zoom(a)
+            elif action == "pan":
+                ctl.pan(a, b)
+
+    def _render(self) -> None:
+        try:
+            t0 = time.perf_counter()
+            self._renderer.frame(time.monotonic() - self._t0)
+            img = np.asarray(self._renderer.read_float(), dtype=np.float32)
+            self.frame_ms = (time.perf_counter() - t0) * 1000.0
+        except Exception as exc:  # keep the last good frame; tell the user why there is no new one
+            self.status = f"render failed: {exc}"
+            return
+        h, w = self.size[1], self.size[0]
+        img = img.reshape(h, w, -1)
+        if img.shape[2] != 4:
+            rgba = np.ones((h, w, 4), np.float32)
+            rgba[..., : min(3, img.shape[2])] = img[..., :3]
+            if img.shape[2] == 1:
+                rgba[..., 1] = rgba[..., 2] = img[..., 0]
+            img = rgba
+        with self._cv:
+            self._frame = np.ascontiguousarray(img)
+            self._frame_serial += 1
+
+    def _release(self) -> None:
+        if self._renderer is not None:
+            try:
+                self._renderer.release()
+            except Exception:  # releasing at exit: nothing useful to do with a failure
+                pass
+            self._renderer = None
+        if self._ctx is not None:
+            try:
+                self._ctx.release()
+            except Exception:
+                pass
+            self._ctx = None
+
+
+class PreviewPanel:
+    """The preview image with its frame time; drag to orbit, wheel to zoom, right-drag to pan."""
+
+    def __init__(self, editor, parent, worker: PreviewWorker | None, width: int | None = None):
+        import dearpygui.dearpygui as dpg
+
+        self.dpg = dpg
+        self.ed = editor
+        self.worker = worker
+        w, h = worker.size if worker else (448, 336)
+        self.size = (w, h)
+        self.buffer = np.zeros(w * h * 4, np.float32)
+        self.buffer[3::4] = 1.0
+        self.texture = dpg.add_raw_texture(w, h, self.buffer, format=dpg.mvFormat_Float_rgba,
+                                           parent=editor.texture_registry)
+        show_w = width or w
+        with dpg.group(parent=parent):
+            # uv flipped: GL rows run bottom-up (DPG_NOTES.md)
+            self.image = dpg.add_image(self.texture, width=show_w, height=int(show_w * h / w),
+                                       uv_min=(0, 1), uv_max=(1, 0))
+            with dpg.group(horizontal=True):
+                self.status = dpg.add_text("preview: waiting for the first build", color=(150, 154, 166))
+            with dpg.group(horizontal=True):
+                self.animate = dpg.add_checkbox(label="animate", callback=editor.guard(self._on_animate))
+                dpg.add_text("drag: orbit  wheel: zoom  right-drag: pan", color=(120, 124, 136))
+        self._drag: tuple[int, tuple[float, float]] | None = None
+        self.frames = 0
+
+    def _on_animate(self, sender, app_data, user_data=None) -> None:
+        if self.worker:
+            self.worker.set_animate(bool(app_data))
+
+    def on_wheel(self, delta: float) -> None:
+        if self.worker and self.dpg.is_item_hovered(self.image):
+            self.worker.camera("zoom", float(delta))
+
+    def on_frame(self) -> None:
+        """Per frame: take a new image from the worker, follow mouse drags on the image."""
+        dpg = self.dpg
+        if self.worker is None:
+            return
+        if self.worker.take_frame(self.buffer.reshape(self.size[1], self.size[0], 4)):
+            self.frames += 1
+        # a drag that starts on the image orbits (left) or pans (right) until the button is released
+        if self._drag is None:
+            for button in (dpg.mvMouseButton_Left, dpg.mvMouseButton_Right):
+                if dpg.is_item_hovered(self.image) and dpg.is_mouse_button_down(button):
+                    self._drag = (button, tuple(dpg.get_mouse_pos(local=False)))
+                    break
+        else:
+            button, (x0, y0) = self._drag
+            x, y = dpg.get_mouse_pos(local=False)
+            if (x, y) != (x0, y0):
+                self.worker.camera("rotate" if button == dpg.mvMouseButton_Left else "pan", x - x0, y - y0)
+                self._drag = (button, (x, y))
+            if not dpg.is_mouse_button_down(button):
+                self._drag = None
+        ms = self.worker.frame_ms
+        text = f"preview {self.size[0]}x{self.size[1]}"
+        if ms is not None:
+            text += f"  frame {ms:.1f} ms"
+        if self.worker.status not in ("ok", ""):
+            text += f"  ({self.worker.status})"
+        if dpg.get_value(self.status) != text:
+            dpg.set_value(self.status, text)
+
+    def dragging(self) -> bool:
+        return self._drag is not None

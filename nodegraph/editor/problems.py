@@ -1,0 +1,69 @@
+"""The problems panel: the current graph's diagnostics, one a line.
+
+Clicking a problem asks the editor to select the node it names. The panel
+only shows what it is given (``set``); it neither checks nor compiles.
+"""
+
+from __future__ import annotations
+
+import dearpygui.dearpygui as dpg
+
+from codegen.errors import Diagnostic
+from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING
+
+MAX_ROWS = 300  # a graph with thousands of problems still draws fast; the count says the rest
+
+
+def describe(d: Diagnostic) -> str:
+    """A problem as the panel shows it: ``node 'ID' (TYPE) line N: MESSAGE``."""
+    text = d.format()
+    prefix = f"{d.severity}: "
+    return text.replace(prefix, "", 1) if text.startswith(prefix) else text.replace(f" {prefix}", " ", 1)
+
+
+class ProblemsPanel:
+    """A list of diagnostics; each row selects its node when clicked."""
+
+    def __init__(self, editor, parent):
+        self.ed = editor
+        self.diagnostics: list[Diagnostic] = []
+        self.rows: list[int] = []
+        self.summary = dpg.add_text("no problems", parent=parent, color=TEXT_OK)
+        self.body = dpg.add_group(parent=parent)
+
+    def set(self, diagnostics: list[Diagnostic]) -> None:
+        """Show ``diagnostics`` (errors first, then warnings, each in the order given)."""
+        ordered = sorted(diagnostics, key=lambda d: d.severity != "error")
+        if ordered == self.diagnostics:
+            return
+        self.diagnostics = ordered
+        dpg.delete_item(self.body, children_only=True)
+        self.rows.clear()
+        errors = sum(d.severity == "error" for d in ordered)
+        warnings = len(ordered) - errors
+        if not ordered:
+            dpg.set_value(self.summary, "no problems")
+            dpg.configure_item(self.summary, color=TEXT_OK)
+            return
+        dpg.set_value(self.summary, f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
+                                    + ("  (click one to select its node)" if any(d.node for d in ordered) else ""))
+        dpg.configure_item(self.summary, color=TEXT_ERROR if errors else TEXT_WARNING)
+        for i, d in enumerate(ordered[:MAX_ROWS]):
+            with dpg.group(horizontal=True, parent=self.body):
+                dpg.add_text("error  " if d.severity == "error" else "warning",
+                             color=TEXT_ERROR if d.severity == "error" else TEXT_WARNING)
+                row = dpg.add_selectable(label=describe(d), user_data=i, span_columns=True,
+                                         callback=self.ed.guard(self._on_click))
+            self.rows.append(row)
+        if len(ordered) > MAX_ROWS:
+            dpg.add_text(f"... and {len(ordered) - MAX_ROWS} more", parent=self.body, color=TEXT_DIM)
+
+    def click(self, index: int) -> None:
+        """What clicking row ``index`` does: select the problem's node."""
+        d = self.diagnostics[index]
+        if d.node:
+            self.ed.focus_node(d.node)
+
+    def _on_click(self, sender, app_data, user_data=None) -> None:
+        dpg.set_value(sender, False)  # rows act as buttons, not as a lasting selection
+        self.click(int(user_data))

@@ -1,0 +1,69 @@
+"""Fixtures for the editor tests: one Dear PyGui window with an Editor for the whole session.
+
+Callbacks run on the test's thread (manual callback management), so a test
+drives the editor frame by frame with ``editor.step()``.
+
+One context serves every test: creating a second Dear PyGui context in a
+process crashed now and then here (a window-focus event reaching GLFW's
+callback before the new ImGui backend is set up), so the fixture resets the
+editor between tests instead of rebuilding it.
+"""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+dpg = pytest.importorskip("dearpygui.dearpygui")
+
+VIEWPORT = (1400, 900)
+TITLE_PREFIX = "passgraph"
+
+
+@pytest.fixture(scope="session")
+def gui_editor(xvfb, tmp_path_factory):
+    """The session's editor window (no live preview: tests that need one swap a worker in)."""
+    from nodegraph.editor.app import Editor
+
+    # the pointer outside the window while it opens: no stray enter/focus events
+    subprocess.run(["xdotool", "mousemove", str(VIEWPORT[0] + 150), str(VIEWPORT[1] + 80)], check=False)
+    dpg.create_context()
+    dpg.configure_app(manual_callback_management=True)
+    dpg.create_viewport(title=TITLE_PREFIX, width=VIEWPORT[0], height=VIEWPORT[1], x_pos=0, y_pos=0,
+                        disable_close=True)
+    ed = Editor(None, config=tmp_path_factory.mktemp("config"), preview=False, offer_recovery=False,
+                build_delay=0.0)
+    dpg.setup_dearpygui()
+    dpg.show_viewport()
+    ed.step(3)
+    yield ed
+    ed.shutdown()
+    dpg.destroy_context()
+
+
+@pytest.fixture()
+def editor(gui_editor, tmp_path):
+    """The editor on a fresh, untitled document, with this test's own settings folder."""
+    from nodegraph.document import Document
+    from nodegraph.editor.files import Recovery, RecentFiles
+
+    ed = gui_editor
+    ed.config = tmp_path / "config"
+    ed.recent = RecentFiles(ed.config / "recent.json")
+    ed.recovery = Recovery(ed.config)
+    ed._fill_recent_menu()
+    if ed.files.asking:
+        ed.files.answer("Cancel")
+    ed.set_document(Document())
+    ed.example = False
+    ed.clipboard_data = None
+    ed.last_refusal = None
+    ed.quit_requested = False
+    dpg.set_clipboard_text("")
+    ed.palette._on_search(ed.palette.search, "")
+    dpg.set_value(ed.palette.search, "")
+    ed.canvas.clear_selection()
+    ed.step(2)
+    yield ed
+    ed.canvas.clear_selection()
