@@ -206,9 +206,11 @@ class EffectLibrary:
 
     @property
     def last_action(self) -> Action | None:
+        """The record of the latest activation, deactivation or replacement (None before any)."""
         return self.history[-1] if self.history else None
 
     def is_active(self, effect_id: str) -> bool:
+        """Whether the effect stored under ``effect_id`` is active."""
         return effect_id in self._active
 
     # -- switching -------------------------------------------------------
