@@ -157,9 +157,12 @@ class Canvas:
         item = self.node_items.pop(node.id, None)
         if item is None:
             return
-        # Dear PyGui drops the node's links with it without telling us (#1082)
+        # normally the document removed the links first; delete any left before the node
         for link in [k for k in self.link_items if node.id in (k.src, k.dst)]:
-            self.item_links.pop(self.link_items.pop(link), None)
+            link_item = self.link_items.pop(link)
+            self.item_links.pop(link_item, None)
+            if dpg.does_item_exist(link_item):
+                dpg.delete_item(link_item)
         self._forget_pins(node.id)
         self.item_nodes.pop(item, None)
         self.summary_items.pop(node.id, None)
@@ -283,7 +286,11 @@ class Canvas:
         pos = dpg.get_item_pos(old)
         links = [k for k in self.link_items if node.id in (k.src, k.dst)]
         for k in links:
-            self.item_links.pop(self.link_items.pop(k), None)
+            item = self.link_items.pop(k)
+            self.item_links.pop(item, None)
+            # delete links before their node: a node deleted under its links crashed Dear PyGui
+            if dpg.does_item_exist(item):
+                dpg.delete_item(item)
         self._forget_pins(node.id)
         self.item_nodes.pop(old, None)
         # keep the node's place in the draw order (nodes drawn later are on top)

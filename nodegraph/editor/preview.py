@@ -90,11 +90,11 @@ def default_context():
     return create_headless()
 
 
-def default_renderer(ctx, effect, size):
-    """A renderer for ``effect`` on ``ctx`` (not yet built)."""
+def default_renderer(ctx, effect, size, base_dir=None):
+    """A renderer for ``effect`` on ``ctx`` (not yet built); relative paths from ``base_dir``."""
     from renderer.runner import EffectRenderer
 
-    return EffectRenderer(ctx, effect, size)
+    return EffectRenderer(ctx, effect, size, base_dir=base_dir)
 
 
 class PreviewWorker:
@@ -234,36 +234,47 @@ class PreviewWorker:
             for d in res.diagnostics:
                 log.append(f"  {d.format()}")
         if effect is not None and self.render_enabled:
-            self._build_renderer(effect, res, log)
+            base_dir = doc.path.parent if doc.path is not None else None
+            self._build_renderer(effect, res, log, base_dir)
         res.log = "\n".join(log)
         res.seconds = time.perf_counter() - t0
         return res
 
-    def _build_renderer(self, effect, res: BuildResult, log: list[str]) -> None:
+    def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None) -> None:
         self._render_ok = False
+        phases: list[str] = []
         try:
             if self._ctx is None:
                 self._ctx = self.context_fn()
-            if self._renderer is None:
-                r = self.renderer_fn(self._ctx, effect, self.size)
+            if self._renderer is None or getattr(self._renderer, "base_dir", None) != base_dir:
+                if self._renderer is not None:
+                    self._renderer.release()
+                    self._renderer = None
+                r = self.renderer_fn(self._ctx, effect, self.size, base_dir)
                 try:
-                    r.build()
+                    r.build(log=phases.append)
                 except BaseException:
                     r.release()
                     raise
                 self._renderer = r
+                rebuilt = "all passes"
             else:
-                self._renderer.update(effect)
+                names = self._renderer.update(effect, log=phases.append)
+                rebuilt = ", ".join(names) if names else "no pass changed"
             self._render_ok = True
-            log.append("building programs ... OK")
+            log.extend(f"  {line}" for line in phases)
+            log.append(f"building programs ... OK (recompiled: {rebuilt})")
             res.rendered = True
             self.status = "ok"
         except PassgraphError as exc:
             # a driver's compile error names the node and the line in that node's code
             res.diagnostics = res.diagnostics + list(exc.diagnostics)
+            log.extend(f"  {line}" for line in phases)
             log.append("building programs ... FAILED")
             log.extend(f"  {d.format()}" for d in exc.diagnostics)
             self.status = "shader error: see problems"
+            # the renderer keeps the last effect that built; keep showing it
+            self._render_ok = self._renderer is not None and getattr(self._renderer, "built", True)
         except ImportError as exc:
             self.render_enabled = False
             self.status = f"no preview: {exc}"
@@ -274,9 +285,6 @@ class PreviewWorker:
             log.append(traceback.format_exc(limit=4))
             if self._ctx is None:
                 self.render_enabled = False
-        renderer_log = getattr(self._renderer, "log", None)
-        if isinstance(renderer_log, (list, tuple)) and renderer_log:
-            log.extend(f"  {line}" for line in renderer_log[-40:])
 
     def _apply_camera(self, moves) -> None:
         ctl = getattr(self._renderer, "camera_controller", None)
@@ -343,9 +351,8 @@ class PreviewPanel:
                                            parent=editor.texture_registry)
         show_w = width or w
         with dpg.group(parent=parent):
-            # uv flipped: GL rows run bottom-up (DPG_NOTES.md)
-            self.image = dpg.add_image(self.texture, width=show_w, height=int(show_w * h / w),
-                                       uv_min=(0, 1), uv_max=(1, 0))
+            # the renderer's read_float gives the top row first, as Dear PyGui wants it
+            self.image = dpg.add_image(self.texture, width=show_w, height=int(show_w * h / w))
             with dpg.group(horizontal=True):
                 self.status = dpg.add_text("preview: waiting for the first build", color=(150, 154, 166))
             with dpg.group(horizontal=True):
