@@ -131,6 +131,7 @@ _SIGNATURES: dict[str, tuple] = {
     "glTexImage2DMultisample": (None, (c_uint, c_int, c_uint, c_int, c_int, c_ubyte)),
     "glTexParameteri": (None, (c_uint, c_uint, c_int)),
     "glGetTexLevelParameteriv": (None, (c_uint, c_int, c_uint, POINTER(c_int))),
+    "glGetTexParameteriv": (None, (c_uint, c_uint, POINTER(c_int))),
     "glBindFramebuffer": (None, (c_uint, c_uint)),
     "glFramebufferTexture2D": (None, (c_uint, c_uint, c_uint, c_uint, c_int)),
     "glCheckFramebufferStatus": (c_uint, (c_uint,)),

@@ -42,7 +42,14 @@ from renderer.materials import TEXTURE_KINDS
 from renderer.programs import ProgramCache, phase
 from renderer.scene import GpuScene, Scene, load_scene
 from renderer.state import StateCache
-from renderer.targets import GpuTarget, Targets, make_framebuffer, pass_needs_private_depth, resolve
+from renderer.targets import (
+    GpuTarget,
+    Targets,
+    make_framebuffer,
+    pass_needs_private_depth,
+    release_framebuffer,
+    resolve,
+)
 from renderer.timing import PassTimer, PassTiming
 
 Log = Callable[[str], None] | None
@@ -143,11 +150,14 @@ class _PassRuntime:
     camera: CameraSpec | None = None
 
     def release(self) -> None:
+        ctx = self.program.ctx
         if self.fbo is not None:
-            self.fbo.release()
+            release_framebuffer(ctx, self.fbo)
+            self.fbo = None
         for src, dst, *_ in self.resolves:
-            src.release()
-            dst.release()
+            release_framebuffer(ctx, src)
+            release_framebuffer(ctx, dst)
+        self.resolves = []
         if self.light_buffer is not None:
             self.light_buffer.release()
         if self.vao is not None:
@@ -643,10 +653,10 @@ class EffectRenderer:
                    tuple(masks), p.state.depth_write, p.state.scissor)
         if rt.fbo is None or rt.fbo_key != fbo_key:
             if rt.fbo is not None:
-                rt.fbo.release()
+                release_framebuffer(self.ctx, rt.fbo)
             for src, dst, *_ in rt.resolves:
-                src.release()
-                dst.release()
+                release_framebuffer(self.ctx, src)
+                release_framebuffer(self.ctx, dst)
             rt.fbo = make_framebuffer(self.ctx, rt.colors, rt.depth, p.name, color_masks=masks,
                                       depth_mask=p.state.depth_write, scissor=p.state.scissor)
             rt.fbo_key = fbo_key

@@ -179,7 +179,6 @@ def make_framebuffer(ctx, colors, depth: GpuTarget | None, where: str,
     depth_texture = depth.texture if depth is not None else None
     if not color_textures and depth_texture is None:
         raise RenderError(f"pass '{where}' writes no colour and no depth: it has nothing to draw into", node=where)
-    previous = ctx.fbo
     try:
         fbo = ctx.framebuffer(color_attachments=color_textures, depth_attachment=depth_texture)
     except moderngl.Error as exc:
@@ -189,11 +188,10 @@ def make_framebuffer(ctx, colors, depth: GpuTarget | None, where: str,
         fbo.use()
         target = G.TEXTURE_2D_MULTISAMPLE if depth.texture.samples else G.TEXTURE_2D
         gl.glFramebufferTexture2D(G.FRAMEBUFFER, G.STENCIL_ATTACHMENT, target, depth.texture.glo, 0)
+        # The new framebuffer stays bound, through moderngl, so its idea of the binding holds.
         status = gl.glCheckFramebufferStatus(G.FRAMEBUFFER)
-        if previous is not None:
-            previous.use()
         if status != G.FRAMEBUFFER_COMPLETE:
-            fbo.release()
+            release_framebuffer(ctx, fbo)
             raise RenderError(f"pass '{where}': initializing framebuffer failed: the depth-stencil attachment "
                               f"leaves it incomplete (status 0x{status:04X})", node=where)
     if color_masks is not None and color_textures:
@@ -202,6 +200,32 @@ def make_framebuffer(ctx, colors, depth: GpuTarget | None, where: str,
     fbo.depth_mask = bool(depth_mask and depth_texture is not None)
     fbo.scissor = scissor
     return fbo
+
+
+_PARKING: dict[int, moderngl.Framebuffer] = {}
+
+
+def park_framebuffer(ctx) -> None:
+    """Bind the default framebuffer through moderngl.
+
+    moderngl remembers the framebuffer it bound last and binds it again after
+    some calls (creating a framebuffer, reading pixels); if that one was
+    released, the rebind is a GL error. Parking first avoids it.
+    """
+    if ctx.screen is not None:
+        ctx.screen.use()
+        return
+    fbo = _PARKING.get(id(ctx))
+    if fbo is None or fbo.ctx is not ctx:
+        fbo = _PARKING[id(ctx)] = ctx.detect_framebuffer(0)
+    fbo.use()
+
+
+def release_framebuffer(ctx, fbo: moderngl.Framebuffer) -> None:
+    """Release a framebuffer, parking moderngl's binding first when it is the bound one."""
+    if getattr(ctx, "fbo", None) is fbo:
+        park_framebuffer(ctx)
+    fbo.release()
 
 
 def resolve(ctx, source: moderngl.Framebuffer, dest: moderngl.Framebuffer, size, depth: bool, stencil: bool) -> None:
@@ -214,14 +238,17 @@ def resolve(ctx, source: moderngl.Framebuffer, dest: moderngl.Framebuffer, size,
     gl.glBindFramebuffer(G.READ_FRAMEBUFFER, source.glo)
     gl.glBindFramebuffer(G.DRAW_FRAMEBUFFER, dest.glo)
     gl.glBlitFramebuffer(0, 0, size[0], size[1], 0, 0, size[0], size[1], mask, G.NEAREST)
-    current = ctx.fbo
-    gl.glBindFramebuffer(G.FRAMEBUFFER, current.glo if current is not None else 0)
+    # Bind through moderngl again so that its record of the bound framebuffer is true.
+    dest.use()
 
 
 # ---------------------------------------------------------------- planning
 
 def texture_users(effect: Effect) -> tuple[dict[str, TextureSpec], dict[str, list[int]], dict[str, list[int]]]:
     """Every texture the passes touch, with the indices of the passes that write and read each.
+
+    ``effect.textures`` gives the authoritative spec of a name; textures no
+    pass touches are left out (nothing allocates them).
 
     Raises
     ------
@@ -248,8 +275,6 @@ def texture_users(effect: Effect) -> tuple[dict[str, TextureSpec], dict[str, lis
             note(p.depth, i, writers)
         for inp in p.inputs:
             note(inp.texture, i, readers)
-    for name, spec in effect.textures.items():
-        specs.setdefault(name, spec)
     return specs, writers, readers
 
 

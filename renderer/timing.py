@@ -80,9 +80,9 @@ class PassTimer:
         return out
 
     def release(self) -> None:
-        for query in self._queries:
-            query.mglo.release()
+        # moderngl queries have no release(); dropping them deletes the GL objects.
         self._queries = []
+        self._open = []
 
 
 def timings_table(timings: list[PassTiming]) -> dict:
