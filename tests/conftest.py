@@ -32,24 +32,46 @@ def regen_golden(request) -> bool:
 
 @pytest.fixture(scope="session")
 def gl_ctx():
-    moderngl = pytest.importorskip("moderngl")
+    """One headless EGL context for the session, made the way the renderer makes them."""
+    pytest.importorskip("moderngl")
+    from codegen.errors import RenderError
+    from renderer.context import create_headless, release
+
     try:
-        ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
-    except Exception as exc:  # no EGL on this machine: the gl tests cannot run
+        ctx = create_headless(require=330)
+    except RenderError as exc:  # no EGL on this machine: the gl tests cannot run
         pytest.fail(f"cannot create a headless EGL OpenGL 3.3 context: {exc}")
     yield ctx
-    ctx.release()
+    release(ctx)
+
+
+def _reset_gl_state(ctx) -> None:
+    """Put back the GL state a test may have changed, so tests do not depend on their order."""
+    from renderer import gl as G
+    from renderer.state import StateCache
+
+    StateCache().reset_defaults()
+    gl = G.GL.get()
+    gl.glDisable(G.SCISSOR_TEST)
+    gl.glDepthMask(1)
+    for i in range(8):
+        gl.glColorMaski(i, 1, 1, 1, 1)
+    ctx.blend_func = ctx.DEFAULT_BLENDING
+    # A test may have released the framebuffer moderngl bound last.
+    from renderer.targets import park_framebuffer
+
+    park_framebuffer(ctx)
 
 
 @pytest.fixture()
 def ctx(gl_ctx):
-    """The session context, asserted free of GL errors around the test."""
-    assert gl_ctx.error == "GL_NO_ERROR"
-    gl_ctx.screen.use() if gl_ctx.screen is not None else None
+    """The session context, asserted free of GL errors before and after the test, state reset after."""
+    before = gl_ctx.error
+    assert before == "GL_NO_ERROR", f"GL error {before} before the test"
+    _reset_gl_state(gl_ctx)
     yield gl_ctx
     err = gl_ctx.error
-    gl_ctx.disable_direct(0x0BE2)  # GL_BLEND
-    gl_ctx.blend_func = gl_ctx.DEFAULT_BLENDING
+    _reset_gl_state(gl_ctx)
     assert err == "GL_NO_ERROR", f"test left GL error {err}"
 
 
