@@ -228,11 +228,19 @@ class FileDialogs:
         self.dialog_result(app_data)
 
     def _dialog_cancel(self, sender, app_data, user_data=None) -> None:
+        self.close_dialog()
+
+    def close_dialog(self) -> None:
+        """Take the file dialog away (it is modal: left open it would block the window)."""
         self._on_chosen = None
+        if self.dialog is not None and self.dpg.does_item_exist(self.dialog):
+            self.dpg.delete_item(self.dialog)
+        self.dialog = None
 
     def dialog_result(self, app_data: dict) -> None:
-        """Act on a file dialog's answer (the dictionary Dear PyGui passes)."""
-        on_chosen, self._on_chosen = self._on_chosen, None
+        """Act on a file dialog's answer (the dictionary Dear PyGui passes); empty means cancelled."""
+        on_chosen = self._on_chosen
+        self.close_dialog()
         path = (app_data or {}).get("file_path_name") or ""
         selections = (app_data or {}).get("selections") or {}
         if selections and not path:

@@ -55,6 +55,7 @@ def editor(gui_editor, tmp_path):
     ed._fill_recent_menu()
     if ed.files.asking:
         ed.files.answer("Cancel")
+    ed.files.close_dialog()
     ed.set_document(Document())
     ed.example = False
     ed.clipboard_data = None

@@ -59,9 +59,11 @@ def test_save_without_a_file_asks_for_one_and_adds_json(editor, tmp_path):
     ed.add_node("screen", (30, 60))
     assert ed.shortcut(dpg.mvKey_S, ctrl=True) == "save"
     assert ed.files.dialog is not None and dpg.does_item_exist(ed.files.dialog)
+    dialog = ed.files.dialog
     # what Dear PyGui's file dialog hands to its callback
     ed.files.dialog_result({"file_path_name": str(tmp_path / "chosen.*"), "file_name": "chosen.*",
                             "current_path": str(tmp_path), "selections": {}})
+    assert not dpg.does_item_exist(dialog)
     saved = tmp_path / "chosen.json"
     assert saved.is_file()
     assert json.loads(saved.read_text())["nodes"] == {"screen": {"pos": [30, 60], "type": "screen"}}
