@@ -5,8 +5,8 @@ disc whose diameter grows with ``|z - f| / z`` (thesis 2.5). The macro
 expands into two 2D passes:
 
 1. **circle of confusion** — reads the depth, turns it into a distance from
-   the camera and writes the disc's radius in pixels, as a fraction of
-   ``max_radius``, into a one-channel float texture;
+   the camera and writes the disc's radius, as a fraction of ``max_radius``,
+   into a one-channel float texture;
 2. **gather** — each pixel averages samples of the image on a disc of its
    own radius (a golden-angle spiral of ``samples`` points). A sample counts
    only as far as its *own* circle reaches back to the pixel, so a sharp
@@ -16,6 +16,9 @@ This is the "reverse mapping" of the thesis's survey (blur by the CoC, on the
 GPU), as opposed to forward mapping (splatting discs) or the accumulation
 buffer. A known limit of gathering: a blurred object in front of a sharp one
 keeps a sharp silhouette.
+
+Radii are given as fractions of the image height, as a lens's circle is a
+fraction of its sensor, so an image looks the same at every resolution.
 
 No OpenGL, no document and no GUI here: the expansion is plain dicts.
 """
@@ -41,8 +44,8 @@ def coc_function(name: str, focus_distance: float, focus_range: float, aperture:
                  near: float, far: float, depth_kind: str = "depth") -> str:
     """GLSL of ``float name(sampler2D depth, vec2 uv)``: the circle of confusion at ``uv``.
 
-    The result is the blur radius in pixels divided by ``max_radius`` (0 in
-    focus, 1 at the largest blur), so it fits any texture format.
+    The result is the blur radius divided by ``max_radius`` (0 in focus, 1 at
+    the largest blur), so it fits any texture format.
 
     Parameters
     ----------
@@ -53,10 +56,11 @@ def coc_function(name: str, focus_distance: float, focus_range: float, aperture:
     focus_range : float
         Half the depth of the band around ``focus_distance`` kept fully sharp.
     aperture : float
-        Blur radius in pixels of a point at infinity: the radius is
-        ``aperture * (|z - focus| - range) / z``.
+        Blur radius of a point at infinity, as a fraction of the image
+        height: the radius is ``aperture * (|z - focus| - range) / z``.
     max_radius : float
-        Largest blur radius in pixels (near objects are clamped to it).
+        Largest blur radius, as a fraction of the image height (near
+        objects are clamped to it).
     near, far : float
         The camera's clip planes, to turn a depth buffer value into a distance.
     depth_kind : str
@@ -65,7 +69,7 @@ def coc_function(name: str, focus_distance: float, focus_range: float, aperture:
 
     Example
     -------
-    >>> code = coc_function("coc", 5.0, 0.5, 8.0, 12.0, 0.1, 50.0)
+    >>> code = coc_function("coc", 5.0, 0.5, 0.015, 0.02, 0.1, 50.0)
     >>> code.splitlines()[0]
     'float coc(sampler2D depth, vec2 uv)'
     """
@@ -81,8 +85,8 @@ def coc_function(name: str, focus_distance: float, focus_range: float, aperture:
     return "\n".join([
         f"float {name}(sampler2D depth, vec2 uv)",
         "{",
-        f"    // focus at {_lit(focus_distance)} +- {_lit(focus_range)}, aperture {_lit(aperture)} px, "
-        f"at most {_lit(max_radius)} px",
+        f"    // focus at {_lit(focus_distance)} +- {_lit(focus_range)}, aperture {_lit(aperture)}, "
+        f"at most {_lit(max_radius)} (of the image height)",
         distance,
         f"    float defocus = max(abs(z - {_lit(focus_distance)}) - {_lit(focus_range)}, 0.0);",
         f"    float radius = {_lit(aperture)} * defocus / max(z, 1e-4);",
@@ -94,13 +98,14 @@ def coc_function(name: str, focus_distance: float, focus_range: float, aperture:
 def gather_function(name: str, max_radius: float, samples: int = 32) -> str:
     """GLSL of ``vec4 name(sampler2D image, sampler2D coc, vec2 uv)``: the defocused colour.
 
-    ``coc`` holds what :func:`coc_function` wrote. The samples lie on a
-    golden-angle spiral filling the pixel's disc evenly (radius ``sqrt`` of
-    the sample's index), so any count covers the disc without rings.
+    ``coc`` holds what :func:`coc_function` wrote; ``max_radius`` is the
+    same fraction of the image height. The samples lie on a golden-angle
+    spiral filling the pixel's disc evenly (radius ``sqrt`` of the sample's
+    index), so any count covers the disc without rings.
 
     Example
     -------
-    >>> 'for (int i = 0; i < 24; ++i)' in gather_function("g", 10.0, 24)
+    >>> 'for (int i = 0; i < 24; ++i)' in gather_function("g", 0.02, 24)
     True
     """
     samples = max(1, int(samples))
@@ -108,8 +113,11 @@ def gather_function(name: str, max_radius: float, samples: int = 32) -> str:
         f"vec4 {name}(sampler2D image, sampler2D coc, vec2 uv)",
         "{",
         f"    // reverse-mapped depth of field: {samples} samples on a golden-angle spiral",
-        "    vec2 texel = 1.0 / vec2(textureSize(image, 0));",
-        f"    float radius = texture(coc, uv).r * {_lit(max_radius)};",
+        "    vec2 size = vec2(textureSize(image, 0));",
+        "    vec2 texel = 1.0 / size;",
+        "    // radii in pixels of the image: the texture holds fractions of max_radius",
+        f"    float to_pixels = {_lit(max_radius)} * size.y;",
+        "    float radius = texture(coc, uv).r * to_pixels;",
         "    vec4 center = texture(image, uv);",
         "    if (radius < 0.5) {",
         "        return center;  // in focus: the disc is smaller than the pixel",
@@ -120,7 +128,7 @@ def gather_function(name: str, max_radius: float, samples: int = 32) -> str:
         f"        float r = radius * sqrt((float(i) + 0.5) / {float_literal(float(samples))});",
         f"        float a = float(i) * {_lit(GOLDEN_ANGLE)};",
         "        vec2 suv = uv + vec2(cos(a), sin(a)) * r * texel;",
-        f"        float sample_radius = texture(coc, suv).r * {_lit(max_radius)};",
+        "        float sample_radius = texture(coc, suv).r * to_pixels;",
         "        // a sample contributes only where its own circle reaches this pixel:",
         "        // sharp foreground does not bleed into the blurred background",
         "        float w = clamp(sample_radius - r + 1.0, 0.0, 1.0);",
@@ -143,8 +151,10 @@ class Dof(MacroType):
     params = (
         ParamSpec("focus_distance", "float", 5.0, minimum=0.0, doc="distance from the camera that is sharp"),
         ParamSpec("focus_range", "float", 0.5, minimum=0.0, doc="half depth of the band kept fully sharp"),
-        ParamSpec("aperture", "float", 8.0, minimum=0.0, doc="blur radius in pixels of a point at infinity"),
-        ParamSpec("max_radius", "float", 12.0, minimum=0.5, maximum=64.0, doc="largest blur radius in pixels"),
+        ParamSpec("aperture", "float", 0.015, minimum=0.0,
+                  doc="blur radius of a point at infinity, as a fraction of the image height"),
+        ParamSpec("max_radius", "float", 0.02, minimum=0.0005, maximum=0.1,
+                  doc="largest blur radius, as a fraction of the image height"),
         ParamSpec("samples", "int", 32, minimum=1, maximum=256, doc="samples of the gather blur per pixel"),
         ParamSpec("depth_kind", "enum", "depth", choices=DEPTH_KINDS,
                   doc="depth: a depth buffer (needs near and far); linear: a texture holding the distance"),
@@ -176,8 +186,9 @@ class Dof(MacroType):
             if v is None or v < 0:
                 problems.append(f"{key} must be a number >= 0, got {params.get(key)!r}")
         mr = number("max_radius")
-        if mr is None or not 0.5 <= mr <= 64:
-            problems.append(f"max_radius must be a number from 0.5 to 64 pixels, got {params.get('max_radius')!r}")
+        if mr is None or not 0.0005 <= mr <= 0.1:
+            problems.append(f"max_radius must be a fraction of the image height from 0.0005 to 0.1, "
+                            f"got {params.get('max_radius')!r}")
         s = params.get("samples")
         if not (isinstance(s, int) and not isinstance(s, bool) and 1 <= s <= 256):
             problems.append(f"samples must be a whole number from 1 to 256, got {s!r}")

@@ -70,9 +70,9 @@ def test_dof_expands_into_a_coc_pass_and_a_gather_pass():
 
 
 def test_dof_check_refuses_near_beyond_far_and_a_huge_radius():
-    problems = Dof.check(Dof.resolved_params({"near": 10.0, "far": 5.0, "max_radius": 100.0}))
+    problems = Dof.check(Dof.resolved_params({"near": 10.0, "far": 5.0, "max_radius": 0.5}))
     assert "near and far must satisfy 0 < near < far (the camera's planes), got near 10.0 and far 5.0" in problems
-    assert "max_radius must be a number from 0.5 to 64 pixels, got 100.0" in problems
+    assert "max_radius must be a fraction of the image height from 0.0005 to 0.1, got 0.5" in problems
     # a linear distance texture needs no clip planes
     assert Dof.check(Dof.resolved_params({"depth_kind": "linear", "near": 10.0, "far": 5.0})) == []
 
@@ -194,13 +194,13 @@ def test_coc_is_zero_in_the_focus_band_and_grows_with_defocus(ctx):
     depth = ((ndc + 1.0) * 0.5).astype("f4")
     tex = ctx.texture((len(depth), 1), 1, depth.tobytes(), dtype="f4")
     tex.filter = (ctx.NEAREST, ctx.NEAREST)
-    code = coc_function("coc", focus_distance=5.0, focus_range=0.5, aperture=8.0, max_radius=12.0,
+    code = coc_function("coc", focus_distance=5.0, focus_range=0.5, aperture=0.08, max_radius=0.12,
                         near=near, far=far)
     try:
         out = _run(ctx, code, "coc(depth, texcoord)", {"depth": tex}, (len(depth), 1))[0, :, 0]
     finally:
         tex.release()
-    expected = np.minimum(8.0 * np.maximum(np.abs(distances - 5.0) - 0.5, 0.0) / distances / 12.0, 1.0)
+    expected = np.minimum(0.08 * np.maximum(np.abs(distances - 5.0) - 0.5, 0.0) / distances / 0.12, 1.0)
     assert np.allclose(out, expected, atol=2e-3), (out, expected)
     assert out[1] == out[2] == out[3] == 0.0
     assert out[0] == 1.0  # the near object is clamped to max_radius
@@ -212,7 +212,8 @@ def _gather(ctx, image: np.ndarray, coc: np.ndarray) -> np.ndarray:
     coc_tex = ctx.texture((w, h), 1, coc.astype("f4").tobytes(), dtype="f4")
     coc_tex.filter = (ctx.NEAREST, ctx.NEAREST)  # the image keeps linear filtering, as in a graph
     try:
-        return _run(ctx, gather_function("g", 12.0, 64), "g(image, coc, texcoord)",
+        # max_radius: 12 pixels of this image's height
+        return _run(ctx, gather_function("g", 12.0 / h, 64), "g(image, coc, texcoord)",
                     {"image": img_tex, "coc": coc_tex}, (w, h))[..., 0]
     finally:
         img_tex.release()
