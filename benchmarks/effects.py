@@ -1,0 +1,132 @@
+"""Benchmark: GPU time per pass of every catalogue example (not a test; prints, asserts nothing).
+
+Each example graph is compiled, built once by the renderer with profiling on
+(the GPU timer queries around every pass that ``passgraph render --profile``
+prints), drawn for a few warm-up frames (Mesa llvmpipe compiles shaders on
+their first draw) and then for ``FRAMES`` measured frames. The table gives,
+per pass, the median at 800x600 and at 1920x1080 of two figures:
+
+* **query**: the GPU time from the renderer's timer query;
+* **finished**: the wall time from the start of the pass until the GL has
+  finished it (``glFinish`` before the query ends). On llvmpipe the "GPU"
+  is the CPU, and a pass's triangles are rasterised when its commands are
+  flushed, which may fall after its query closed (the last pass of a frame
+  especially); this column is the cost the frame really pays for the pass.
+
+Run with ``python -m benchmarks effects`` (optionally followed by example
+names) or ``python -m benchmarks.effects [NAME ...]``. The figures are in
+docs/performance.md, section "Effects".
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+from pathlib import Path
+
+from nodegraph.compiler import compile_file
+from renderer.timing import PassTimer
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES_DIR = ROOT / "examples"
+SIZES = ((800, 600), (1920, 1080))
+WARMUP = 2
+FRAMES = 7
+
+# The catalogue's examples, in the order of the effect catalogue.
+EXAMPLES: list[str] = [
+    "phong", "shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "glow", "bloom",
+]
+
+# A timer query that wrapped or failed reads as an absurd value; such a
+# sample is dropped rather than averaged in.
+_IMPLAUSIBLE_MS = 60_000.0
+
+
+class FinishingTimer(PassTimer):
+    """The renderer's pass timer, waiting for each pass to finish before its query and span close.
+
+    The CPU span then covers the whole cost of the pass (issuing it and, on
+    llvmpipe, rasterising it), and no pass's work spills into the next one's.
+    """
+
+    def end(self) -> None:
+        if self.enabled:
+            self.ctx.finish()
+        super().end()
+
+
+Row = tuple[str, float | None, float | None]   # pass, query ms, finished ms
+
+
+def measure(ctx, name: str, size: tuple[int, int], frames: int = FRAMES, warmup: int = WARMUP) -> list[Row]:
+    """Median query and finished milliseconds of each pass of example ``name`` at ``size``, in pass order."""
+    from renderer.runner import EffectRenderer
+
+    path = EXAMPLES_DIR / f"{name}.json"
+    effect = compile_file(path).effect
+    r = EffectRenderer(ctx, effect, size=size, base_dir=path.parent, profile=True)
+    r.timer = FinishingTimer(ctx, enabled=True)
+    query: dict[str, list[float]] = {}
+    finished: dict[str, list[float]] = {}
+    order: list[str] = []
+    try:
+        r.build()
+        for k in range(warmup + frames):
+            r.frame(k / 60.0)
+            if k < warmup:
+                continue
+            for t in r.timings:
+                if t.name not in query:
+                    query[t.name], finished[t.name] = [], []
+                    order.append(t.name)
+                if t.gpu_ms is not None and 0.0 <= t.gpu_ms < _IMPLAUSIBLE_MS:
+                    query[t.name].append(t.gpu_ms)
+                finished[t.name].append(t.cpu_us / 1000.0)
+    finally:
+        r.release()
+        ctx.detect_framebuffer(0).use()   # moderngl would rebind the released framebuffer next
+    return [(p, _median(query[p]), _median(finished[p])) for p in order]
+
+
+def _median(values: list[float]) -> float | None:
+    return statistics.median(values) if values else None
+
+
+def _cell(ms: float | None) -> str:
+    return "n/a" if ms is None else f"{ms:.1f}"
+
+
+def table(results: dict[str, dict[tuple[int, int], list[Row]]]) -> str:
+    """A Markdown table: example, pass, query and finished ms per size; a total row per example."""
+    heads = [f"{w}x{h} {kind}" for w, h in SIZES for kind in ("query", "finished")]
+    lines = ["| example | pass | " + " | ".join(heads) + " |", "|---|---|" + "---:|" * len(heads)]
+    for name, by_size in results.items():
+        rows = {s: {p: (q, f) for p, q, f in by_size[s]} for s in SIZES}
+        for p, _, _ in by_size[SIZES[0]]:
+            cells = [_cell(rows[s].get(p, (None, None))[i]) for s in SIZES for i in (0, 1)]
+            lines.append(f"| {name} | {p} | " + " | ".join(cells) + " |")
+        totals = [_cell(sum(v[i] for v in rows[s].values() if v[i] is not None)) for s in SIZES for i in (0, 1)]
+        lines.append(f"| **{name}** | **total** | " + " | ".join(f"**{t}**" for t in totals) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    from renderer.context import create_headless, release
+
+    names = list(argv) if argv else list(EXAMPLES)
+    ctx = create_headless()
+    try:
+        print(f"renderer: {ctx.info.get('GL_RENDERER', '?')}; milliseconds, median of {FRAMES} frames "
+              f"after {WARMUP} warm-up frames")
+        results = {}
+        for name in names:
+            results[name] = {size: measure(ctx, name, size) for size in SIZES}
+            print(f"  measured {name}", file=sys.stderr)
+        print(table(results))
+    finally:
+        release(ctx)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
