@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 APT_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools xvfb xdotool x11-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo test bench system venv clean
+.PHONY: demo test bench gallery system venv clean
 
 demo: $(STAMP)
 	$(BIN)/passgraph demo
@@ -18,6 +18,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
+
+# every example rendered small into docs/gallery/, and the README's table of them
+gallery: $(STAMP)
+	$(BIN)/python -m nodegraph.gallery
 
 # Debian packages: Mesa's EGL (headless OpenGL, no GPU needed), the Khronos
 # GLSL reference compiler, Xvfb and xdotool for the editor tests.
