@@ -307,8 +307,22 @@ def cmd_render(args) -> int:
 
 
 def cmd_combine(args) -> int:
-    """``passgraph combine GRAPH GRAPH... [-o DIR] [--render out.png]``."""
-    effects, docs = [], []
+    """``passgraph combine GRAPH GRAPH... [-o DIR] [--render PNG] [--size WxH] [--glsl T]``.
+
+    Compiles every graph, combines their effects in the order given
+    (:func:`codegen.combine.combine_effects`) and prints the merge log: one
+    line for every pair of passes tried, merged or kept apart with the
+    condition that failed, then a line for each function or output that a
+    higher priority replaced, then the passes of the combination. ``-o DIR``
+    writes the combined shaders and ``plan.json`` as ``compile`` does (the
+    plan also holds the merge log); ``--render`` draws the combination
+    headless into a PNG.
+
+    Every graph is loaded and checked before anything is printed; a graph
+    with problems stops the command with status 1, and so do graphs written
+    for different GLSL targets when ``--glsl`` does not choose one.
+    """
+    effects, paths = [], []
     for path in args.graphs:
         doc = None
         try:
@@ -320,27 +334,79 @@ def cmd_combine(args) -> int:
             return _os_error(exc, path)
         if _report(path, result.diagnostics, doc):
             return 1
+        if args.glsl is None and effects and result.effect.glsl != effects[0].glsl:
+            print(f"{path}: error: its settings.glsl is {result.effect.glsl} but {paths[0]}'s is "
+                  f"{effects[0].glsl}; choose the target of the combination with --glsl", file=sys.stderr)
+            return 1
         effects.append(result.effect)
-        docs.append(doc)
-    label = " + ".join(args.graphs)
+        paths.append(path)
+    label = " + ".join(paths)
+    target = args.glsl or effects[0].glsl
+
+    def replaced(combined) -> list[str]:
+        """A line for each function, or output of a semantic, that gave way to a higher priority.
+
+        Variants are told apart by their code: one that no pass of the
+        combination keeps lost to the kept one of highest priority. Variants
+        with the same code look alike, so they are not named.
+        """
+        kept = {("function", f.name, f.code) for p in combined.passes for f in p.functions}
+        kept |= {("output", o.texture.semantic, o.code) for p in combined.passes for o in p.outputs}
+        groups: dict[tuple[str, str], dict[str, tuple]] = {}
+        for e in effects:
+            for p in e.passes:
+                for f in p.functions:
+                    groups.setdefault(("function", f.name), {}).setdefault(f.code, (e.name, f.priority, f.name))
+                for o in p.outputs:
+                    if o.texture.semantic:
+                        groups.setdefault(("output", o.texture.semantic), {}).setdefault(
+                            o.code, (e.name, o.priority, o.texture.name))
+        lines = []
+        for (kind, key), variants in groups.items():
+            won = [v for code, v in variants.items() if (kind, key, code) in kept]
+            lost = [v for code, v in variants.items() if (kind, key, code) not in kept]
+            if not won or not lost:
+                continue
+            w_effect, w_priority, w_name = max(won, key=lambda v: v[1])
+            for l_effect, l_priority, l_name in lost:
+                if l_priority >= w_priority:
+                    continue   # not decided by priority
+                if kind == "function":
+                    lines.append(f"priority: function '{key}' of '{w_effect}' (priority {w_priority}) replaces "
+                                 f"the one of '{l_effect}' (priority {l_priority})")
+                else:
+                    lines.append(f"priority: output '{w_name}' of '{w_effect}' (priority {w_priority}) replaces "
+                                 f"output '{l_name}' of '{l_effect}' (priority {l_priority}), both of semantic "
+                                 f"'{key}'")
+        return lines
+
     try:
         from codegen.combine import combine_effects, format_log
 
         effect, log = combine_effects(effects)
         print(format_log(log))
+        for line in replaced(effect):
+            print(line)
+        before = sum(len(e.passes) for e in effects)
+        print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
+              f"{', '.join(p.name for p in effect.passes)}")
         if args.output:
             from codegen.glsl import generate_effect
 
-            sources = generate_effect(effect, target=args.glsl)
-            written = _write_outputs(Path(args.output), sources, build_plan(effect, sources, target=args.glsl or effect.glsl))
-            print(f"{label}: {len(effect.passes)} passes; wrote {len(written)} files to {args.output}")
+            sources = generate_effect(effect, target=target)
+            plan = build_plan(effect, sources, target=target)
+            plan["combined_from"] = [str(p) for p in paths]
+            plan["merge_log"] = [dataclasses.asdict(entry) for entry in log]
+            written = _write_outputs(Path(args.output), sources, plan)
+            print(f"wrote {len(written)} files to {args.output}")
         if args.render:
-            import renderer
+            import renderer  # moderngl: only when an image is asked for
 
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
-            renderer.render_png(effect, out, size=tuple(effect.size), frames=1, time=0.0, profile=False,
-                                base_dir=Path(args.graphs[0]).resolve().parent)
+            renderer.render_png(dataclasses.replace(effect, glsl=target), out,
+                                size=args.size or tuple(effect.size), frames=1, time=0.0, profile=False,
+                                base_dir=Path(paths[0]).resolve().parent)
             print(f"wrote {out}")
     except PassgraphError as exc:
         return _report(label, exc.diagnostics)
@@ -441,8 +507,9 @@ def make_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("combine", help="merge several effects into one and print the merge log")
     p.add_argument("graphs", metavar="GRAPH", nargs="+")
     p.add_argument("-o", "--output", metavar="DIR", help="write the combined shaders and plan.json here")
-    p.add_argument("--render", metavar="PNG", help="render the combined effect to this image")
-    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target")
+    p.add_argument("--render", metavar="PNG", help="render the combined effect to this image (headless OpenGL)")
+    p.add_argument("--size", type=_size_arg, metavar="WxH", help="size of the rendered image (default: the first graph's settings.size)")
+    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graphs' settings.glsl, which must agree)")
     p.set_defaults(func=cmd_combine)
 
     p = sub.add_parser("edit", help="the node editor")
