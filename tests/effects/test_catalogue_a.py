@@ -13,7 +13,7 @@ else; a blurred or bloomed single bright pixel spreads symmetrically.
 
 from __future__ import annotations
 
-import copy
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -35,8 +35,6 @@ CATALOGUE = ("phong", "shadow_pcf", "shadow_vsm", "ssao", "glow", "bloom")
 MEAN_TOLERANCE = 1.0
 PIXEL_TOLERANCE = 24
 BAD_SHARE = 0.005
-
-pytestmark = pytest.mark.gl
 
 
 # ---------------------------------------------------------------- rendering
@@ -94,6 +92,7 @@ def compare_golden(name: str, image: np.ndarray, regen: bool, out_dir: Path) -> 
                     f"render and difference written to {out_dir}")
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("name", CATALOGUE)
 def test_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
     if not regen_golden and not is_llvmpipe(ctx):
@@ -101,6 +100,17 @@ def test_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
     image, _ = render(ctx, example(name))
     assert image[..., :3].max() > 100, f"{name} renders almost black"
     compare_golden(name, image, regen_golden, tmp_path)
+
+
+@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
+def test_glslang_accepts_every_pass_of_every_example_for_every_target(target, glslang, tmp_path):
+    for name in CATALOGUE:
+        for src in compile_document(example(name), target).sources:
+            vert, frag = tmp_path / f"{name}_{src.name}.vert", tmp_path / f"{name}_{src.name}.frag"
+            vert.write_text(src.vertex.text)
+            frag.write_text(src.fragment.text)
+            run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
+            assert run.returncode == 0, f"{name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
 
 
 @pytest.mark.parametrize("name", CATALOGUE)
@@ -120,6 +130,7 @@ def _only_light(name: str, keep: str) -> Document:
     return doc
 
 
+@pytest.mark.gl
 def test_spot_light_cone_has_a_sharp_rim_and_dims_towards_it(ctx):
     image, _ = render(ctx, _only_light("phong", "spot"))
     lum = luminance(image)
@@ -135,6 +146,7 @@ def test_spot_light_cone_has_a_sharp_rim_and_dims_towards_it(ctx):
     assert row[inside[-1] - 1] < 0.85 * row.max()
 
 
+@pytest.mark.gl
 def test_point_light_fades_with_distance_across_the_ground(ctx):
     image, _ = render(ctx, _only_light("phong", "lamp"))
     lum = luminance(image)
@@ -148,6 +160,7 @@ def test_point_light_fades_with_distance_across_the_ground(ctx):
     assert profile[20] - ambient > 0.25 * (profile[0] - ambient)   # a gradual fall, not a cut-off
 
 
+@pytest.mark.gl
 def test_blinn_phong_and_phong_differ_only_in_the_highlights(ctx):
     images = {}
     for model in (0, 1):
@@ -191,6 +204,7 @@ def _edge_width(ctx, image: np.ndarray, lit: np.ndarray, dark: np.ndarray) -> tu
     return ramp / max(crossings, 1), int(np.nansum(s < 0.5))
 
 
+@pytest.mark.gl
 def test_pcf_and_vsm_shadow_edges_are_softer_than_plain_shadow_mapping(ctx):
     size = (320, 240)
     lit, _ = render(ctx, _with_shadow("shadow_pcf", CONSTANT_SHADOW.format("1.0")), size)
@@ -218,6 +232,7 @@ def _nearest_distance(points: np.ndarray, to: np.ndarray) -> np.ndarray:
     return out
 
 
+@pytest.mark.gl
 def test_ssao_darkens_the_concave_corner_at_the_foot_of_a_wall_but_not_open_ground(ctx):
     _, tex = render(ctx, example("ssao"), textures=("ao", "view_position", "view_normal"))
     ao = tex["ao"][..., 0]
@@ -242,6 +257,7 @@ def test_ssao_darkens_the_concave_corner_at_the_foot_of_a_wall_but_not_open_grou
     assert ao[wall_foot].mean() < open_ground.mean() - 0.12
 
 
+@pytest.mark.gl
 def test_ssao_darkening_reaches_the_final_image(ctx):
     image, tex = render(ctx, example("ssao"), textures=("ao",))
     doc = example("ssao")
@@ -265,6 +281,7 @@ def _distance_to(mask: np.ndarray) -> np.ndarray:
     return _nearest_distance(pts, np.stack([ys, xs], axis=1).astype(float)).reshape(mask.shape)
 
 
+@pytest.mark.gl
 def test_glow_lights_a_halo_around_the_masked_lamps_and_nothing_else(ctx):
     image, tex = render(ctx, example("glow"), textures=("glow_buffer",))
     doc = example("glow")
@@ -282,6 +299,7 @@ def test_glow_lights_a_halo_around_the_masked_lamps_and_nothing_else(ctx):
     assert added[dist > 40].max() <= 1                          # and nothing far from the lamps
 
 
+@pytest.mark.gl
 def test_bloom_spreads_light_around_the_brightest_pixels(ctx):
     image, tex = render(ctx, example("bloom"), textures=("hdr_buffer",))
     doc = example("bloom")
@@ -319,6 +337,7 @@ def _point_doc(macro: str, params: dict, block: int, value: float, size: int) ->
     return doc
 
 
+@pytest.mark.gl
 def test_blur_spreads_a_point_symmetrically_and_keeps_its_energy(ctx):
     size = 33
     doc = _point_doc("blur", {"radius": 5, "sigma": 2.0, "format": "rgba16f"}, 1, 1.0, size)
@@ -336,6 +355,7 @@ def test_blur_spreads_a_point_symmetrically_and_keeps_its_energy(ctx):
     np.testing.assert_allclose(out, np.outer(out[:, c], out[c, :]) / out[c, c], atol=1e-4)
 
 
+@pytest.mark.gl
 def test_bloom_spreads_a_bright_block_symmetrically_and_adds_strength_times_its_excess(ctx):
     size, block, value, strength = 128, 8, 50.0, 0.5
     doc = _point_doc("bloom", {"threshold": 1.0, "knee": 0.5, "strength": strength, "levels": 3, "radius": 4},
