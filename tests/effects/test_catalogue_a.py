@@ -22,7 +22,7 @@ from PIL import Image
 
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import load
+from nodegraph.fileformat import dumps, load
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -111,6 +111,12 @@ def test_glslang_accepts_every_pass_of_every_example_for_every_target(target, gl
             frag.write_text(src.fragment.text)
             run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
             assert run.returncode == 0, f"{name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_example_file_is_in_the_canonical_saved_form(name):
+    path = EXAMPLES / f"{name}.json"
+    assert dumps(load(path)) == path.read_text()
 
 
 @pytest.mark.parametrize("name", CATALOGUE)
