@@ -129,6 +129,8 @@ class _PassRuntime:
     fbo: moderngl.Framebuffer | None = None
     fbo_key: tuple | None = None
     clear_colors: list = field(default_factory=list)
+    clear_all: bool = False                          # every colour target cleared alike: one glClear
+    clear_all_color: tuple | None = None
     clear_depth: float | None = None
     clear_stencil: int | None = None
     blends: tuple = ()
@@ -140,7 +142,8 @@ class _PassRuntime:
     sourced: list = field(default_factory=list)        # (Uniform, UniformSource, type)
     light_buffer: moderngl.Buffer | None = None
     light_ids: tuple = ()
-    light_bytes: bytes = b""
+    light_key: tuple | None = None
+    light_total: int = 0
     light_count: object = None
     scene: GpuScene | None = None
     groups: list = field(default_factory=list)         # (GpuMaterial, [(vao, GpuMesh)])
@@ -208,6 +211,8 @@ class EffectRenderer:
         self._scenes: dict[tuple, GpuScene] = {}
         self._cpu_scenes: dict[tuple, Scene] = {}
         self._program_owner: dict[str, int] = {}
+        self._camera_cache: dict[str, tuple] = {}
+        self._cameras_by_id: dict[str, CameraSpec] = self._all_cameras(effect)
         self._start = _time.perf_counter()
         self._white = None
         viewer = next((c for c in self._all_cameras(effect).values() if c.mode == "viewer"),
@@ -460,6 +465,8 @@ class EffectRenderer:
         old_passes, old_programs = self._passes, {rt.key: rt.program for rt in self._passes}
         self._passes = passes
         self.effect = effect
+        self._cameras_by_id = self._all_cameras(effect)
+        self._camera_cache = {}
         for rt in old_passes:
             rt.release()
         self.last_rebuilt = [rt.spec.name for rt in passes if old_keys.get(rt.spec.name) != rt.key]
@@ -542,6 +549,8 @@ class EffectRenderer:
         rt.blends = tuple(o.blend for o in p.outputs)
         if clear.color is not None:
             rt.clear_colors = [(i, tuple(clear.color)) for i, o in enumerate(p.outputs) if o.blend is None]
+        rt.clear_all = len(rt.clear_colors) == len(p.outputs)
+        rt.clear_all_color = tuple(clear.color) if rt.clear_all and p.outputs else None
         try:
             self._attach_targets(rt)
         except PassgraphError:
@@ -674,23 +683,38 @@ class EffectRenderer:
 
     # ------------------------------------------------------------------ drawing
     def _camera(self, spec: CameraSpec, cameras: dict[str, _CameraFrame]) -> _CameraFrame:
+        """This frame's matrices of a camera (kept from frame to frame while the camera stands still)."""
         frame = cameras.get(spec.id)
         if frame is not None:
             return frame
         aspect = self.size[0] / self.size[1]
+        light = None
         if spec.mode == "viewer":
-            cam = self.viewer_camera
+            v = self.viewer_camera
+            signature = (spec, aspect, tuple(v.eye.tolist()), tuple(v.target.tolist()), tuple(v.up.tolist()),
+                         v.projection, v.fov_deg, v.near, v.far, v.ortho_size)
         elif spec.mode == "light":
             light = self.effect.lights.get(spec.light or "")
             if light is None:
                 raise RenderError(f"light camera '{spec.id}' has no light; link a light node to its light pin",
                                   node=spec.id)
+            signature = (spec, light)
+        else:
+            signature = (spec, aspect)
+        kept = self._camera_cache.get(spec.id)
+        if kept is not None and kept[0] == signature:
+            cameras[spec.id] = kept[1]
+            return kept[1]
+        if spec.mode == "viewer":
+            cam = self.viewer_camera
+        elif light is not None:
             cam = light_camera(light, spec, self._light_bounds(light) if light.kind == "directional" else None)
         else:
             cam = Camera.from_spec(spec)
         view = cam.view()
         proj = cam.projection_matrix(aspect)
         frame = _CameraFrame(view, proj, proj @ view, np.asarray(cam.eye, dtype=np.float64))
+        self._camera_cache[spec.id] = (signature, frame)
         cameras[spec.id] = frame
         return frame
 
@@ -716,7 +740,7 @@ class EffectRenderer:
 
     def _sourced_value(self, src, kind: str, cameras) -> bytes:
         if kind == "camera":
-            spec = self._all_cameras(self.effect)[src.node]
+            spec = self._cameras_by_id[src.node]
             return self._camera_bytes(self._camera(spec, cameras), src.pin)
         light = self.effect.lights[src.node]
         value = light.position if src.pin == "position" else light.direction
@@ -732,19 +756,19 @@ class EffectRenderer:
         rt.fbo.use()
         # Clears honour the masks the framebuffer just applied (colour mask, depth
         # mask, stencil write mask), like glClear.
-        for i, rgba in rt.clear_colors:
-            gl.clear_color(i, rgba)
-        if rt.clear_depth is not None:
-            if not p.state.depth_write:
-                gl.glDepthMask(1)
-                gl.clear_depth(rt.clear_depth)
-                gl.glDepthMask(0)
-            else:
-                gl.clear_depth(rt.clear_depth)
         if rt.clear_stencil is not None:
             stencil = p.state.stencil
             self.state.stencil_write_mask(stencil.write_mask if stencil is not None else 0xFF)
-            gl.clear_stencil(rt.clear_stencil)
+        if rt.clear_depth is not None and not p.state.depth_write:
+            gl.glDepthMask(1)         # a private depth buffer is cleared even when the pass does not write it
+        if rt.clear_all:
+            self.state.clear(rt.clear_all_color, rt.clear_depth, rt.clear_stencil)
+        else:
+            for i, rgba in rt.clear_colors:
+                gl.clear_color(i, rgba)
+            self.state.clear(None, rt.clear_depth, rt.clear_stencil)
+        if rt.clear_depth is not None and not p.state.depth_write:
+            gl.glDepthMask(0)
         for unit, tex in rt.textures:
             tex.use(unit)
         b = rt.builtins
@@ -777,12 +801,14 @@ class EffectRenderer:
                 b["camera_position"].write(b"\0" * 12 if view_space else self._camera_bytes(cam, "position"))
         if rt.light_buffer is not None:
             view = cam.view if (view_space and cam is not None) else None
-            data, count = pack_lights([self.effect.lights[i] for i in rt.light_ids], p.lights, view)
-            if data != rt.light_bytes:
+            lights = tuple(self.effect.lights[i] for i in rt.light_ids)
+            key = (lights, id(cam) if view is not None else None)
+            if key != rt.light_key:
+                data, rt.light_total = pack_lights(lights, p.lights, view)
                 rt.light_buffer.write(data)
-                rt.light_bytes = data
+                rt.light_key = key
             if "light_count" in b:
-                b["light_count"].value = count
+                b["light_count"].value = rt.light_total
             rt.light_buffer.bind_to_uniform_block(0)
         if p.kind == "3d":
             self._draw_scene(rt, cam, view_space)
@@ -814,15 +840,15 @@ class EffectRenderer:
     def _draw_scene(self, rt: _PassRuntime, cam: _CameraFrame, view_space: bool) -> None:
         b = rt.builtins
         u_model, u_mv, u_mvp, u_nm = (b.get(n) for n in ("model_matrix", "mv_matrix", "mvp_matrix", "normal_matrix"))
-        white = None
+        white = self._white_texture() if rt.material_units else None
+        bound: dict[int, object] = {}
         for material, items in rt.groups:
             material.buffer.bind_to_uniform_block(1)
             for unit, kind in rt.material_units:
-                tex = material.textures.get(kind)
-                if tex is None:
-                    white = white or self._white_texture()
-                    tex = white
-                tex.use(unit)
+                tex = material.textures.get(kind, white)
+                if bound.get(unit) is not tex:
+                    tex.use(unit)
+                    bound[unit] = tex
             for vao, mesh in items:
                 model, mv, mvp, nm = self._mesh_bytes(cam, mesh, view_space)
                 if u_model is not None:

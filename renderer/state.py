@@ -162,6 +162,28 @@ class StateCache:
                       lambda v, i=i: gl.glBlendFuncSeparatei(i, v[0], v[1], v[0], v[1]))
             self._set(("blend_eq_i", i), op, lambda v, i=i: gl.glBlendEquationSeparatei(i, v, v))
 
+    def clear(self, color=None, depth: float | None = None, stencil: int | None = None) -> None:
+        """Clear the bound framebuffer's colour, depth and stencil buffers with one ``glClear``.
+
+        Like every clear it honours the colour masks, the depth write mask,
+        the stencil write mask and the scissor box. The clear values are
+        cached like any other state.
+        """
+        mask = 0
+        if color is not None:
+            self._set("clear_color", tuple(color), lambda v: self.gl.glClearColor(*v))
+            mask |= G.COLOR_BUFFER_BIT
+        if depth is not None:
+            self._set("clear_depth", depth, self.gl.glClearDepth)
+            mask |= G.DEPTH_BUFFER_BIT
+        if stencil is not None:
+            self._set("clear_stencil", stencil, self.gl.glClearStencil)
+            mask |= G.STENCIL_BUFFER_BIT
+        if mask:
+            # llvmpipe clears a whole framebuffer with glClear far faster than
+            # attachment by attachment with glClearBuffer*.
+            self.gl.glClear(mask)
+
     def stencil_write_mask(self, mask: int) -> None:
         """Set the stencil write mask alone (stencil clears honour it even with the test off)."""
         self._set("stencil_write", mask, lambda v: self.gl.glStencilMaskSeparate(G.FRONT_AND_BACK, v))
