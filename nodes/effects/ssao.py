@@ -18,9 +18,10 @@ distribution of the points). The expansion is:
   noise averages out; it writes the texture ``ID`` (1 = open, 0 = occluded).
 
 The positions texture must hold view-space positions with ``w = 1`` where
-there is geometry and ``w = 0`` elsewhere, the normals texture view-space
-normals; the camera must be the one that rendered them (its projection
-matrix maps kernel points to the screen).
+there is geometry and ``w = 0`` elsewhere (give it ``nearest`` filtering, so
+a lookup at an edge never blends a near and a far surface), the normals
+texture view-space normals; the camera must be the one that rendered them
+(its projection matrix maps kernel points to the screen).
 
 No OpenGL, no document and no GUI here: the expansion is plain dicts.
 """
