@@ -32,6 +32,7 @@ section "Renderer".
 from __future__ import annotations
 
 import dataclasses
+import os
 import statistics
 import sys
 import time
@@ -83,7 +84,7 @@ void main() {
     vec3 n = normalize(vs_normal);
     vec4 lp = vs_lposition;
     lp.xyz = 0.5 * (lp.xyz / lp.w) + 0.5;
-    float shadow = (texture(shadow_map, lp.xy).r < lp.z - 0.005) ? 0.0 : 1.0;
+    float shadow = (texture(shadow_map, lp.xy).r < lp.z) ? 0.0 : 1.0;
     vec3 L = normalize(light_position - vs_position);
     float dp = max(0.0, dot(L, n));
     color_buffer = vec4(0.1 * diffuse + shadow * dp * intensity * diffuse, 1.0);
@@ -240,6 +241,10 @@ def frame_costs(ctx, effect, size) -> dict:
     ours = r.read()
     theirs = np.frombuffer(hand.color.read(), np.uint8).reshape(size[1], size[0], 4)[::-1]
     differ = float((np.abs(ours.astype(int) - theirs.astype(int)).max(axis=2) > 2).mean())
+    if differ and os.environ.get("PASSGRAPH_BENCH_DUMP"):
+        from PIL import Image
+        Image.fromarray(np.concatenate([ours, theirs], axis=1)).save(
+            Path(os.environ["PASSGRAPH_BENCH_DUMP"]) / f"render_{size[0]}x{size[1]}.png")
     r.release()
     park_framebuffer(ctx)
     hand.release()

@@ -158,7 +158,7 @@ class LibraryRenderer:
         #: seconds the last switch spent rebuilding the renderer (textures, framebuffers, bindings)
         self.last_switch_s = 0.0
         self._glsl: dict[str, PassCache] = {}
-        self._shown: Effect | None = None
+        self._followed: Effect | None = None          # the library's combination shown last
         self._shown_built: BuiltEffect | None = None
 
     # ------------------------------------------------------------------ hooks
@@ -273,24 +273,42 @@ class LibraryRenderer:
         return self._shown_built.effect if self._shown_built is not None else None
 
     def _follow(self) -> None:
-        """Rebuild the renderer when the library's current combination is not the one shown."""
+        """Show the library's current combination when it is not the one it showed last."""
         current = self.library.current
-        if current is self._shown:
+        if current is self._followed:
             return
-        built: BuiltEffect | None = self.library.current_built
+        self.show(self.library.current_built)
+        self._followed = current
+
+    def show(self, built: BuiltEffect | None) -> None:
+        """Rebuild the renderer for ``built`` (what :meth:`build` returned), or show nothing (None).
+
+        The library's switches call this; a caller that keeps its own
+        :class:`~codegen.library.EffectLibrary` with :meth:`build` and
+        :meth:`release_built` as hooks calls it with that library's
+        ``current_built``. Programs the build hook compiled are found in the
+        cache; textures, framebuffers and bindings are made anew where they
+        changed (:meth:`EffectRenderer.update`). :attr:`last_switch_s` is the
+        time it took.
+
+        Raises
+        ------
+        PassgraphError
+            From the renderer; what was shown before stays.
+        """
         t0 = time.perf_counter()
-        if current is None:
-            pass    # nothing to draw; the renderer keeps its objects for the next activation
-        elif self.renderer is None:
-            r = EffectRenderer(self.ctx, built.effect, size=self.size, base_dir=self.base_dir,
-                               aliasing=self.aliasing, profile=self.profile)
-            r.programs = self.programs     # the renderer's cache until now is empty: nothing to release
-            r.build(self.log)
-            self.renderer = r
-        else:
-            self.renderer.update(built.effect, self.log)
+        if built is not None:
+            if self.renderer is None:
+                r = EffectRenderer(self.ctx, built.effect, size=self.size, base_dir=self.base_dir,
+                                   aliasing=self.aliasing, profile=self.profile)
+                r.programs = self.programs     # the renderer's own cache is still empty: nothing to release
+                r.build(self.log)
+                self.renderer = r
+            else:
+                self.renderer.update(built.effect, self.log)
+        # with nothing to show the renderer keeps its objects for the next activation
+        self._shown_built = built
         self.last_switch_s = time.perf_counter() - t0
-        self._shown, self._shown_built = current, built
 
     # ------------------------------------------------------------------ drawing
     def frame(self, time: float | None = None) -> bool:
@@ -299,7 +317,7 @@ class LibraryRenderer:
         A switch made on :attr:`library` directly is picked up here.
         """
         self._follow()
-        if self._shown is None:
+        if self._shown_built is None:
             return False
         self.renderer.frame(time)
         return True
@@ -321,7 +339,7 @@ class LibraryRenderer:
         return self.renderer.save_png(path, texture_name)
 
     def _require_shown(self) -> None:
-        if self._shown is None:
+        if self._shown_built is None:
             raise RenderError("no effect of the library is active: activate one first")
 
     def release(self) -> None:
@@ -330,4 +348,4 @@ class LibraryRenderer:
             self.renderer.release()      # releases self.programs with it
             self.renderer = None
         self.programs.release()
-        self._shown = self._shown_built = None
+        self._followed = self._shown_built = None

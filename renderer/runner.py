@@ -867,7 +867,9 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
     """Render an effect headless and save its screen texture as a PNG (the command line's ``render``).
 
     Frame ``k`` (from 0) is drawn at ``time + k/60`` seconds; the image is
-    the last frame.
+    the last frame. With ``profile`` one more frame is drawn first, untimed,
+    so that the timings show the steady state rather than the driver
+    compiling shaders on their first draw.
 
     Parameters
     ----------
@@ -905,6 +907,9 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
         r = EffectRenderer(ctx, effect, size=size, base_dir=base_dir, profile=profile)
         try:
             r.build()
+            if profile:
+                # llvmpipe compiles shaders on their first draw: time a frame after that one.
+                r.frame(time)
             for k in range(frames):
                 r.frame(time + k / 60.0)
             r.save_png(path)

@@ -62,6 +62,7 @@ class StateCache:
         self.gl = gl or G.GL.get()
         self.current: dict = {}
         self.calls = 0
+        self._plans: dict[tuple, list] = {}
         self._per_buffer_blend = self.gl.glBlendFuncSeparatei is not None
 
     def invalidate(self) -> None:
@@ -74,11 +75,11 @@ class StateCache:
             self.current[key] = value
             self.calls += 1
 
-    def _cap(self, cap: int, on: bool) -> None:
-        self._set(("enable", cap), on, lambda v: (self.gl.glEnable if v else self.gl.glDisable)(cap))
-
     def apply(self, state: RenderState, blends: tuple[Blend | None, ...] = (), where: str = "") -> None:
         """Make ``state`` and the per-output ``blends`` current.
+
+        The GL values a (state, blends) pair stands for are worked out once
+        and kept; each call then only compares them with what is set.
 
         Parameters
         ----------
@@ -96,71 +97,88 @@ class StateCache:
             Unknown GL names, or outputs that blend differently on a driver
             without per-buffer blending (OpenGL < 4.0).
         """
+        key = (state, blends)
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plans[key] = self._plan(state, blends, where)
+        current = self.current
+        for name, value, issue in plan:
+            if name is _DROP:
+                for k in [k for k in current if isinstance(k, tuple) and k[0] in value]:
+                    del current[k]
+            elif name is _DROP_KEYS:
+                # the per-buffer calls below leave the global blend values unknown
+                current.pop("blend_func", None)
+                current.pop("blend_eq", None)
+            elif current.get(name, _UNSET) != value:
+                issue(value)
+                current[name] = value
+                self.calls += 1
+
+    def _plan(self, state: RenderState, blends: tuple[Blend | None, ...], where: str) -> list[tuple]:
+        """The (key, value, issue) entries that make up a pass's global state."""
         gl = self.gl
+        plan: list[tuple] = []
+
+        def cap(c: int, on: bool) -> None:
+            plan.append((("enable", c), on, lambda v: (gl.glEnable if v else gl.glDisable)(c)))
+
         # Culling.
         if state.cull == "none":
-            self._cap(G.CULL_FACE, False)
+            cap(G.CULL_FACE, False)
         elif state.cull in _CULL:
-            self._cap(G.CULL_FACE, True)
-            self._set("cull_face", _CULL[state.cull], gl.glCullFace)
+            cap(G.CULL_FACE, True)
+            plan.append(("cull_face", _CULL[state.cull], gl.glCullFace))
         else:
             raise RenderError(f"pass '{where}': cull '{state.cull}' is unknown; expected none, back, front or both",
                               node=where)
         # Depth: OpenGL writes no depth while the test is off, so a pass that
         # writes without testing runs the test with "always".
         testing = state.depth_test or state.depth_write
-        self._cap(G.DEPTH_TEST, testing)
+        cap(G.DEPTH_TEST, testing)
         if testing:
             func = _compare(state.depth_func, f"pass '{where}': depth function") if state.depth_test \
                 else G.COMPARE["always"]
-            self._set("depth_func", func, gl.glDepthFunc)
+            plan.append(("depth_func", func, gl.glDepthFunc))
         # Stencil.
-        self._apply_stencil(state.stencil, where)
+        stencil = state.stencil
+        cap(G.STENCIL_TEST, stencil is not None)
+        if stencil is not None:
+            func = _compare(stencil.func, f"pass '{where}': stencil function")
+            front = tuple(_stencil_op(x) for x in (stencil.fail, stencil.depth_fail, stencil.depth_pass))
+            back = tuple(_stencil_op(x) for x in stencil.back) if stencil.back is not None else front
+            plan += [
+                ("stencil_func", (func, stencil.ref, stencil.mask),
+                 lambda v: gl.glStencilFuncSeparate(G.FRONT_AND_BACK, *v)),
+                ("stencil_op_front", front, lambda v: gl.glStencilOpSeparate(G.FRONT, *v)),
+                ("stencil_op_back", back, lambda v: gl.glStencilOpSeparate(G.BACK, *v)),
+                ("stencil_write", stencil.write_mask, lambda v: gl.glStencilMaskSeparate(G.FRONT_AND_BACK, v)),
+            ]
         # Multisampling only matters for multisampled targets; keep it on for them.
-        self._cap(G.MULTISAMPLE, state.samples > 0)
+        cap(G.MULTISAMPLE, state.samples > 0)
         # Blending, per colour attachment.
-        self._apply_blend(blends, where)
-
-    def _apply_stencil(self, stencil: Stencil | None, where: str) -> None:
-        gl = self.gl
-        self._cap(G.STENCIL_TEST, stencil is not None)
-        if stencil is None:
-            return
-        func = _compare(stencil.func, f"pass '{where}': stencil function")
-        self._set("stencil_func", (func, stencil.ref, stencil.mask),
-                  lambda v: gl.glStencilFuncSeparate(G.FRONT_AND_BACK, *v))
-        front = tuple(_stencil_op(x) for x in (stencil.fail, stencil.depth_fail, stencil.depth_pass))
-        back = tuple(_stencil_op(x) for x in stencil.back) if stencil.back is not None else front
-        self._set("stencil_op_front", front, lambda v: gl.glStencilOpSeparate(G.FRONT, *v))
-        self._set("stencil_op_back", back, lambda v: gl.glStencilOpSeparate(G.BACK, *v))
-        self._set("stencil_write", stencil.write_mask, lambda v: gl.glStencilMaskSeparate(G.FRONT_AND_BACK, v))
-
-    def _apply_blend(self, blends: tuple[Blend | None, ...], where: str) -> None:
-        gl = self.gl
         for i, blend in enumerate(blends):
-            self._set(("blend", i), blend is not None,
-                      lambda v, i=i: (gl.glEnablei if v else gl.glDisablei)(G.BLEND, i))
+            plan.append((("blend", i), blend is not None,
+                         lambda v, i=i: (gl.glEnablei if v else gl.glDisablei)(G.BLEND, i)))
         used = [(i, _blend_codes(b)) for i, b in enumerate(blends) if b is not None]
         if not used:
-            return
-        distinct = {codes for _, codes in used}
-        if len(distinct) == 1:
+            return plan
+        if len({codes for _, codes in used}) == 1:
             src, dst, op = used[0][1]
-            self._set("blend_func", (src, dst), lambda v: gl.glBlendFuncSeparate(v[0], v[1], v[0], v[1]))
-            self._set("blend_eq", op, lambda v: gl.glBlendEquationSeparate(v, v))
-            # Per-buffer values set earlier no longer hold after the global call.
-            for key in [k for k in self.current if isinstance(k, tuple) and k[0] in ("blend_func_i", "blend_eq_i")]:
-                del self.current[key]
-            return
+            plan += [("blend_func", (src, dst), lambda v: gl.glBlendFuncSeparate(v[0], v[1], v[0], v[1])),
+                     ("blend_eq", op, lambda v: gl.glBlendEquationSeparate(v, v)),
+                     # per-buffer values set earlier no longer hold after the global call
+                     (_DROP, ("blend_func_i", "blend_eq_i"), None)]
+            return plan
         if not self._per_buffer_blend:
             raise RenderError(f"pass '{where}': its outputs blend in different ways, which needs OpenGL 4.0 "
                               f"(per-buffer blending); give them the same blend", node=where)
-        self.current.pop("blend_func", None)
-        self.current.pop("blend_eq", None)
+        plan.append((_DROP_KEYS, None, None))
         for i, (src, dst, op) in used:
-            self._set(("blend_func_i", i), (src, dst),
-                      lambda v, i=i: gl.glBlendFuncSeparatei(i, v[0], v[1], v[0], v[1]))
-            self._set(("blend_eq_i", i), op, lambda v, i=i: gl.glBlendEquationSeparatei(i, v, v))
+            plan += [(("blend_func_i", i), (src, dst),
+                      lambda v, i=i: gl.glBlendFuncSeparatei(i, v[0], v[1], v[0], v[1])),
+                     (("blend_eq_i", i), op, lambda v, i=i: gl.glBlendEquationSeparatei(i, v, v))]
+        return plan
 
     def clear(self, color=None, depth: float | None = None, stencil: int | None = None) -> None:
         """Clear the bound framebuffer's colour, depth and stencil buffers with one ``glClear``.
@@ -207,3 +225,5 @@ class StateCache:
 
 
 _UNSET = object()
+_DROP = object()        # plan entry: forget the per-buffer blend values
+_DROP_KEYS = object()   # plan entry: forget the global blend values

@@ -75,7 +75,10 @@ class PassTimer:
         out = []
         for name, origin, query, cpu_ns in self._open:
             elapsed = query.elapsed   # nanoseconds; waits for the GPU
-            out.append(PassTiming(name, origin, elapsed / 1e6 if elapsed else None, cpu_ns / 1e3))
+            # moderngl reads the result as 32 bits; llvmpipe answers 0xFFFFFFFF for a
+            # pass whose shaders it compiled on the spot. Neither is a time.
+            valid = elapsed is not None and 0 < elapsed < 0xFFFFFFFF
+            out.append(PassTiming(name, origin, elapsed / 1e6 if valid else None, cpu_ns / 1e3))
         self.timings = out
         return out
 

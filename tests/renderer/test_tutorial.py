@@ -40,7 +40,14 @@ def _luminance(img, rc, radius=2):
 
 
 def _tutorial_effect():
-    """The tutorial as IR, with a depth bias that suits a spot light 17 units away (see docs/performance.md)."""
+    """The tutorial as IR (tests/codegen/ir_samples.py).
+
+    Its shadow test subtracts a bias of 0.005 in window depth, which with the
+    light 17 units away and near 1, far 31 is about 1.4 world units, so short
+    objects would cast almost no shadow; the example graph compares without a
+    bias (front-face culling keeps lit faces from shadowing themselves). The
+    bias here is made 0.0005 (0.14 units).
+    """
     from ir_samples import shadow_effect
 
     effect = shadow_effect()
@@ -120,13 +127,12 @@ def test_shadow_mapping_example_matches_its_golden_image(ctx, regen_golden, tmp_
     _compare(img, golden, tmp_path)
 
 
-@pytest.mark.xfail(reason="examples/shadow_mapping.json biases the window depth by 0.005, about 1.4 world "
-                          "units at the light's distance with near 1 and far 31, so short objects cast "
-                          "almost no shadow; a bias near 0.0005 fixes it", strict=False)
 def test_shadow_mapping_example_shows_the_sphere_shadow(ctx):
     effect = _example_effect()
     img = _render(ctx, effect, base_dir=ROOT / "examples")
-    assert _luminance(img, _pixel(effect, IN_SHADOW)) < 0.5 * _luminance(img, _pixel(effect, IN_LIGHT))
+    dark = _luminance(img, _pixel(effect, IN_SHADOW))
+    lit = _luminance(img, _pixel(effect, IN_LIGHT))
+    assert dark < 0.5 * lit, (dark, lit)
 
 
 def test_light_direction_of_the_tutorial_points_at_the_origin():
