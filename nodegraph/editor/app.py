@@ -48,8 +48,8 @@ from nodegraph.editor.problems import ProblemsPanel
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING, Theme
 
 PALETTE_W = 210
-SIDE_W = 470
-BOTTOM_H = 250
+SIDE_W = 430
+BOTTOM_H = 210
 BUILD_DELAY = 0.3      # seconds of quiet after an edit before the graph is rebuilt
 AUTOSAVE_EVERY = 20.0  # seconds between recovery copies while there are unsaved changes
 TOAST_SECONDS = 6.0
@@ -64,7 +64,7 @@ STARTERS = {
 SHORTCUTS = (
     ("Ctrl+N", "new graph"), ("Ctrl+O", "open"), ("Ctrl+S", "save"), ("Ctrl+Shift+S", "save as"),
     ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z / Ctrl+Y", "redo"), ("Ctrl+X / C / V", "cut, copy, paste"),
-    ("Ctrl+D", "duplicate"), ("Delete", "delete selected nodes and links"),
+    ("Ctrl+D", "duplicate"), ("Ctrl+L", "arrange nodes in columns"), ("Delete", "delete selected nodes and links"),
     ("Ctrl+drag a link end", "detach a link"), ("middle drag", "pan the canvas"),
 )
 
@@ -72,6 +72,16 @@ SHORTCUTS = (
 def starter_params(type_name: str, node_id: str) -> dict:
     """Parameters a freshly added node of ``type_name`` starts with."""
     return {k: v.format(id=node_id) for k, v in STARTERS.get(type_name, {}).items()}
+
+
+def is_example(path) -> bool:
+    """Whether ``path`` is one of the bundled example graphs."""
+    try:
+        from nodegraph.examples import examples_dir
+
+        return Path(path).resolve().parent == examples_dir().resolve()
+    except (ImportError, OSError):
+        return False
 
 
 def owner_node(doc: Document, node_id: str | None) -> str | None:
@@ -111,7 +121,7 @@ class Editor:
     """
 
     def __init__(self, path=None, *, config: Path | None = None, preview: bool = True,
-                 preview_size=(448, 336), offer_recovery: bool = True, autosave_every: float = AUTOSAVE_EVERY,
+                 preview_size=(400, 300), offer_recovery: bool = True, autosave_every: float = AUTOSAVE_EVERY,
                  build_delay: float = BUILD_DELAY, worker: PreviewWorker | None = None):
         self.config = Path(config) if config is not None else config_dir()
         self.recent = RecentFiles(self.config / "recent.json")
@@ -219,6 +229,8 @@ class Editor:
                 dpg.add_menu_item(label="Problems", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.problems_tab)))
                 dpg.add_menu_item(label="GLSL", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.glsl_tab)))
                 dpg.add_menu_item(label="Log", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.log_tab)))
+                dpg.add_separator()
+                dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(lambda: self.arrange()))
                 dpg.add_menu_item(label="Rebuild now", callback=g(lambda: self.schedule_build(0.0)))
             with dpg.menu(label="Help"):
                 for keys, what in SHORTCUTS:
@@ -364,6 +376,7 @@ class Editor:
             (k.mvKey_S, True, True): ("save as", self.save_as),
             (k.mvKey_O, True, False): ("open", self.open_dialog),
             (k.mvKey_N, True, False): ("new", self.new_document),
+            (k.mvKey_L, True, False): ("arrange", self.arrange),
         }
         found = table.get((key, ctrl, shift))
         if found is None:
@@ -623,6 +636,22 @@ class Editor:
         self.set_status(f"duplicated {len(ids)} node{'s' * (len(ids) != 1)}")
         return ids
 
+    def arrange(self) -> None:
+        """Lay all nodes out in columns along their links, as one undoable move."""
+        from nodegraph.editor.layout import layered_layout
+
+        self.poll_moves()
+        sizes = {nid: tuple(dpg.get_item_rect_size(item)) for nid, item in self.canvas.node_items.items()
+                 if nid in self.canvas._drawn}
+        current = {nid: n.pos for nid, n in self.doc.nodes.items()}
+        # start at the visible top-left corner: the canvas cannot be panned from code
+        x, y, _, _ = self.canvas.screen_rect()
+        corner = self.canvas.screen_to_grid(x, y)
+        origin = (corner[0] + 30, corner[1] + 30) if corner else (40, 40)
+        pos = layered_layout(self.doc.nodes, self.doc.links, sizes, current, origin=origin)
+        if self.execute(MoveNodes.to(self.doc, pos)) is not None:
+            self.set_status(f"arranged {len(pos)} nodes")
+
     def undo(self) -> None:
         self.poll_moves()
         cmd = self.stack.undo()
@@ -697,13 +726,7 @@ class Editor:
         from nodegraph.examples import example_path
 
         path = example_path(name)
-
-        def then():
-            if self.open_path(path, remember=False):
-                # Save must not overwrite the bundled example: it asks for a new file
-                self.example = True
-                self._update_title()
-        self.ensure_saved(then, "open the example")
+        self.ensure_saved(lambda: self.open_path(path, remember=False), "open the example")
 
     def open_path(self, path, remember: bool = True) -> bool:
         """Open a graph file now (unsaved changes are not asked about: see :meth:`open_path_asking`)."""
@@ -716,8 +739,10 @@ class Editor:
             self.refuse(f"cannot open {path}: {exc.strerror or exc}")
             return False
         self.set_document(doc)
-        self.example = False
-        if remember:
+        # Save must not overwrite a bundled example: it asks for a new file instead
+        self.example = is_example(doc.path)
+        self._update_title()
+        if remember and not self.example:
             self.recent.add(doc.path)
             self._fill_recent_menu()
         self.log(f"opened {doc.path}", "ok")
@@ -894,12 +919,6 @@ class Editor:
             time.sleep(0.005)
         return False
 
-    # ---- layout ---------------------------------------------------------------------
-    def on_resize(self) -> None:
-        """Fit the panels to the viewport (called when it is resized)."""
-        h = dpg.get_viewport_client_height()
-        dpg.configure_item(self.canvas.window, height=max(120, h - BOTTOM_H - 90))
-
 
 def _arity(fn) -> int | None:
     """How many of (sender, app_data, user_data) a callback takes; None when it takes any number."""
@@ -936,7 +955,6 @@ def run(path=None) -> int:
                         clear_color=(24, 26, 31, 255))
     editor = Editor(path)
     dpg.set_exit_callback(editor.guard(lambda: editor.request_quit()))
-    dpg.set_viewport_resize_callback(editor.guard(lambda: editor.on_resize()))
     dpg.setup_dearpygui()
     dpg.show_viewport()
     try:

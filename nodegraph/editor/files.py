@@ -254,7 +254,8 @@ class FileDialogs:
 
     def choose_save(self, on_chosen: Callable[[str], None]) -> None:
         doc = self.ed.doc
-        folder = str(doc.path.parent) if doc and doc.path else os.getcwd()
+        # a copy of a bundled example goes to the working folder, not among the examples
+        folder = str(doc.path.parent) if doc and doc.path and not self.ed.example else os.getcwd()
         name = doc.path.stem if doc and doc.path else _file_stem(doc.name if doc else "graph")
         self._open_dialog("Save graph as", on_chosen, save=True, default_name=name, folder=folder)
 

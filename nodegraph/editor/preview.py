@@ -121,7 +121,7 @@ class PreviewWorker:
         self.renderer_fn = renderer_fn
         self.animate = False
         self.frame_ms: float | None = None
-        self.status = "waiting for the first build"
+        self.status = "waiting for the first build" if render else "preview off"
         self._cv = threading.Condition()
         self._pending: tuple[int, Document] | None = None
         self._camera: list[tuple[str, float, float]] = []

@@ -92,12 +92,15 @@ def test_broken_glsl_body_is_reported_by_the_driver_on_its_node_and_line(renderi
     assert ed.preview.frames >= 1
     img = ed.preview.buffer.reshape(ed.preview.size[1], ed.preview.size[0], 4)
     assert img[..., :3].std() > 0.05  # a lit scene, not a cleared target
-    good = ed.doc.nodes["shadow_fn"].params["code"]
+    good = SHADOW.format(bias="0.0")
+    code_widget_edit(ed, "shadow_fn", good)
+    assert ed.wait_for_build(60)
+    # line 3 of the node's own code is the broken one
     code_widget_edit(ed, "shadow_fn", good.replace("return", "return undefined_bias +", 1))
     assert ed.wait_for_build(60)
     assert is_red(ed, "shadow_fn")
     mine = ed.problems_for("shadow_fn")
-    assert mine and mine[0].line == 4 and "undefined_bias" in mine[0].message
+    assert mine and mine[0].line == 3 and "undefined_bias" in mine[0].message
     assert "compiling fragment shader ... FAILED" in dpg.get_value(ed.glsl.log)
     code_widget_edit(ed, "shadow_fn", good)
     assert ed.wait_for_build(60)
@@ -105,10 +108,14 @@ def test_broken_glsl_body_is_reported_by_the_driver_on_its_node_and_line(renderi
     assert "building programs ... OK" in dpg.get_value(ed.glsl.log)
     # a real edit of the shadow bias: only the pass that calls shadow() is recompiled,
     # and the preview shows the change
+    for _ in range(200):
+        ed.step()
+        if not ed.worker.busy:
+            break
+    ed.step(5)
     before = img.copy()
     frames = ed.preview.frames
-    assert "- 0.005)" in good
-    code_widget_edit(ed, "shadow_fn", good.replace("- 0.005)", "- 0.3)"))
+    code_widget_edit(ed, "shadow_fn", SHADOW.format(bias="0.3"))
     assert ed.wait_for_build(60)
     assert "building programs ... OK (recompiled: surface)" in dpg.get_value(ed.glsl.log)
     for _ in range(200):
@@ -116,6 +123,12 @@ def test_broken_glsl_body_is_reported_by_the_driver_on_its_node_and_line(renderi
         if ed.preview.frames > frames:
             break
     assert np.abs(img - before).max() > 0.1
+
+
+SHADOW = """float shadow()
+{{
+    return (texture(shadow_map, lposition.xy).r < lposition.z - {bias}) ? 0.0 : 1.0;
+}}"""
 
 
 def test_screenshot_of_the_editor_is_not_blank(shadow, tmp_path):

@@ -352,3 +352,60 @@ def test_problem_click_selects_its_node(editor):
     assert ed.inspector.node_id == "screen"
     assert ed.canvas.focus == "screen"
     assert ed.selection() == ["screen"]
+
+
+def test_json_fields_apply_only_valid_json_and_say_why_not(editor):
+    ed = editor
+    add(ed, "p", "pass3d")
+    ed.focus_node("p")
+    attrs = ed.inspector.widgets["attributes"]
+    cb = dpg.get_item_callback(attrs)
+    cb(attrs, '["normal", "texcoord"', None)
+    assert "attributes" not in ed.doc.nodes["p"].params
+    assert dpg.get_value(ed.inspector.errors["attributes"]).startswith("not valid JSON yet")
+    cb(attrs, '["normal", "texcoord"]', None)
+    assert ed.doc.nodes["p"].params["attributes"] == ["normal", "texcoord"]
+    assert dpg.get_value(ed.inspector.errors["attributes"]) == ""
+
+
+def test_path_and_value_widgets_follow_their_kinds(editor, tmp_path):
+    ed = editor
+    add(ed, "img", "image")
+    ed.focus_node("img")
+    path = ed.inspector.widgets["path"]
+    assert dpg.get_item_type(path).endswith("mvInputText")
+    dpg.get_item_callback(path)(path, "textures/wood.png", None)
+    assert ed.doc.nodes["img"].params["path"] == "textures/wood.png"
+    add(ed, "u", "uniform", params={"type": "vec3"})
+    ed.focus_node("u")
+    value = ed.inspector.widgets["value"]
+    assert dpg.get_item_type(value).endswith("mvInputFloatMulti")
+    dpg.get_item_callback(value)(value, [0.1, 0.2, 0.3, 0.0], None)
+    assert ed.doc.nodes["u"].params["value"] == [0.1, 0.2, 0.3]
+
+
+def test_reset_button_returns_a_param_to_its_default(editor):
+    ed = editor
+    add(ed, "tex", "texture", params={"format": "r32f"})
+    ed.focus_node("tex")
+    ed.set_param("tex", "format", None)
+    assert "format" not in ed.doc.nodes["tex"].params
+    ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=False)
+    assert ed.doc.nodes["tex"].params["format"] == "r32f"
+    ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=True)  # Ctrl+Shift+Z redoes
+    assert "format" not in ed.doc.nodes["tex"].params
+
+
+def test_arrange_lays_nodes_out_in_link_order_as_one_step(editor):
+    ed = editor
+    add(ed, "screen", "screen", (0, 0))
+    add(ed, "tex", "texture", (0, 0))
+    ed.request_link(Link.parse("tex.read", "screen.image"))
+    ed.step(2)
+    ed.shortcut(dpg.mvKey_L, ctrl=True)
+    tx, ty = ed.doc.nodes["tex"].pos
+    sx, sy = ed.doc.nodes["screen"].pos
+    width = dpg.get_item_rect_size(ed.canvas.node_items["tex"])[0]
+    assert sx >= tx + width and sy == ty
+    ed.undo()
+    assert ed.doc.nodes["tex"].pos == (0.0, 0.0) and ed.doc.nodes["screen"].pos == (0.0, 0.0)

@@ -166,3 +166,18 @@ def test_saving_removes_the_recovery_copy(editor, tmp_path):
     assert path.is_file()
     ed.save_to(tmp_path / "g.json")
     assert not path.exists()
+
+
+def test_autosave_runs_on_its_own_while_there_are_unsaved_changes(editor):
+    import time
+
+    ed = editor
+    ed.autosave_every = 0.05
+    try:
+        ed.add_node("screen", (5, 5))
+        time.sleep(0.1)
+        ed.step(2)
+        assert ed.recovery.path.is_file()
+        assert "screen" in fileformat.loads(ed.recovery.path.read_text()).nodes
+    finally:
+        ed.autosave_every = 20.0
