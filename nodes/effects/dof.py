@@ -101,7 +101,8 @@ def gather_function(name: str, max_radius: float, samples: int = 32) -> str:
     ``coc`` holds what :func:`coc_function` wrote; ``max_radius`` is the
     same fraction of the image height. The samples lie on a golden-angle
     spiral filling the pixel's disc evenly (radius ``sqrt`` of the sample's
-    index), so any count covers the disc without rings.
+    index), so any count covers the disc without rings; the direction is
+    turned by a constant rotation per sample, so no sample needs a sine.
 
     Example
     -------
@@ -118,21 +119,27 @@ def gather_function(name: str, max_radius: float, samples: int = 32) -> str:
         "    // radii in pixels of the image: the texture holds fractions of max_radius",
         f"    float to_pixels = {_lit(max_radius)} * size.y;",
         "    float radius = texture(coc, uv).r * to_pixels;",
-        "    vec4 center = texture(image, uv);",
+        "    vec4 center = textureLod(image, uv, 0.0);",
         "    if (radius < 0.5) {",
         "        return center;  // in focus: the disc is smaller than the pixel",
         "    }",
         "    vec4 sum = center;",
         "    float total = 1.0;",
+        "    // the spiral's direction turns by the golden angle each sample: a rotation, no sin or cos",
+        f"    const mat2 turn = mat2({_lit(math.cos(GOLDEN_ANGLE))}, {_lit(math.sin(GOLDEN_ANGLE))}, "
+        f"{_lit(-math.sin(GOLDEN_ANGLE))}, {_lit(math.cos(GOLDEN_ANGLE))});",
+        "    vec2 dir = vec2(1.0, 0.0);",
         f"    for (int i = 0; i < {samples}; ++i) {{",
         f"        float r = radius * sqrt((float(i) + 0.5) / {float_literal(float(samples))});",
-        f"        float a = float(i) * {_lit(GOLDEN_ANGLE)};",
-        "        vec2 suv = uv + vec2(cos(a), sin(a)) * r * texel;",
-        "        float sample_radius = texture(coc, suv).r * to_pixels;",
+        "        vec2 suv = uv + dir * r * texel;",
+        "        dir = turn * dir;",
+        "        // explicit level 0: these reads sit in non-uniform control flow, where",
+        "        // implicit derivatives are undefined (and costly on software rasterisers)",
+        "        float sample_radius = textureLod(coc, suv, 0.0).r * to_pixels;",
         "        // a sample contributes only where its own circle reaches this pixel:",
         "        // sharp foreground does not bleed into the blurred background",
         "        float w = clamp(sample_radius - r + 1.0, 0.0, 1.0);",
-        "        sum += texture(image, suv) * w;",
+        "        sum += textureLod(image, suv, 0.0) * w;",
         "        total += w;",
         "    }",
         "    return sum / total;",

@@ -28,9 +28,30 @@ from nodes.registry import ParamSpec, PinSpec, register
 SEARCH_STEPS = (1.0, 1.0, 1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0)
 
 
-def _steps_literal(count: int) -> str:
-    steps = SEARCH_STEPS[:count]
-    return f"float[{count}](" + ", ".join(float_literal(s) for s in steps) + ")"
+def _search_steps(count: int) -> str:
+    """The walk along the edge after its first step, unrolled with the stride of each step as a literal.
+
+    Unrolled on purpose: a loop indexing a table of strides costs software
+    rasterisers (llvmpipe) several times the reads themselves.
+    """
+    lines = []
+    for stride in SEARCH_STEPS[1:count]:
+        k = float_literal(stride)
+        lines += [
+            "    if (!(done_neg && done_pos)) {",
+            "        if (!done_neg) {",
+            f"            uv_neg -= along * {k};",
+            "            end_neg = dot(textureLod(image, uv_neg, 0.0).rgb, luma_weights) - luma_local;",
+            "            done_neg = abs(end_neg) >= grad_scaled;",
+            "        }",
+            "        if (!done_pos) {",
+            f"            uv_pos += along * {k};",
+            "            end_pos = dot(textureLod(image, uv_pos, 0.0).rgb, luma_weights) - luma_local;",
+            "            done_pos = abs(end_pos) >= grad_scaled;",
+            "        }",
+            "    }",
+        ]
+    return "\n".join(lines)
 
 
 def fxaa_function(name: str, edge_threshold: float = 0.125, edge_threshold_min: float = 0.0312,
@@ -71,15 +92,16 @@ def fxaa_function(name: str, edge_threshold: float = 0.125, edge_threshold_min: 
     return f"""vec4 {name}(sampler2D image, vec2 uv)
 {{
     // FXAA: edge threshold {et}, minimum {etm}, sub-pixel {sp}, {search} search steps
+    // every read at level 0: most of them sit in non-uniform control flow, where
+    // implicit derivatives are undefined (and costly on software rasterisers)
     const vec3 luma_weights = vec3(0.299, 0.587, 0.114);
-    const float steps[{search}] = {_steps_literal(search)};
     vec2 texel = 1.0 / vec2(textureSize(image, 0));
-    vec4 center = texture(image, uv);
+    vec4 center = textureLod(image, uv, 0.0);
     float luma_m = dot(center.rgb, luma_weights);
-    float luma_n = dot(texture(image, uv + vec2(0.0, texel.y)).rgb, luma_weights);
-    float luma_s = dot(texture(image, uv - vec2(0.0, texel.y)).rgb, luma_weights);
-    float luma_e = dot(texture(image, uv + vec2(texel.x, 0.0)).rgb, luma_weights);
-    float luma_w = dot(texture(image, uv - vec2(texel.x, 0.0)).rgb, luma_weights);
+    float luma_n = dot(textureLod(image, uv + vec2(0.0, texel.y), 0.0).rgb, luma_weights);
+    float luma_s = dot(textureLod(image, uv - vec2(0.0, texel.y), 0.0).rgb, luma_weights);
+    float luma_e = dot(textureLod(image, uv + vec2(texel.x, 0.0), 0.0).rgb, luma_weights);
+    float luma_w = dot(textureLod(image, uv - vec2(texel.x, 0.0), 0.0).rgb, luma_weights);
     float luma_min = min(luma_m, min(min(luma_n, luma_s), min(luma_e, luma_w)));
     float luma_max = max(luma_m, max(max(luma_n, luma_s), max(luma_e, luma_w)));
     float range = luma_max - luma_min;
@@ -87,10 +109,10 @@ def fxaa_function(name: str, edge_threshold: float = 0.125, edge_threshold_min: 
     if (range < max({etm}, luma_max * {et})) {{
         return center;
     }}
-    float luma_ne = dot(texture(image, uv + texel).rgb, luma_weights);
-    float luma_sw = dot(texture(image, uv - texel).rgb, luma_weights);
-    float luma_nw = dot(texture(image, uv + vec2(-texel.x, texel.y)).rgb, luma_weights);
-    float luma_se = dot(texture(image, uv + vec2(texel.x, -texel.y)).rgb, luma_weights);
+    float luma_ne = dot(textureLod(image, uv + texel, 0.0).rgb, luma_weights);
+    float luma_sw = dot(textureLod(image, uv - texel, 0.0).rgb, luma_weights);
+    float luma_nw = dot(textureLod(image, uv + vec2(-texel.x, texel.y), 0.0).rgb, luma_weights);
+    float luma_se = dot(textureLod(image, uv + vec2(texel.x, -texel.y), 0.0).rgb, luma_weights);
 
     // sub-pixel aliasing: how much the centre differs from its 3x3 neighbourhood
     float luma_avg = (2.0 * (luma_n + luma_s + luma_e + luma_w) + luma_ne + luma_nw + luma_se + luma_sw) / 12.0;
@@ -130,25 +152,13 @@ def fxaa_function(name: str, edge_threshold: float = 0.125, edge_threshold_min: 
         edge_uv.x += 0.5 * step_across;
         along = vec2(0.0, texel.y);
     }}
-    vec2 uv_neg = edge_uv - along * steps[0];
-    vec2 uv_pos = edge_uv + along * steps[0];
-    float end_neg = dot(texture(image, uv_neg).rgb, luma_weights) - luma_local;
-    float end_pos = dot(texture(image, uv_pos).rgb, luma_weights) - luma_local;
+    vec2 uv_neg = edge_uv - along;
+    vec2 uv_pos = edge_uv + along;
+    float end_neg = dot(textureLod(image, uv_neg, 0.0).rgb, luma_weights) - luma_local;
+    float end_pos = dot(textureLod(image, uv_pos, 0.0).rgb, luma_weights) - luma_local;
     bool done_neg = abs(end_neg) >= grad_scaled;
     bool done_pos = abs(end_pos) >= grad_scaled;
-    for (int i = 1; i < {search} && !(done_neg && done_pos); ++i) {{
-        if (!done_neg) {{
-            uv_neg -= along * steps[i];
-            end_neg = dot(texture(image, uv_neg).rgb, luma_weights) - luma_local;
-            done_neg = abs(end_neg) >= grad_scaled;
-        }}
-        if (!done_pos) {{
-            uv_pos += along * steps[i];
-            end_pos = dot(texture(image, uv_pos).rgb, luma_weights) - luma_local;
-            done_pos = abs(end_pos) >= grad_scaled;
-        }}
-    }}
-
+{_search_steps(search)}
     // the nearer end decides; blend only when the luma there changes the way the centre's does
     float dist_neg = horizontal ? (uv.x - uv_neg.x) : (uv.y - uv_neg.y);
     float dist_pos = horizontal ? (uv_pos.x - uv.x) : (uv_pos.y - uv.y);
@@ -166,7 +176,7 @@ def fxaa_function(name: str, edge_threshold: float = 0.125, edge_threshold_min: 
     }} else {{
         final_uv.x += offset * step_across;
     }}
-    return vec4(texture(image, final_uv).rgb, center.a);
+    return vec4(textureLod(image, final_uv, 0.0).rgb, center.a);
 }}"""
 
 

@@ -48,8 +48,10 @@ def test_fxaa_parameters_become_literals_in_its_glsl():
     assert code.startswith("vec4 aa(sampler2D image, vec2 uv)")
     assert "max(0.05, luma_max * 0.25)" in code
     assert "subpix_b * subpix_b * 0.5" in code
-    # six search steps: the first six multipliers of the schedule
-    assert "float[6](1.0, 1.0, 1.0, 1.0, 1.0, 1.5)" in code
+    # six search steps: the first one, then five unrolled with the schedule's strides
+    assert code.count("uv_neg -= along * ") == 5
+    assert code.count("uv_neg -= along * 1.0;") == 4 and "uv_neg -= along * 1.5;" in code
+    assert "along * 2.0" not in code
 
 
 def test_fxaa_check_names_each_bad_parameter():
