@@ -195,3 +195,24 @@ def test_a_failed_renderer_rebuild_leaves_library_and_screen_as_they_were(lib, m
     assert lib.active_ids == ("lighting",)
     assert [p.name for p in lib.library.current.passes] == ["lit"]
     assert_same_image(shown(lib), before)
+
+
+def test_show_draws_what_another_library_built_with_these_hooks(ctx, effects):
+    from codegen.library import EffectLibrary
+    from renderer.library import LibraryRenderer
+
+    lr = LibraryRenderer(ctx, size=SIZE, base_dir=EXAMPLES)
+    try:
+        own = EffectLibrary(cache_size=2, build=lr.build, release=lr.release_built)
+        own.add("lighting", effects["lighting"])
+        own.add("shadow", effects["shadow"])
+        own.activate("lighting")
+        own.activate("shadow")
+        lr.show(own.current_built)
+        assert lr.frame(0.0) is True                 # its own (empty) library does not take over
+        assert_same_image(lr.read(), alone(ctx, effects["shadow"]))
+        lr.show(None)
+        assert lr.frame(0.0) is False
+    finally:
+        lr.release()
+        ctx.detect_framebuffer(0).use()
