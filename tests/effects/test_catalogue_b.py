@@ -16,6 +16,7 @@ Renders are 160x120 (a few at 4x that for the reference): two cores, llvmpipe.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -169,8 +170,10 @@ def test_example_glsl_passes_glslang_for_every_target(name, glslang):
 @pytest.mark.parametrize("name", PART_B)
 def test_example_has_a_description_of_its_technique(name):
     doc = example(name)
-    sentences = [s for s in doc.description.split(". ") if s.strip()]
-    assert 2 <= len(sentences) <= 5, doc.description
+    # sentence ends: a full stop after anything but a capital (initials) or another stop
+    sentences = re.findall(r"[^A-Z.]\.(?:\s|$)", doc.description)
+    assert 2 <= len(sentences) <= 4, doc.description
+    assert doc.name and doc.name != "untitled"
 
 
 @pytest.mark.gl
@@ -305,6 +308,13 @@ def test_zprepass_gives_the_same_image_as_forward_shading_alone(ctx):
     same = np.all(with_prepass == alone, axis=2)
     assert same.mean() > 0.999, f"{1 - same.mean():.2%} of pixels differ"
     assert np.abs(with_prepass - alone).max() <= 2.0 / 255.0
+    # the surface pass does not write depth: without the pre-pass's depth it draws hidden
+    # surfaces over visible ones (the torus's far side, the cylinder over the cube)
+    doc = example("zprepass")
+    doc.remove_node("depth_prepass")
+    doc.set_param("forward_pass", "clear", {"color": [0.0, 0.0, 0.0, 1.0], "depth": 1.0})
+    unsorted = render_screen(ctx, doc)
+    assert (np.abs(unsorted - alone).max(axis=2) > 0.05).mean() > 0.005
 
 
 # ---------------------------------------------------------------- toon
