@@ -120,16 +120,26 @@ def main() -> None:
             xvfb.terminate()
             xvfb.wait(timeout=10)
     base = statistics.median(results[SIZES[0]])
+    # the fastest tenth of the frames: the cost when no other job shares the cores
+    best_base = _fast(results[SIZES[0]])
     print(f"editor frame time, {FRAMES * 2} frames per size (Editor.step: render + callbacks + per-frame work)")
-    print(f"{'nodes':>6} {'links':>6} {'median ms':>10} {'p90 ms':>8} {'vs 20':>7}")
+    print(f"{'nodes':>6} {'links':>6} {'median ms':>10} {'fast ms':>8} {'median vs 20':>13} {'fast vs 20':>11}")
     for n in SIZES:
-        t = sorted(results[n])
-        med = statistics.median(t)
-        p90 = t[int(len(t) * 0.9)]
+        med = statistics.median(results[n])
+        fast = _fast(results[n])
         links = len(docs[n].links)
-        print(f"{n:>6} {links:>6} {med:>10.2f} {p90:>8.2f} {med / base:>6.2f}x")
+        print(f"{n:>6} {links:>6} {med:>10.2f} {fast:>8.2f} {med / base:>12.2f}x {fast / best_base:>10.2f}x")
     ratio = statistics.median(results[200]) / base
-    print(f"goal: 200-node frame <= 1.5x the 20-node frame: {ratio:.2f}x, {'met' if ratio <= 1.5 else 'NOT met'}")
+    fast_ratio = _fast(results[200]) / best_base
+    print(f"goal: 200-node frame <= 1.5x the 20-node frame: median {ratio:.2f}x, fast {fast_ratio:.2f}x, "
+          f"{'met' if max(ratio, fast_ratio) <= 1.5 else 'NOT met'}")
+
+
+def _fast(times: list[float]) -> float:
+    """Mean of the fastest tenth of the frames."""
+    t = sorted(times)
+    k = max(1, len(t) // 10)
+    return statistics.fmean(t[:k])
 
 
 if __name__ == "__main__":

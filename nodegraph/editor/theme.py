@@ -157,7 +157,7 @@ class Theme:
                 c(dpg.mvNodeCol_GridLine, (44, 47, 56), category=n)
                 c(dpg.mvNodeCol_NodeBackground, (46, 49, 58), category=n)
                 c(dpg.mvNodeCol_NodeBackgroundHovered, (52, 56, 66), category=n)
-                c(dpg.mvNodeCol_NodeBackgroundSelected, (58, 63, 76), category=n)
+                c(dpg.mvNodeCol_NodeBackgroundSelected, (62, 72, 96), category=n)
                 c(dpg.mvNodeCol_NodeOutline, (90, 94, 108), category=n)
                 c(dpg.mvNodeCol_Link, (160, 170, 196), category=n)
                 c(dpg.mvNodeCol_LinkHovered, (230, 230, 240), category=n)
