@@ -196,6 +196,8 @@ class Editor:
                 dpg.add_spacer(width=30)
                 self.counts = dpg.add_text("", color=TEXT_DIM)
         dpg.set_primary_window(self.window, True)
+        # closing the window asks about unsaved changes (the viewport is made with disable_close)
+        dpg.set_exit_callback(self.guard(lambda: self.request_quit()))
         with dpg.handler_registry() as self.handlers:
             dpg.add_key_press_handler(callback=self.guard(self._on_key))
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_mouse_release))
@@ -954,7 +956,6 @@ def run(path=None) -> int:
     dpg.create_viewport(title="passgraph", width=1560, height=940, disable_close=True,
                         clear_color=(24, 26, 31, 255))
     editor = Editor(path)
-    dpg.set_exit_callback(editor.guard(lambda: editor.request_quit()))
     dpg.setup_dearpygui()
     dpg.show_viewport()
     try:

@@ -144,3 +144,33 @@ def test_screenshot_of_the_editor_is_not_blank(shadow, tmp_path):
     # node title bars in their category colours are on screen
     colours = {tuple(c) for c in img.reshape(-1, 3)[::97].astype(int)}
     assert len(colours) > 50
+
+
+@pytest.mark.gl
+def test_dragging_on_the_preview_orbits_the_camera(rendering):
+    import shutil
+
+    from xinput import Driver, centre
+
+    if shutil.which("xdotool") is None:
+        pytest.skip("xdotool is not installed")
+    ed = rendering
+    assert ed.open_path(ed_example("shadow_mapping"), remember=False)
+    assert ed.wait_for_build(60)
+    for _ in range(300):
+        ed.step()
+        if ed.preview.frames and not ed.worker.busy:
+            break
+    ed.step(20)
+    before = ed.preview.buffer.copy()
+    frames = ed.preview.frames
+    x, y = centre(ed.preview.image)
+    Driver(ed).drag((x, y), (x + 80, y + 10))
+    for _ in range(300):
+        ed.step()
+        if ed.preview.frames > frames and not ed.worker.busy:
+            break
+    ed.step(10)
+    assert ed.preview.frames > frames
+    assert np.abs(ed.preview.buffer - before).max() > 0.2
+    assert ed.worker.frame_ms is not None and f"frame {ed.worker.frame_ms:.1f} ms" in dpg.get_value(ed.preview.status)

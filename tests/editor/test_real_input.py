@@ -10,83 +10,15 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
 
 import pytest
 
 from nodegraph.document import Link
+from xinput import Driver, centre, pin_point, send_close_request, title_point
 
 pytestmark = pytest.mark.gui
 
 dpg = pytest.importorskip("dearpygui.dearpygui")
-
-
-class Driver:
-    """Real input into the editor's window, with frames rendered while it happens."""
-
-    def __init__(self, ed):
-        self.ed = ed
-        out = subprocess.run(["xdotool", "search", "--name", "passgraph$"], capture_output=True, text=True)
-        ids = out.stdout.split()
-        assert ids, f"editor window not found: {out.stderr}"
-        self.wid = ids[0]
-
-    def xd(self, *args):
-        subprocess.run(["xdotool", *map(str, args)], check=True)
-
-    def move(self, x, y, frames=2):
-        self.xd("mousemove", "--window", self.wid, int(round(x)), int(round(y)))
-        self.ed.step(frames)
-
-    def drag(self, a, b, button=1, steps=6, keys=()):
-        self.move(*a, frames=3)
-        for k in keys:
-            self.xd("keydown", k)
-        self.xd("mousedown", button)
-        self.ed.step(3)
-        for i in range(1, steps + 1):
-            self.move(a[0] + (b[0] - a[0]) * i / steps, a[1] + (b[1] - a[1]) * i / steps)
-        self.ed.step(2)
-        self.xd("mouseup", button)
-        for k in keys:
-            self.xd("keyup", k)
-        self.ed.step(4)
-
-    def click(self, x, y):
-        self.move(x, y, frames=3)
-        self.xd("click", 1)
-        self.ed.step(4)
-
-    def key(self, combo):
-        self.xd("key", "--window", self.wid, combo)
-        self.ed.step(4)
-
-    def type(self, text):
-        self.xd("type", "--window", self.wid, "--delay", 60, text)
-        self.ed.step(len(text) * 2 + 4)
-
-
-def centre(item):
-    x, y = dpg.get_item_rect_min(item)
-    w, h = dpg.get_item_rect_size(item)
-    return (x + w / 2, y + h / 2)
-
-
-def pin_point(ed, node_id, side, name):
-    """Where a pin is drawn: the node's left or right edge, level with the pin's label."""
-    from nodegraph.editor.canvas import PinRef
-
-    attr = ed.canvas.pin_items[PinRef(node_id, side, name)]
-    label = dpg.get_item_children(attr, 1)[0]
-    ty = dpg.get_item_rect_min(label)[1] + dpg.get_item_rect_size(label)[1] / 2
-    nx, _ = dpg.get_item_rect_min(ed.canvas.node_items[node_id])
-    nw, _ = dpg.get_item_rect_size(ed.canvas.node_items[node_id])
-    return (nx if side == "in" else nx + nw, ty)
-
-
-def title_point(ed, node_id):
-    x, y = dpg.get_item_rect_min(ed.canvas.node_items[node_id])
-    return (x + 12, y + 9)
 
 
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
@@ -140,7 +72,24 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
     d.key("ctrl+z")
     assert "light" in ed.doc.nodes
 
-    # 6. save with Ctrl+S: the file dialog's answer is given as Dear PyGui would give it
+    # 6. Ctrl+click adds to the selection; Delete removes both, with their link; undo brings all back
+    d.click(cx + 600, cy + 480)
+    d.click(*title_point(ed, "light"))
+    d.move(*title_point(ed, "screen"), frames=3)
+    d.xd("keydown", "ctrl")
+    d.xd("click", 1)
+    ed.step(3)
+    d.xd("keyup", "ctrl")
+    ed.step(3)
+    assert ed.canvas.selected_nodes() == ["screen", "light"]
+    d.key("Delete")
+    assert set(ed.doc.nodes) == {"texture"} and ed.doc.links == []
+    d.key("ctrl+shift+z")  # nothing to redo: no change
+    d.key("ctrl+z")
+    assert set(ed.doc.nodes) == {"texture", "screen", "light"}
+    assert ed.doc.links == [Link.parse("texture.read", "screen.image")]
+
+    # 7. save with Ctrl+S: the file dialog's answer is given as Dear PyGui would give it
     d.click(cx + 600, cy + 480)
     d.key("ctrl+s")
     assert ed.files.dialog is not None
@@ -154,3 +103,20 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
     assert data["nodes"]["texture"]["pos"] == [moved[0], moved[1]]
     assert data["nodes"]["texture"]["type"] == "texture"
     assert "*" not in ed.title() and ed.title().startswith("scene.json")
+
+
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
+def test_closing_the_window_asks_about_unsaved_changes(editor):
+    ed = editor
+    d = Driver(ed)
+    ed.add_node("screen", (10, 10))
+    send_close_request(d.wid)
+    ed.step(4)
+    assert ed.files.asking == "Unsaved changes" and not ed.quit_requested
+    assert dpg.is_dearpygui_running()
+    ed.files.answer("Cancel")
+    assert not ed.quit_requested and "screen" in ed.doc.nodes
+    ed.stack.mark_clean()
+    send_close_request(d.wid)
+    ed.step(4)
+    assert ed.quit_requested and ed.files.asking is None
