@@ -3,11 +3,11 @@
 FXAA (thesis 2.4) smooths the stair steps of an already rendered image using
 its luminance only: where the local contrast is high enough it decides
 whether the edge runs horizontally or vertically, walks along it in both
-directions to find where it ends, and re-reads the image half a texel (or
-less) across the edge, further for pixels near the middle of a long step.
-A second, sub-pixel term blurs isolated one-pixel features. No geometry and
-no extra samples are needed, which makes it the cheapest antialiasing of the
-catalogue.
+directions to find where it ends, and re-reads the image up to half a texel
+across the edge: most near the nearer end of the run, where the stair step
+is, fading to nothing at its middle. A second, sub-pixel term blurs isolated
+one-pixel features. It needs no geometry and no extra samples, only the
+finished image.
 
 The macro expands into one ``pass2d``, one ``function`` node and the result
 texture. The thresholds are written into the GLSL as literals (a parameter
