@@ -81,6 +81,7 @@ def measure(ed, doc: Document) -> list[float]:
 
 
 def main() -> None:
+    """Measure and print the editor's frame times at 20, 200 and 500 nodes."""
     import tempfile
 
     import dearpygui.dearpygui as dpg

@@ -51,9 +51,11 @@ class Command:
     merge_key: object = None
 
     def do(self, doc: Document) -> None:
+        """Apply the edit to ``doc`` through its edit methods; raise before changing anything when it cannot."""
         raise NotImplementedError
 
     def undo(self, doc: Document) -> None:
+        """Revert what :meth:`do` did (the document is as ``do`` left it)."""
         raise NotImplementedError
 
     def merge(self, later: Command) -> bool:
@@ -504,18 +506,22 @@ class UndoStack:
     # ---- state ------------------------------------------------------------
     @property
     def can_undo(self) -> bool:
+        """Whether there is a step to undo."""
         return bool(self._done)
 
     @property
     def can_redo(self) -> bool:
+        """Whether there is an undone step to redo."""
         return bool(self._undone)
 
     @property
     def undo_label(self) -> str | None:
+        """What Undo would undo ("move 'a'"), or None."""
         return self._done[-1].label if self._done else None
 
     @property
     def redo_label(self) -> str | None:
+        """What Redo would redo, or None."""
         return self._undone[-1].label if self._undone else None
 
     def __len__(self) -> int:
@@ -523,6 +529,7 @@ class UndoStack:
 
     @property
     def redo_count(self) -> int:
+        """How many undone steps can be redone."""
         return len(self._undone)
 
     def mark_clean(self) -> None:

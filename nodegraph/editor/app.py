@@ -322,6 +322,7 @@ class Editor:
         return "\n".join(dpg.get_value(i) for i in self._log_items)
 
     def set_status(self, message: str, level: str = "info", toast: bool = False) -> None:
+        """Show ``message`` in the status bar (and above the canvas when ``toast``)."""
         color = {"error": TEXT_ERROR, "warning": TEXT_WARNING, "ok": TEXT_OK}.get(level, (222, 224, 230))
         dpg.set_value(self.status, message)
         dpg.configure_item(self.status, color=color)
@@ -542,6 +543,7 @@ class Editor:
         return True
 
     def request_unlink(self, link: Link) -> None:
+        """Remove a link as one undoable step (a Ctrl+drag off its input end)."""
         if link in self.doc.links:
             self.execute(RemoveLink(link))
             self.set_status(f"unlinked {link}")
@@ -559,6 +561,7 @@ class Editor:
             self._inspector_stale = True
 
     def set_meta(self, key: str, value) -> None:
+        """Change the graph's name, description or a setting as one undoable step."""
         self._inspector_edit = True
         try:
             self.execute(SetMeta.of(self.doc, key, value))
@@ -566,6 +569,7 @@ class Editor:
             self._inspector_edit = False
 
     def rename_node(self, old: str, new: str) -> bool:
+        """Give a node a new id, keeping its links; False (and the reason shown) when refused."""
         if self.execute(RenameNode(old, new)) is None:
             self._inspector_stale = True
             return False
@@ -580,6 +584,7 @@ class Editor:
         return sel
 
     def delete_selection(self) -> None:
+        """Delete the selected nodes and links as one undoable step."""
         nodes_ = self.selection()
         links = self.canvas.selected_links()
         if not nodes_ and not links:
@@ -603,6 +608,7 @@ class Editor:
         return len(sel)
 
     def cut(self) -> None:
+        """Copy the selection, then delete it."""
         if self.copy():
             self.delete_selection()
 
@@ -627,6 +633,7 @@ class Editor:
         return ids
 
     def duplicate(self) -> dict[str, str]:
+        """Copy the selected nodes beside themselves, with the links between them; return old -> new ids."""
         sel = self.selection()
         if not sel:
             self.set_status("nothing selected to duplicate")
@@ -655,12 +662,14 @@ class Editor:
             self.set_status(f"arranged {len(pos)} nodes")
 
     def undo(self) -> None:
+        """Undo the last step (after recording a drag that is not recorded yet)."""
         self.poll_moves()
         cmd = self.stack.undo()
         self.set_status(f"undid {cmd.label}" if cmd else "nothing to undo")
         self._inspector_stale = True
 
     def redo(self) -> None:
+        """Redo the last undone step."""
         cmd = self.stack.redo()
         self.set_status(f"redid {cmd.label}" if cmd else "nothing to redo")
         self._inspector_stale = True
@@ -694,6 +703,7 @@ class Editor:
         self.set_status(f"'{node_id}' selected")
 
     def problems_for(self, node_id: str) -> list[Diagnostic]:
+        """The diagnostics that belong to node ``node_id`` (inner nodes of a macro count for it)."""
         return [d for d in self.diagnostics if owner_node(self.doc, d.node) == node_id]
 
     # ---- files ------------------------------------------------------------------------
@@ -711,6 +721,7 @@ class Editor:
                        {"Save": self.guard(save_then), "Discard": self.guard(then), "Cancel": lambda: None})
 
     def new_document(self) -> None:
+        """Start an empty graph (asking about unsaved changes first)."""
         def then():
             self.set_document(Document())
             self.example = False
@@ -719,12 +730,15 @@ class Editor:
         self.ensure_saved(then, "start a new graph")
 
     def open_dialog(self) -> None:
+        """Ask for a graph file and open it (asking about unsaved changes first)."""
         self.ensure_saved(lambda: self.files.choose_open(self.guard(self.open_path)), "open another graph")
 
     def open_path_asking(self, path) -> None:
+        """Open ``path`` after asking about unsaved changes (the recent-files menu)."""
         self.ensure_saved(lambda: self.open_path(path), "open another graph")
 
     def open_example(self, name: str) -> None:
+        """Open a bundled example; saving it asks for a new file."""
         from nodegraph.examples import example_path
 
         path = example_path(name)
@@ -759,6 +773,7 @@ class Editor:
         return self.save_to(self.doc.path)
 
     def save_as(self) -> None:
+        """Ask for a file and save the graph there."""
         self.files.choose_save(self.guard(self.save_to))
 
     def save_to(self, path) -> bool:
@@ -839,6 +854,7 @@ class Editor:
 
     # ---- building and the frame loop -----------------------------------------------
     def schedule_build(self, delay: float | None = None) -> None:
+        """Rebuild the graph after ``delay`` seconds (default: the debounce delay) without edits."""
         due = time.monotonic() + (self.build_delay if delay is None else delay)
         self._build_due = due
 

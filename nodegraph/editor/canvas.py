@@ -131,6 +131,7 @@ class Canvas:
             self._link_added(link)
 
     def detach(self) -> None:
+        """Stop following the document and clear the canvas."""
         if self.doc is None:
             return
         for name, slot in self._slots.items():
@@ -369,9 +370,11 @@ class Canvas:
         return [nid for nid in self.doc.nodes if nid in chosen] if self.doc else []
 
     def selected_links(self) -> list[Link]:
+        """The links selected on the canvas."""
         return [k for k in (self.item_links.get(_item_id(i)) for i in dpg.get_selected_links(self.editor)) if k]
 
     def clear_selection(self) -> None:
+        """Deselect every node and link on the canvas."""
         dpg.clear_selected_nodes(self.editor)
         dpg.clear_selected_links(self.editor)
 
@@ -421,10 +424,12 @@ class Canvas:
         return (x + w / 2, y + h / 2)
 
     def contains_screen_point(self, x: float, y: float) -> bool:
+        """Whether the screen point (x, y) lies on the visible canvas."""
         x0, y0, w, h = self.screen_rect()
         return x0 <= x < x0 + w and y0 <= y < y0 + h
 
     def is_hovered(self) -> bool:
+        """Whether the mouse is over the canvas."""
         return dpg.is_item_hovered(self.window)
 
 

@@ -86,6 +86,7 @@ class RecentFiles:
             pass  # a read-only config folder must not stop saving the graph itself
 
     def clear(self) -> None:
+        """Forget every recent file."""
         self._items = []
         try:
             _write_atomic(self.path, json.dumps({"files": []}) + "\n")
@@ -122,6 +123,7 @@ class Recovery:
 
     @property
     def path(self) -> Path:
+        """This editor's recovery copy."""
         return self.folder / f"recovery-{self.pid}.json"
 
     def _meta(self, graph: Path) -> Path:
@@ -180,6 +182,7 @@ class Recovery:
         return doc
 
     def discard(self, copy_path: Path) -> None:
+        """Remove a recovery copy (and its description) the user chose not to restore."""
         for p in (copy_path, self._meta(copy_path)):
             try:
                 p.unlink()
@@ -249,10 +252,12 @@ class FileDialogs:
             on_chosen(path)
 
     def choose_open(self, on_chosen: Callable[[str], None]) -> None:
+        """Ask for a graph file to open; ``on_chosen(path)`` runs with the answer."""
         folder = str(self.ed.doc.path.parent) if self.ed.doc and self.ed.doc.path else os.getcwd()
         self._open_dialog("Open graph", on_chosen, save=False, folder=folder)
 
     def choose_save(self, on_chosen: Callable[[str], None]) -> None:
+        """Ask where to save the graph; ``on_chosen(path)`` runs with the answer."""
         doc = self.ed.doc
         # a copy of a bundled example goes to the working folder, not among the examples
         folder = str(doc.path.parent) if doc and doc.path and not self.ed.example else os.getcwd()
@@ -260,6 +265,7 @@ class FileDialogs:
         self._open_dialog("Save graph as", on_chosen, save=True, default_name=name, folder=folder)
 
     def choose_file(self, title: str, on_chosen: Callable[[str], None]) -> None:
+        """Ask for an image or model file for a path parameter."""
         doc = self.ed.doc
         folder = str(doc.path.parent) if doc and doc.path else os.getcwd()
         self._open_dialog(title, on_chosen, save=False, extensions=(".png", ".jpg", ".obj", ".glb", ".gltf", ".ply", ".stl"),

@@ -52,6 +52,7 @@ def value_widget_kind(glsl_type) -> tuple[str, int]:
 
 
 def to_json_text(value) -> str:
+    """``value`` as JSON text for a field: one line when short, indented when long."""
     return json.dumps(value, indent=None if not isinstance(value, (dict, list)) or len(json.dumps(value)) < 60 else 2)
 
 
@@ -101,10 +102,12 @@ class Inspector:
         self.show(self.node_id)
 
     def on_frame(self) -> None:
+        """Per frame: do a rebuild that waited for the user to stop typing."""
         if self._dirty and not any(dpg.does_item_exist(w) and dpg.is_item_active(w) for w in self.widgets.values()):
             self.show(self.node_id)
 
     def is_typing(self) -> bool:
+        """Whether one of the inspector's fields is being edited."""
         return any(dpg.does_item_exist(w) and dpg.is_item_active(w) for w in self.widgets.values())
 
     # ---- the graph's fields --------------------------------------------------

@@ -78,6 +78,7 @@ def default_compile(doc: Document):
 
 
 def default_checks(doc: Document) -> list[Diagnostic]:
+    """Check a document without compiling it (``nodegraph.checks``, imported late)."""
     from nodegraph.checks import check_document
 
     return list(check_document(doc))
@@ -151,6 +152,7 @@ class PreviewWorker:
             self._cv.notify()
 
     def set_animate(self, on: bool) -> None:
+        """Render continuously (for effects that use ``time``) or only after changes."""
         with self._cv:
             self.animate = bool(on)
             self._cv.notify()
@@ -172,10 +174,12 @@ class PreviewWorker:
 
     @property
     def busy(self) -> bool:
+        """True while a submitted document waits to be built."""
         with self._cv:
             return self._pending is not None
 
     def stop(self, timeout: float = 5.0) -> None:
+        """Stop the thread and release its OpenGL context; waits up to ``timeout`` seconds."""
         with self._cv:
             self._stop = True
             self._cv.notify()
@@ -366,6 +370,7 @@ class PreviewPanel:
             self.worker.set_animate(bool(app_data))
 
     def on_wheel(self, delta: float) -> None:
+        """A mouse-wheel step: zoom the preview camera when the mouse is over the image."""
         if self.worker and self.dpg.is_item_hovered(self.image):
             self.worker.camera("zoom", float(delta))
 
@@ -400,4 +405,5 @@ class PreviewPanel:
             dpg.set_value(self.status, text)
 
     def dragging(self) -> bool:
+        """True while a mouse drag that began on the image is orbiting or panning."""
         return self._drag is not None

@@ -72,6 +72,7 @@ def pin_color(pin_type: str) -> tuple[int, int, int]:
 
 
 def category_color(category: str) -> tuple[int, int, int]:
+    """The title-bar colour of node category ``category``."""
     return CATEGORY_COLORS.get(category, OTHER_CATEGORY)
 
 

@@ -181,3 +181,19 @@ def test_autosave_runs_on_its_own_while_there_are_unsaved_changes(editor):
         assert "screen" in fileformat.loads(ed.recovery.path.read_text()).nodes
     finally:
         ed.autosave_every = 20.0
+
+
+def test_open_dialog_opens_the_chosen_file_and_remembers_it(editor, tmp_path):
+    from nodegraph.document import Document, Node
+
+    doc = Document("other")
+    doc.add_node(Node("screen", "screen", {}, (70, 80)))
+    fileformat.save(doc, tmp_path / "other.json")
+    ed = editor
+    assert ed.shortcut(dpg.mvKey_O, ctrl=True) == "open"
+    assert ed.files.dialog is not None
+    ed.files.dialog_result({"file_path_name": str(tmp_path / "other.json"), "file_name": "other.json",
+                            "current_path": str(tmp_path), "selections": {"other.json": str(tmp_path / "other.json")}})
+    assert ed.doc.name == "other" and ed.doc.nodes["screen"].pos == (70.0, 80.0)
+    assert ed.recent.items()[0] == (tmp_path / "other.json").resolve()
+    assert ed.title().startswith("other.json - other")
