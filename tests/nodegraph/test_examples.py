@@ -81,7 +81,7 @@ def test_shadow_mapping_is_the_thesis_tutorial():
     assert "return light_vp_matrix * model_matrix * vec4(position, 1.0);" in p["lposition"]["vertex"]
     assert "lp.xyz /= lp.w;" in p["lposition"]["fragment"]
     assert "lp.xyz = 0.5 * lp.xyz + 0.5;" in p["lposition"]["fragment"]
-    assert "lposition.z - 0.005" in p["shadow_fn"]["code"]           # the small bias
+    assert "texture(shadow_map, lposition.xy).r < lposition.z) ? 0.0 : 1.0" in p["shadow_fn"]["code"]
     assert "(shadow() * dp * lights[0].intensity * color)" in p["shading_fn"]["code"]
     assert p["color_buffer"] == {"format": "rgba8", "size": "viewport", "semantic": "surface"}
     assert p["scene"] == {"models": [{"source": "builtin:default"}]}
