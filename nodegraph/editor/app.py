@@ -53,6 +53,7 @@ BOTTOM_H = 210
 BUILD_DELAY = 0.3      # seconds of quiet after an edit before the graph is rebuilt
 AUTOSAVE_EVERY = 20.0  # seconds between recovery copies while there are unsaved changes
 TOAST_SECONDS = 6.0
+NUDGE = 10             # grid pixels an arrow key moves the selected nodes (Shift: five times that)
 LOG_LINES = 400
 
 # Starting parameters for node types that are useless empty; ``{id}`` is the new node's id.
@@ -64,7 +65,7 @@ STARTERS = {
 SHORTCUTS = (
     ("Ctrl+N", "new graph"), ("Ctrl+O", "open"), ("Ctrl+S", "save"), ("Ctrl+Shift+S", "save as"),
     ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z / Ctrl+Y", "redo"), ("Ctrl+X / C / V", "cut, copy, paste"),
-    ("Ctrl+D", "duplicate"), ("Ctrl+L", "arrange nodes in columns"), ("Delete", "delete selected nodes and links"),
+    ("Ctrl+D", "duplicate"), ("Ctrl+L", "arrange nodes in columns"), ("arrows (+Shift)", "nudge selected nodes"), ("Delete", "delete selected nodes and links"),
     ("Ctrl+drag a link end", "detach a link"), ("middle drag", "pan the canvas"),
 )
 
@@ -381,6 +382,10 @@ class Editor:
             (k.mvKey_N, True, False): ("new", self.new_document),
             (k.mvKey_L, True, False): ("arrange", self.arrange),
         }
+        for code, (dx, dy) in ((k.mvKey_Left, (-1, 0)), (k.mvKey_Right, (1, 0)), (k.mvKey_Up, (0, -1)),
+                               (k.mvKey_Down, (0, 1))):
+            table[(code, False, False)] = ("nudge", functools.partial(self.nudge, dx * NUDGE, dy * NUDGE))
+            table[(code, False, True)] = ("nudge", functools.partial(self.nudge, dx * NUDGE * 5, dy * NUDGE * 5))
         found = table.get((key, ctrl, shift))
         if found is None:
             return None
@@ -644,6 +649,15 @@ class Editor:
             return {}
         self.set_status(f"duplicated {len(ids)} node{'s' * (len(ids) != 1)}")
         return ids
+
+    def nudge(self, dx: float, dy: float) -> None:
+        """Move the selected nodes by (dx, dy); a run of nudges is one undo step."""
+        sel = self.selection()
+        if not sel:
+            return
+        self.poll_moves()
+        pos = {nid: (self.doc.nodes[nid].pos[0] + dx, self.doc.nodes[nid].pos[1] + dy) for nid in sel}
+        self.execute(MoveNodes.to(self.doc, pos, mergeable=True))
 
     def arrange(self) -> None:
         """Lay all nodes out in columns along their links, as one undoable move."""

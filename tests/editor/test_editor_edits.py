@@ -409,3 +409,18 @@ def test_arrange_lays_nodes_out_in_link_order_as_one_step(editor):
     assert sx >= tx + width and sy == ty
     ed.undo()
     assert ed.doc.nodes["tex"].pos == (0.0, 0.0) and ed.doc.nodes["screen"].pos == (0.0, 0.0)
+
+
+def test_arrow_keys_nudge_the_selection_and_a_run_of_nudges_is_one_step(editor, monkeypatch):
+    ed = editor
+    add(ed, "tex", "texture", (100, 100))
+    add(ed, "screen", "screen", (300, 100))
+    monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: ["tex", "screen"])
+    for _ in range(3):
+        assert ed.shortcut(dpg.mvKey_Right) == "nudge"
+    ed.shortcut(dpg.mvKey_Down, shift=True)
+    assert ed.doc.nodes["tex"].pos == (130.0, 150.0) and ed.doc.nodes["screen"].pos == (330.0, 150.0)
+    ed.step()
+    assert tuple(dpg.get_item_pos(ed.canvas.node_items["tex"])) == (130, 150)
+    ed.undo()
+    assert ed.doc.nodes["tex"].pos == (100.0, 100.0)
