@@ -1,4 +1,5 @@
-"""The effect catalogue, part B: antialiasing, depth of field, deferred and forward shading, toon, BRDFs.
+"""The effect catalogue, part B: antialiasing (FXAA, MLAA, MSAA, SSAA), depth of field, deferred and forward
+shading, z-prepass, toon, reflectance models.
 
 Every example renders and matches its golden image (llvmpipe only; run
 pytest with ``--regen-golden`` to rewrite them; a failure writes the image
@@ -11,7 +12,9 @@ z-prepass changes nothing in the image, toon shading has few shade levels
 and inked silhouettes, Oren–Nayar differs from Lambert where the theory says
 and Cook–Torrance's highlight widens with roughness.
 
-Renders are 160x120 (a few at 4x that for the reference): two cores, llvmpipe.
+Renders are 160x120; the antialiasing and depth-of-field checks use 320x240
+(edges and circles need a few pixels) and the supersampled reference 4x that,
+made once per module: two cores, llvmpipe.
 """
 
 from __future__ import annotations
