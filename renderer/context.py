@@ -5,12 +5,19 @@ must come from that thread. The context made or attached here records its
 owner thread, and :func:`check_thread` turns a call from another thread into
 a :class:`~codegen.errors.RenderError` instead of a driver crash.
 
+A thread has one current context at a time, and moderngl never switches:
+:func:`make_current` and :func:`release_current` do, for headless contexts,
+and :func:`release` gives the thread back the context that was current
+before :func:`create_headless` (a thread that still holds an EGL context
+cannot make a GLX window context current, and the reverse).
+
 No GUI code here: the editor creates its window and then calls
 :func:`attach` on its own thread.
 """
 
 from __future__ import annotations
 
+import ctypes
 import threading
 
 import moderngl
@@ -23,6 +30,31 @@ INSTALL_HINT = ("install Mesa's EGL and software OpenGL (Debian/Ubuntu: "
 # moderngl contexts take no new attributes and have no weak references, so
 # the owner of each context is recorded by its id while it is alive.
 _OWNERS: dict[int, int] = {}
+# id(ctx) -> ((display, draw, read, context) of the context, the same of the one current before)
+_EGL_HANDLES: dict[int, tuple] = {}
+_EGL_DRAW, _EGL_READ = 0x3059, 0x305A
+_EGL_LIB = None
+
+
+def _egl():
+    global _EGL_LIB
+    if _EGL_LIB is None:
+        lib = ctypes.CDLL("libEGL.so.1")
+        for name in ("eglGetCurrentDisplay", "eglGetCurrentContext"):
+            getattr(lib, name).restype = ctypes.c_void_p
+        lib.eglGetCurrentSurface.restype = ctypes.c_void_p
+        lib.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+        lib.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        lib.eglMakeCurrent.restype = ctypes.c_uint
+        lib.eglGetError.restype = ctypes.c_int
+        _EGL_LIB = lib
+    return _EGL_LIB
+
+
+def _current_egl() -> tuple:
+    lib = _egl()
+    return (lib.eglGetCurrentDisplay(), lib.eglGetCurrentSurface(_EGL_DRAW), lib.eglGetCurrentSurface(_EGL_READ),
+            lib.eglGetCurrentContext())
 
 
 def _version_text(code: int) -> str:
@@ -60,12 +92,14 @@ def create_headless(require: int = 330) -> moderngl.Context:
         which packages to install.
     """
     try:
+        before = _current_egl()
         ctx = moderngl.create_context(standalone=True, backend="egl", require=require)
     except Exception as exc:  # moderngl/glcontext raise several unrelated types here
         raise RenderError(f"cannot create a headless OpenGL {_version_text(require)} context "
                           f"through EGL ({exc}); {INSTALL_HINT}") from None
     _check_version(ctx, require, "headless")
     _OWNERS[id(ctx)] = threading.get_ident()
+    _EGL_HANDLES[id(ctx)] = (_current_egl(), before)
     return ctx
 
 
@@ -115,12 +149,53 @@ def check_thread(ctx: moderngl.Context) -> None:
                           f"call the renderer only from the thread that created it")
 
 
+def make_current(ctx: moderngl.Context) -> None:
+    """Make a headless context current on the calling thread (contexts from :func:`attach` are left alone).
+
+    Raises
+    ------
+    RenderError
+        When EGL refuses, e.g. because the thread holds a GLX context.
+    """
+    handles = _EGL_HANDLES.get(id(ctx))
+    if handles is None:
+        return
+    own = handles[0]
+    if _current_egl()[3] == own[3]:
+        return
+    lib = _egl()
+    if not lib.eglMakeCurrent(*own):
+        raise RenderError(f"cannot make the headless OpenGL context current on this thread (EGL error "
+                          f"0x{lib.eglGetError():04X}); release the thread's other context (a window's GLX "
+                          f"context) first")
+
+
+def release_current(ctx: moderngl.Context | None = None) -> None:
+    """Leave the calling thread with no EGL context current (only if it is ``ctx``'s, when given)."""
+    display, _, _, current = _current_egl()
+    if not current:
+        return
+    handles = _EGL_HANDLES.get(id(ctx)) if ctx is not None else None
+    if ctx is not None and (handles is None or handles[0][3] != current):
+        return
+    _egl().eglMakeCurrent(display, None, None, None)
+
+
 def forget(ctx: moderngl.Context) -> None:
     """Drop the owner record of a context that is being released."""
     _OWNERS.pop(id(ctx), None)
+    _EGL_HANDLES.pop(id(ctx), None)
 
 
 def release(ctx: moderngl.Context) -> None:
-    """Release a context made here and forget its owner."""
+    """Release a context made here, giving the thread back the EGL context current before it was made."""
+    handles = _EGL_HANDLES.get(id(ctx))
     forget(ctx)
+    if handles is not None:
+        own, before = handles
+        display, _, _, current = _current_egl()
+        if current and current == own[3]:
+            lib = _egl()
+            if not (before[3] and lib.eglMakeCurrent(*before)):
+                lib.eglMakeCurrent(display, None, None, None)
     ctx.release()

@@ -22,6 +22,7 @@ imports GUI code. The editor embeds it by passing a context from
 
 from __future__ import annotations
 
+import itertools
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -105,6 +106,9 @@ def static_uniform_bytes(spec: UniformSpec) -> bytes:
     return np.asarray(values, dtype=dtype).tobytes()
 
 
+_SERIALS = itertools.count(1)
+
+
 @dataclass
 class _CameraFrame:
     view: np.ndarray
@@ -113,6 +117,7 @@ class _CameraFrame:
     position: np.ndarray
     bytes: dict = field(default_factory=dict)
     meshes: dict = field(default_factory=dict)   # (id(mesh), space) -> per-mesh uniform bytes
+    serial: int = field(default_factory=lambda: next(_SERIALS))   # tells camera states apart
 
 
 @dataclass
@@ -273,6 +278,7 @@ class EffectRenderer:
         if size[0] < 1 or size[1] < 1:
             raise RenderError(f"cannot render at {size[0]}x{size[1]} pixels")
         self.size = size
+        self._program_owner = {}      # resolution and texel offsets must be written again
         if self.built:
             self.targets.allocate(self.effect, self.size)
             for rt in self._passes:
@@ -802,7 +808,7 @@ class EffectRenderer:
         if rt.light_buffer is not None:
             view = cam.view if (view_space and cam is not None) else None
             lights = tuple(self.effect.lights[i] for i in rt.light_ids)
-            key = (lights, id(cam) if view is not None else None)
+            key = (lights, cam.serial if view is not None else None)
             if key != rt.light_key:
                 data, rt.light_total = pack_lights(lights, p.lights, view)
                 rt.light_buffer.write(data)

@@ -341,3 +341,65 @@ def test_3d_pass_without_scene_is_an_error_naming_the_pass(ctx):
         r.build()
     assert info.value.diagnostics[0].node == "lost_node"
     r.release()
+
+
+def test_resize_rewrites_resolution(run):
+    out = TextureSpec("res", format="rgba32f", size=Size(scale=1.0))
+    r = run(_effect([_pass2d("res", (OutputSpec(out, "res = vec4(resolution, tex_offset_hor.x, 1.0);"),))],
+                    "res", size=(4, 2)))
+    r.frame(0.0)
+    assert r.read_float()[0, 0, :3].tolist() == [4.0, 2.0, 0.25]
+    r.resize((8, 5))
+    r.frame(0.0)
+    assert r.read_float()[0, 0, :3].tolist() == [8.0, 5.0, 0.125]
+
+
+def test_view_space_pass_gets_lights_and_camera_in_view_space(run):
+    from codegen.ir import LightSpec
+
+    light = LightSpec("lamp", kind="point", position=(0.0, 5.0, 0.0))
+    cam = CameraSpec("front", mode="static", position=(0, 0, 5), target=(0, 0, 0), near=0.1, far=50)
+    scene = SceneSpec("s", models=(ModelSpec("builtin:cube", scale=(20, 20, 20)),), lights=("lamp",))
+    out = _tex("v", fmt="rgba32f")
+    p = Pass("view_pass", kind="3d", state=RenderState(cull="front"), camera=cam, scene=scene, lights=1,
+             space="view", attributes=("position",),
+             outputs=(OutputSpec(out, "v = vec4(lights[0].position + camera_position, float(light_count));"),),
+             origin="view_pass")
+    r = run(_effect([p], "v", lights={"lamp": light}, scenes={"s": scene}))
+    r.frame(0.0)
+    np.testing.assert_allclose(r.read_float()[0, 0], [0.0, 5.0, -5.0, 1.0], atol=1e-5)
+
+
+def test_orbit_controller_moves_the_viewer_camera(run):
+    viewer = CameraSpec("viewer", mode="viewer", position=(0, 0, 5), target=(0, 0, 0))
+    u = UniformSpec("eye", "vec3", source=UniformSource("viewer", "position"))
+    out = _tex("e", fmt="rgba32f")
+    r = run(_effect([_pass2d("peek", (OutputSpec(out, "e = vec4(eye, 1.0);"),), uniforms=(u,))], "e",
+                    cameras={"viewer": viewer}))
+    r.frame(0.0)
+    np.testing.assert_allclose(r.read_float()[0, 0, :3], [0.0, 0.0, 5.0], atol=1e-5)
+    r.camera_controller.degrees_per_pixel = 1.0
+    r.camera_controller.rotate(-90, 0)
+    r.frame(0.0)
+    np.testing.assert_allclose(r.read_float()[0, 0, :3], [5.0, 0.0, 0.0], atol=1e-5)
+    r.camera_controller.zoom(-1)       # one step away
+    r.frame(0.0)
+    assert r.read_float()[0, 0, 0] == pytest.approx(5.0 / 0.9, rel=1e-5)
+
+
+def test_obj_material_texture_reaches_get_diffuse(run, tmp_path):
+    from test_scene import _write_obj
+
+    _write_obj(tmp_path)          # a 2x2 quad at y = 0, Kd (0.8, 0.4, 0.2), map_Kd of (200, 10, 10)
+    cam = CameraSpec("above", mode="static", position=(0, 5, 0.001), target=(0, 0, 0),
+                     projection="orthographic", ortho_size=0.5, near=1, far=10)
+    scene = SceneSpec("quad", models=(ModelSpec(str(tmp_path / "quad.obj")),))
+    out = _tex("albedo")
+    p = Pass("albedo_pass", kind="3d", state=RenderState(cull="back"), camera=cam, scene=scene, materials=True,
+             attributes=("position", "normal", "texcoord"),
+             outputs=(OutputSpec(out, "albedo = vec4(get_diffuse(), 1.0);"),), origin="albedo_pass")
+    r = run(_effect([p], "albedo"))
+    r.frame(0.0)
+    expected = [round(0.8 * 200), round(0.4 * 10), round(0.2 * 10), 255]
+    got = r.read().reshape(-1, 4)
+    assert np.abs(got.astype(int) - expected).max() <= 1, got[0]
