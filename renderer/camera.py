@@ -42,7 +42,7 @@ def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
 
     Examples
     --------
-    >>> look_at((0, 0, 5), (0, 0, 0))[2, 3]
+    >>> float(look_at((0, 0, 5), (0, 0, 0))[2, 3])
     -5.0
     """
     eye = np.asarray(eye, dtype=np.float64)

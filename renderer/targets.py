@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import moderngl
 
 from codegen.errors import RenderError
-from codegen.ir import Effect, Pass, Size, TextureSpec
+from codegen.ir import Effect, Pass, TextureSpec
 from renderer import gl as G
 from renderer.materials import load_image, set_wrap, upload_texture
 

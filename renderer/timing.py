@@ -106,9 +106,9 @@ def format_profile(timings) -> str:
     Examples
     --------
     >>> print(format_profile([PassTiming("shadow_pass", "shadow_pass", 1.25, 80.0)]))
-    pass           GPU ms    CPU µs
-    shadow_pass     1.250      80.0
-    total           1.250      80.0
+    pass            GPU ms    CPU µs
+    shadow_pass      1.250      80.0
+    total            1.250      80.0
     """
     if isinstance(timings, dict):
         rows = [(r["pass"], r["gpu_ms"], r["cpu_us"]) for r in timings.get("passes", [])]

@@ -7,7 +7,7 @@ import threading
 import pytest
 
 from codegen.errors import RenderError
-from renderer.context import INSTALL_HINT, attach, check_thread, create_headless, owner_thread, release
+from renderer.context import INSTALL_HINT, check_thread, create_headless, owner_thread, release
 
 pytestmark = pytest.mark.gl
 
@@ -76,3 +76,20 @@ def test_use_from_another_thread_is_refused(ctx):
     thread.join()
     assert len(caught) == 1
     assert "call the renderer only from the thread that created it" in caught[0].message
+
+
+def test_release_gives_the_thread_back_the_context_current_before(ctx):
+    from renderer.context import _current_egl, make_current, release_current
+
+    session = _current_egl()[3]
+    assert session
+    other = create_headless()
+    assert _current_egl()[3] not in (0, None, session)        # the new context is current
+    release(other)
+    assert _current_egl()[3] == session                       # and the session's is back
+    release_current(ctx)
+    assert not _current_egl()[3]
+    make_current(ctx)
+    buf = ctx.buffer(b"back")
+    assert buf.read() == b"back"
+    buf.release()

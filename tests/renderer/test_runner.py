@@ -15,7 +15,6 @@ from codegen.ir import (
     CameraSpec,
     Clear,
     Effect,
-    FunctionSpec,
     InputSpec,
     ModelSpec,
     OutputSpec,
