@@ -20,6 +20,8 @@ No GUI here. Only :class:`GpuScene` touches OpenGL.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -425,6 +427,19 @@ def _meshes_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: st
                     texcoords, colors, None, material, name)
 
 
+@contextlib.contextmanager
+def _quiet_trimesh():
+    """trimesh logs tracebacks for fallbacks it handles itself (no scipy for smoothing normals):
+    keep them off the user's terminal."""
+    logger = logging.getLogger("trimesh")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 def load_model_file(path: str | Path) -> list[MeshData]:
     """Read a model file (OBJ with MTL and textures, glTF/GLB, PLY, STL, OFF) into meshes.
 
@@ -443,18 +458,19 @@ def load_model_file(path: str | Path) -> list[MeshData]:
     if kind is None:
         raise RenderError(f"model file '{path}' has suffix '{path.suffix}'; expected one of "
                           f"{', '.join(sorted(MODEL_SUFFIXES))}")
-    try:
-        loaded = trimesh.load(str(path), force="scene", process=False)
-    except Exception as exc:  # trimesh's parsers raise many unrelated types on bad input
-        raise RenderError(f"model file '{path}' cannot be read as {kind.upper()}: {exc}") from None
-    meshes = []
-    for node in loaded.graph.nodes_geometry:
-        transform, geom_name = loaded.graph[node]
-        geometry = loaded.geometry.get(geom_name)
-        mesh = _meshes_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
-                                    str(geom_name))
-        if mesh is not None:
-            meshes.append(mesh)
+    with _quiet_trimesh():
+        try:
+            loaded = trimesh.load(str(path), force="scene", process=False)
+        except Exception as exc:  # trimesh's parsers raise many unrelated types on bad input
+            raise RenderError(f"model file '{path}' cannot be read as {kind.upper()}: {exc}") from None
+        meshes = []
+        for node in loaded.graph.nodes_geometry:
+            transform, geom_name = loaded.graph[node]
+            geometry = loaded.geometry.get(geom_name)
+            mesh = _meshes_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
+                                        str(geom_name))
+            if mesh is not None:
+                meshes.append(mesh)
     if not meshes:
         raise RenderError(f"model file '{path}' holds no triangles")
     return meshes

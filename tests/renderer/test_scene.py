@@ -239,3 +239,14 @@ def test_gpu_scene_groups_by_material_and_binds_only_used_attributes(ctx):
         program.release()
     finally:
         gpu.release()
+
+
+def test_generating_normals_logs_nothing(tmp_path, caplog):
+    import logging
+
+    path = tmp_path / "pyramid.off"
+    path.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+    with caplog.at_level(logging.DEBUG):
+        (m,) = load_model_file(path)
+    assert np.allclose(np.linalg.norm(m.normals, axis=1), 1.0, atol=1e-5)
+    assert [r for r in caplog.records if r.name.startswith("trimesh") and r.levelno >= logging.WARNING] == []
