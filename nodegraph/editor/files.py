@@ -95,8 +95,18 @@ class RecentFiles:
 
 
 def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
     if pid == os.getpid():
         return True
+    if os.path.exists("/proc/self/stat"):
+        try:
+            with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+                # the state letter follows the command name in brackets
+                return fh.read().rsplit(")", 1)[-1].split()[:1] not in (["Z"], ["X"])
+        except FileNotFoundError:
+            return False
+        except OSError:
+            pass  # unreadable: ask the process itself
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -279,7 +289,8 @@ class FileDialogs:
             dpg.delete_item(self.question)
         self._answers = dict(answers)
         vw, vh = dpg.get_viewport_client_width(), dpg.get_viewport_client_height()
-        with dpg.window(label=title, modal=True, no_collapse=True, no_resize=True, width=460,
+        # no close button: a question closed without an answer would block the shortcuts
+        with dpg.window(label=title, modal=True, no_collapse=True, no_resize=True, no_close=True, width=460,
                         pos=(max(0, vw // 2 - 230), max(0, vh // 2 - 90))) as self.question:
             dpg.add_text(text, wrap=440)
             dpg.add_spacer(height=8)
@@ -303,8 +314,9 @@ class FileDialogs:
     @property
     def asking(self) -> str | None:
         """The title of the open question, or None."""
-        if self.question is not None and self.dpg.does_item_exist(self.question):
-            return self.dpg.get_item_label(self.question)
+        q = self.question
+        if q is not None and self.dpg.does_item_exist(q) and self.dpg.is_item_shown(q):
+            return self.dpg.get_item_label(q)
         return None
 
 

@@ -219,6 +219,9 @@ class PreviewWorker:
         except PassgraphError as exc:
             res.diagnostics = list(exc.diagnostics)
             log.append("generating GLSL ... FAILED")
+            if self.render_enabled:
+                self.status = ("the graph has errors: showing the last good image" if self._frame is not None
+                               else "no image until the problems are fixed")
             log.extend(f"  {d.format()}" for d in res.diagnostics)
         except ImportError as exc:
             log.append(f"generating GLSL ... not available ({exc})")
