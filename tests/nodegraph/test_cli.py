@@ -84,6 +84,17 @@ def _wrong_type(data):
     data["nodes"]["tint"]["params"] = {"type": "vec2", "value": [1, 0]}
 
 
+def _function_named_main(data):
+    data["nodes"]["shade"]["params"]["code"] = "vec4 main(vec2 uv, vec3 tint) { return vec4(uv * tint.xy, tint.z, 1.0); }"
+
+
+def _uniform(name):
+    def edit(data):
+        data["nodes"]["k"] = {"type": "uniform", "params": {"type": "float", "value": 1.0, "name": name}}
+        data["links"].append({"from": "k.value", "to": "post.uniforms"})
+    return edit
+
+
 BAD = {
     "malformed JSON": ('{\n  "passgraph": 1,\n  "nodes": {\n    "a": {"type": "screen"},,\n  }\n}',
                        "g.json: error: malformed JSON at line 4, column 29: Expecting property name enclosed in double quotes"),
@@ -103,6 +114,15 @@ BAD = {
                                   "g.json: node 'post' (pass2d): error: pass 'post' reads and writes texture 'final'"),
     "missing screen": (_variant(lambda d: (d["nodes"].pop("screen"), d["links"].pop())),
                        "g.json: error: the graph has no 'screen' node: nothing is shown"),
+    "function named main": (_variant(_function_named_main),
+                            "g.json: node 'shade' (function): error: a function may not be called 'main' "
+                            "(reserved for the generated entry point)"),
+    "name collides with a built-in": (_variant(_uniform("resolution")),
+                                      "g.json: node 'k' (uniform): error: uniform 'resolution' of node 'k' collides with "
+                                      "the built-in uniform 'resolution' of the generated shader"),
+    "two user symbols of one name": (_variant(_uniform("shade")),
+                                     "g.json: node 'shade' (function): error: function 'shade' of node 'shade' collides "
+                                     "with uniform 'shade' of node 'k'; rename one of them"),
     "newer format": (_variant(lambda d: d.update(passgraph=2)),
                      "g.json: error: graph format 2 is newer than this passgraph understands (1); upgrade passgraph"),
 }
