@@ -149,6 +149,7 @@ class Editor:
         self._inspector_edit = False
         self._inspector_stale = False
         self._redraw_canvas = False
+        self._inspector_problems: tuple = ()
         self._title = ""
         self._log_items: list[int] = []
 
@@ -397,10 +398,14 @@ class Editor:
     def _connect(self, doc: Document) -> None:
         doc.changed.connect(self._on_doc_changed)
         doc.node_removed.connect(self._on_node_removed)
+        doc.param_changed.connect(self._on_param_changed)
+        doc.meta_changed.connect(self._on_meta_changed)
 
     def _disconnect(self, doc: Document) -> None:
         doc.changed.disconnect(self._on_doc_changed)
         doc.node_removed.disconnect(self._on_node_removed)
+        doc.param_changed.disconnect(self._on_param_changed)
+        doc.meta_changed.disconnect(self._on_meta_changed)
 
     def set_document(self, doc: Document, dirty: bool = False) -> None:
         """Show ``doc`` in place of the current one (no question asked: see :meth:`ensure_saved`)."""
@@ -429,7 +434,16 @@ class Editor:
         self.schedule_build()
         if self._autosave_due is None:
             self._autosave_due = time.monotonic() + self.autosave_every
-        if not self._inspector_edit:
+        if self.inspector.showing == "graph" and not self._inspector_edit:
+            self._inspector_stale = True  # its node and link counts
+
+    def _on_param_changed(self, node_id: str, key, old, new) -> None:
+        # the inspector's own edits are already on screen; rebuilding would take the field away
+        if node_id == self.inspector.node_id and not self._inspector_edit:
+            self._inspector_stale = True
+
+    def _on_meta_changed(self, key) -> None:
+        if self.inspector.showing == "graph" and not self._inspector_edit:
             self._inspector_stale = True
 
     def _on_node_removed(self, node: Node) -> None:
@@ -562,8 +576,6 @@ class Editor:
             self.execute(SetParam.of(self.doc, node_id, key, value))
         finally:
             self._inspector_edit = False
-        if not from_inspector:
-            self._inspector_stale = True
 
     def set_meta(self, key: str, value) -> None:
         """Change the graph's name, description or a setting as one undoable step."""
@@ -938,8 +950,11 @@ class Editor:
             self.log(f"build {result.serial}: {n_err} error{'s' * (n_err != 1)}", "error")
         else:
             self.log(f"build {result.serial}: OK, {len(result.sources)} passes in {result.seconds * 1000:.0f} ms", "ok")
-        if self.inspector.node_id is not None:
-            self._inspector_stale = True
+        shown = self.inspector.node_id
+        problems = tuple(self.problems_for(shown)) if shown is not None else ()
+        if problems != self._inspector_problems:
+            self._inspector_problems = problems
+            self._inspector_stale = True  # the inspector lists the node's problems
 
     def wait_for_build(self, timeout: float = 20.0) -> bool:
         """Step frames until the latest edit's build is shown (for tests and scripts)."""
