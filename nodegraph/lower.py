@@ -26,7 +26,7 @@ from codegen.ir import (
 )
 from nodegraph.document import Document
 from nodes import glsl_types
-from nodes.compose import compose_output, glsl_name
+from nodes.compose import GeneratedNames, compose_output, glsl_name, graph_symbols
 from nodes.glsl_types import CHANNEL_TYPES
 from nodes.registry import get_type
 from nodes.scene import CAMERA_VALUE_PINS, LIGHT_VALUE_PINS, Light
@@ -55,6 +55,9 @@ class _Lowering:
         self.lights: dict[str, LightSpec] = {}
         self.scenes: dict[str, SceneSpec] = {}
         self.functions: dict[str, FunctionSpec] = {}
+        # One table for the whole effect: an implicit uniform keeps its name in
+        # every pass, and no made-up name meets a symbol of any pass.
+        self.names = GeneratedNames(graph_symbols(doc))
         settings = doc.settings or {}
         self.allow_outside = settings.get("allow_outside_paths") is True
         self.base = (doc.path.parent if doc.path is not None else Path.cwd()).resolve()
@@ -288,7 +291,8 @@ class _Lowering:
                 raise self.fail(GraphFormatError, f"output '{out_id}' has both code and a linked value; "
                                                   f"use one of them", out_id, "value")
             if value_linked:
-                comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels], self.into)
+                comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels], self.into,
+                                      self.names)
                 code = comp.code
                 for fid in comp.functions:
                     functions[fid] = self.function(fid)

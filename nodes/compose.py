@@ -9,6 +9,12 @@ function node's ``defaults``. A function reached more than once is computed
 once into a temporary. Only ``float -> vecN`` and ``vec3 -> vec4`` convert
 implicitly; any other mismatch is a :class:`PinTypeError` naming both pins.
 
+The names this module makes up (implicit uniforms, temporaries) come from
+:class:`GeneratedNames`, which never hands out a GLSL word, a name of the
+generated shader (docs/generated-glsl.md), a symbol of the graph or a name
+it has already given: the user never chose them, so they must never be the
+cause of a collision.
+
 Composition runs in three stages (as code generators for node graphs do):
 infer types and count uses, then emit temporaries in dependency order, then
 the final write. The graph is duck-typed (``nodes`` dict and ``links`` list,
@@ -20,7 +26,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import re
+
+from codegen import names as reserved
 from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError
+from codegen.functions import identifiers
 from nodes import glsl_types
 from nodes.registry import get_type
 from nodes.scene import CAMERA_VALUE_PINS, LIGHT_VALUE_PINS
@@ -55,8 +65,105 @@ class Composition:
 
 
 def implicit_uniform_name(node_id: str, pin: str) -> str:
-    """GLSL name of the implicit uniform for ``node_id.pin`` (``light_cam_view_projection``)."""
+    """First choice of GLSL name for the implicit uniform of ``node_id.pin`` (``light_cam_view_projection``).
+
+    :meth:`GeneratedNames.implicit_uniform` takes another when this one is not free.
+    """
     return f"{node_id}_{pin}"
+
+
+_UNDERSCORES = re.compile(r"__+")
+
+
+class GeneratedNames:
+    """The names composition makes up, each free of every other name of the program.
+
+    A first choice (``cam_position`` for an implicit uniform, ``out_noise``
+    for a temporary) is kept when it is free; otherwise runs of ``_`` are
+    folded (GLSL reserves names containing ``__``), a leading ``gl_`` gets a
+    prefix, and ``_2``, ``_3`` ... are tried in turn. A name is free when it
+    is no GLSL keyword, reserved word or built-in function, no name the
+    generator declares (built-in uniforms such as ``camera_position``,
+    attributes, the lights and material blocks), none of ``taken`` (the
+    graph's own symbols: see :func:`graph_symbols`) and none already given.
+
+    The same request always gets the same name, so an implicit uniform keeps
+    its name in every pass that uses it.
+
+    Parameters
+    ----------
+    taken : iterable of str
+        Names the graph's own nodes declare.
+
+    Examples
+    --------
+    >>> names = GeneratedNames({"cam_position"})
+    >>> names.implicit_uniform("cam", "position"), names.implicit_uniform("camera", "position")
+    ('cam_position_2', 'camera_position_2')
+    """
+
+    def __init__(self, taken=()) -> None:
+        self.taken: set[str] = set(taken)
+        self.given: dict[tuple[str, str, str], str] = {}
+
+    def avoid(self, name: str) -> None:
+        """Keep ``name`` out of every name given from now on."""
+        self.taken.add(name)
+
+    def implicit_uniform(self, node_id: str, pin: str) -> str:
+        """The uniform holding the camera's or light's ``pin`` value (``cam_view_projection``)."""
+        return self._name(("uniform", node_id, pin), implicit_uniform_name(node_id, pin), "u")
+
+    def temporary(self, output_id: str, function_id: str) -> str:
+        """The local variable holding a function's value in an output's code (``out_noise``)."""
+        return self._name(("temporary", output_id, function_id), f"{output_id}_{function_id}", "t")
+
+    def _free(self, name: str) -> bool:
+        return (name not in self.taken and reserved.glsl_owner(name) is None
+                and reserved.project_owner(name) is None)
+
+    def _name(self, key: tuple[str, str, str], first: str, prefix: str) -> str:
+        name = self.given.get(key)
+        if name is not None:
+            return name
+        base = _UNDERSCORES.sub("_", first)
+        if base.startswith("gl_"):
+            base = f"{prefix}_{base}"
+        name, k = base, 2
+        while not self._free(name):
+            name, k = f"{base}_{k}", k + 1
+        self.taken.add(name)
+        self.given[key] = name
+        return name
+
+
+def graph_symbols(graph) -> set[str]:
+    """Every GLSL name the nodes of ``graph`` may declare or refer to in some pass.
+
+    The names of uniform, varying (with its ``vs_``, ``tout_`` and ``tin_``
+    forms), texture and image nodes, the names of function nodes' functions,
+    and the identifiers in function nodes' default expressions (they are
+    pasted into calls). :class:`GeneratedNames` keeps its names clear of them.
+    """
+    found: set[str] = set()
+    for node in graph.nodes.values():
+        t = node.type
+        if t in ("uniform", "texture", "image"):
+            found.add(glsl_name(node))
+        elif t == "varying":
+            name = glsl_name(node)
+            found.update((name, f"vs_{name}", f"tout_{name}", f"tin_{name}"))
+        elif t == "function":
+            ftype = get_type(t, node=node.id)
+            spec = ftype.signature(node.params, node.id)
+            if spec is not None:
+                found.add(spec.name)
+            defaults = ftype.param_value(node.params, "defaults")
+            if isinstance(defaults, dict):
+                for value in defaults.values():
+                    if isinstance(value, str):
+                        found.update(identifiers(value))
+    return found
 
 
 def glsl_name(node) -> str:
@@ -74,10 +181,11 @@ def links_into(graph) -> dict[tuple[str, str], list]:
 
 
 class _Composer:
-    def __init__(self, graph, output_id: str, into=None):
+    def __init__(self, graph, output_id: str, into=None, names: GeneratedNames | None = None):
         self.graph = graph
         self.output_id = output_id
         self.into = into if into is not None else links_into(graph)
+        self.names = names if names is not None else GeneratedNames(graph_symbols(graph))
         self.uses: dict[str, int] = {}
         self.result = Composition(code="", value_type="")
         self.temps: dict[str, str] = {}      # function node id -> temporary name
@@ -179,7 +287,7 @@ class _Composer:
             return glsl_name(src), params["type"]
         if (t == "camera" and pin in CAMERA_VALUE_PINS) or (t == "light" and pin in LIGHT_VALUE_PINS):
             vtype = (CAMERA_VALUE_PINS if t == "camera" else LIGHT_VALUE_PINS)[pin]
-            u = ImplicitUniform(implicit_uniform_name(src.id, pin), vtype, src.id, pin)
+            u = ImplicitUniform(self.names.implicit_uniform(src.id, pin), vtype, src.id, pin)
             self._add(self.result.implicit_uniforms, u)
             return u.name, vtype
         if t in ("texture", "image") and pin == "read":
@@ -216,7 +324,7 @@ class _Composer:
         self._add(self.result.functions, fn_id)
         call = f"{spec.name}({', '.join(args)})"
         if self.uses.get(fn_id, 0) > 1:
-            temp = f"{self.output_id}_{fn_id}"
+            temp = self.names.temporary(self.output_id, fn_id)
             self.lines.append(f"{spec.return_type} {temp} = {call};")
             self.temps[fn_id] = temp
             return temp, rtype
@@ -232,7 +340,8 @@ class _Composer:
             raise GraphFormatError(f"default of pin '{p.name}' of node '{fn_id}': {exc}", node=fn_id, pin=p.name) from None
 
 
-def compose_output(graph, output_id: str, target_name: str, target_type: str, into=None) -> Composition:
+def compose_output(graph, output_id: str, target_name: str, target_type: str, into=None,
+                   names: GeneratedNames | None = None) -> Composition:
     """Compose the code of output node ``output_id`` from the value linked into its ``value`` pin.
 
     Parameters
@@ -248,6 +357,10 @@ def compose_output(graph, output_id: str, target_name: str, target_type: str, in
         The output variable's GLSL type (by the texture's channel count).
     into : dict, optional
         :func:`links_into` of ``graph``, when the caller composes many outputs of one graph.
+    names : GeneratedNames, optional
+        Where implicit uniforms and temporaries get their names; one table
+        for all the outputs of a graph keeps those names apart. None makes
+        one from :func:`graph_symbols` of ``graph``.
 
     Returns
     -------
@@ -263,7 +376,8 @@ def compose_output(graph, output_id: str, target_name: str, target_type: str, in
     GraphCycleError
         Function results feed each other in a circle.
     """
-    comp = _Composer(graph, output_id, into)
+    comp = _Composer(graph, output_id, into, names)
+    comp.names.avoid(target_name)  # a temporary of that name would hide the output variable
     link = comp.link_into(output_id, "value")
     if link is None:
         raise GraphFormatError(f"pin 'value' of node '{output_id}' is not linked", node=output_id, pin="value")

@@ -119,3 +119,82 @@ def test_compiling_does_not_change_the_document():
     result = compile_document(doc)
     assert doc.snapshot() == before
     assert [s.name for s in result.sources] == ["post", "soft_h", "soft_v"]
+
+
+# ---- names the compiler makes up never collide -----------------------------------------------------
+
+
+def _uniform_lines(text: str) -> list[str]:
+    return [line.split("//")[0].strip() for line in text.splitlines() if line.startswith("uniform ")]
+
+
+def _valued(extra_nodes: dict, extra_links: list[tuple[str, str]]) -> Document:
+    """The 2D pass of POST_NODES with its output's value linked instead of code."""
+    return build({**POST_NODES, "out": ("output", {}), **extra_nodes}, [*POST_LINKS, *extra_links])
+
+
+def _checked(result) -> None:
+    from codegen.glslang import check_pass
+
+    for source in result.sources:
+        problems = [d for d in check_pass(source, result.target) if d.severity == "error"]
+        assert problems == [], problems
+
+
+def test_a_camera_called_camera_linked_by_position_gets_a_uniform_apart_from_the_built_in(glslang):
+    # The built-in camera_position is used too (a default expression), so both must be declared.
+    doc = _valued({"camera": ("camera", {"position": [1, 2, 3]}),
+                   "f": ("function", {"code": "vec3 f(vec3 eye, vec3 here) { return eye - here; }",
+                                      "defaults": {"here": "camera_position"}})},
+                  [("camera.camera", "post.camera"), ("camera.position", "f.eye"), ("f.result", "out.value")])
+    result = compile_document(doc)
+    (u,) = result.effect.passes[0].uniforms
+    assert (u.name, u.source.node, u.source.pin) == ("camera_position_2", "camera", "position")
+    frag = result.sources[0].fragment.text
+    assert _uniform_lines(frag) == ["uniform vec3 camera_position;", "uniform vec3 camera_position_2;"]
+    assert "result = vec4(f(camera_position_2, camera_position), 1.0);" in frag
+    assert [d for d in result.diagnostics if d.severity == "error"] == []
+    _checked(result)
+
+
+def test_implicit_uniforms_of_two_pins_with_one_first_choice_stay_two_uniforms(glslang):
+    # cam.view_projection and cam_view.projection both suggest cam_view_projection
+    doc = _valued({"cam": ("camera", {"position": [0, 0, 5]}), "cam_view": ("camera", {"position": [5, 0, 0]}),
+                   "f": ("function", {"code": "vec4 f(mat4 a, mat4 b) { return a * b * vec4(0.0, 0.0, 0.0, 1.0); }"})},
+                  [("cam.view_projection", "f.a"), ("cam_view.projection", "f.b"), ("f.result", "out.value")])
+    result = compile_document(doc)
+    sources = {u.name: (u.source.node, u.source.pin) for u in result.effect.passes[0].uniforms}
+    assert sources == {"cam_view_projection": ("cam", "view_projection"),
+                       "cam_view_projection_2": ("cam_view", "projection")}
+    assert "result = f(cam_view_projection, cam_view_projection_2);" in result.sources[0].fragment.text
+    _checked(result)
+
+
+def test_light_pins_get_names_apart_from_user_uniforms_and_glsl_reserved_forms(glslang):
+    doc = _valued({"sun": ("light", {"kind": "directional", "direction": [0, -1, 0]}),
+                   "gl": ("light", {"position": [1, 1, 1]}), "lamp_": ("light", {"position": [2, 2, 2]}),
+                   "mine": ("uniform", {"type": "vec3", "name": "sun_direction", "value": [1, 0, 0]}),
+                   "f": ("function", {"code": "vec4 f(vec3 a, vec3 b, vec3 c, vec3 d) "
+                                              "{ return vec4(a + b + c + d, 1.0); }"})},
+                  [("sun.direction", "f.a"), ("mine.value", "f.b"), ("gl.position", "f.c"),
+                   ("lamp_.position", "f.d"), ("f.result", "out.value")])
+    result = compile_document(doc)
+    sources = {u.name: (u.source.node, u.source.pin) if u.source else u.origin
+               for u in result.effect.passes[0].uniforms}
+    assert sources == {"sun_direction_2": ("sun", "direction"), "sun_direction": "mine",
+                       "u_gl_position": ("gl", "position"), "lamp_position": ("lamp_", "position")}
+    assert ("result = f(sun_direction_2, sun_direction, u_gl_position, lamp_position);"
+            in result.sources[0].fragment.text)
+    _checked(result)
+
+
+def test_a_temporary_named_like_the_output_texture_does_not_hide_it(glslang):
+    # output 'out' with function 'g' used twice suggests the temporary out_g, the texture's name
+    doc = _valued({"result": ("texture", {"name": "out_g"}),
+                   "g": ("function", {"code": "vec4 g() { return vec4(0.25); }"}),
+                   "f": ("function", {"code": "vec4 f(vec4 a, vec4 b) { return a + b; }"})},
+                  [("g.result", "f.a"), ("g.result", "f.b"), ("f.result", "out.value")])
+    result = compile_document(doc)
+    code = result.effect.passes[0].outputs[0].code
+    assert code == "vec4 out_g_2 = g();\nout_g = f(out_g_2, out_g_2);"
+    _checked(result)

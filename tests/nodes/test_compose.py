@@ -6,7 +6,7 @@ import pytest
 
 from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError
 from nodegraph.document import Document, Link, Node
-from nodes.compose import ImplicitUniform, compose_output
+from nodes.compose import GeneratedNames, ImplicitUniform, compose_output, graph_symbols
 
 
 def graph(nodes: dict, links: list[tuple[str, str]]) -> Document:
@@ -150,3 +150,74 @@ def test_a_vertex_stage_function_cannot_feed_a_fragment_output():
                 [("f.result", "out.value")])
     with pytest.raises(CodegenError, match="its stage is 'vertex'"):
         compose_output(doc, "out", "color", "vec3")
+
+
+# ---- made-up names -------------------------------------------------------------------------------
+
+
+def test_an_implicit_uniform_keeps_its_first_choice_when_free_and_the_same_name_when_asked_again():
+    names = GeneratedNames()
+    assert names.implicit_uniform("cam", "view_projection") == "cam_view_projection"
+    assert names.implicit_uniform("cam", "view_projection") == "cam_view_projection"
+
+
+def test_an_implicit_uniform_never_takes_a_built_in_uniform_s_name():
+    # a camera whose id is 'camera' linked by its 'position' pin
+    assert GeneratedNames().implicit_uniform("camera", "position") == "camera_position_2"
+    assert GeneratedNames().implicit_uniform("tex_offset", "hor") == "tex_offset_hor_2"
+
+
+def test_two_implicit_uniforms_whose_first_choices_agree_get_two_names():
+    # 'cam' + 'view_projection' and 'cam_view' + 'projection' both read cam_view_projection
+    names = GeneratedNames()
+    assert names.implicit_uniform("cam", "view_projection") == "cam_view_projection"
+    assert names.implicit_uniform("cam_view", "projection") == "cam_view_projection_2"
+    assert names.implicit_uniform("cam", "view_projection") == "cam_view_projection"
+
+
+def test_made_up_names_avoid_the_graph_s_symbols_and_glsl_reserved_forms():
+    names = GeneratedNames({"sun_direction", "sun_direction_2"})
+    assert names.implicit_uniform("sun", "direction") == "sun_direction_3"
+    assert names.implicit_uniform("gl", "position") == "u_gl_position"     # GLSL owns gl_*
+    assert names.implicit_uniform("lamp_", "position") == "lamp_position"  # and names with '__'
+    assert names.temporary("atomic", "uint") == "atomic_uint_2"            # a GLSL type
+    assert names.temporary("gl", "f") == "t_gl_f"
+
+
+def test_a_temporary_never_takes_an_implicit_uniform_s_name():
+    names = GeneratedNames()
+    assert names.implicit_uniform("out", "shade") == "out_shade"
+    assert names.temporary("out", "shade") == "out_shade_2"
+
+
+def test_graph_symbols_lists_what_nodes_declare_and_what_defaults_name():
+    doc = graph({
+        "tint": ("uniform", {"type": "vec3", "name": "tint_color"}),
+        "uv": ("varying", {"type": "vec2", "vertex": "vec2 tout_uv() { return texcoord; }"}),
+        "img": ("texture", {}),
+        "noise": fn(NOISE, defaults={"p": "offset * 2.0"}),
+        "out": ("output", {}),
+    }, [])
+    assert graph_symbols(doc) == {"tint_color", "uv", "vs_uv", "tout_uv", "tin_uv", "img", "noise", "offset"}
+
+
+def test_a_temporary_does_not_hide_the_output_variable_it_would_be_named_after():
+    doc = graph({"noise": fn(NOISE, defaults={"p": "texcoord"}), "mixer": fn(MIX, defaults={"t": 0.25}),
+                 "out": ("output", {})},
+                [("noise.result", "mixer.a"), ("noise.result", "mixer.b"), ("mixer.result", "out.value")])
+    comp = compose_output(doc, "out", "out_noise", "vec3")
+    assert comp.code == ("vec3 out_noise_2 = noise(texcoord);\n"
+                         "out_noise = mixc(out_noise_2, out_noise_2, 0.25);")
+
+
+def test_a_temporary_does_not_hide_a_uniform_or_a_function_the_expression_uses():
+    doc = graph({
+        "noise": fn(NOISE, defaults={"p": "texcoord"}),
+        "mixer": fn(MIX),
+        "k": ("uniform", {"type": "float", "name": "out_noise"}),
+        "out": ("output", {}),
+    }, [("noise.result", "mixer.a"), ("noise.result", "mixer.b"), ("k.value", "mixer.t"),
+        ("mixer.result", "out.value")])
+    comp = compose_output(doc, "out", "color", "vec3")
+    assert comp.code == ("vec3 out_noise_2 = noise(texcoord);\n"
+                         "color = mixc(out_noise_2, out_noise_2, out_noise);")
