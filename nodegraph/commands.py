@@ -524,6 +524,11 @@ class UndoStack:
         """What Redo would redo, or None."""
         return self._undone[-1].label if self._undone else None
 
+    @property
+    def top(self) -> Command | None:
+        """The step Undo would undo, or None."""
+        return self._done[-1] if self._done else None
+
     def __len__(self) -> int:
         return len(self._done)
 

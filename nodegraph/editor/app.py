@@ -521,7 +521,7 @@ class Editor:
         if node is None:
             return
         pos = (round(node.pos[0] + sx - origin[0]), round(node.pos[1] + sy - origin[1]))
-        top = self.stack._done[-1] if self.stack.can_undo else None
+        top = self.stack.top
         if isinstance(top, AddNode) and top.node.id == node_id:
             # part of adding the node, not a separate step to undo
             top.node.pos = pos
@@ -676,8 +676,7 @@ class Editor:
         from nodegraph.editor.layout import layered_layout
 
         self.poll_moves()
-        sizes = {nid: tuple(dpg.get_item_rect_size(item)) for nid, item in self.canvas.node_items.items()
-                 if nid in self.canvas._drawn}
+        sizes = self.canvas.drawn_sizes()
         current = {nid: n.pos for nid, n in self.doc.nodes.items()}
         # start at the visible top-left corner: the canvas cannot be panned from code
         x, y, _, _ = self.canvas.screen_rect()

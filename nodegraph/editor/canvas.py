@@ -406,6 +406,10 @@ class Canvas:
             return (x - rx + gx, y - ry + gy)
         return None
 
+    def drawn_sizes(self) -> dict[str, tuple[float, float]]:
+        """(width, height) on screen of every node drawn at least once."""
+        return {nid: tuple(dpg.get_item_rect_size(item)) for nid, item in self.node_items.items() if nid in self._drawn}
+
     def node_screen_origin(self, node_id: str) -> tuple[float, float] | None:
         """Where a drawn node's top-left corner is on screen, or None if not drawn yet."""
         if node_id not in self._drawn or node_id not in self.node_items:
