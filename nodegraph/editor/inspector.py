@@ -204,9 +204,8 @@ class Inspector:
         item = make(parent)
         if track and key:
             self.widgets[key] = item
-        if dpg.get_item_type(item).endswith(("InputText", "InputFloat", "InputInt", "InputFloatMulti",
-                                               "InputIntMulti")):
-            self.ed.register_text_field(item)
+        # every field counts, colour edits included (they hold number fields): keys typed there stay there
+        self.ed.register_text_field(item)
         return item
 
     def _reset_button(self, key: str) -> None:
