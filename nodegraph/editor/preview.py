@@ -214,6 +214,7 @@ class PreviewWorker:
         res = BuildResult(serial)
         log: list[str] = [f"graph '{doc.name}': {len(doc.nodes)} nodes, {len(doc.links)} links"]
         effect = None
+        sources = None
         try:
             compiled = self.compile_fn(doc)
         except PassgraphError as exc:
@@ -234,6 +235,7 @@ class PreviewWorker:
         else:
             res.compiled = True
             effect = getattr(compiled, "effect", None)
+            sources = getattr(compiled, "sources", None)
             res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
             res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
                            for s in getattr(compiled, "sources", []) or []]
@@ -242,12 +244,14 @@ class PreviewWorker:
                 log.append(f"  {d.format()}")
         if effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
-            self._build_renderer(effect, res, log, base_dir)
+            self._build_renderer(effect, res, log, base_dir, sources)
         res.log = "\n".join(log)
         res.seconds = time.perf_counter() - t0
         return res
 
-    def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None) -> None:
+    def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None, sources=None) -> None:
+        # the compiler's own sources go to the renderer: the GLSL panel shows exactly what runs
+        kw = {"sources": list(sources)} if sources else {}
         self._render_ok = False
         phases: list[str] = []
         try:
@@ -259,14 +263,14 @@ class PreviewWorker:
                     self._renderer = None
                 r = self.renderer_fn(self._ctx, effect, self.size, base_dir)
                 try:
-                    r.build(log=phases.append)
+                    r.build(log=phases.append, **kw)
                 except BaseException:
                     r.release()
                     raise
                 self._renderer = r
                 rebuilt = "all passes"
             else:
-                names = self._renderer.update(effect, log=phases.append)
+                names = self._renderer.update(effect, log=phases.append, **kw)
                 rebuilt = ", ".join(names) if names else "no pass changed"
             self._render_ok = True
             log.extend(f"  {line}" for line in phases)
