@@ -16,9 +16,10 @@ Pure text: no OpenGL, no files, no GUI.
 from __future__ import annotations
 
 import textwrap
+from functools import lru_cache
 
 from codegen import names
-from codegen.errors import CodegenError
+from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource
@@ -122,20 +123,38 @@ class _Writer:
 
     def code(self, code: str, node: str | None, part: str = "", indent: str = "") -> None:
         """User code, dedented and re-indented, each line mapped to its line in the node's code."""
-        lines = code.replace("\r\n", "\n").split("\n")
-        first = 0
-        while first < len(lines) and not lines[first].strip():
-            first += 1
-        last = len(lines)
-        while last > first and not lines[last - 1].strip():
-            last -= 1
-        body = textwrap.dedent("\n".join(lines[first:last])).split("\n") if last > first else []
-        for offset, text in enumerate(body):
-            origin = LineOrigin(node, first + offset + 1, part) if node else None
-            self.line(f"{indent}{text}" if text.strip() else "", origin)
+        for number, text in _code_lines(code):
+            origin = LineOrigin(node, number, part) if node else None
+            self.lines.append(f"{indent}{text}" if text else "")
+            self.origins.append(origin)
 
     def result(self) -> ShaderSource:
         return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
+
+
+@lru_cache(maxsize=4096)
+def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
+    """(line in ``code``, text) of a snippet's lines: blank lines around it dropped, dedented,
+    right-stripped, blank lines inside empty.
+
+    Cached by the code itself: the same function is written into the shaders of
+    many passes, and into both stages of one.
+    """
+    lines = code.replace("\r\n", "\n").split("\n")
+    first = 0
+    while first < len(lines) and not lines[first].strip():
+        first += 1
+    last = len(lines)
+    while last > first and not lines[last - 1].strip():
+        last -= 1
+    body = textwrap.dedent("\n".join(lines[first:last])).split("\n") if last > first else []
+    return tuple((first + offset + 1, text.rstrip() if text.strip() else "") for offset, text in enumerate(body))
+
+
+@lru_cache(maxsize=4096)
+def _prototype(code: str, node: str) -> tuple[str, int]:
+    """The prototype of a user function and the line of its code holding the name."""
+    return parse_function(code, node).prototype, signature_line(code)
 
 
 def version_line(target: str) -> str:
@@ -223,7 +242,7 @@ class _PassGenerator:
         return codes
 
     def builtins_used(self, texts: list[str]) -> list[str]:
-        used = set().union(*(identifiers(t) for t in texts)) if texts else set()
+        used = frozenset().union(*(identifiers(t) for t in texts))
         return [name for name in names.BUILTIN_UNIFORMS if name in used]
 
     def uniforms_section(self, w: _Writer, stage: str, texts: list[str]) -> None:
@@ -272,8 +291,8 @@ class _PassGenerator:
             w.section("function prototypes")
             for f in fns:
                 node = _node(f.origin, self.p)
-                parsed = parse_function(f.code, node or "")
-                w.line(parsed.prototype, _at(node, signature_line(f.code)))
+                prototype, line = _prototype(f.code, node or "")
+                w.line(prototype, _at(node, line))
         if accessors:
             self.accessors_section(w, accessors)
         if fns:
@@ -493,7 +512,8 @@ class _PassGenerator:
         return w.result()
 
 
-def generate_pass(p: Pass, target: str = "330", effect_name: str = "") -> PassSource:
+def generate_pass(p: Pass, target: str = "330", effect_name: str = "",
+                  diagnostics: list[Diagnostic] | None = None) -> PassSource:
     """Generate the vertex and fragment shaders of one pass.
 
     Parameters
@@ -504,6 +524,10 @@ def generate_pass(p: Pass, target: str = "330", effect_name: str = "") -> PassSo
         One of :data:`GLSL_TARGETS`.
     effect_name : str
         Named in the header comment.
+    diagnostics : list of Diagnostic, optional
+        What :func:`codegen.validate.validate_pass` returned for ``p``, when
+        the caller has validated it already: the pass is then not validated
+        again (its errors still raise). Pass the result for this very pass.
 
     Returns
     -------
@@ -533,7 +557,7 @@ def generate_pass(p: Pass, target: str = "330", effect_name: str = "") -> PassSo
         }
     """
     _check_target(target)
-    problems = errors_of(validate_pass(p))
+    problems = errors_of(validate_pass(p) if diagnostics is None else diagnostics)
     if problems:
         raise CodegenError(_summary(f"pass '{p.name}'", problems), problems)
     return _generate(p, target, effect_name)
@@ -549,7 +573,8 @@ def _summary(where: str, problems) -> str:
     return f"cannot generate GLSL for {where}: {problems[0].format()}{more}"
 
 
-def generate_effect(effect: Effect, target: str | None = None) -> list[PassSource]:
+def generate_effect(effect: Effect, target: str | None = None,
+                    diagnostics: list[Diagnostic] | None = None) -> list[PassSource]:
     """Generate the shaders of every pass of ``effect``, in pass order.
 
     Parameters
@@ -559,15 +584,26 @@ def generate_effect(effect: Effect, target: str | None = None) -> list[PassSourc
         lists the problems of every pass.
     target : str, optional
         One of :data:`GLSL_TARGETS`; None means ``effect.glsl``.
+    diagnostics : list of Diagnostic, optional
+        What :func:`codegen.validate.validate_effect` returned for
+        ``effect``, when the caller has validated it already (to show its
+        warnings, say): the effect is then not validated again, and the
+        errors among them raise as they would. Pass the result for this
+        very effect; validating is a good part of the cost of generating.
 
     Raises
     ------
     CodegenError
         With the diagnostics of every pass when any has an error.
+
+    Example
+    -------
+    >>> found = validate_effect(effect)                              # doctest: +SKIP
+    >>> sources = generate_effect(effect, diagnostics=found)         # doctest: +SKIP
     """
     target = effect.glsl if target is None else target
     _check_target(target)
-    problems = errors_of(validate_effect(effect))
+    problems = errors_of(validate_effect(effect) if diagnostics is None else diagnostics)
     if problems:
         raise CodegenError(_summary(f"effect '{effect.name}'", problems), problems)
     return [_generate(p, target, effect.name) for p in effect.passes]

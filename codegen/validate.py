@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from codegen import names
 from codegen.errors import CodegenError, Diagnostic
@@ -29,6 +30,16 @@ _CAMERA_BUILTINS = ("view_matrix", "projection_matrix", "camera_position")
 _MODEL_BUILTINS = ("model_matrix", "mv_matrix", "mvp_matrix", "normal_matrix")
 # an accessor reads these interpolated attributes; without them it cannot compile
 _ACCESSOR_NEEDS = {"get_normal": ("normal",)}
+# word sets the use checks meet in every snippet, built once
+_LIGHT_WORDS = frozenset(("lights", "light_count"))
+_ACCESSOR_WORDS = frozenset(names.MATERIAL_ACCESSORS)
+_MATERIAL_WORDS = _ACCESSOR_WORDS | frozenset(names.MATERIAL_SAMPLERS) | {"material"}
+_MODEL_WORDS = frozenset(_MODEL_BUILTINS)
+_CAMERA_WORDS = frozenset(_CAMERA_BUILTINS)
+_ATTRS_2D = {"fragment": frozenset(("position", "normal", "tangent", "color")),
+             "vertex": frozenset(("position", "normal", "tangent", "color", "texcoord"))}
+_ATTRS_3D = {"fragment": frozenset(("position", "normal", "tangent", "texcoord", "color")),
+             "vertex": frozenset(("normal", "tangent", "texcoord", "color"))}
 
 
 def stages_of(stage: str) -> tuple[str, ...]:
@@ -74,14 +85,16 @@ def _node(origin: str, p: Pass) -> str | None:
     return origin or p.origin or None
 
 
+_VALUE_TYPE_WORDS = "|".join(sorted(names.VALUE_TYPES))
+
+
 def _declares(code: str, name: str) -> bool:
     """True when ``code`` declares its own variable or parameter ``name`` (``vec3 normal = ...``)."""
-    types = "|".join(sorted(names.VALUE_TYPES))
-    return re.search(rf"\b(?:{types})\s+{re.escape(name)}\b", code) is not None
+    return re.search(rf"\b(?:{_VALUE_TYPE_WORDS})\s+{re.escape(name)}\b", code) is not None
 
 
-@dataclass(frozen=True)
-class _Symbol:
+class _Symbol(NamedTuple):
+    # a tuple, not a frozen dataclass: a big effect makes thousands of these
     name: str
     what: str
     node: str | None
@@ -124,8 +137,7 @@ def declared_attributes(p: Pass) -> tuple[str, ...]:
     return tuple(a for a in ATTRIBUTES if a == "position" or a in p.attributes)
 
 
-def _check_names(p: Pass, out: list[Diagnostic]) -> None:
-    syms = _symbols(p)
+def _check_names(p: Pass, out: list[Diagnostic], syms: list[_Symbol]) -> None:
     for s in syms:
         of = f" of node '{s.node}'" if s.node else ""
         if not names.IDENTIFIER.match(s.name):
@@ -146,10 +158,18 @@ def _check_names(p: Pass, out: list[Diagnostic]) -> None:
         if owner:
             out.append(Diagnostic(f"{s.what}{of} collides with the {owner} '{s.name}' of the generated shader "
                                   f"(docs/generated-glsl.md); choose another name", node=s.node))
+    # Only symbols of one name can collide: pair them up by name, in list order, so
+    # a pass of many symbols is not compared pair by pair.
+    by_name: dict[str, list[int]] = {}
+    for i, sym in enumerate(syms):
+        by_name.setdefault(sym.name, []).append(i)
     reported = set()
     for i, a in enumerate(syms):
-        for b in syms[i + 1:]:
-            if a.name != b.name or (a.key is not None and a.key == b.key):
+        for j in by_name[a.name]:
+            if j <= i:
+                continue
+            b = syms[j]
+            if a.key is not None and a.key == b.key:
                 continue
             if not (a.program or b.program or set(a.stages) & set(b.stages)):
                 continue  # functions of one name in different stages never meet
@@ -296,28 +316,27 @@ def _size_text(t: TextureSpec) -> str:
     return "viewport" if s.scale == 1.0 else f"{s.scale}x viewport"
 
 
-def _check_uses(p: Pass, out: list[Diagnostic], where: str) -> None:
+def _check_uses(p: Pass, out: list[Diagnostic], where: str, syms: list[_Symbol], snips: list[Snippet]) -> None:
     """Built-in names that user code uses without the pass providing them."""
     attrs = set(p.attributes)
     # a user's own uniform, texture or output may take an attribute's name where the pass lacks it
-    own = {sym.name for sym in _symbols(p)}
-    for s in snippets(p):
+    own = {sym.name for sym in syms}
+    for s in snips:
         used = s.used
         label = f"the {s.what} (node '{s.node}')"
-        if p.lights <= 0 and used & {"lights", "light_count"}:
+        if p.lights <= 0 and used & _LIGHT_WORDS:
             out.append(Diagnostic(f"{label} uses lights[...] but {where} has no lights: set its light count to "
                                   f"1 or more", node=s.node))
-        material = sorted(used & (set(names.MATERIAL_ACCESSORS) | set(names.MATERIAL_SAMPLERS) | {"material"}))
+        material = sorted(used & _MATERIAL_WORDS)
         if material and not p.materials:
             out.append(Diagnostic(f"{label} uses the material ({', '.join(material)}) but {where} has materials "
                                   f"off: turn materials on", node=s.node))
-        elif material and s.stage == "vertex" and used & set(names.MATERIAL_ACCESSORS):
+        elif material and s.stage == "vertex" and used & _ACCESSOR_WORDS:
             out.append(Diagnostic(f"{label} calls a material accessor in the vertex stage; accessors exist in "
                                   f"the fragment stage only", node=s.node))
         if p.kind == "3d":
-            need = set(a for a in ("normal", "tangent", "texcoord", "color") if a in used)
+            need = set(used & _ATTRS_3D["vertex" if s.stage == "vertex" else "fragment"])
             if s.stage == "fragment":
-                need |= {"position"} & used
                 for acc, attrs_needed in _ACCESSOR_NEEDS.items():
                     if acc in used and p.materials:
                         need |= set(attrs_needed)
@@ -326,14 +345,14 @@ def _check_uses(p: Pass, out: list[Diagnostic], where: str) -> None:
                     out.append(Diagnostic(f"{label} uses the attribute '{a}' but {where} does not interpolate it: "
                                           f"add '{a}' to its attributes", node=s.node))
         else:
-            for b in sorted(used & set(_MODEL_BUILTINS)):
+            for b in sorted(used & _MODEL_WORDS):
                 out.append(Diagnostic(f"{label} uses '{b}' but a 2D pass draws no model; use view_matrix or "
                                       f"projection_matrix with a camera", node=s.node))
             if p.camera is None:
-                for b in sorted(used & set(_CAMERA_BUILTINS)):
+                for b in sorted(used & _CAMERA_WORDS):
                     out.append(Diagnostic(f"{label} uses '{b}' but 2D {where} has no camera: link one to its "
                                           f"camera pin", node=s.node))
-            attrs2d = {"position", "normal", "tangent", "color"} | ({"texcoord"} if s.stage == "vertex" else set())
+            attrs2d = _ATTRS_2D["vertex" if s.stage == "vertex" else "fragment"]
             for a in sorted((used & attrs2d) - own):
                 if not _declares(s.code, a):
                     extra = " (the full-screen triangle's texcoord is a fragment value)" if a == "texcoord" else ""
@@ -410,14 +429,15 @@ def validate_pass(p: Pass) -> list[Diagnostic]:
     _check_pass_shape(p, out, where, pnode)
     if p.kind not in ("2d", "3d"):
         return out
-    _check_names(p, out)
+    syms, snips = _symbols(p), snippets(p)
+    _check_names(p, out, syms)
     _check_functions(p, out)
     _check_varyings(p, out)
     _check_uniforms(p, out)
     _check_targets(p, out, where, pnode)
-    _check_uses(p, out, where)
+    _check_uses(p, out, where, syms, snips)
     if p.materials and "texcoord" not in p.attributes and p.kind == "3d":
-        used = set().union(*(s.used for s in snippets(p) if s.stage == "fragment"))
+        used = set().union(*(s.used for s in snips if s.stage == "fragment"))
         textured = sorted(used & (set(names.MATERIAL_ACCESSORS) - {"get_normal"}))
         if textured:
             out.append(Diagnostic(f"{where} uses {', '.join(textured)} without the texcoord attribute: the "

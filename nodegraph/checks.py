@@ -146,7 +146,10 @@ def check_params(node: Node) -> list[Diagnostic]:
     Unknown parameter names, values of the wrong kind or out of range, then
     (when those are fine) the type's own :meth:`NodeType.check`.
     """
-    cls = node_type_of(node)
+    return _check_params(node, node_type_of(node))
+
+
+def _check_params(node: Node, cls: type[NodeType] | None) -> list[Diagnostic]:
     if cls is None:
         return [Diagnostic(unknown_type_message(node.type), node=node.id, node_type=node.type)]
 
@@ -154,10 +157,11 @@ def check_params(node: Node) -> list[Diagnostic]:
         return Diagnostic(message, node=node.id, node_type=node.type)
 
     found = []
-    known = [p.name for p in cls.params]
+    specs = _param_specs(cls)
     for key, value in node.params.items():
-        spec = cls.param(key)
+        spec = specs.get(key)
         if spec is None:
+            known = list(specs)
             hint = _close(key, known)
             guess = f"; did you mean '{hint[0]}'?" if hint else ""
             listed = ", ".join(known) if known else "none"
@@ -167,37 +171,74 @@ def check_params(node: Node) -> list[Diagnostic]:
         if why:
             found.append(diag(f"parameter '{key}' {why}"))
     if not found:
-        for message in cls.check(cls.resolved_params(node.params)):
+        # a view, not a copy: the checks only read, and copying every node's parameters was most of their cost
+        for message in cls.check(cls.params_view(node.params)):
             found.append(diag(message))
     return found
+
+
+_SPECS: dict[type, dict[str, ParamSpec]] = {}
+
+
+def _param_specs(cls: type[NodeType]) -> dict[str, ParamSpec]:
+    """A type's parameter specs by name, in declaration order (built once per type)."""
+    specs = _SPECS.get(cls)
+    if specs is None:
+        specs = _SPECS[cls] = {p.name: p for p in cls.params}
+    return specs
 
 
 def _pin_names(specs) -> str:
     return ", ".join(p.name for p in specs) or "none"
 
 
-def _link_problem(doc: Document, link: Link) -> Diagnostic | None:
+class _Pins:
+    """Each node's type and pins, looked up once for all the links of a graph."""
+
+    _MISSING = object()
+
+    def __init__(self) -> None:
+        self.known: dict[str, tuple | None] = {}
+
+    def of(self, node: Node):
+        """(type, input pins, output pins, inputs by name, outputs by name), or None for an unknown type."""
+        found = self.known.get(node.id, self._MISSING)
+        if found is not self._MISSING:
+            return found
+        cls = node_type_of(node)
+        if cls is None:
+            found = None
+        else:
+            ins, outs = cls.inputs(node.params), cls.outputs(node.params)
+            found = (cls, ins, outs, {p.name: p for p in ins}, {p.name: p for p in outs})
+        self.known[node.id] = found
+        return found
+
+
+def _link_problem(doc: Document, link: Link, table: _Pins | None = None) -> Diagnostic | None:
     """What is wrong with one link on its own (not counting other links)."""
-    found = _link_problem_kind(doc, link)
+    found = _link_problem_kind(doc, link, table)
     return None if found is None else found[0]
 
 
-def _link_problem_kind(doc: Document, link: Link) -> tuple[Diagnostic, type[PassgraphError]] | None:
+def _link_problem_kind(doc: Document, link: Link,
+                       table: _Pins | None = None) -> tuple[Diagnostic, type[PassgraphError]] | None:
     for nid in (link.src, link.dst):
         if nid not in doc.nodes:
             return Diagnostic(f"link {link} names missing node '{nid}'", node=nid), GraphFormatError
     src, dst = doc.nodes[link.src], doc.nodes[link.dst]
-    src_t, dst_t = node_type_of(src), node_type_of(dst)
-    if src_t is None or dst_t is None:
+    table = table if table is not None else _Pins()
+    src_info, dst_info = table.of(src), table.of(dst)
+    if src_info is None or dst_info is None:
         return None  # the node itself is reported as having an unknown type
     if link.src == link.dst:
         return Diagnostic(f"link {link} joins node '{src.id}' to itself", node=src.id, node_type=src.type,
                           pin=link.dst_pin), GraphFormatError
 
-    src_outputs = src_t.outputs(src.params)
-    if not any(p.name == link.src_pin for p in src_outputs):
-        src_inputs = src_t.inputs(src.params)
-        if any(p.name == link.src_pin for p in src_inputs):
+    src_t, src_inputs, src_outputs, src_in_names, src_out_names = src_info
+    sp = src_out_names.get(link.src_pin)
+    if sp is None:
+        if link.src_pin in src_in_names:
             message = (f"link {link} starts at '{link.src_ref}', an input pin: a link goes from an output pin "
                        f"to an input pin (output pins of '{src.id}' ({src.type}): {_pin_names(src_outputs)})")
         else:
@@ -205,10 +246,10 @@ def _link_problem_kind(doc: Document, link: Link) -> tuple[Diagnostic, type[Pass
                        f"its output pins are: {_pin_names(src_outputs)}")
         return Diagnostic(message, node=src.id, node_type=src.type, pin=link.src_pin), GraphFormatError
 
-    dst_inputs = dst_t.inputs(dst.params)
-    if not any(p.name == link.dst_pin for p in dst_inputs):
-        dst_outputs = dst_t.outputs(dst.params)
-        if any(p.name == link.dst_pin for p in dst_outputs):
+    _, dst_inputs, dst_outputs, dst_in_names, dst_out_names = dst_info
+    dp = dst_in_names.get(link.dst_pin)
+    if dp is None:
+        if link.dst_pin in dst_out_names:
             message = (f"link {link} ends at '{link.dst_ref}', an output pin: a link goes into an input pin "
                        f"(input pins of '{dst.id}' ({dst.type}): {_pin_names(dst_inputs)})")
         else:
@@ -216,7 +257,7 @@ def _link_problem_kind(doc: Document, link: Link) -> tuple[Diagnostic, type[Pass
                        f"its input pins are: {_pin_names(dst_inputs)}")
         return Diagnostic(message, node=dst.id, node_type=dst.type, pin=link.dst_pin), GraphFormatError
 
-    why = pins.link_problem(src, link.src_pin, dst, link.dst_pin)
+    why = pins.pins_problem(src_t.type_name, src.id, link.src_pin, sp.type, dst.id, link.dst_pin, dp.type)
     if why:
         return Diagnostic(why, node=dst.id, node_type=dst.type, pin=link.dst_pin), PinTypeError
     return None
@@ -298,23 +339,25 @@ def check_document(doc: Document) -> list[Diagnostic]:
         Empty when all is well.
     """
     found: list[Diagnostic] = []
+    table = _Pins()
     for node in doc.nodes.values():
-        found.extend(check_params(node))
+        info = table.of(node)
+        found.extend(_check_params(node, info[0] if info is not None else None))
 
     # Only links that are fine on their own count towards a pin's links, so
     # one bad link is not reported a second time as "too many links".
     counts: dict[tuple[str, str], list[Link]] = {}
     for link in doc.links:
-        problem = _link_problem(doc, link)
+        problem = _link_problem(doc, link, table)
         if problem is not None:
             found.append(problem)
         else:
             counts.setdefault((link.dst, link.dst_pin), []).append(link)
     for node in doc.nodes.values():
-        cls = node_type_of(node)
-        if cls is None:
+        info = table.of(node)
+        if info is None:
             continue
-        for spec in cls.inputs(node.params):
+        for spec in info[1]:
             linked = counts.get((node.id, spec.name), [])
             if not spec.multi and len(linked) > 1:
                 sources = ", ".join(f"'{k.src_ref}'" for k in linked)

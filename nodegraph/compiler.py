@@ -116,7 +116,7 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         found = validate_effect(effect)
         warnings += [d for d in found if d.severity != "error"]
         target = effect.glsl if target is None else target
-        sources = generate_effect(effect, target)
+        sources = generate_effect(effect, target, diagnostics=found)  # validated once, just above
     except PassgraphError as exc:
         exc.diagnostics = _with_types(exc.diagnostics, expanded, doc)
         raise

@@ -24,9 +24,29 @@ def copy_document(doc: Document) -> Document:
     out = Document(doc.name, doc.description, copy.deepcopy(doc.settings))
     out.path = doc.path
     for node in doc.nodes.values():
-        out.nodes[node.id] = node.copy()
+        out.nodes[node.id] = Node(node.id, node.type, _copied(node.params), tuple(node.pos))
     out.links = list(doc.links)
     return out
+
+
+_ATOMS = (str, int, float, bool, type(None))
+
+
+def _copied(value):
+    """A deep copy of parameter data: JSON's shapes by hand, anything else by ``copy.deepcopy``.
+
+    Every compile copies every node's parameters; ``copy.deepcopy`` took most
+    of the time of expanding a graph without macros.
+    """
+    if isinstance(value, _ATOMS):
+        return value
+    if isinstance(value, dict):
+        return {k: _copied(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_copied(v) for v in value]
+    if isinstance(value, tuple):
+        return tuple(_copied(v) for v in value)
+    return copy.deepcopy(value)
 
 
 def _is_macro(node: Node) -> bool:

@@ -69,9 +69,8 @@ class _Lowering:
     def p(self, node_id: str) -> dict:
         if node_id not in self.params:
             node = self.doc.nodes[node_id]
-            ntype = get_type(node.type, node=node_id)
             # Read only, so no copies: defaults overlaid with the node's own values.
-            self.params[node_id] = {**{spec.name: spec.default for spec in ntype.params}, **node.params}
+            self.params[node_id] = get_type(node.type, node=node_id).params_view(node.params)
         return self.params[node_id]
 
     def type_of(self, node_id: str) -> str:

@@ -94,8 +94,9 @@ def node_role(node: Node) -> str | None:
 
 
 def _resolved(node: Node) -> dict:
+    # read only, so a view rather than a copy
     try:
-        return registry.get_type(node.type, node=node.id).resolved_params(node.params)
+        return registry.get_type(node.type, node=node.id).params_view(node.params)
     except GraphFormatError:
         return dict(node.params)
 
@@ -318,7 +319,7 @@ def schedule(doc: Document) -> Schedule:
         written = [index[p] for p in writers.get(t, []) if p in index]
         if not written:
             continue
-        used = [index[p] for p in passes if t in reads[p]]
+        used = [index[p] for p in readers.get(t, ()) if p in index]
         last = len(passes) - 1 if t in sinks else max(used + written)
         lifetimes[t] = (min(written), last)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import lru_cache
 
 # GLSL value type -> (scalar kind, number of scalar components)
 VALUE_TYPES: dict[str, tuple[str, int]] = {
@@ -34,6 +35,8 @@ PRECISIONS = ("lowp", "mediump", "highp", "precise")
 
 def strip_precision(text: str) -> str:
     """A type without precision words: ``"highp vec2"`` -> ``"vec2"``."""
+    if text.isalnum() and text not in PRECISIONS:
+        return text  # the usual case, a bare type, asked for at every argument of every call
     return " ".join(w for w in text.split() if w not in PRECISIONS)
 
 
@@ -47,6 +50,12 @@ def parse_type(text: str) -> tuple[str, int]:
     """
     if not isinstance(text, str):
         raise ValueError(f"GLSL type must be a string, got {text!r}")
+    return _parse_type(text)
+
+
+@lru_cache(maxsize=1024)
+def _parse_type(text: str) -> tuple[str, int]:
+    # Cached: a graph names few types, and every check, pin and link asks again.
     text = text.strip()
     base, size = text, 0
     m = _ARRAY.match(text)
@@ -62,6 +71,8 @@ def parse_type(text: str) -> tuple[str, int]:
 
 def is_value_type(text: str) -> bool:
     """True for a GLSL value type (scalar, vector or matrix), with or without array size."""
+    if isinstance(text, str) and text in VALUE_TYPES:
+        return True
     try:
         parse_type(text)
     except ValueError:

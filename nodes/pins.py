@@ -18,12 +18,15 @@ so this module needs no document. No OpenGL and no GUI here.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 from nodes import glsl_types
 from nodes.registry import get_type
 
 NODE_KIND_PINS = ("uniform", "function", "varying")
 
 
+@lru_cache(maxsize=2048)
 def pin_type_problem(src_type_name: str, src_pin_type: str, dst_pin_type: str) -> str | None:
     """Why a pin of type ``src_pin_type`` on a ``src_type_name`` node cannot feed ``dst_pin_type``.
 
@@ -76,7 +79,28 @@ def link_problem(src_node, src_pin: str, dst_node, dst_pin: str) -> str | None:
     if dp is None:
         names = ", ".join(p.name for p in dst_t.inputs(dst_node.params)) or "none"
         return f"node '{dst_node.id}' ({dst_node.type}) has no input pin '{dst_pin}' (input pins: {names})"
-    why = pin_type_problem(src_t.type_name, sp.type, dp.type)
+    return pins_problem(src_t.type_name, src_node.id, src_pin, sp.type, dst_node.id, dst_pin, dp.type)
+
+
+def pins_problem(src_type_name: str, src_id: str, src_pin: str, src_pin_type: str,
+                 dst_id: str, dst_pin: str, dst_pin_type: str) -> str | None:
+    """:func:`link_problem` for two pins already found (the checks of a whole graph look each node's pins up once).
+
+    Parameters
+    ----------
+    src_type_name : str
+        The registered type of the source node (aliases resolved).
+    src_id, src_pin, src_pin_type : str
+        The source node, its output pin and that pin's type.
+    dst_id, dst_pin, dst_pin_type : str
+        The destination node, its input pin and that pin's type.
+
+    Returns
+    -------
+    str or None
+        The message naming both pins, or None when the link is allowed.
+    """
+    why = pin_type_problem(src_type_name, src_pin_type, dst_pin_type)
     if why is None:
         return None
-    return f"pin '{dst_pin}' of node '{dst_node.id}' {why} from '{src_node.id}.{src_pin}'"
+    return f"pin '{dst_pin}' of node '{dst_id}' {why} from '{src_id}.{src_pin}'"

@@ -107,6 +107,19 @@ class NodeType:
         return spec.default if spec is not None else None
 
     @classmethod
+    def params_view(cls, params: dict) -> dict:
+        """Defaults overlaid with the node's own values, *not* copied: read it, never change it.
+
+        What :meth:`resolved_params` gives without its deep copies, for the
+        checks, the scheduler and the lowering, which only read (copying every
+        parameter of every node costs more than checking them).
+        """
+        defaults = _DEFAULT_VIEWS.get(cls)
+        if defaults is None:
+            defaults = _DEFAULT_VIEWS[cls] = {p.name: p.default for p in cls.params}
+        return {**defaults, **params}
+
+    @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
         return cls.input_pins
 
@@ -134,6 +147,8 @@ class NodeType:
     def check(cls, params: dict) -> list[str]:
         """Type-specific problems with ``params`` (already resolved), one message each.
 
+        ``params`` may be a :meth:`params_view`: read it, never change it.
+
         The generic checks against :class:`ParamSpec` are the graph layer's;
         a type overrides this for what only it knows (a valid texture
         format, a value that fits a GLSL type).
@@ -149,6 +164,7 @@ def _copied(value):
 
 _TYPES: dict[str, type[NodeType]] = {}
 _ALIASES: dict[str, str] = {}
+_DEFAULT_VIEWS: dict[type, dict] = {}   # class -> its defaults by name, shared, never changed
 
 
 def register(cls: type[NodeType]) -> type[NodeType]:

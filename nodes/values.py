@@ -231,12 +231,17 @@ class Function(NodeType):
         return spec
 
     @classmethod
+    def _code(cls, params: dict) -> str:
+        code = cls.param_value(params, "code")
+        return code if isinstance(code, str) else ""  # not a string: the checks report it; no pins meanwhile
+
+    @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return _function_pins(cls.param_value(params, "code"))[0]
+        return _function_pins(cls._code(params))[0]
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return _function_pins(cls.param_value(params, "code"))[1]
+        return _function_pins(cls._code(params))[1]
 
     @classmethod
     def check(cls, params: dict) -> list[str]:

@@ -263,3 +263,16 @@ def test_check_link_refuses_a_node_of_unknown_type():
     doc.add_node(Node("mystery", "pas2d"))
     d = check_link(doc, Link.parse("mystery.done", "blur.after"))
     assert (d.node, d.message) == ("mystery", "unknown node type 'pas2d'; did you mean pass2d, pass3d?")
+
+
+@pytest.mark.parametrize("node_type, key, value, expected", [
+    ("function", "code", ["vec4 f() { return vec4(1.0); }"], 'parameter \'code\' expects a string of GLSL, got ["vec4 f() { return vec4(1.0); }"]'),
+    ("uniform", "type", ["vec3"], 'parameter \'type\' expects a string, got ["vec3"]'),
+    ("constant", "type", {"t": 1}, 'parameter \'type\' expects a string, got {"t": 1}'),
+])
+def test_a_parameter_of_the_wrong_json_shape_is_reported_not_raised(node_type, key, value, expected):
+    # the pins of these types are read from the parameter, so a list or object there must not break the checks
+    doc = _post()
+    doc.add_node(Node("odd", node_type, {key: value}))
+    found = [d for d in check_document(doc) if d.node == "odd"]
+    assert [d.message for d in found] == [expected]
