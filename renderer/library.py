@@ -6,8 +6,9 @@ hook generates the GLSL of every pass of a new combination (or of an effect
 being added) and compiles and links its programs; ``release`` lets a
 dropped combination's programs go. Activating or deactivating an effect then
 rebuilds the renderer for the library's current combination
-(:meth:`EffectRenderer.update`), which finds every program already compiled:
-only textures, framebuffers and uniform bindings are redone.
+(:meth:`EffectRenderer.update`, given the sources the build hook generated),
+which finds every program already compiled: only textures, framebuffers and
+uniform bindings are redone.
 
 Programs are shared by source: :class:`SharedPrograms` is the renderer's
 program cache (keyed by a hash of the source text) plus a count of the
@@ -287,9 +288,10 @@ class LibraryRenderer:
         :class:`~codegen.library.EffectLibrary` with :meth:`build` and
         :meth:`release_built` as hooks calls it with that library's
         ``current_built``. Programs the build hook compiled are found in the
-        cache; textures, framebuffers and bindings are made anew where they
-        changed (:meth:`EffectRenderer.update`). :attr:`last_switch_s` is the
-        time it took.
+        cache and the GLSL comes from ``built.sources``; textures,
+        framebuffers and bindings are made anew where they changed
+        (:meth:`EffectRenderer.update`). :attr:`last_switch_s` is the time
+        it took.
 
         Raises
         ------
@@ -302,10 +304,11 @@ class LibraryRenderer:
                 r = EffectRenderer(self.ctx, built.effect, size=self.size, base_dir=self.base_dir,
                                    aliasing=self.aliasing, profile=self.profile)
                 r.programs = self.programs     # the renderer's own cache is still empty: nothing to release
-                r.build(self.log)
+                r.build(self.log, sources=list(built.sources))
                 self.renderer = r
             else:
-                self.renderer.update(built.effect, self.log)
+                # the build hook generated every pass already: the renderer need not generate it again
+                self.renderer.update(built.effect, self.log, sources=list(built.sources))
         # with nothing to show the renderer keeps its objects for the next activation
         self._shown_built = built
         self.last_switch_s = time.perf_counter() - t0

@@ -47,6 +47,7 @@ from renderer.targets import (
     GpuTarget,
     Targets,
     make_framebuffer,
+    park_framebuffer,
     pass_needs_private_depth,
     release_framebuffer,
     resolve,
@@ -187,7 +188,17 @@ class EffectRenderer:
     aliasing : bool
         Let transient textures whose lifetimes do not overlap share memory.
     profile : bool
-        Time every pass (GPU timer queries and CPU time); see :attr:`timings`.
+        Time every pass (GPU timer queries, finished and CPU time); see
+        :attr:`timings` and :mod:`renderer.timing`. Each profiled pass waits
+        for the GL to finish (``glFinish``) before and after it, so profile
+        only to measure: normal frames never wait.
+
+    Notes
+    -----
+    The renderer binds its own framebuffers through moderngl.
+    :meth:`release` binds again the framebuffer that was bound before the
+    renderer last built or drew (the default framebuffer when that one is
+    gone), so moderngl never re-binds a framebuffer the renderer deleted.
 
     Examples
     --------
@@ -220,6 +231,10 @@ class EffectRenderer:
         self._cameras_by_id: dict[str, CameraSpec] = self._all_cameras(effect)
         self._start = _time.perf_counter()
         self._white = None
+        # The framebuffer bound before the renderer drew (bound again by release()), and
+        # the one the renderer itself left bound (so the two are told apart).
+        self._outer_fbo: moderngl.Framebuffer | None = None
+        self._left_bound: moderngl.Framebuffer | None = None
         viewer = next((c for c in self._all_cameras(effect).values() if c.mode == "viewer"),
                       CameraSpec(id="viewer"))
         self.viewer_camera = Camera.from_spec(viewer)
@@ -238,35 +253,52 @@ class EffectRenderer:
     def built(self) -> bool:
         return self.targets is not None
 
-    def build(self, log: Log = None) -> None:
+    def build(self, log: Log = None, sources: list[PassSource] | None = None) -> None:
         """Generate, compile and link every pass and create its GL objects.
 
         Parameters
         ----------
         log : callable, optional
             Receives the phase log, one line per call.
+        sources : list of PassSource, optional
+            The GLSL of every pass, in pass order, already generated (and so
+            validated) by :func:`codegen.glsl.generate_pass` for this effect's
+            target; the renderer then generates nothing. By default each pass
+            is generated here.
 
         Raises
         ------
         CodegenError, ShaderCompileError, RenderError
             With diagnostics naming the node; the renderer keeps whatever it
-            had built before (nothing on a first build).
+            had built before (nothing on a first build). RenderError too when
+            ``sources`` do not match the passes one to one.
         """
-        self._rebuild(self.effect, log)
+        self._rebuild(self.effect, log, sources)
 
-    def update(self, effect: Effect, log: Log = None) -> list[str]:
+    def update(self, effect: Effect, log: Log = None, sources: list[PassSource] | None = None) -> list[str]:
         """Switch to an edited effect, recompiling only passes whose generated source changed.
 
         Programs, textures of unchanged shape, scenes and framebuffers whose
         attachments did not change are kept. On an error the previous effect
         stays in place.
 
+        Parameters
+        ----------
+        effect : Effect
+        log : callable, optional
+            Receives the phase log.
+        sources : list of PassSource, optional
+            The already generated GLSL of every pass of ``effect``, in pass
+            order (as :meth:`build` takes it): a caller that generated it
+            (:class:`renderer.library.LibraryRenderer`) saves generating and
+            validating every pass again.
+
         Returns
         -------
         list of str
             Names of the passes whose program was compiled anew (also :attr:`last_rebuilt`).
         """
-        self._rebuild(effect, log)
+        self._rebuild(effect, log, sources)
         return self.last_rebuilt
 
     def resize(self, size: tuple[int, int]) -> None:
@@ -295,6 +327,7 @@ class EffectRenderer:
         check_thread(self.ctx)
         if not self.built:
             self.build()
+        self._note_outer_framebuffer()
         t = _time.perf_counter() - self._start if time is None else float(time)
         # Other code (an editor's UI) may have changed GL state since the last frame.
         self.state.invalidate()
@@ -307,6 +340,7 @@ class EffectRenderer:
             timer.end()
         self.timings = timer.end_frame()
         self.frame_index += 1
+        self._left_bound = getattr(self.ctx, "fbo", None)
 
     @property
     def screen_name(self) -> str:
@@ -387,10 +421,18 @@ class EffectRenderer:
         return self.targets.memory_report()
 
     def release(self) -> None:
-        """Free every GL object the renderer made (the context stays)."""
+        """Free every GL object the renderer made (the context stays).
+
+        The framebuffer that was bound before the renderer last built or
+        drew is bound again (the default framebuffer when that one has been
+        released meanwhile), so the next framebuffer moderngl makes does not
+        re-bind one deleted here.
+        """
+        self._leave_framebuffers(self._passes)
         for rt in self._passes:
             rt.release()
         self._passes = []
+        self._left_bound = None
         for scene in self._scenes.values():
             scene.release()
         self._scenes.clear()
@@ -433,18 +475,68 @@ class EffectRenderer:
             self._cpu_scenes[key] = load_scene(spec, self.base_dir)
         return self._cpu_scenes[key]
 
-    def _rebuild(self, effect: Effect, log: Log) -> None:
+    # ------------------------------------------------------------------ framebuffer binding
+    def _note_outer_framebuffer(self) -> None:
+        """Remember the framebuffer bound now, unless the renderer itself left it bound."""
+        bound = getattr(self.ctx, "fbo", None)
+        if bound is not None and bound is not self._left_bound:
+            self._outer_fbo = bound
+
+    def _leave_framebuffers(self, passes: list[_PassRuntime]) -> None:
+        """Before the framebuffers of ``passes`` go: bind the outer one if moderngl holds one of them.
+
+        moderngl re-binds the framebuffer it bound last whenever it makes a
+        new one (or reads pixels); if that one was deleted, that is
+        GL_INVALID_OPERATION.
+        """
+        bound = getattr(self.ctx, "fbo", None)
+        if bound is None:
+            return
+        own = set()
+        for rt in passes:
+            if rt.fbo is not None:
+                own.add(id(rt.fbo))
+            for src, dst, *_ in rt.resolves:
+                own.update((id(src), id(dst)))
+        if id(bound) not in own:
+            return
+        outer = self._outer_fbo
+        if outer is not None and id(outer) not in own and not isinstance(outer.mglo, moderngl.InvalidObject):
+            outer.use()
+        else:
+            park_framebuffer(self.ctx)
+
+    # ------------------------------------------------------------------ building (continued)
+    def _check_sources(self, effect: Effect, sources) -> list[PassSource]:
+        sources = list(sources)
+        if len(sources) != len(effect.passes):
+            raise RenderError(f"effect '{effect.name}' has {len(effect.passes)} passes but {len(sources)} "
+                              f"generated sources were given; expected one per pass, in pass order")
+        for p, source in zip(effect.passes, sources):
+            if not isinstance(source, PassSource) or source.name != p.name:
+                got = f"the source of pass '{source.name}'" if isinstance(source, PassSource) \
+                    else f"a {type(source).__name__}"
+                raise RenderError(f"pass '{p.name}' was given {got}; expected its own generated source "
+                                  f"(sources follow the passes in order)", node=p.origin or p.name)
+        return sources
+
+    def _rebuild(self, effect: Effect, log: Log, sources: list[PassSource] | None = None) -> None:
         check_thread(self.ctx)
+        self._note_outer_framebuffer()
         old_keys = {rt.spec.name: rt.key for rt in self._passes}
+        given = self._check_sources(effect, sources) if sources is not None else [None] * len(effect.passes)
         # 1. Generate and compile: nothing the current effect uses is touched.
         generated = []
-        for p in effect.passes:
-            try:
-                source = generate_pass(p, effect.glsl, effect.name)
-            except CodegenError:
-                phase(log, p.name, "processing definitions", "FAILED")
-                raise
-            phase(log, p.name, "processing definitions", "OK")
+        for p, source in zip(effect.passes, given):
+            if source is None:
+                try:
+                    source = generate_pass(p, effect.glsl, effect.name)
+                except CodegenError:
+                    phase(log, p.name, "processing definitions", "FAILED")
+                    raise
+                phase(log, p.name, "processing definitions", "OK")
+            else:
+                phase(log, p.name, "processing definitions", "given")
             program, key = self.programs.get(source, log, node=p.origin or p.name)
             generated.append((p, source, program, key))
         # 2. Scenes (kept across rebuilds while their models are unchanged).
@@ -473,6 +565,7 @@ class EffectRenderer:
         self.effect = effect
         self._cameras_by_id = self._all_cameras(effect)
         self._camera_cache = {}
+        self._leave_framebuffers(old_passes)
         for rt in old_passes:
             rt.release()
         self.last_rebuilt = [rt.spec.name for rt in passes if old_keys.get(rt.spec.name) != rt.key]
@@ -487,6 +580,7 @@ class EffectRenderer:
         used_scenes = {id(s) for s in scenes.values()}
         for key in [k for k, v in self._scenes.items() if id(v) not in used_scenes]:
             self._scenes.pop(key).release()
+        self._left_bound = getattr(self.ctx, "fbo", None)
 
     def _restore(self) -> None:
         """After a failed rebuild: textures and framebuffers of the effect that was running."""
@@ -886,15 +980,18 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
     frames : int
     time : float
     profile : bool
-        Time each pass of the last frame.
+        Time each pass of the last frame (each pass then waits for the GL to
+        finish it; see :mod:`renderer.timing`).
     base_dir : path, optional
         Folder for relative model and image paths.
 
     Returns
     -------
     dict
-        ``passes`` (rows of pass, node, gpu_ms, cpu_us; empty without
-        ``profile``), ``total_gpu_ms``, ``total_cpu_us``, ``path``, ``size``,
+        ``passes`` (rows of pass, node, gpu_ms, cpu_us, query_ms,
+        finished_ms; empty without ``profile``), ``total_gpu_ms``,
+        ``total_cpu_us``, ``gpu_source`` (with ``profile``: ``"query"`` or
+        ``"finished"``, see :mod:`renderer.timing`), ``path``, ``size``,
         ``frames``, ``renderer`` (the GL renderer string) and ``memory``
         (:meth:`EffectRenderer.memory_report`). :func:`renderer.format_profile`
         prints it.
@@ -919,7 +1016,7 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
             for k in range(frames):
                 r.frame(time + k / 60.0)
             r.save_png(path)
-            table = timings_table(r.timings)
+            table = timings_table(r.timings, r.timer.gpu_source if profile else None)
             table.update(path=str(path), size=tuple(r.size), frames=frames,
                          renderer=ctx.info.get("GL_RENDERER", ""), memory=r.memory_report())
         finally:

@@ -113,6 +113,88 @@ def compute_tangents(mesh: MeshData) -> np.ndarray:
     return np.hstack([tan, w[:, None]]).astype(np.float32)
 
 
+CREASE_DEG = 30.0
+
+
+def crease_normals(positions: np.ndarray, faces: np.ndarray, crease_deg: float = CREASE_DEG
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertex normals for a mesh that has none: smooth across gentle bends, split at creases.
+
+    Each corner of a triangle gets the area-weighted sum of the normals of
+    the triangles around the same position whose normals are within
+    ``crease_deg`` of its own triangle's; corners of one vertex whose normals
+    then differ become separate vertices. A box's 8 corners thus become 24
+    vertices with flat faces, while a finely tessellated sphere stays
+    smooth. Corners are grouped by position, not by vertex index, so a
+    vertex split only for its texture coordinates (a UV seam) still shades
+    smoothly.
+
+    Parameters
+    ----------
+    positions : (n, 3) array
+    faces : (m, 3) int array
+    crease_deg : float
+        Triangles whose normals differ by more than this do not share a vertex normal.
+
+    Returns
+    -------
+    (normals, faces, source) : ((k, 3) float32, (m, 3) uint32, (k,) int64)
+        ``source[i]`` is the input vertex that output vertex ``i`` copies
+        (take positions, texture coordinates and colours through it).
+
+    Examples
+    --------
+    >>> p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    >>> f = np.array([[0, 2, 1], [0, 1, 3]])         # two faces at a right angle
+    >>> normals, faces, source = crease_normals(p, f)
+    >>> source.tolist()                                # the shared edge's two vertices are split
+    [0, 0, 1, 1, 2, 3]
+    >>> normals[faces[0]].tolist(), normals[faces[1]].tolist()
+    ([[0.0, 0.0, -1.0], [0.0, 0.0, -1.0], [0.0, 0.0, -1.0]], [[0.0, -1.0, 0.0], [0.0, -1.0, 0.0], [0.0, -1.0, 0.0]])
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    cross = np.cross(positions[faces[:, 1]] - positions[faces[:, 0]], positions[faces[:, 2]] - positions[faces[:, 0]])
+    length = np.linalg.norm(cross, axis=1)
+    unit = cross / np.maximum(length, 1e-300)[:, None]
+    corner_vertex = faces.ravel()
+    corner_face = np.repeat(np.arange(len(faces)), 3)
+    # Corners at one position, grouped: every pair within a group is a candidate to share.
+    _, place = _unique_rows(positions + 0.0)           # + 0.0 makes -0.0 equal to 0.0
+    corner_place = place[corner_vertex]
+    order = np.argsort(corner_place, kind="stable")
+    sorted_place = corner_place[order]
+    starts = np.flatnonzero(np.r_[True, sorted_place[1:] != sorted_place[:-1]])
+    sizes = np.diff(np.r_[starts, len(order)])
+    size_of = np.repeat(sizes, sizes)                  # group size of each sorted corner
+    mine = np.repeat(order, size_of)                   # each corner once per member of its group
+    offsets = np.arange(len(mine)) - np.repeat(np.cumsum(size_of) - size_of, size_of)
+    other = order[np.repeat(np.repeat(starts, sizes), size_of) + offsets]
+    fi, fj = corner_face[mine], corner_face[other]
+    # A triangle with two corners at one position has no area, so adds nothing twice.
+    near = np.einsum("ij,ij->i", unit[fi], unit[fj]) >= math.cos(math.radians(crease_deg)) - 1e-9
+    mine, fj = mine[near], fj[near]
+    count = len(corner_vertex)
+    normals = np.stack([np.bincount(mine, weights=cross[fj, k], minlength=count) for k in range(3)], axis=1)
+    n = np.linalg.norm(normals, axis=1)
+    flat = n < 1e-20                                   # a degenerate triangle alone: any unit vector
+    normals[flat] = (0.0, 1.0, 0.0)
+    normals[~flat] /= n[~flat, None]
+    # Corners of one vertex with (nearly) the same normal stay one vertex.
+    key = np.column_stack([corner_vertex, np.round(normals * 1e5).astype(np.int64)])
+    first, inverse = _unique_rows(key)
+    return (normals[first].astype(np.float32), inverse.reshape(-1, 3).astype(np.uint32),
+            corner_vertex[first].astype(np.int64))
+
+
+def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index of each distinct row's first occurrence, id of every row's distinct row), by exact bytes."""
+    rows = np.ascontiguousarray(rows)
+    as_bytes = rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+    _, first, inverse = np.unique(as_bytes, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
+
+
 # ---------------------------------------------------------------- primitives
 
 def _mesh(pos, nrm, uv, idx, name, material=None) -> MeshData:
@@ -319,14 +401,39 @@ def model_matrix(translate=(0.0, 0.0, 0.0), rotate_deg=(0.0, 0.0, 0.0), scale=(1
 # ---------------------------------------------------------------- files
 
 def _color(value, default):
+    """An RGB colour as floats: integer values are 0..255 bytes, float values are taken as they are.
+
+    Float colours (MTL's ``Kd``/``Ke``, glTF's factors) may exceed 1 (HDR
+    emission); only the type tells bytes from floats, never the size.
+    """
     if value is None:
         return default
-    arr = np.asarray(value, dtype=np.float64).ravel()
+    raw = np.asarray(value)
+    if raw.dtype.kind in "US":       # numbers still as text (trimesh keeps unknown MTL keys so)
+        raw = raw.astype(np.float64)
+    arr = raw.astype(np.float64).ravel()
+    if arr.size == 0:
+        return default
     if arr.size == 1:
         arr = np.repeat(arr, 3)
-    if arr.dtype.kind in "ui" or arr.max(initial=0.0) > 1.0:
+    if raw.dtype.kind in "uib":
         arr = arr / 255.0
     return tuple(float(x) for x in arr[:3])
+
+
+def _mtl_color(extra: dict, key: str, fallback):
+    """An MTL colour from the file's own numbers (trimesh keeps them under the lower-case key).
+
+    trimesh also stores ``Kd``/``Ka``/``Ks`` as RGBA bytes, clipped to 1 and
+    rounded to 8 bits; the file's floats are preferred.
+    """
+    value = extra.get(key)
+    if value is None:
+        return fallback
+    try:
+        return _color([float(x) for x in np.asarray(value).ravel()], fallback)
+    except (TypeError, ValueError):
+        return fallback
 
 
 def _pil_layer(image) -> TextureLayer:
@@ -363,15 +470,15 @@ def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
             if image is not None:
                 out.textures[kind] = [_pil_layer(image)]
         return out
-    out.diffuse = _color(getattr(mat, "diffuse", None), out.diffuse)
-    out.ambient = _color(getattr(mat, "ambient", None), out.ambient)
-    out.specular = _color(getattr(mat, "specular", None), out.specular)
+    extra = getattr(mat, "kwargs", {}) or {}
+    out.diffuse = _mtl_color(extra, "kd", _color(getattr(mat, "diffuse", None), out.diffuse))
+    out.ambient = _mtl_color(extra, "ka", _color(getattr(mat, "ambient", None), out.ambient))
+    out.specular = _mtl_color(extra, "ks", _color(getattr(mat, "specular", None), out.specular))
     gloss = getattr(mat, "glossiness", None)
     if gloss is not None:
         out.shininess = float(np.asarray(gloss).ravel()[0])
     if getattr(mat, "image", None) is not None:
         out.textures["diffuse"] = [_pil_layer(mat.image)]
-    extra = getattr(mat, "kwargs", {}) or {}
     for key, kind in _MTL_MAPS.items():
         value = extra.get(key)
         if value and kind not in out.textures:
@@ -384,12 +491,7 @@ def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
             out.alpha = float(extra["d"][0])
         except (TypeError, ValueError, IndexError):
             pass
-    ke = extra.get("ke")
-    if ke:
-        try:
-            out.emissive = _color([float(x) for x in ke], out.emissive)
-        except ValueError:
-            pass
+    out.emissive = _mtl_color(extra, "ke", out.emissive)
     return out
 
 
@@ -400,7 +502,10 @@ def _meshes_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: st
         return None
     positions = np.asarray(geometry.vertices, dtype=np.float64)
     faces = np.asarray(geometry.faces, dtype=np.int64)
-    normals = np.asarray(geometry.vertex_normals, dtype=np.float64)   # generated when the file has none
+    # trimesh keeps normals read from the file in its cache; without any there,
+    # its own would be smooth everywhere (a box would look rounded).
+    has_normals = "vertex_normals" in geometry._cache
+    normals = np.asarray(geometry.vertex_normals, dtype=np.float64) if has_normals else None
     visual = geometry.visual
     texcoords = colors = None
     material = DEFAULT_MATERIAL
@@ -414,10 +519,18 @@ def _meshes_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: st
         elif visual.kind == "face":
             # Unshare vertices so each face keeps its own colour.
             face_colors = np.asarray(visual.face_colors, dtype=np.float32) / 255.0
+            if normals is None:
+                normals, faces, source = crease_normals(positions, faces)
+                positions = positions[source]
             positions = positions[faces].reshape(-1, 3)
             normals = normals[faces].reshape(-1, 3)
             colors = np.repeat(face_colors, 3, axis=0)
             faces = np.arange(len(positions)).reshape(-1, 3)
+    if normals is None:
+        normals, faces, source = crease_normals(positions, faces)
+        positions = positions[source]
+        texcoords = texcoords[source] if texcoords is not None else None
+        colors = colors[source] if colors is not None else None
     if not np.allclose(transform, np.identity(4)):
         positions = positions @ transform[:3, :3].T + transform[:3, 3]
         nm = np.linalg.inv(transform[:3, :3]).T

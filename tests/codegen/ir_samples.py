@@ -45,9 +45,8 @@ COLOR_BUFFER = TextureSpec(name="color_buffer", format="rgba8", semantic="surfac
 SHADOW_CODE = """\
 float shadow()
 {
-    // a small bias keeps lit surfaces from shadowing themselves (acne)
-    float bias = 0.005;
-    return (texture(shadow_map, lposition.xy).r < lposition.z - bias) ? 0.0 : 1.0;
+    // front faces are culled in the depth pass, so lit faces need no bias
+    return (texture(shadow_map, lposition.xy).r < lposition.z) ? 0.0 : 1.0;
 }"""
 
 SHADING_CODE = """\

@@ -186,7 +186,7 @@ def test_a_failed_renderer_rebuild_leaves_library_and_screen_as_they_were(lib, m
     lib.activate("lighting")
     before = shown(lib)
 
-    def failing(effect, log=None):
+    def failing(effect, log=None, sources=None):
         raise RenderError("out of texture memory")
 
     monkeypatch.setattr(lib.renderer, "update", failing)
@@ -216,3 +216,26 @@ def test_show_draws_what_another_library_built_with_these_hooks(ctx, effects):
     finally:
         lr.release()
         ctx.detect_framebuffer(0).use()
+
+
+def test_a_cached_switch_generates_no_glsl_in_the_renderer(lib, monkeypatch):
+    import renderer.runner as runner_module
+
+    lib.activate("lighting")
+    lib.activate("shadow")
+    lib.deactivate("shadow")                          # both combinations are built and cached now
+    before = shown(lib)
+    calls = []
+
+    def counting(*args, **kwargs):
+        calls.append(args[0].name)
+        raise AssertionError("the renderer generated GLSL the build hook had made already")
+
+    monkeypatch.setattr(runner_module, "generate_pass", counting)
+    lines = []
+    lib.log = lines.append
+    assert lib.activate("shadow") and lib.library.last_action.cache == "hit"
+    assert lib.deactivate("shadow")
+    assert calls == []
+    assert "pass 'lit': processing definitions ... given" in lines
+    assert_same_image(shown(lib), before)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import moderngl
 import numpy as np
 import pytest
 from PIL import Image
@@ -402,3 +403,228 @@ def test_obj_material_texture_reaches_get_diffuse(run, tmp_path):
     expected = [round(0.8 * 200), round(0.4 * 10), round(0.2 * 10), 255]
     got = r.read().reshape(-1, 4)
     assert np.abs(got.astype(int) - expected).max() <= 1, got[0]
+
+
+# ---------------------------------------------------------------- framebuffer binding after release
+
+def _framebuffer_binding() -> int:
+    import ctypes
+
+    from renderer import gl as G
+
+    value = ctypes.c_int(-1)
+    G.GL.get().glGetIntegerv(0x8CA6, ctypes.byref(value))   # GL_FRAMEBUFFER_BINDING
+    return value.value
+
+
+def _msaa_effect(size=8):
+    """A multisampled 3D pass (colour and depth resolved) and a 2D pass reading the colour."""
+    ms = _tex("ms", size=Size(size, size), samples=4)
+    depth = TextureSpec("ms_depth", kind="depth", format="depth24", size=Size(size, size), samples=4)
+    p = dataclasses.replace(_plane_pass("plane", ms, "ms = vec4(1.0, 0.5, 0.0, 1.0);", samples=4), depth=depth)
+    out = _tex("copy", size=Size(size, size))
+    copy = _pass2d("copy", (OutputSpec(out, "copy = texture(ms, texcoord);"),), inputs=(InputSpec(ms),))
+    return _effect([p, copy], "copy", size=(size, size))
+
+
+def test_release_binds_again_the_framebuffer_bound_before_the_renderer_drew(ctx):
+    own_tex = ctx.texture((2, 2), 4)
+    own = ctx.framebuffer([own_tex])
+    try:
+        own.use()
+        r = EffectRenderer(ctx, _msaa_effect())
+        r.build()
+        r.frame(0.0)
+        assert ctx.fbo is not own                      # the renderer drew into its own framebuffers
+        r.release()
+        assert ctx.fbo is own
+        assert _framebuffer_binding() == own.glo
+        # moderngl re-binds its current framebuffer after making one: no deleted name is touched
+        extra = ctx.framebuffer([ctx.texture((2, 2), 4)])
+        assert ctx.error == "GL_NO_ERROR"
+        extra.release()
+    finally:
+        from renderer.targets import park_framebuffer
+
+        park_framebuffer(ctx)
+        own.release()
+        own_tex.release()
+
+
+def test_after_release_a_multisampled_build_follows_without_gl_errors(ctx):
+    first = EffectRenderer(ctx, _chain())
+    first.build()
+    first.frame(0.0)
+    first.release()
+    assert _framebuffer_binding() == 0                 # the default framebuffer, as before the renderer
+    assert not isinstance(ctx.fbo.mglo, moderngl.InvalidObject)
+    second = EffectRenderer(ctx, _msaa_effect())
+    try:
+        second.build()
+        second.frame(0.0)
+        assert ctx.error == "GL_NO_ERROR"
+        assert second.read()[0, 0].tolist() == [255, 128, 0, 255]
+    finally:
+        second.release()
+    assert _framebuffer_binding() == 0
+
+
+def test_release_after_the_outer_framebuffer_was_released_binds_the_default(ctx):
+    own = ctx.framebuffer([ctx.texture((2, 2), 4)])
+    own.use()
+    r = EffectRenderer(ctx, _chain())
+    r.build()
+    r.frame(0.0)
+    own.release()
+    r.release()
+    assert _framebuffer_binding() == 0
+    assert not isinstance(ctx.fbo.mglo, moderngl.InvalidObject)
+
+
+# ---------------------------------------------------------------- multisampled depth resolve
+
+@pytest.mark.parametrize("fmt", ["depth24", "depth32f"])
+def test_multisampled_depth_target_is_resolved_for_later_passes(run, fmt):
+    # An orthographic camera 5 units above the plane, near 1, far 10: window depth (5 - 1) / 9.
+    depth = TextureSpec("scene_depth", kind="depth", format=fmt, size=Size(8, 8), samples=4)
+    ms = _tex("ms", size=Size(8, 8), samples=4)
+    p = dataclasses.replace(_plane_pass("plane", ms, "ms = vec4(1.0);", samples=4), depth=depth)
+    out = _tex("depth_copy", fmt="r32f", size=Size(8, 8))
+    copy = _pass2d("peek", (OutputSpec(out, "depth_copy = texture(scene_depth, texcoord).r;"),),
+                   inputs=(InputSpec(depth),))
+    r = run(_effect([p, copy], "depth_copy", size=(8, 8)))
+    r.frame(0.0)
+    # (the camera leans by 0.001 units, so rows differ by a few millionths)
+    np.testing.assert_allclose(r.read_float("depth_copy")[..., 0], np.full((8, 8), 4.0 / 9.0), atol=2e-5)
+    np.testing.assert_allclose(r.read_float("scene_depth")[..., 0], r.read_float("depth_copy")[..., 0], atol=1e-6)
+    assert [depth_flag for *_, depth_flag, _ in r._passes[0].resolves] == [False, True]
+
+
+def test_multisampled_depth_resolve_keeps_the_clear_where_nothing_was_drawn(run):
+    # A sphere in the middle of a wider view: background samples keep the cleared depth 1.0.
+    cam = CameraSpec("near", mode="static", position=(0, 0, 3), target=(0, 0, 0), fov_deg=30, near=1, far=10)
+    depth = TextureSpec("scene_depth", kind="depth", format="depth32f", size=Size(16, 16), samples=4)
+    ms = _tex("ms", size=Size(16, 16), samples=4)
+    p = Pass("ball", kind="3d", state=RenderState(samples=4), camera=cam,
+             scene=SceneSpec("ball", models=(ModelSpec("builtin:sphere"),)),
+             outputs=(OutputSpec(ms, "ms = vec4(1.0);"),), depth=depth, origin="ball")
+    r = run(_effect([p], "ms", size=(16, 16)))
+    r.frame(0.0)
+    d = r.read_float("scene_depth")[..., 0]
+    assert d[0, 0] == 1.0 and d[15, 15] == 1.0
+    # the front of the sphere is 2.5 units away: perspective window depth (f/(f-n)) (1 - n/z)
+    expected = (10.0 / 9.0) * (1.0 - 1.0 / 2.5)
+    assert d[7:9, 7:9] == pytest.approx(np.full((2, 2), expected), abs=2e-3)
+
+
+# ---------------------------------------------------------------- given sources
+
+def test_build_with_given_sources_generates_nothing(ctx, monkeypatch):
+    from codegen.glsl import generate_pass
+
+    import renderer.runner as runner_module
+
+    effect = _chain()
+    sources = [generate_pass(p, effect.glsl, effect.name) for p in effect.passes]
+    reference = EffectRenderer(ctx, effect)
+    try:
+        reference.build()
+        reference.frame(0.0)
+        expected = reference.read()
+    finally:
+        reference.release()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("generate_pass called although the sources were given")
+
+    monkeypatch.setattr(runner_module, "generate_pass", refuse)
+    r = EffectRenderer(ctx, effect)
+    lines = []
+    try:
+        r.build(lines.append, sources=sources)
+        r.frame(0.0)
+        assert "pass 'pa': processing definitions ... given" in lines
+        np.testing.assert_array_equal(r.read(), expected)
+        # update() takes them too: an edit of pc, its new source generated by the caller
+        pc = effect.passes[2]
+        changed = dataclasses.replace(pc, outputs=(dataclasses.replace(pc.outputs[0],
+                                                                       code="c = texture(b, texcoord) * 0.25;"),))
+        edited = dataclasses.replace(effect, passes=(*effect.passes[:2], changed, effect.passes[3]))
+        monkeypatch.setattr(runner_module, "generate_pass", generate_pass)
+        new_sources = sources[:2] + [generate_pass(changed, effect.glsl, effect.name)] + sources[3:]
+        monkeypatch.setattr(runner_module, "generate_pass", refuse)
+        assert r.update(edited, sources=new_sources) == ["pc"]
+        r.frame(0.0)
+        assert r.read()[0, 0, 3] == 192
+    finally:
+        r.release()
+
+
+def test_sources_that_do_not_match_the_passes_are_refused_naming_the_pass(ctx):
+    from codegen.glsl import generate_pass
+
+    effect = _chain()
+    sources = [generate_pass(p, effect.glsl, effect.name) for p in effect.passes]
+    r = EffectRenderer(ctx, effect)
+    try:
+        with pytest.raises(RenderError, match="effect 'test' has 4 passes but 3 generated sources were given"):
+            r.build(sources=sources[:3])
+        swapped = [sources[1], sources[0], *sources[2:]]
+        with pytest.raises(RenderError, match="pass 'pa' was given the source of pass 'pb'") as info:
+            r.build(sources=swapped)
+        assert info.value.diagnostics[0].node == "pa"
+        assert not r.built
+    finally:
+        r.release()
+
+
+# ---------------------------------------------------------------- profiling
+
+def test_profiled_single_pass_gpu_time_covers_the_work_the_frame_waited_for(ctx):
+    import time as clock
+
+    from renderer.timing import is_software_renderer
+
+    if not is_software_renderer(ctx):
+        pytest.skip("on a GPU the timer query is the GPU time, and the wall time is mostly the CPU's")
+    # One full-screen pass with a long loop per pixel: its cost is rasterising, not issuing.
+    out = _tex("busy", size=Size(scale=1.0))
+    code = ("float v = 0.0;\n"
+            "for (int i = 0; i < 400; ++i) { v += sin(texcoord.x * float(i)) * cos(texcoord.y * float(i)); }\n"
+            "busy = vec4(fract(v), 0.0, 0.0, 1.0);")
+    r = EffectRenderer(ctx, _effect([_pass2d("busy", (OutputSpec(out, code),))], "busy", size=(256, 256)),
+                       profile=True)
+    try:
+        r.build()
+        r.frame(0.0)                   # warm-up: llvmpipe translates the shader on its first draw
+        ctx.finish()
+        t0 = clock.perf_counter()
+        r.frame(0.0)
+        ctx.finish()
+        wall_ms = (clock.perf_counter() - t0) * 1e3
+        (t,) = r.timings
+        assert t.gpu_ms is not None and t.finished_ms is not None
+        assert t.gpu_ms == t.finished_ms
+        assert 0.6 * wall_ms <= t.gpu_ms <= wall_ms
+        assert t.cpu_us / 1e3 < t.gpu_ms             # issuing is a small part of it
+    finally:
+        r.release()
+
+
+def test_frames_without_profile_never_wait_for_the_gl(run, monkeypatch):
+    r = run(_chain())
+    calls = []
+    monkeypatch.setattr(r.timer, "ctx", type("Spy", (), {"finish": lambda self: calls.append(1)})())
+    r.frame(0.0)
+    assert calls == [] and r.timings == []
+
+
+def test_render_png_profile_rows_are_believable_after_the_warm_up(tmp_path):
+    table = render_png(_chain(), tmp_path / "p.png", size=(8, 8), frames=1, profile=True)
+    rows = table["passes"]
+    assert [row["pass"] for row in rows] == ["pa", "pb", "pc", "pd"]
+    for row in rows:
+        assert row["gpu_ms"] is not None and 0.0 <= row["gpu_ms"] < 1000.0, row
+        assert row["finished_ms"] >= row["cpu_us"] / 1e3
+        assert row["query_ms"] is None or row["query_ms"] < 1000.0
+    assert table["gpu_source"] in ("query", "finished")

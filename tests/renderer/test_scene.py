@@ -250,3 +250,128 @@ def test_generating_normals_logs_nothing(tmp_path, caplog):
         (m,) = load_model_file(path)
     assert np.allclose(np.linalg.norm(m.normals, axis=1), 1.0, atol=1e-5)
     assert [r for r in caplog.records if r.name.startswith("trimesh") and r.levelno >= logging.WARNING] == []
+
+
+HDR_OBJ = """\
+mtllib lamp.mtl
+v 0 0 0
+v 1 0 0
+v 0 1 0
+usemtl lamp
+f 1 2 3
+"""
+
+HDR_MTL = """\
+newmtl lamp
+Ka 0.05 0.1 0.2
+Kd 0.5 0.25 0.125
+Ks 2.0 1.5 0.5
+Ke 4.0 2.0 0.5
+Ns 40
+"""
+
+
+def test_mtl_colours_are_floats_and_may_exceed_one(tmp_path):
+    (tmp_path / "lamp.obj").write_text(HDR_OBJ)
+    (tmp_path / "lamp.mtl").write_text(HDR_MTL)
+    (m,) = load_model_file(tmp_path / "lamp.obj")
+    mat = m.material
+    assert mat.emissive == pytest.approx((4.0, 2.0, 0.5))
+    assert mat.specular == pytest.approx((2.0, 1.5, 0.5))
+    # the file's own floats, not 8-bit copies of them
+    assert mat.diffuse == pytest.approx((0.5, 0.25, 0.125), abs=1e-9)
+    assert mat.ambient == pytest.approx((0.05, 0.1, 0.2), abs=1e-9)
+
+
+def test_colour_bytes_are_scaled_and_float_colours_kept():
+    from renderer.scene import _color
+
+    assert _color(np.array([255, 128, 0, 255], np.uint8), None) == pytest.approx((1.0, 128 / 255, 0.0))
+    assert _color([4.0, 2.0, 0.5], None) == (4.0, 2.0, 0.5)
+    assert _color(["3.0", "1", "0.25"], None) == (3.0, 1.0, 0.25)
+    assert _color(2.5, None) == (2.5, 2.5, 2.5)
+    assert _color(None, (0.1, 0.2, 0.3)) == (0.1, 0.2, 0.3)
+
+
+CUBE_OBJ = "\n".join([f"v {x} {y} {z}" for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)] + [
+    # vertex i = 4 * (x > 0) + 2 * (y > 0) + (z > 0) + 1; two triangles per face, outward
+    "f 1 2 4", "f 1 4 3",        # -x
+    "f 5 7 8", "f 5 8 6",        # +x
+    "f 1 5 6", "f 1 6 2",        # -y
+    "f 3 4 8", "f 3 8 7",        # +y
+    "f 1 3 7", "f 1 7 5",        # -z
+    "f 2 6 8", "f 2 8 4",        # +z
+]) + "\n"
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".off", ".ply"])
+def test_eight_vertex_cube_file_without_normals_gets_flat_faces(tmp_path, suffix):
+    import trimesh
+
+    path = tmp_path / "cube.obj"
+    path.write_text(CUBE_OBJ)
+    if suffix != ".obj":
+        mesh = trimesh.load(path, force="mesh", process=False)
+        path = tmp_path / f"cube{suffix}"
+        mesh.export(path)
+    (m,) = load_model_file(path)
+    assert m.indices.shape == (12, 3)
+    assert m.positions.shape == (24, 3)              # each corner split into its three faces
+    tri = m.positions[m.indices]
+    face_normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    face_normal /= np.linalg.norm(face_normal, axis=1, keepdims=True)
+    for corner in range(3):
+        np.testing.assert_allclose(m.normals[m.indices[:, corner]], face_normal, atol=1e-6)
+    # outward and axis-aligned: one of the six face directions each
+    assert sorted(map(tuple, np.unique(np.round(m.normals), axis=0).tolist())) == sorted(
+        [(-1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0), (0.0, 0.0, 1.0)])
+    centre = tri.mean(axis=1)
+    assert np.all(np.sum(face_normal * centre, axis=1) > 0)
+
+
+def test_finely_tessellated_sphere_file_without_normals_stays_smooth(tmp_path):
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
+    path = tmp_path / "ball.off"
+    sphere.export(path)
+    (m,) = load_model_file(path)
+    assert len(m.positions) == len(sphere.vertices)  # no crease: no vertex is split
+    radial = m.positions / np.linalg.norm(m.positions, axis=1, keepdims=True)
+    assert np.min(np.sum(m.normals * radial, axis=1)) > 0.999
+
+
+def test_file_normals_are_kept_as_they_are(tmp_path):
+    # A quad whose file normals lean: they are used, not replaced by generated ones.
+    path = tmp_path / "lean.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nvn 0.6 0.8 0\nf 1//1 4//1 3//1 2//1\n")
+    (m,) = load_model_file(path)
+    assert m.positions.shape == (4, 3)
+    np.testing.assert_allclose(m.normals, np.tile([0.6, 0.8, 0.0], (4, 1)), atol=1e-6)
+
+
+def test_creases_split_vertices_only_past_the_angle():
+    from renderer.scene import crease_normals
+
+    # two triangles sharing the edge 0-1, folded by 20 degrees: one smooth normal per shared vertex
+    fold = math.radians(20.0)
+    p = np.array([[0, 0, 0], [1, 0, 0], [0.5, 0, -1], [0.5, math.sin(fold), math.cos(fold)]], float)
+    f = np.array([[0, 1, 2], [0, 3, 1]])
+    normals, faces, source = crease_normals(p, f)
+    assert sorted(source.tolist()) == [0, 1, 2, 3]
+    normals, faces, source = crease_normals(p, f, crease_deg=10.0)
+    assert sorted(source.tolist()) == [0, 0, 1, 1, 2, 3]
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-6)
+
+
+def test_uv_seam_vertices_at_one_position_still_share_a_smooth_normal():
+    from renderer.scene import crease_normals
+
+    # vertex 1 and 4 are the same point (split for texture coordinates); the fold is gentle
+    p = np.array([[0, 0, 0], [1, 0, 0], [0.5, 0, -1], [0.5, 0.1, 1], [1, 0, 0]], float)
+    f = np.array([[0, 1, 2], [0, 3, 4]])
+    normals, faces, source = crease_normals(p, f)
+    n1 = normals[faces[0, 1]]
+    n4 = normals[faces[1, 2]]
+    assert source[faces[0, 1]] == 1 and source[faces[1, 2]] == 4
+    np.testing.assert_allclose(n1, n4, atol=1e-6)

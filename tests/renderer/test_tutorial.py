@@ -40,21 +40,16 @@ def _luminance(img, rc, radius=2):
 
 
 def _tutorial_effect():
-    """The tutorial as IR (tests/codegen/ir_samples.py).
+    """The tutorial's two passes as IR (tests/codegen/ir_samples.py), without the blur after them.
 
-    Its shadow test subtracts a bias of 0.005 in window depth, which with the
-    light 17 units away and near 1, far 31 is about 1.4 world units, so short
-    objects would cast almost no shadow; the example graph compares without a
-    bias (front-face culling keeps lit faces from shadowing themselves). The
-    bias here is made 0.0005 (0.14 units).
+    The shadow test is the example graph's exact comparison, with no depth
+    bias: front-face culling in the depth pass keeps lit faces from
+    shadowing themselves.
     """
     from ir_samples import shadow_effect
 
     effect = shadow_effect()
-    surface = effect.passes[1]
-    functions = tuple(dataclasses.replace(f, code=f.code.replace("0.005", "0.0005")) for f in surface.functions)
-    passes = (effect.passes[0], dataclasses.replace(surface, functions=functions))
-    return dataclasses.replace(effect, passes=passes, screen="color_buffer",
+    return dataclasses.replace(effect, passes=effect.passes[:2], screen="color_buffer",
                                lifetimes={"shadow_map": (0, 1), "color_buffer": (1, 1)})
 
 
@@ -139,3 +134,11 @@ def test_light_direction_of_the_tutorial_points_at_the_origin():
     effect = _tutorial_effect()
     light = effect.lights["light"]
     assert np.allclose(np.asarray(light.direction) * math.sqrt(3), -1.0)
+
+
+def test_ir_sample_shadow_test_is_the_example_graphs_exact_comparison():
+    from ir_samples import SHADOW_CODE
+
+    example = next(f for p in _example_effect().passes for f in p.functions if f.name == "shadow")
+    assert SHADOW_CODE == example.code
+    assert "lposition.z)" in SHADOW_CODE and "bias" not in SHADOW_CODE.replace("need no bias", "")
