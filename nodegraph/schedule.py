@@ -230,13 +230,15 @@ def schedule(doc: Document) -> Schedule:
     # glow reads the frame, is blurred, and is added back onto the frame).
     # So a loop through a blending write is no cycle, and only the graph
     # without those edges has to be acyclic.
-    unblended = nx.DiGraph()
-    unblended.add_nodes_from(graph.nodes)
-    unblended.add_edges_from((u, v) for u, v, kind in graph.edges(data="kind") if kind != "blend")
-    try:
-        edges = nx.find_cycle(unblended)
-    except nx.NetworkXNoCycle:
-        edges = None
+    blend_edges = [(u, v) for u, v, kind in graph.edges(data="kind") if kind == "blend"]
+    if blend_edges:
+        unblended = nx.DiGraph(graph)
+        unblended.remove_edges_from(blend_edges)
+    else:
+        unblended = graph  # only read from here on
+    # Asking whether the graph is acyclic is much cheaper than searching it for a
+    # cycle, so the search runs only to print the cycle there is.
+    edges = None if nx.is_directed_acyclic_graph(unblended) else nx.find_cycle(unblended)
     if edges:
         cycle = [u for u, _ in edges]
         # Start at the first pass by id so the same cycle always prints the same way.
@@ -303,7 +305,8 @@ def schedule(doc: Document) -> Schedule:
                                else f"{len(problems)} textures have unordered writers", problems)
     order_graph.add_edges_from(implicit)
 
-    live_graph = order_graph.subgraph(p for p in pass_ids if p in live)
+    # a view filters every step of the sort; with nothing culled the graph itself does
+    live_graph = order_graph if len(live) == len(pass_ids) else order_graph.subgraph(p for p in pass_ids if p in live)
     semantics = {p: SEMANTICS_ORDER.get(params[p].get("semantics"), SEMANTICS_ORDER["surface"]) for p in pass_ids}
     try:
         passes = list(nx.lexicographical_topological_sort(live_graph, key=lambda p: (semantics[p], p)))

@@ -13,6 +13,7 @@ import re
 from functools import lru_cache
 
 from codegen.errors import PassgraphError
+from codegen.functions import parse_function
 from codegen.ir import STAGES, FunctionSpec
 from nodes import glsl_types
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
@@ -28,8 +29,6 @@ def parse_code(code: str, origin: str = "") -> FunctionSpec:
     PassgraphError
         (from the parser) when ``code`` is not one GLSL function.
     """
-    from codegen.functions import parse_function  # imported late: the parser lives in codegen
-
     return parse_function(code, origin)
 
 
@@ -41,8 +40,6 @@ def try_parse(code, origin: str = "") -> tuple[FunctionSpec | None, str | None]:
         return parse_code(code, origin), None
     except PassgraphError as exc:
         return None, exc.message
-    except ImportError:
-        return None, "the GLSL function parser (codegen.functions) is not available"
 
 
 def _check_name(params: dict) -> list[str]:
