@@ -324,12 +324,18 @@ def link_error(doc: Document, link: Link) -> PassgraphError | None:
     return cls(diag.format(), [diag])
 
 
-def check_document(doc: Document) -> list[Diagnostic]:
+def check_document(doc: Document, nodes=None) -> list[Diagnostic]:
     """Every problem of a document against the node vocabulary.
 
     Parameters
     ----------
     doc : Document
+    nodes : iterable of str, optional
+        Check only what concerns these node ids: their types and parameters,
+        the links to or from them, and their pins' link counts. The result is
+        exactly the part of the whole check's result about them. None checks
+        everything. (The compiler checks again, after expanding macros, only
+        what the expansion touched.)
 
     Returns
     -------
@@ -338,22 +344,25 @@ def check_document(doc: Document) -> list[Diagnostic]:
         then pins taking too many links and required pins left unlinked.
         Empty when all is well.
     """
+    only = None if nodes is None else set(nodes)
+    chosen = [n for n in doc.nodes.values() if only is None or n.id in only]
+    links = doc.links if only is None else [k for k in doc.links if k.src in only or k.dst in only]
     found: list[Diagnostic] = []
     table = _Pins()
-    for node in doc.nodes.values():
+    for node in chosen:
         info = table.of(node)
         found.extend(_check_params(node, info[0] if info is not None else None))
 
     # Only links that are fine on their own count towards a pin's links, so
     # one bad link is not reported a second time as "too many links".
     counts: dict[tuple[str, str], list[Link]] = {}
-    for link in doc.links:
+    for link in links:
         problem = _link_problem(doc, link, table)
         if problem is not None:
             found.append(problem)
         else:
             counts.setdefault((link.dst, link.dst_pin), []).append(link)
-    for node in doc.nodes.values():
+    for node in chosen:
         info = table.of(node)
         if info is None:
             continue

@@ -71,6 +71,15 @@ def _with_types(diags, *docs: Document) -> list[Diagnostic]:
     return out
 
 
+def _touched(doc: Document, expanded: Document) -> set[str]:
+    """Ids of the expanded document's nodes that expansion made (a macro's id may live on, as
+    another type), or whose links it changed."""
+    changed = set(doc.links).symmetric_difference(expanded.links)
+    ends = {nid for link in changed for nid in (link.src, link.dst)}
+    return {nid for nid, node in expanded.nodes.items()
+            if nid in ends or nid not in doc.nodes or doc.nodes[nid].type != node.type}
+
+
 def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     """Compile a graph document to the pass IR and GLSL.
 
@@ -106,8 +115,9 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         expanded = expand_macros(doc)
         if set(expanded.nodes) != set(doc.nodes):
             # The expansion's own links are checked too: a macro wired to an
-            # unfitting texture shows up here, on the inner node.
-            inner = check_document(expanded)
+            # unfitting texture shows up here, on the inner node. Only what the
+            # expansion touched: the rest was checked just above.
+            inner = check_document(expanded, nodes=_touched(doc, expanded))
             raise_for(inner)
             seen = {(d.node, d.message) for d in warnings}
             warnings += [d for d in inner if d.severity != "error" and (d.node, d.message) not in seen]

@@ -283,6 +283,35 @@ def test_generate_effect_uses_the_effect_target_and_pass_order():
     assert generate_effect(shadow_effect(glsl="410"), "450")[0].vertex.text.startswith("#version 450 core")
 
 
+def test_generate_effect_takes_the_validation_already_done_instead_of_validating_again(monkeypatch):
+    import codegen.glsl as glsl
+    from codegen.validate import validate_effect
+
+    effect = shadow_effect()
+    found = validate_effect(effect)
+    asked = []
+    monkeypatch.setattr(glsl, "validate_effect", lambda e: asked.append(e) or validate_effect(e))
+    given = generate_effect(effect, diagnostics=found)
+    assert asked == []
+    assert given == generate_effect(effect)  # the same shaders as when it validates itself
+    assert asked == [effect]
+
+
+def test_errors_among_the_diagnostics_given_still_stop_generation():
+    from codegen.errors import Diagnostic
+
+    problem = Diagnostic("function 'main' of node 'm' may not be named 'main'", node="m")
+    with pytest.raises(CodegenError) as info:
+        generate_effect(shadow_effect(), diagnostics=[problem])
+    assert info.value.diagnostics == [problem]
+    with pytest.raises(CodegenError) as info:
+        generate_pass(blur_pass(), diagnostics=[problem])
+    assert info.value.message == f"cannot generate GLSL for pass 'blur_pass': {problem.format()}"
+    # warnings alone do not
+    warning = Diagnostic("2D pass 'blur_pass' reads no input textures", node="blur_pass", severity="warning")
+    assert generate_pass(blur_pass(), diagnostics=[warning]) == generate_pass(blur_pass())
+
+
 # ---- determinism and line map --------------------------------------------------------------------
 
 

@@ -276,3 +276,23 @@ def test_a_parameter_of_the_wrong_json_shape_is_reported_not_raised(node_type, k
     doc.add_node(Node("odd", node_type, {key: value}))
     found = [d for d in check_document(doc) if d.node == "odd"]
     assert [d.message for d in found] == [expected]
+
+
+def test_checking_some_nodes_gives_exactly_the_problems_about_them_and_their_links():
+    doc = _post()
+    doc.nodes["shade"].params["stage"] = "geometry"            # a bad parameter of 'shade'
+    doc.nodes["tint"].params["value"] = [1, 2]                 # and one of 'tint'
+    doc.add_node(Node("grey", "constant", {"type": "vec4", "value": [0.5, 0.5, 0.5, 1]}))
+    doc.add_link(Link.parse("grey.value", "shade.uv"))         # vec4 into vec2: reported on 'shade'
+    doc.add_node(Node("other", "pass2d", {}))
+    doc.add_link(Link.parse("other.outputs", "out.pass"))      # a second link into out.pass
+    whole = check_document(doc)
+    assert [(d.node, d.pin) for d in whole] == [("shade", None), ("tint", None), ("shade", "uv"), ("out", "pass")]
+
+    about_grey = check_document(doc, nodes={"grey"})
+    assert [(d.node, d.pin) for d in about_grey] == [("shade", "uv")]   # its link, reported on the other end
+    about_out = check_document(doc, nodes=["out"])
+    assert [(d.node, d.pin) for d in about_out] == [("out", "pass")]
+    about_tint_and_shade = check_document(doc, nodes={"tint", "shade"})
+    assert about_tint_and_shade == [d for d in whole if d.node in ("tint", "shade")]
+    assert check_document(doc, nodes=set(doc.nodes)) == whole

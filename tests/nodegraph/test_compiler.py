@@ -198,3 +198,31 @@ def test_a_temporary_named_like_the_output_texture_does_not_hide_it(glslang):
     code = result.effect.passes[0].outputs[0].code
     assert code == "vec4 out_g_2 = g();\nout_g = f(out_g_2, out_g_2);"
     _checked(result)
+
+
+def test_after_expanding_macros_only_what_the_expansion_touched_is_checked_again(monkeypatch):
+    import nodegraph.compiler as compiler
+
+    asked = []
+    real = compiler.check_document
+    monkeypatch.setattr(compiler, "check_document",
+                        lambda doc, nodes=None: asked.append(None if nodes is None else set(nodes)) or real(doc, nodes))
+    doc = build({**POST_NODES, "soft": ("blur", {})}, [*POST_LINKS[:2], ("result.read", "soft.image"),
+                                                        ("soft.read", "screen.image")])
+    result = compile_document(doc)
+    made = set(result.document.nodes) - set(doc.nodes)
+    assert result.document.nodes["soft"].type == "texture"  # the macro's id lives on as its result
+    assert asked[0] is None                                   # the user's document, whole
+    # the inner nodes, the new 'soft', and 'result', whose link now leads into the first inner pass
+    assert made and asked[1] == made | {"soft", "result"}
+    assert len(asked) == 2
+
+
+def test_the_compiler_validates_each_pass_once(monkeypatch):
+    import codegen.validate as validate
+
+    calls = []
+    real = validate.validate_pass
+    monkeypatch.setattr(validate, "validate_pass", lambda p: calls.append(p.name) or real(p))
+    result = compile_file(EXAMPLES / "blur.json")
+    assert calls == [s.name for s in result.sources] == ["surface", "blur_h", "blur_v"]

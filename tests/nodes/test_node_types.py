@@ -176,3 +176,14 @@ def test_link_rules_for_structural_and_value_pins():
         "pin 'value' of node 'out' expects a GLSL value, got texture from 'tex.read'")
     assert pins.link_problem(p, "outputs", out, "pass") is None
     assert "has no output pin 'depth'" in pins.link_problem(p, "depth", tex, "write")
+
+
+def test_params_view_overlays_the_node_s_values_on_the_defaults_without_copying():
+    t = get_type("pass3d")
+    own = {"lights": 2, "attributes": ["position", "normal"]}
+    view = t.params_view(own)
+    assert view == t.resolved_params(own)
+    assert view["attributes"] is own["attributes"]                        # the node's own value, not a copy
+    assert t.params_view({})["attributes"] is t.param("attributes").default  # the default itself, not a copy
+    assert t.resolved_params(own)["attributes"] is not own["attributes"]
+    assert t.params_view({}) is not t.params_view({})               # a fresh mapping each time
