@@ -179,8 +179,8 @@ def format_profile(timings) -> str:
         rows = [(r["pass"], r["gpu_ms"], r["cpu_us"]) for r in timings.get("passes", [])]
         if timings.get("gpu_source") == "finished":
             renderer = timings.get("renderer") or "this software rasteriser"
-            note = (f"GPU ms: wall time until glFinish returned ({renderer} rasterises on the CPU, "
-                    f"and its timer queries cover only part of a pass)")
+            note = (f"GPU ms are wall times until glFinish returned: {renderer} rasterises on the CPU "
+                    f"and its timer queries cover only part of a pass")
     else:
         rows = [(t.name, t.gpu_ms, t.cpu_us) for t in timings]
     width = max([len("total"), len("pass")] + [len(name) for name, _, _ in rows]) + 2

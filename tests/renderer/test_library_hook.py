@@ -37,7 +37,6 @@ def lib(ctx, effects):
         lr.add(name, effect)
     yield lr
     lr.release()
-    ctx.detect_framebuffer(0).use()
 
 
 def alone(ctx, effect) -> np.ndarray:
@@ -50,7 +49,6 @@ def alone(ctx, effect) -> np.ndarray:
         return r.read()
     finally:
         r.release()
-        ctx.detect_framebuffer(0).use()
 
 
 def shown(lr) -> np.ndarray:
@@ -148,7 +146,6 @@ def test_programs_of_an_evicted_combination_go_once_nothing_draws_them(ctx, effe
         assert lr.library.current_built.keys[1] == merged_key
     finally:
         lr.release()
-        ctx.detect_framebuffer(0).use()
 
 
 def test_with_nothing_active_nothing_is_drawn_and_reading_says_why(lib):
@@ -215,7 +212,6 @@ def test_show_draws_what_another_library_built_with_these_hooks(ctx, effects):
         assert lr.frame(0.0) is False
     finally:
         lr.release()
-        ctx.detect_framebuffer(0).use()
 
 
 def test_a_cached_switch_generates_no_glsl_in_the_renderer(lib, monkeypatch):

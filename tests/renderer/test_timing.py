@@ -99,5 +99,5 @@ def test_profile_table_says_when_gpu_ms_are_finished_times():
                                   "query_ms": 0.7, "finished_ms": 24.0}
     lines = format_profile(table).splitlines()
     assert lines[1].split() == ["surface", "24.000", "900.0"]
-    assert lines[-1].startswith("GPU ms: wall time until glFinish returned (llvmpipe rasterises on the CPU")
+    assert lines[-1].startswith("GPU ms are wall times until glFinish returned: llvmpipe rasterises on the CPU")
     assert format_profile(timings_table(rows, "query")).splitlines()[-1].split() == ["total", "24.000", "900.0"]
