@@ -1,17 +1,19 @@
 """Benchmark: GPU time per pass of every catalogue example (not a test; prints, asserts nothing).
 
 Each example graph is compiled, built once by the renderer with profiling on
-(the GPU timer queries around every pass that ``passgraph render --profile``
-prints), drawn for a few warm-up frames (Mesa llvmpipe compiles shaders on
-their first draw) and then for ``FRAMES`` measured frames. The table gives,
-per pass, the median at 800x600 and at 1920x1080 of two figures:
+(what ``passgraph render --profile`` prints), drawn for a few warm-up frames
+(Mesa llvmpipe compiles shaders on their first draw) and then for ``FRAMES``
+measured frames. The table gives, per pass, the median at 800x600 and at
+1920x1080 of the two figures the renderer's profiling records
+(:class:`renderer.timing.PassTiming`):
 
-* **query**: the GPU time from the renderer's timer query;
+* **query**: the timer query around the pass (``query_ms``);
 * **finished**: the wall time from the start of the pass until the GL has
-  finished it (``glFinish`` before the query ends). On llvmpipe the "GPU"
-  is the CPU, and a pass's triangles are rasterised when its commands are
-  flushed, which may fall after its query closed (the last pass of a frame
-  especially); this column is the cost the frame really pays for the pass.
+  finished it (``finished_ms``: profiling waits for the GL before each pass
+  and before its query closes). On llvmpipe the "GPU" is the CPU and its
+  timer query covers only part of a pass's rasterisation; this column is
+  the cost the frame really pays for the pass, and what the renderer
+  reports as GPU ms there.
 
 Run with ``python -m benchmarks effects`` (optionally followed by example
 names) or ``python -m benchmarks.effects [NAME ...]``. The figures are in
@@ -25,7 +27,6 @@ import sys
 from pathlib import Path
 
 from nodegraph.compiler import compile_file
-from renderer.timing import PassTimer
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES_DIR = ROOT / "examples"
@@ -39,24 +40,6 @@ EXAMPLES: list[str] = [
     "fxaa", "mlaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance",
 ]
 
-# A timer query that wrapped or failed reads as an absurd value; such a
-# sample is dropped rather than averaged in.
-_IMPLAUSIBLE_MS = 60_000.0
-
-
-class FinishingTimer(PassTimer):
-    """The renderer's pass timer, waiting for each pass to finish before its query and span close.
-
-    The CPU span then covers the whole cost of the pass (issuing it and, on
-    llvmpipe, rasterising it), and no pass's work spills into the next one's.
-    """
-
-    def end(self) -> None:
-        if self.enabled:
-            self.ctx.finish()
-        super().end()
-
-
 Row = tuple[str, float | None, float | None]   # pass, query ms, finished ms
 
 
@@ -67,7 +50,6 @@ def measure(ctx, name: str, size: tuple[int, int], frames: int = FRAMES, warmup:
     path = EXAMPLES_DIR / f"{name}.json"
     effect = compile_file(path).effect
     r = EffectRenderer(ctx, effect, size=size, base_dir=path.parent, profile=True)
-    r.timer = FinishingTimer(ctx, enabled=True)
     query: dict[str, list[float]] = {}
     finished: dict[str, list[float]] = {}
     order: list[str] = []
@@ -81,12 +63,11 @@ def measure(ctx, name: str, size: tuple[int, int], frames: int = FRAMES, warmup:
                 if t.name not in query:
                     query[t.name], finished[t.name] = [], []
                     order.append(t.name)
-                if t.gpu_ms is not None and 0.0 <= t.gpu_ms < _IMPLAUSIBLE_MS:
-                    query[t.name].append(t.gpu_ms)
-                finished[t.name].append(t.cpu_us / 1000.0)
+                if t.query_ms is not None:         # the renderer drops queries that never ran
+                    query[t.name].append(t.query_ms)
+                finished[t.name].append(t.finished_ms)
     finally:
         r.release()
-        ctx.detect_framebuffer(0).use()   # moderngl would rebind the released framebuffer next
     return [(p, _median(query[p]), _median(finished[p])) for p in order]
 
 

@@ -114,9 +114,6 @@ def render_gallery(names=None, out_dir: Path = GALLERY_DIR, size=DEFAULT_SIZE, l
                     row["image"] = r.save_png(out_dir / f"{name}.png")
                 finally:
                     r.release()
-                    # park moderngl's current framebuffer on the default one before the
-                    # next renderer makes its own (the released one's name is gone)
-                    ctx.detect_framebuffer(0).use()
                 log(f"{name}: {row['image']}")
             except (PassgraphError, OSError) as exc:
                 row["error"] = str(exc)

@@ -52,9 +52,6 @@ def render(ctx, doc: Document, size=SIZE, textures: tuple[str, ...] = ()):
         extra = {name: r.read_float(name) for name in textures}
     finally:
         r.release()
-        # moderngl rebinds the framebuffer it bound last when it makes the next
-        # one; leave framebuffer 0 bound rather than one released here
-        ctx.detect_framebuffer(0).use()
     return image, extra
 
 

@@ -46,13 +46,6 @@ def example(name: str) -> Document:
     return load(EXAMPLES / f"{name}.json")
 
 
-def _unbind(ctx) -> None:
-    # The renderer's release() deletes framebuffers while one is still moderngl's current
-    # one, and moderngl re-binds the current framebuffer whenever it makes a new one: bind
-    # the default framebuffer so the next build does not touch a deleted name.
-    ctx.detect_framebuffer(0).use()
-
-
 def render(ctx, doc: Document, size=SIZE, textures=(None,)) -> dict:
     """Render one frame of ``doc``; return float RGBA(ish) arrays, top row first, by texture name.
 
@@ -69,7 +62,6 @@ def render(ctx, doc: Document, size=SIZE, textures=(None,)) -> dict:
         return {name: r.read_float(name) for name in textures}
     finally:
         r.release()
-        _unbind(ctx)
 
 
 def render_screen(ctx, doc: Document, size=SIZE) -> np.ndarray:
@@ -194,7 +186,6 @@ def test_example_matches_its_golden_image(name, ctx, llvmpipe, regen_golden):
         actual = r.read()
     finally:
         r.release()
-        _unbind(ctx)
     golden_path = GOLDEN / f"{name}.png"
     if regen_golden or not golden_path.exists():
         GOLDEN.mkdir(exist_ok=True)

@@ -40,7 +40,6 @@ def render(ctx, effect) -> np.ndarray:
         return r.read()[..., :3].astype(np.int16)
     finally:
         r.release()
-        ctx.detect_framebuffer(0).use()
 
 
 def unmerged(effects):
