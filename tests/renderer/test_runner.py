@@ -520,9 +520,8 @@ def test_multisampled_depth_resolve_keeps_the_clear_where_nothing_was_drawn(run)
 # ---------------------------------------------------------------- given sources
 
 def test_build_with_given_sources_generates_nothing(ctx, monkeypatch):
-    from codegen.glsl import generate_pass
-
     import renderer.runner as runner_module
+    from codegen.glsl import generate_pass
 
     effect = _chain()
     sources = [generate_pass(p, effect.glsl, effect.name) for p in effect.passes]

@@ -359,7 +359,7 @@ def test_creases_split_vertices_only_past_the_angle():
     f = np.array([[0, 1, 2], [0, 3, 1]])
     normals, faces, source = crease_normals(p, f)
     assert sorted(source.tolist()) == [0, 1, 2, 3]
-    normals, faces, source = crease_normals(p, f, crease_deg=10.0)
+    normals, _, source = crease_normals(p, f, crease_deg=10.0)
     assert sorted(source.tolist()) == [0, 0, 1, 1, 2, 3]
     np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-6)
 

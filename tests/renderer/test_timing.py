@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import pytest
 
-from renderer.timing import PassTimer, PassTiming, format_profile, is_software_renderer, timings_table
+from renderer.timing import (
+    PassTimer,
+    PassTiming,
+    format_profile,
+    is_software_renderer,
+    timings_table,
+)
 
 
 class _Query:
