@@ -20,6 +20,7 @@ import os
 import sys
 from pathlib import Path
 
+from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
 from nodegraph import fileformat
 from nodegraph.document import Document
@@ -234,9 +235,25 @@ def cmd_compile(args) -> int:
     return 0
 
 
+def _shader_problems(result) -> list[Diagnostic]:
+    """The generated shaders compiled by glslangValidator, problems mapped to nodes."""
+    found: list[Diagnostic] = []
+    for source in result.sources:
+        found += glslang.check_pass(source, result.target)
+    return found
+
+
 def cmd_validate(args) -> int:
-    """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation."""
+    """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation.
+
+    The generated shaders are also compiled by glslangValidator when it is
+    installed, so GLSL mistakes inside function code are found with no OpenGL.
+    """
     status = 0
+    compile_shaders = not args.no_glslang and glslang.available()
+    if not args.no_glslang and not compile_shaders:
+        print("passgraph: note: glslangValidator not found, so the generated GLSL is not compiled "
+              "(install Debian's glslang-tools)", file=sys.stderr)
     for path in args.graphs:
         doc = None
         try:
@@ -248,11 +265,16 @@ def cmd_validate(args) -> int:
         except OSError as exc:
             status = max(status, _os_error(exc, path))
             continue
-        if _report(path, result.diagnostics, doc):
+        diagnostics = list(result.diagnostics)
+        if compile_shaders:
+            diagnostics += _shader_problems(result)
+        if _report(path, diagnostics, doc):
             status = 1
             continue
         culled = f", {len(result.schedule.culled)} culled" if result.schedule and result.schedule.culled else ""
-        print(f"{path}: ok ({len(result.effect.passes)} passes{culled})")
+        checked = ", GLSL compiled by glslangValidator" if compile_shaders else ""
+        count = len(result.effect.passes)
+        print(f"{path}: ok ({count} pass{'' if count == 1 else 'es'}{culled}{checked})")
     return status
 
 
@@ -492,6 +514,8 @@ def make_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
     p.add_argument("graphs", metavar="GRAPH", nargs="+")
+    p.add_argument("--no-glslang", action="store_true",
+                   help="do not compile the generated shaders with glslangValidator")
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("render", help="render a graph to a PNG (headless OpenGL)")

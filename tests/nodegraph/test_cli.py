@@ -145,7 +145,7 @@ def test_the_base_graph_of_the_bad_inputs_is_good(tmp_path, capsys):
     status, out, err = _run(capsys, "validate", _write(tmp_path, BASE))
     assert status == 0
     assert "error:" not in err  # a warning (a 2D pass with no input texture) is fine
-    assert out.endswith("g.json: ok (1 passes)\n")
+    assert out.endswith("g.json: ok (1 pass, GLSL compiled by glslangValidator)\n")
 
 
 def test_bad_input_through_the_console_script_prints_no_traceback(tmp_path):
@@ -256,7 +256,8 @@ def test_validate_several_graphs_reports_each_and_fails_if_one_fails(tmp_path, c
     bad = _write(tmp_path, BAD["missing screen"][0])
     status, out, err = _run(capsys, "validate", str(SHADOW), bad, str(BLUR))
     assert status == 1
-    assert out.splitlines() == [f"{SHADOW}: ok (2 passes)", f"{BLUR}: ok (3 passes)"]
+    compiled = ", GLSL compiled by glslangValidator"
+    assert out.splitlines() == [f"{SHADOW}: ok (2 passes{compiled})", f"{BLUR}: ok (3 passes{compiled})"]
     assert err == f"{bad}: error: the graph has no 'screen' node: nothing is shown\n"
 
 
@@ -406,3 +407,25 @@ def test_render_draws_the_shadow_example_for_real(tmp_path):
         colours = len(im.convert("RGB").getcolors(maxcolors=1 << 20))
     assert colours > 10  # a lit, shadowed scene, not a cleared target
     assert proc.stdout == f"wrote {png}\n"
+
+
+def test_validate_compiles_the_generated_glsl_and_names_the_node_and_line(tmp_path, capsys, glslang):
+    data = copy.deepcopy(BASE)
+    data["nodes"]["shade"]["params"]["code"] = ("vec4 shade(vec2 uv, vec3 tint)\n{\n"
+                                                "    return vec4(uv * tint, 1.0);\n}")
+    path = _write(tmp_path, data)
+    status, out, err = _run(capsys, "validate", path)
+    assert status == 1
+    assert f"{path}: node 'shade' (function) line 3: error: " in err
+    assert "return vec4(uv * tint, 1.0);" in err
+    status, out, err = _run(capsys, "validate", "--no-glslang", path)
+    assert status == 0 and out.strip() == f"{path}: ok (1 pass)"
+
+
+def test_validate_without_glslang_says_the_shaders_were_not_compiled(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(cli.glslang, "available", lambda: False)
+    path = _write(tmp_path, BASE)
+    status, out, err = _run(capsys, "validate", path)
+    assert status == 0
+    assert "glslangValidator not found, so the generated GLSL is not compiled" in err
+    assert out.strip() == f"{path}: ok (1 pass)"
