@@ -15,6 +15,7 @@ and never compiles or renders on the UI thread (the preview worker does).
 from __future__ import annotations
 
 import functools
+import inspect
 import time
 import traceback
 from pathlib import Path
@@ -24,6 +25,7 @@ import dearpygui.dearpygui as dpg
 import nodes  # noqa: F401  (registers the node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError
 from nodegraph import clipboard, fileformat
+from nodegraph.checks import check_link
 from nodegraph.commands import (
     AddLink,
     AddNode,
@@ -42,10 +44,14 @@ from nodegraph.editor.canvas import Canvas
 from nodegraph.editor.files import FileDialogs, Recovery, RecentFiles, config_dir, graph_path_for_save
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.inspector import Inspector
+from nodegraph.editor.layout import layered_layout
 from nodegraph.editor.palette import Palette
-from nodegraph.editor.preview import PreviewPanel, PreviewWorker, copy_document
+from nodegraph.editor.preview import PreviewPanel, PreviewWorker
 from nodegraph.editor.problems import ProblemsPanel
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING, Theme
+from nodegraph.examples import example_path, examples_dir, list_examples
+from nodegraph.expand import copy_document
+from nodes.registry import get_type
 
 PALETTE_W = 210
 SIDE_W = 430
@@ -69,6 +75,29 @@ SHORTCUTS = (
     ("Ctrl+drag a link end", "detach a link"), ("middle drag", "pan the canvas"),
 )
 
+# (key, Ctrl held, Shift held) -> (action name, Editor method, its arguments). Methods are
+# named, not bound, so the table is made once for every editor.
+KEY_BINDINGS: dict[tuple[int, bool, bool], tuple[str, str, tuple]] = {
+    (dpg.mvKey_Delete, False, False): ("delete", "delete_selection", ()),
+    (dpg.mvKey_Z, True, False): ("undo", "undo", ()),
+    (dpg.mvKey_Z, True, True): ("redo", "redo", ()),
+    (dpg.mvKey_Y, True, False): ("redo", "redo", ()),
+    (dpg.mvKey_C, True, False): ("copy", "copy", ()),
+    (dpg.mvKey_X, True, False): ("cut", "cut", ()),
+    (dpg.mvKey_V, True, False): ("paste", "paste", ()),
+    (dpg.mvKey_D, True, False): ("duplicate", "duplicate", ()),
+    (dpg.mvKey_S, True, False): ("save", "save", ()),
+    (dpg.mvKey_S, True, True): ("save as", "save_as", ()),
+    (dpg.mvKey_O, True, False): ("open", "open_dialog", ()),
+    (dpg.mvKey_N, True, False): ("new", "new_document", ()),
+    (dpg.mvKey_L, True, False): ("arrange", "arrange", ()),
+}
+KEY_BINDINGS.update({
+    (key, False, shift): ("nudge", "nudge", (dx * step, dy * step))
+    for key, dx, dy in ((dpg.mvKey_Left, -1, 0), (dpg.mvKey_Right, 1, 0), (dpg.mvKey_Up, 0, -1), (dpg.mvKey_Down, 0, 1))
+    for shift, step in ((False, NUDGE), (True, NUDGE * 5))
+})
+
 
 def starter_params(type_name: str, node_id: str) -> dict:
     """Parameters a freshly added node of ``type_name`` starts with."""
@@ -78,10 +107,8 @@ def starter_params(type_name: str, node_id: str) -> dict:
 def is_example(path) -> bool:
     """Whether ``path`` is one of the bundled example graphs."""
     try:
-        from nodegraph.examples import examples_dir
-
         return Path(path).resolve().parent == examples_dir().resolve()
-    except (ImportError, OSError):
+    except OSError:
         return False
 
 
@@ -151,6 +178,7 @@ class Editor:
         self._redraw_canvas = False
         self._inspector_problems: tuple = ()
         self._title = ""
+        self._counts: tuple[int, int] | None = None
         self._log_items: list[int] = []
 
         self.theme = Theme()
@@ -199,7 +227,7 @@ class Editor:
                 self.counts = dpg.add_text("", color=TEXT_DIM)
         dpg.set_primary_window(self.window, True)
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
-        dpg.set_exit_callback(self.guard(lambda: self.request_quit()))
+        dpg.set_exit_callback(self.guard(self.request_quit))
         with dpg.handler_registry() as self.handlers:
             dpg.add_key_press_handler(callback=self.guard(self._on_key))
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_mouse_release))
@@ -209,32 +237,32 @@ class Editor:
         g = self.guard
         with dpg.menu_bar():
             with dpg.menu(label="File"):
-                dpg.add_menu_item(label="New", shortcut="Ctrl+N", callback=g(lambda: self.new_document()))
-                dpg.add_menu_item(label="Open...", shortcut="Ctrl+O", callback=g(lambda: self.open_dialog()))
+                dpg.add_menu_item(label="New", shortcut="Ctrl+N", callback=g(self.new_document))
+                dpg.add_menu_item(label="Open...", shortcut="Ctrl+O", callback=g(self.open_dialog))
                 with dpg.menu(label="Open example") as self.examples_menu:
                     pass
                 with dpg.menu(label="Open recent") as self.recent_menu:
                     pass
                 dpg.add_separator()
-                dpg.add_menu_item(label="Save", shortcut="Ctrl+S", callback=g(lambda: self.save()))
-                dpg.add_menu_item(label="Save as...", shortcut="Ctrl+Shift+S", callback=g(lambda: self.save_as()))
+                dpg.add_menu_item(label="Save", shortcut="Ctrl+S", callback=g(self.save))
+                dpg.add_menu_item(label="Save as...", shortcut="Ctrl+Shift+S", callback=g(self.save_as))
                 dpg.add_separator()
-                dpg.add_menu_item(label="Quit", callback=g(lambda: self.request_quit()))
+                dpg.add_menu_item(label="Quit", callback=g(self.request_quit))
             with dpg.menu(label="Edit"):
-                self.undo_item = dpg.add_menu_item(label="Undo", shortcut="Ctrl+Z", callback=g(lambda: self.undo()))
-                self.redo_item = dpg.add_menu_item(label="Redo", shortcut="Ctrl+Shift+Z", callback=g(lambda: self.redo()))
+                self.undo_item = dpg.add_menu_item(label="Undo", shortcut="Ctrl+Z", callback=g(self.undo))
+                self.redo_item = dpg.add_menu_item(label="Redo", shortcut="Ctrl+Shift+Z", callback=g(self.redo))
                 dpg.add_separator()
-                dpg.add_menu_item(label="Cut", shortcut="Ctrl+X", callback=g(lambda: self.cut()))
-                dpg.add_menu_item(label="Copy", shortcut="Ctrl+C", callback=g(lambda: self.copy()))
-                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(lambda: self.paste()))
-                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(lambda: self.duplicate()))
-                dpg.add_menu_item(label="Delete", shortcut="Del", callback=g(lambda: self.delete_selection()))
+                dpg.add_menu_item(label="Cut", shortcut="Ctrl+X", callback=g(self.cut))
+                dpg.add_menu_item(label="Copy", shortcut="Ctrl+C", callback=g(self.copy))
+                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(self.paste))
+                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(self.duplicate))
+                dpg.add_menu_item(label="Delete", shortcut="Del", callback=g(self.delete_selection))
             with dpg.menu(label="View"):
                 dpg.add_menu_item(label="Problems", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.problems_tab)))
                 dpg.add_menu_item(label="GLSL", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.glsl_tab)))
                 dpg.add_menu_item(label="Log", callback=g(lambda: dpg.set_value(self.bottom_tabs, self.log_tab)))
                 dpg.add_separator()
-                dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(lambda: self.arrange()))
+                dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(self.arrange))
                 dpg.add_menu_item(label="Rebuild now", callback=g(lambda: self.schedule_build(0.0)))
             with dpg.menu(label="Help"):
                 for keys, what in SHORTCUTS:
@@ -244,12 +272,7 @@ class Editor:
 
     def _fill_examples_menu(self) -> None:
         dpg.delete_item(self.examples_menu, children_only=True)
-        try:
-            from nodegraph.examples import list_examples
-
-            names = list_examples()
-        except (ImportError, PassgraphError):
-            names = []
+        names = list_examples()
         for name in names:
             dpg.add_menu_item(label=name.replace("_", " "), parent=self.examples_menu, user_data=name,
                               callback=self.guard(lambda s, a, u: self.open_example(u)))
@@ -272,11 +295,13 @@ class Editor:
         Callbacks change the document only through commands, which are
         atomic, so after a failure the document is as it was.
         """
+        # Dear PyGui passes (sender, app_data, user_data); give a callback what it takes
+        # (worked out once here, not on every call)
+        n = _arity(fn)
+
         @functools.wraps(fn)
         def wrapper(*args):
             try:
-                # Dear PyGui passes (sender, app_data, user_data); give a callback what it takes
-                n = _arity(fn)
                 return fn(*args[:n]) if n is not None else fn(*args)
             except PassgraphError as exc:
                 self.refuse(exc.message)
@@ -367,31 +392,11 @@ class Editor:
         """
         if self.text_field_active() or self.files.asking:
             return None
-        k = dpg
-        table = {
-            (k.mvKey_Delete, False, False): ("delete", self.delete_selection),
-            (k.mvKey_Z, True, False): ("undo", self.undo),
-            (k.mvKey_Z, True, True): ("redo", self.redo),
-            (k.mvKey_Y, True, False): ("redo", self.redo),
-            (k.mvKey_C, True, False): ("copy", self.copy),
-            (k.mvKey_X, True, False): ("cut", self.cut),
-            (k.mvKey_V, True, False): ("paste", self.paste),
-            (k.mvKey_D, True, False): ("duplicate", self.duplicate),
-            (k.mvKey_S, True, False): ("save", self.save),
-            (k.mvKey_S, True, True): ("save as", self.save_as),
-            (k.mvKey_O, True, False): ("open", self.open_dialog),
-            (k.mvKey_N, True, False): ("new", self.new_document),
-            (k.mvKey_L, True, False): ("arrange", self.arrange),
-        }
-        for code, (dx, dy) in ((k.mvKey_Left, (-1, 0)), (k.mvKey_Right, (1, 0)), (k.mvKey_Up, (0, -1)),
-                               (k.mvKey_Down, (0, 1))):
-            table[(code, False, False)] = ("nudge", functools.partial(self.nudge, dx * NUDGE, dy * NUDGE))
-            table[(code, False, True)] = ("nudge", functools.partial(self.nudge, dx * NUDGE * 5, dy * NUDGE * 5))
-        found = table.get((key, ctrl, shift))
+        found = KEY_BINDINGS.get((key, ctrl, shift))
         if found is None:
             return None
-        name, action = found
-        action()
+        name, method, args = found
+        getattr(self, method)(*args)
         return name
 
     # ---- the document -----------------------------------------------------------------
@@ -399,13 +404,11 @@ class Editor:
         doc.changed.connect(self._on_doc_changed)
         doc.node_removed.connect(self._on_node_removed)
         doc.param_changed.connect(self._on_param_changed)
-        doc.meta_changed.connect(self._on_meta_changed)
 
     def _disconnect(self, doc: Document) -> None:
         doc.changed.disconnect(self._on_doc_changed)
         doc.node_removed.disconnect(self._on_node_removed)
         doc.param_changed.disconnect(self._on_param_changed)
-        doc.meta_changed.disconnect(self._on_meta_changed)
 
     def set_document(self, doc: Document, dirty: bool = False) -> None:
         """Show ``doc`` in place of the current one (no question asked: see :meth:`ensure_saved`)."""
@@ -435,15 +438,12 @@ class Editor:
         if self._autosave_due is None:
             self._autosave_due = time.monotonic() + self.autosave_every
         if self.inspector.showing == "graph" and not self._inspector_edit:
-            self._inspector_stale = True  # its node and link counts
+            # the graph's fields and its node and link counts (every edit of them ends in ``changed``)
+            self._inspector_stale = True
 
     def _on_param_changed(self, node_id: str, key, old, new) -> None:
         # the inspector's own edits are already on screen; rebuilding would take the field away
         if node_id == self.inspector.node_id and not self._inspector_edit:
-            self._inspector_stale = True
-
-    def _on_meta_changed(self, key) -> None:
-        if self.inspector.showing == "graph" and not self._inspector_edit:
             self._inspector_stale = True
 
     def _on_node_removed(self, node: Node) -> None:
@@ -484,8 +484,6 @@ class Editor:
     # ---- edit requests (from the panels and shortcuts) -------------------------------
     def add_node(self, type_name: str, pos=(0.0, 0.0), params: dict | None = None) -> str | None:
         """Add a node of ``type_name`` at grid position ``pos``; return its id."""
-        from nodes.registry import get_type
-
         get_type(type_name)  # refuse unknown types before making an id
         node_id = self.doc.unique_id(type_name)
         p = starter_params(type_name, node_id) if params is None else dict(params)
@@ -531,9 +529,6 @@ class Editor:
 
     def request_link(self, link: Link) -> bool:
         """Link two pins, replacing the link into a one-link pin; refuse with the reason when they do not fit."""
-        from nodegraph.checks import check_link
-        from nodes.registry import get_type
-
         doc = self.doc
         replaced = []
         dst = doc.nodes.get(link.dst)
@@ -673,8 +668,6 @@ class Editor:
 
     def arrange(self) -> None:
         """Lay all nodes out in columns along their links, as one undoable move."""
-        from nodegraph.editor.layout import layered_layout
-
         self.poll_moves()
         sizes = self.canvas.drawn_sizes()
         current = {nid: n.pos for nid, n in self.doc.nodes.items()}
@@ -764,8 +757,6 @@ class Editor:
 
     def open_example(self, name: str) -> None:
         """Open a bundled example; saving it asks for a new file."""
-        from nodegraph.examples import example_path
-
         path = example_path(name)
         self.ensure_saved(lambda: self.open_path(path, remember=False), "open the example")
 
@@ -928,9 +919,10 @@ class Editor:
         if self._toast_until and now > self._toast_until:
             self._toast_until = 0.0
             dpg.set_value(self.hint, "")
-        counts = f"{len(self.doc.nodes)} nodes  {len(self.doc.links)} links"
-        if dpg.get_value(self.counts) != counts:
-            dpg.set_value(self.counts, counts)
+        counts = (len(self.doc.nodes), len(self.doc.links))
+        if counts != self._counts:
+            self._counts = counts
+            dpg.set_value(self.counts, f"{counts[0]} nodes  {counts[1]} links")
 
     def _show_result(self, result) -> None:
         self.shown_serial = result.serial
@@ -968,8 +960,6 @@ class Editor:
 
 def _arity(fn) -> int | None:
     """How many of (sender, app_data, user_data) a callback takes; None when it takes any number."""
-    import inspect
-
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError):
