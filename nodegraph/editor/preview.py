@@ -11,12 +11,11 @@ float RGBA. The UI thread picks up results and frames without waiting.
 time, and orbit / zoom / pan by mouse on the image.
 
 The worker never touches Dear PyGui or the editor's document: it gets copies
-and hands back plain results.
+(``nodegraph.expand.copy_document``) and hands back plain results.
 """
 
 from __future__ import annotations
 
-import copy
 import threading
 import time
 import traceback
@@ -25,17 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from codegen.errors import Diagnostic, PassgraphError
-from nodegraph.document import Document, Link
-
-
-def copy_document(doc: Document) -> Document:
-    """A signal-free copy of ``doc`` for another thread (same content, same path)."""
-    out = Document(doc.name, doc.description, copy.deepcopy(doc.settings))
-    out.path = doc.path
-    for n in doc.nodes.values():
-        out.nodes[n.id] = n.copy()
-    out.links = [Link(k.src, k.src_pin, k.dst, k.dst_pin) for k in doc.links]
-    return out
+from nodegraph.compiler import compile_document
+from nodegraph.document import Document
 
 
 @dataclass
@@ -70,20 +60,8 @@ def _text(stage) -> str:
     return stage if isinstance(stage, str) else str(getattr(stage, "text", stage))
 
 
-def default_compile(doc: Document):
-    """Compile with ``nodegraph.compiler`` (imported late, so the editor runs while it is missing)."""
-    from nodegraph.compiler import compile_document
-
-    return compile_document(doc)
-
-
-def default_checks(doc: Document) -> list[Diagnostic]:
-    """Check a document without compiling it (``nodegraph.checks``, imported late)."""
-    from nodegraph.checks import check_document
-
-    return list(check_document(doc))
-
-
+# The renderer is imported on first use: a preview that is off (``render=False``)
+# loads no OpenGL at all.
 def default_context():
     """A headless OpenGL context, current on the calling (worker) thread."""
     from renderer.context import create_headless
@@ -107,17 +85,16 @@ class PreviewWorker:
         Preview image size in pixels.
     render : bool
         False compiles only (no OpenGL at all).
-    compile_fn, checks_fn, context_fn, renderer_fn : callables
-        Injected for tests; the defaults use ``nodegraph.compiler``,
-        ``nodegraph.checks`` and ``renderer``.
+    compile_fn, context_fn, renderer_fn : callables
+        Injected for tests; the defaults use ``nodegraph.compiler`` and
+        ``renderer``.
     """
 
-    def __init__(self, size=(448, 336), render: bool = True, compile_fn=default_compile,
-                 checks_fn=default_checks, context_fn=default_context, renderer_fn=default_renderer):
+    def __init__(self, size=(448, 336), render: bool = True, compile_fn=compile_document,
+                 context_fn=default_context, renderer_fn=default_renderer):
         self.size = (int(size[0]), int(size[1]))
         self.render_enabled = render
         self.compile_fn = compile_fn
-        self.checks_fn = checks_fn
         self.context_fn = context_fn
         self.renderer_fn = renderer_fn
         self.animate = False
@@ -224,21 +201,18 @@ class PreviewWorker:
                 self.status = ("the graph has errors: showing the last good image" if self._frame is not None
                                else "no image until the problems are fixed")
             log.extend(f"  {d.format()}" for d in res.diagnostics)
-        except ImportError as exc:
-            log.append(f"generating GLSL ... not available ({exc})")
-            try:
-                res.diagnostics = self.checks_fn(doc)
-            except ImportError:
-                pass
-            except PassgraphError as exc2:
-                res.diagnostics = list(exc2.diagnostics)
+        except Exception as exc:  # a compiler bug must not stop the worker: report it as a problem
+            res.diagnostics = [Diagnostic(f"internal error while compiling: {type(exc).__name__}: {exc}")]
+            log.append(f"generating GLSL ... FAILED ({type(exc).__name__}: {exc})")
+            log.append(traceback.format_exc(limit=4))
+            self.status = f"build failed: {exc}"
         else:
             res.compiled = True
             effect = getattr(compiled, "effect", None)
             sources = getattr(compiled, "sources", None)
             res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
             res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
-                           for s in getattr(compiled, "sources", []) or []]
+                           for s in sources or []]
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
             for d in res.diagnostics:
                 log.append(f"  {d.format()}")
@@ -349,6 +323,7 @@ class PreviewPanel:
     """The preview image with its frame time; drag to orbit, wheel to zoom, right-drag to pan."""
 
     def __init__(self, editor, parent, worker: PreviewWorker | None, width: int | None = None):
+        # imported here: the worker above runs (and is tested) without Dear PyGui
         import dearpygui.dearpygui as dpg
 
         self.dpg = dpg
@@ -370,6 +345,7 @@ class PreviewPanel:
                 self.animate = dpg.add_checkbox(label="animate", callback=editor.guard(self._on_animate))
                 dpg.add_text("drag: orbit  wheel: zoom  right-drag: pan", color=(120, 124, 136))
         self._drag: tuple[int, tuple[float, float]] | None = None
+        self._status_text = ""
         self.frames = 0
 
     def _on_animate(self, sender, app_data, user_data=None) -> None:
@@ -408,7 +384,8 @@ class PreviewPanel:
             text += f"  frame {ms:.1f} ms"
         if self.worker.status not in ("ok", ""):
             text += f"  ({self.worker.status})"
-        if dpg.get_value(self.status) != text:
+        if text != self._status_text:
+            self._status_text = text
             dpg.set_value(self.status, text)
 
     def dragging(self) -> bool:

@@ -10,7 +10,8 @@ import numpy as np
 
 from codegen.errors import Diagnostic, GraphFormatError, ShaderCompileError
 from nodegraph.document import Document, Node
-from nodegraph.editor.preview import PreviewWorker, copy_document
+from nodegraph.editor.preview import PreviewWorker
+from nodegraph.expand import copy_document
 
 
 class FakeRenderer:
@@ -124,6 +125,26 @@ def test_a_graph_error_is_reported_without_touching_the_renderer():
         assert not res.compiled and [d.node for d in res.diagnostics] == ["bad"]
         assert "generating GLSL ... FAILED" in res.log
         assert w._renderer is None and w.status == "no image until the problems are fixed"
+    finally:
+        w.stop()
+
+
+def test_a_compiler_bug_is_reported_as_a_problem_and_the_worker_keeps_building():
+    def buggy_compile(doc):
+        if "bad" in doc.nodes:
+            raise KeyError("lost pin")
+        return fake_compile(doc)
+
+    w = PreviewWorker(size=(8, 6), compile_fn=buggy_compile, context_fn=lambda: "ctx", renderer_fn=FakeRenderer)
+    try:
+        w.submit(doc_with("first", bad=True), 1)
+        (res,) = wait_results(w)
+        assert not res.compiled and not res.rendered
+        assert [d.message for d in res.diagnostics] == ["internal error while compiling: KeyError: 'lost pin'"]
+        assert "generating GLSL ... FAILED (KeyError: 'lost pin')" in res.log
+        w.submit(doc_with("first"), 2)
+        (res,) = wait_results(w)
+        assert res.serial == 2 and res.rendered
     finally:
         w.stop()
 
