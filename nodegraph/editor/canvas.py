@@ -54,13 +54,21 @@ def node_pins(node: Node) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...], str
         return (), (), cls.category, f"cannot work out the pins: {exc}"
 
 
+def node_category(node: Node) -> str:
+    """The palette category of a node's type ("" when the type is unknown)."""
+    try:
+        return get_type(node.type, node=node.id).category
+    except PassgraphError:
+        return ""
+
+
 def node_summary(node: Node) -> str:
     """The dim line under a node's title: its type and its most telling parameter."""
     try:
         cls = get_type(node.type)
     except PassgraphError:
         return f"{node.type} (unknown type)"
-    params = cls.resolved_params(node.params)
+    params = cls.params_view(node.params)
     if node.type == "function":
         sig = getattr(cls, "signature", None)
         spec = sig(node.params) if sig else None
@@ -159,11 +167,7 @@ class Canvas:
         if item is None:
             return
         # normally the document removed the links first; delete any left before the node
-        for link in [k for k in self.link_items if node.id in (k.src, k.dst)]:
-            link_item = self.link_items.pop(link)
-            self.item_links.pop(link_item, None)
-            if dpg.does_item_exist(link_item):
-                dpg.delete_item(link_item)
+        self._delete_links_of(node.id)
         self._forget_pins(node.id)
         self.item_nodes.pop(item, None)
         self.summary_items.pop(node.id, None)
@@ -207,11 +211,7 @@ class Canvas:
         self.item_links[item] = link
 
     def _link_removed(self, link: Link) -> None:
-        item = self.link_items.pop(link, None)
-        if item is not None:
-            self.item_links.pop(item, None)
-            if dpg.does_item_exist(item):
-                dpg.delete_item(item)
+        self._delete_link(link)
         # a stand-in pin for a vanished pin goes once its last link is gone
         for nid, ref in ((link.src, PinRef(link.src, "out", link.src_pin)), (link.dst, PinRef(link.dst, "in", link.dst_pin))):
             node = self.doc.nodes.get(nid) if self.doc else None
@@ -275,6 +275,18 @@ class Canvas:
         self.pin_items[ref] = attr
         self.item_pins[attr] = ref
 
+    def _delete_link(self, link: Link) -> None:
+        """Take a link off the canvas (the document's link is not touched)."""
+        item = self.link_items.pop(link, None)
+        if item is not None:
+            self.item_links.pop(item, None)
+            if dpg.does_item_exist(item):
+                dpg.delete_item(item)
+
+    def _delete_links_of(self, node_id: str) -> None:
+        for link in [k for k in self.link_items if node_id in (k.src, k.dst)]:
+            self._delete_link(link)
+
     def _forget_pins(self, node_id: str) -> None:
         for ref in [r for r in self.pin_items if r.node == node_id]:
             self.item_pins.pop(self.pin_items.pop(ref), None)
@@ -285,13 +297,8 @@ class Canvas:
         if old is None:
             return
         pos = dpg.get_item_pos(old)
-        links = [k for k in self.link_items if node.id in (k.src, k.dst)]
-        for k in links:
-            item = self.link_items.pop(k)
-            self.item_links.pop(item, None)
-            # delete links before their node: a node deleted under its links crashed Dear PyGui
-            if dpg.does_item_exist(item):
-                dpg.delete_item(item)
+        # delete links before their node: a node deleted under its links crashed Dear PyGui
+        self._delete_links_of(node.id)
         self._forget_pins(node.id)
         self.item_nodes.pop(old, None)
         # keep the node's place in the draw order (nodes drawn later are on top)
@@ -313,7 +320,7 @@ class Canvas:
         if item is None:
             return
         if category is None:
-            category = node_pins(self.doc.nodes[node_id])[2]
+            category = node_category(self.doc.nodes[node_id])
         state = "error" if node_id in self.errors else "focus" if node_id == self.focus else "normal"
         dpg.bind_item_theme(item, self.ed.theme.node(category, state))
         text = self.error_items.pop(node_id, None)
@@ -366,8 +373,12 @@ class Canvas:
     # ---- queries ------------------------------------------------------------
     def selected_nodes(self) -> list[str]:
         """Ids of the nodes selected on the canvas, in document order."""
-        chosen = {self.item_nodes.get(_item_id(i)) for i in dpg.get_selected_nodes(self.editor)}
-        return [nid for nid in self.doc.nodes if nid in chosen] if self.doc else []
+        items = dpg.get_selected_nodes(self.editor)
+        # asked every frame: with nothing selected, do not walk the document's nodes
+        if not items or self.doc is None:
+            return []
+        chosen = {self.item_nodes.get(_item_id(i)) for i in items}
+        return [nid for nid in self.doc.nodes if nid in chosen]
 
     def selected_links(self) -> list[Link]:
         """The links selected on the canvas."""
