@@ -66,6 +66,7 @@ class Inspector:
         self.node_id: str | None = None
         self.widgets: dict[str, int] = {}      # param key -> main widget
         self.errors: dict[str, int] = {}       # param key -> text item for a bad JSON value
+        self.resets: dict[str, int] = {}       # param key -> its "back to the default" button
         self.showing = "graph"
         self._dirty = False
         self.window = dpg.add_child_window(parent=parent, width=width, height=height, border=False)
@@ -79,6 +80,7 @@ class Inspector:
         dpg.delete_item(self.window, children_only=True)
         self.widgets.clear()
         self.errors.clear()
+        self.resets.clear()
         doc = self.ed.doc
         if count > 1:
             self.showing = "many"
@@ -96,14 +98,14 @@ class Inspector:
 
     def refresh(self) -> None:
         """Rebuild for the same node, unless the user is typing in one of its fields (then later)."""
-        if any(dpg.does_item_exist(w) and dpg.is_item_active(w) for w in self.widgets.values()):
+        if self.is_typing():
             self._dirty = True
             return
         self.show(self.node_id)
 
     def on_frame(self) -> None:
         """Per frame: do a rebuild that waited for the user to stop typing."""
-        if self._dirty and not any(dpg.does_item_exist(w) and dpg.is_item_active(w) for w in self.widgets.values()):
+        if self._dirty and not self.is_typing():
             self.show(self.node_id)
 
     def is_typing(self) -> bool:
@@ -163,8 +165,7 @@ class Inspector:
         extra = sorted(set(node.params) - {p.name for p in cls.params})
         for key in extra:
             dpg.add_text(f"{key}: unknown parameter of {node.type}", parent=w, color=TEXT_ERROR, wrap=0)
-            dpg.add_button(label=f"remove '{key}'", parent=w, user_data=key,
-                           callback=self.ed.guard(lambda s, a, u: self.ed.set_param(self.node_id, u, None)))
+            dpg.add_button(label=f"remove '{key}'", parent=w, user_data=key, callback=self.ed.guard(self._on_reset))
         problems = self.ed.problems_for(node.id)
         if problems:
             dpg.add_separator(parent=w)
@@ -183,24 +184,20 @@ class Inspector:
         """A label and a widget side by side (or the widget below for code), with a reset button when set."""
         w = self.window
         if below:
-            with dpg.group(horizontal=True, parent=w):
-                t = dpg.add_text(label)
-                if is_set and key:
-                    self._reset_button(key)
+            head = dpg.add_group(horizontal=True, parent=w)
+            t = dpg.add_text(label, parent=head)
+            if is_set and key:
+                self._reset_button(key, head)
             parent = dpg.add_group(parent=w)
         else:
-            grp = dpg.add_group(horizontal=True, parent=w)
-            t = dpg.add_text(label, parent=grp)
-            dpg.add_spacer(width=max(1, self.LABEL_W - 8 * len(label)), parent=grp)
-            parent = grp
+            parent = dpg.add_group(horizontal=True, parent=w)
+            t = dpg.add_text(label, parent=parent)
+            dpg.add_spacer(width=max(1, self.LABEL_W - 8 * len(label)), parent=parent)
+            if is_set and key:
+                self._reset_button(key, parent)
         if doc:
             with dpg.tooltip(t):
                 dpg.add_text(doc, wrap=320)
-        if not below and is_set and key:
-            dpg.add_button(label="x", parent=parent, user_data=key, small=True,
-                           callback=self.ed.guard(lambda s, a, u: self.ed.set_param(self.node_id, u, None)))
-            with dpg.tooltip(dpg.last_item()):
-                dpg.add_text("back to the default")
         item = make(parent)
         if track and key:
             self.widgets[key] = item
@@ -208,57 +205,50 @@ class Inspector:
         self.ed.register_text_field(item)
         return item
 
-    def _reset_button(self, key: str) -> None:
-        dpg.add_button(label="x", user_data=key, small=True,
-                       callback=self.ed.guard(lambda s, a, u: self.ed.set_param(self.node_id, u, None)))
-        with dpg.tooltip(dpg.last_item()):
+    def _reset_button(self, key: str, parent: int) -> None:
+        button = dpg.add_button(label="x", parent=parent, user_data=key, small=True,
+                                callback=self.ed.guard(self._on_reset))
+        self.resets[key] = button
+        with dpg.tooltip(button):
             dpg.add_text("back to the default")
+
+    def _on_reset(self, sender, app_data, user_data) -> None:
+        # user_data is the parameter's key: a reset or a "remove" button
+        self.ed.set_param(self.node_id, user_data, None)
 
     def _param_row(self, node, spec: ParamSpec, resolved: dict) -> None:
         key = spec.name
         value = resolved.get(key)
         is_set = key in node.params
-        cb = self._param_cb(key)
         doc = spec.doc
         if value is None and spec.default is None:
             doc = (doc + "\n" if doc else "") + "unset: the node's automatic value"
         kind = spec.kind
 
         if kind == "float":
-            kw = _range(spec, float)
-            self._row(key, lambda p: dpg.add_input_float(default_value=float(value or 0.0), width=-1, parent=p,
-                                                         step=0, format="%.5g", callback=self._param_cb(key, _num),
-                                                         **kw),
-                      doc, is_set, key)
+            self._number_row(key, float(value or 0.0), doc, is_set, **_range(spec, float))
         elif kind == "int":
-            kw = _range(spec, int)
-            self._row(key, lambda p: dpg.add_input_int(default_value=int(value or 0), width=-1, parent=p,
-                                                       callback=cb, **kw), doc, is_set, key)
+            self._number_row(key, int(value or 0), doc, is_set, **_range(spec, int))
         elif kind == "bool":
-            self._row(key, lambda p: dpg.add_checkbox(default_value=bool(value), parent=p, callback=cb),
-                      doc, is_set, key)
+            self._bool_row(key, value, doc, is_set)
         elif kind == "enum":
             items = [str(c) for c in spec.choices]
             self._row(key, lambda p: dpg.add_combo(items, default_value=str(value), width=-1, parent=p,
-                                                   callback=cb), doc, is_set, key)
+                                                   callback=self._param_cb(key)), doc, is_set, key)
         elif kind in _VEC_N:
             n = _VEC_N[kind]
-            vals = [float(v) for v in (value or [0.0] * n)][:n]
-            self._row(key, lambda p: dpg.add_input_floatx(default_value=vals + [0.0] * (4 - n), size=n, width=-1,
-                                                          parent=p, format="%.4g",
-                                                          callback=self._param_cb(key, lambda v, n=n: [_num(x) for x in v[:n]])),
-                      doc, is_set, key)
+            self._vector_row(key, [float(v) for v in (value or [0.0] * n)][:n], n, doc, is_set)
         elif kind == "color":
             rgb = [float(v) for v in (value or [1.0, 1.0, 1.0])][:3]
             n = len(rgb)
             self._row(key, lambda p: dpg.add_color_edit([v * 255.0 for v in rgb] + [255.0], no_alpha=True,
                                                         width=-1, parent=p, display_type=dpg.mvColorEdit_float,
-                                                        callback=self._param_cb(key, lambda v, n=n: [round(x / 255.0, 4) for x in v[:n]])),
+                                                        callback=self._param_cb(key, lambda v: [round(x / 255.0, 4) for x in v[:n]])),
                       doc, is_set, key)
         elif kind == "glsl":
             item = self._row(key, lambda p: dpg.add_input_text(default_value=str(value or ""), multiline=True,
                                                                tab_input=True, width=-1, height=200, parent=p,
-                                                               callback=cb), doc, is_set, key, below=True)
+                                                               callback=self._param_cb(key)), doc, is_set, key, below=True)
             dpg.bind_item_theme(item, self.ed.theme.code)
             if self.ed.theme.mono is not None:
                 dpg.bind_item_font(item, self.ed.theme.mono)
@@ -273,27 +263,40 @@ class Inspector:
         elif kind == "size":
             self._size_row(key, value, doc, is_set)
         elif kind == "value":
+            # a uniform's or constant's value: the widget follows the GLSL type parameter
             vk, n = value_widget_kind(resolved.get("type"))
             if vk == "float":
-                self._row(key, lambda p: dpg.add_input_float(default_value=float(_first(value)), width=-1, parent=p,
-                                                             step=0, format="%.5g", callback=self._param_cb(key, _num)),
-                          doc, is_set, key)
+                self._number_row(key, float(_first(value)), doc, is_set)
             elif vk == "int":
-                self._row(key, lambda p: dpg.add_input_int(default_value=int(_first(value)), width=-1, parent=p,
-                                                           callback=cb), doc, is_set, key)
+                self._number_row(key, int(_first(value)), doc, is_set)
             elif vk == "bool":
-                self._row(key, lambda p: dpg.add_checkbox(default_value=bool(_first(value)), parent=p, callback=cb),
-                          doc, is_set, key)
+                self._bool_row(key, _first(value), doc, is_set)
             elif vk == "vec":
-                vals = _as_list(value, n)
-                self._row(key, lambda p: dpg.add_input_floatx(default_value=vals + [0.0] * (4 - n), size=n, width=-1,
-                                                              parent=p, format="%.4g",
-                                                              callback=self._param_cb(key, lambda v, n=n: [_num(x) for x in v[:n]])),
-                          doc, is_set, key)
+                self._vector_row(key, _as_list(value, n), n, doc, is_set)
             else:
                 self._json_row(key, value, doc, is_set)
         else:  # list, dict and anything newer: JSON text, checked before it is applied
             self._json_row(key, value, doc, is_set)
+
+    def _number_row(self, key: str, value: float | int, doc: str, is_set: bool, **limits) -> None:
+        """An int field for an int ``value``, else a float field; ``limits`` are Dear PyGui's min/max keywords."""
+        if isinstance(value, int):
+            self._row(key, lambda p: dpg.add_input_int(default_value=value, width=-1, parent=p,
+                                                       callback=self._param_cb(key), **limits), doc, is_set, key)
+        else:
+            self._row(key, lambda p: dpg.add_input_float(default_value=value, width=-1, parent=p, step=0,
+                                                         format="%.5g", callback=self._param_cb(key, _num), **limits),
+                      doc, is_set, key)
+
+    def _bool_row(self, key: str, value, doc: str, is_set: bool) -> None:
+        self._row(key, lambda p: dpg.add_checkbox(default_value=bool(value), parent=p, callback=self._param_cb(key)),
+                  doc, is_set, key)
+
+    def _vector_row(self, key: str, values: list[float], n: int, doc: str, is_set: bool) -> None:
+        self._row(key, lambda p: dpg.add_input_floatx(default_value=values + [0.0] * (4 - n), size=n, width=-1,
+                                                      parent=p, format="%.4g",
+                                                      callback=self._param_cb(key, lambda v: [_num(x) for x in v[:n]])),
+                  doc, is_set, key)
 
     def _param_cb(self, key, convert=None):
         def cb(sender, app_data, user_data=None):

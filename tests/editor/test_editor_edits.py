@@ -368,7 +368,7 @@ def test_json_fields_apply_only_valid_json_and_say_why_not(editor):
     assert dpg.get_value(ed.inspector.errors["attributes"]) == ""
 
 
-def test_path_and_value_widgets_follow_their_kinds(editor, tmp_path):
+def test_path_and_value_widgets_follow_their_kinds(editor):
     ed = editor
     add(ed, "img", "image")
     ed.focus_node("img")
@@ -388,8 +388,12 @@ def test_reset_button_returns_a_param_to_its_default(editor):
     ed = editor
     add(ed, "tex", "texture", params={"format": "r32f"})
     ed.focus_node("tex")
-    ed.set_param("tex", "format", None)
+    assert set(ed.inspector.resets) == {"format"}  # only a parameter that is set has one
+    button = ed.inspector.resets["format"]
+    dpg.get_item_callback(button)(button, None, dpg.get_item_user_data(button))
     assert "format" not in ed.doc.nodes["tex"].params
+    ed.step(2)
+    assert ed.inspector.resets == {} and dpg.get_value(ed.inspector.widgets["format"]) == "rgba8"
     ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=False)
     assert ed.doc.nodes["tex"].params["format"] == "r32f"
     ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=True)  # Ctrl+Shift+Z redoes
