@@ -149,11 +149,7 @@ class Recovery:
 
     def clear(self) -> None:
         """Remove this editor's copy (a clean exit, or the user declined to restore)."""
-        for p in (self.path, self._meta(self.path)):
-            try:
-                p.unlink()
-            except FileNotFoundError:
-                pass
+        self.discard(self.path)
 
     def orphans(self) -> list[Path]:
         """Copies left by editors that are no longer running, newest first."""
@@ -209,6 +205,7 @@ class FileDialogs:
     """
 
     def __init__(self, editor):
+        # imported here: the rest of this module is plain file handling, usable without a GUI
         import dearpygui.dearpygui as dpg
 
         self.dpg = dpg
@@ -219,8 +216,8 @@ class FileDialogs:
         self._answers: dict[str, Callable[[], None]] = {}
 
     # ---- file dialogs -------------------------------------------------------
-    def _open_dialog(self, title: str, on_chosen: Callable[[str], None], save: bool,
-                     extensions=(".json",), default_name: str = "", folder: str | None = None) -> None:
+    def _open_dialog(self, title: str, on_chosen: Callable[[str], None], extensions=(".json",),
+                     default_name: str = "", folder: str | None = None) -> None:
         dpg = self.dpg
         if self.dialog is not None and dpg.does_item_exist(self.dialog):
             dpg.delete_item(self.dialog)
@@ -264,7 +261,7 @@ class FileDialogs:
     def choose_open(self, on_chosen: Callable[[str], None]) -> None:
         """Ask for a graph file to open; ``on_chosen(path)`` runs with the answer."""
         folder = str(self.ed.doc.path.parent) if self.ed.doc and self.ed.doc.path else os.getcwd()
-        self._open_dialog("Open graph", on_chosen, save=False, folder=folder)
+        self._open_dialog("Open graph", on_chosen, folder=folder)
 
     def choose_save(self, on_chosen: Callable[[str], None]) -> None:
         """Ask where to save the graph; ``on_chosen(path)`` runs with the answer."""
@@ -272,13 +269,13 @@ class FileDialogs:
         # a copy of a bundled example goes to the working folder, not among the examples
         folder = str(doc.path.parent) if doc and doc.path and not self.ed.example else os.getcwd()
         name = doc.path.stem if doc and doc.path else _file_stem(doc.name if doc else "graph")
-        self._open_dialog("Save graph as", on_chosen, save=True, default_name=name, folder=folder)
+        self._open_dialog("Save graph as", on_chosen, default_name=name, folder=folder)
 
     def choose_file(self, title: str, on_chosen: Callable[[str], None]) -> None:
         """Ask for an image or model file for a path parameter."""
         doc = self.ed.doc
         folder = str(doc.path.parent) if doc and doc.path else os.getcwd()
-        self._open_dialog(title, on_chosen, save=False, extensions=(".png", ".jpg", ".obj", ".glb", ".gltf", ".ply", ".stl"),
+        self._open_dialog(title, on_chosen, extensions=(".png", ".jpg", ".obj", ".glb", ".gltf", ".ply", ".stl"),
                           folder=folder)
 
     # ---- questions ------------------------------------------------------------

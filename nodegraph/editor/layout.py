@@ -59,18 +59,20 @@ def layered_layout(node_ids, links: list[Link], sizes: dict[str, tuple[float, fl
             g.add_edge(k.src, k.dst)
     cond = nx.condensation(g)
     member = cond.graph["mapping"]
+    order = list(nx.topological_sort(cond))
     depth: dict[int, int] = {}
-    for c in nx.topological_sort(cond):
+    for c in order:
         depth[c] = max((depth[p] + 1 for p in cond.predecessors(c)), default=0)
     # a group that only feeds others goes just before its first consumer
-    for c in reversed(list(nx.topological_sort(cond))):
+    for c in reversed(order):
         succ = list(cond.successors(c))
-        if succ and not list(cond.predecessors(c)):
+        if succ and cond.in_degree(c) == 0:
             depth[c] = max(0, min(depth[s] for s in succ) - 1)
     layer = {n: depth[member[n]] for n in ids}
     n_layers = max(layer.values()) + 1
     columns: list[list[str]] = [[] for _ in range(n_layers)]
-    for n in sorted(ids, key=lambda n: (current.get(n, (0.0, 0.0))[1], ids.index(n))):
+    rank = {n: i for i, n in enumerate(ids)}
+    for n in sorted(ids, key=lambda n: (current.get(n, (0.0, 0.0))[1], rank[n])):
         columns[layer[n]].append(n)
 
     def reorder(col: list[str], neighbours) -> list[str]:

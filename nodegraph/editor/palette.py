@@ -21,7 +21,7 @@ CATEGORY_ORDER = ("passes", "textures", "values", "outputs", "scene", "effects",
 def grouped_types() -> dict[str, list]:
     """Registered node types grouped by category, in palette order."""
     groups: dict[str, list] = {}
-    for name, cls in all_types().items():
+    for cls in all_types().values():
         groups.setdefault(cls.category, []).append(cls)
     order = [c for c in CATEGORY_ORDER if c in groups] + sorted(c for c in groups if c not in CATEGORY_ORDER)
     return {c: sorted(groups[c], key=lambda t: t.type_name) for c in order}

@@ -133,7 +133,7 @@ def test_broken_file_is_refused_and_the_document_kept(editor, tmp_path):
     assert set(ed.doc.nodes) == {"screen"}
 
 
-def test_autosave_writes_a_recovery_copy_and_a_crash_is_offered_for_restore(editor, tmp_path):
+def test_autosave_writes_a_recovery_copy_and_a_crash_is_offered_for_restore(editor):
     from nodegraph.editor.files import Recovery
 
     ed = editor
