@@ -48,7 +48,7 @@ from nodegraph.editor.layout import layered_layout
 from nodegraph.editor.palette import Palette
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
 from nodegraph.editor.problems import ProblemsPanel
-from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING, Theme
+from nodegraph.editor.theme import TEXT, TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING, Theme
 from nodegraph.examples import example_path, examples_dir, list_examples
 from nodegraph.expand import copy_document
 from nodes.registry import get_type
@@ -350,7 +350,7 @@ class Editor:
 
     def set_status(self, message: str, level: str = "info", toast: bool = False) -> None:
         """Show ``message`` in the status bar (and above the canvas when ``toast``)."""
-        color = {"error": TEXT_ERROR, "warning": TEXT_WARNING, "ok": TEXT_OK}.get(level, (222, 224, 230))
+        color = {"error": TEXT_ERROR, "warning": TEXT_WARNING, "ok": TEXT_OK}.get(level, TEXT)
         dpg.set_value(self.status, message)
         dpg.configure_item(self.status, color=color)
         if toast:

@@ -18,7 +18,7 @@ from pathlib import Path
 import dearpygui.dearpygui as dpg
 
 from codegen.errors import PassgraphError
-from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, category_color
+from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_WARNING, category_color
 from nodes.registry import ParamSpec, get_type
 
 GLSL_TARGETS = ("330", "410", "420", "450", "300es")
@@ -172,7 +172,7 @@ class Inspector:
             for d in problems[:8]:
                 where = f"line {d.line}: " if d.line else ""
                 dpg.add_text(f"{d.severity}: {where}{d.message}", parent=w, wrap=0,
-                             color=TEXT_ERROR if d.severity == "error" else (240, 200, 90))
+                             color=TEXT_ERROR if d.severity == "error" else TEXT_WARNING)
 
     def _on_rename(self, sender, app_data, user_data=None) -> None:
         new = str(app_data).strip()

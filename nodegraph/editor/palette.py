@@ -11,7 +11,7 @@ from __future__ import annotations
 import dearpygui.dearpygui as dpg
 
 from nodegraph.editor.canvas import PAYLOAD_TYPE
-from nodegraph.editor.theme import category_color
+from nodegraph.editor.theme import TEXT_DIM, category_color
 from nodes.registry import all_types
 
 # Categories in the order a user builds an effect; unknown ones follow alphabetically.
@@ -55,7 +55,7 @@ class Palette:
             dpg.add_spacer(height=2)
             self.body = dpg.add_group()
             dpg.add_spacer(height=6)
-            dpg.add_text("drag onto the canvas,\nor double-click to add", color=(150, 154, 166))
+            dpg.add_text("drag onto the canvas,\nor double-click to add", color=TEXT_DIM)
         with dpg.item_handler_registry() as self.handlers:
             dpg.add_item_double_clicked_handler(callback=editor.guard(self._on_double_click))
         self.refresh()

@@ -50,6 +50,7 @@ PIN_COLORS: dict[str, tuple[int, int, int]] = {
     "void": (110, 110, 110),
 }
 
+TEXT = (222, 224, 230)
 TEXT_DIM = (150, 154, 166)
 TEXT_ERROR = (255, 110, 100)
 TEXT_WARNING = (240, 200, 90)
@@ -136,7 +137,7 @@ class Theme:
                 c(dpg.mvThemeCol_TabHovered, (66, 96, 150))
                 c(dpg.mvThemeCol_TabSelected, (54, 78, 120))
                 c(dpg.mvThemeCol_Separator, (52, 55, 66))
-                c(dpg.mvThemeCol_Text, (222, 224, 230))
+                c(dpg.mvThemeCol_Text, TEXT)
                 c(dpg.mvThemeCol_TextDisabled, TEXT_DIM)
                 c(dpg.mvThemeCol_CheckMark, (120, 170, 255))
                 c(dpg.mvThemeCol_SliderGrab, (90, 130, 210))
