@@ -150,7 +150,30 @@ class RemoveLink(Command):
         _restore_link_order(doc, [(self._index, self.link)])
 
 
-class SetParam(Command):
+class _Assign(Command):
+    """An edit that replaces one value: ``old`` and ``new`` are copies, equal ones change nothing.
+
+    A later edit of the same value (equal ``merge_key``) merges into this
+    one, so undoing a burst of edits goes back to the value before it.
+    """
+
+    def __init__(self, new, old, merge_key: tuple, label: str):
+        self.new = copy.deepcopy(new)
+        self.old = copy.deepcopy(old)
+        self.merge_key = merge_key
+        self.label = label
+
+    def is_noop(self) -> bool:
+        return self.old == self.new
+
+    def merge(self, later: Command) -> bool:
+        if not isinstance(later, _Assign) or later.merge_key != self.merge_key:
+            return False
+        self.new = copy.deepcopy(later.new)
+        return True
+
+
+class SetParam(_Assign):
     """Set one parameter of one node; ``new`` None returns it to its default.
 
     Consecutive edits of the same parameter merge into one step: undoing a
@@ -158,32 +181,20 @@ class SetParam(Command):
     """
 
     def __init__(self, node_id: str, key: str, new, old=None):
+        super().__init__(new, old, ("param", node_id, key), f"set {node_id}.{key}")
         self.node_id = node_id
         self.key = key
-        self.new = copy.deepcopy(new)
-        self.old = copy.deepcopy(old)
-        self.merge_key = ("param", node_id, key)
-        self.label = f"set {node_id}.{key}"
 
     @classmethod
     def of(cls, doc: Document, node_id: str, key: str, new) -> SetParam:
         """A command that takes the current value of the parameter as ``old``."""
         return cls(node_id, key, new, doc.node(node_id).params.get(key))
 
-    def is_noop(self) -> bool:
-        return self.old == self.new
-
     def do(self, doc: Document) -> None:
         doc.set_param(self.node_id, self.key, self.new)
 
     def undo(self, doc: Document) -> None:
         doc.set_param(self.node_id, self.key, self.old)
-
-    def merge(self, later: Command) -> bool:
-        if not isinstance(later, SetParam) or later.merge_key != self.merge_key:
-            return False
-        self.new = copy.deepcopy(later.new)
-        return True
 
 
 class MoveNodes(Command):
@@ -279,15 +290,12 @@ def _rename_link(k: Link, old: str, new: str) -> Link:
     return Link(new if k.src == old else k.src, k.src_pin, new if k.dst == old else k.dst, k.dst_pin)
 
 
-class SetMeta(Command):
+class SetMeta(_Assign):
     """Change the document's name, description or a settings entry (``settings.size``)."""
 
     def __init__(self, key: str, new, old):
+        super().__init__(new, old, ("meta", key), f"set {key}")
         self.key = key
-        self.new = copy.deepcopy(new)
-        self.old = copy.deepcopy(old)
-        self.merge_key = ("meta", key)
-        self.label = f"set {key}"
 
     @classmethod
     def of(cls, doc: Document, key: str, new) -> SetMeta:
@@ -298,26 +306,15 @@ class SetMeta(Command):
             old = getattr(doc, key, None)
         return cls(key, new, old)
 
-    def is_noop(self) -> bool:
-        return self.old == self.new
-
     def do(self, doc: Document) -> None:
         doc.set_meta(self.key, self.new)
 
     def undo(self, doc: Document) -> None:
         if self.key.startswith("settings.") and self.old is None:
             # the entry did not exist before: drop it rather than store None
-            doc.settings.pop(self.key.split(".", 1)[1], None)
-            doc.meta_changed.emit(self.key)
-            doc.changed.emit()
+            doc.remove_setting(self.key.split(".", 1)[1])
         else:
             doc.set_meta(self.key, self.old)
-
-    def merge(self, later: Command) -> bool:
-        if not isinstance(later, SetMeta) or later.merge_key != self.merge_key:
-            return False
-        self.new = copy.deepcopy(later.new)
-        return True
 
 
 class Macro(Command):

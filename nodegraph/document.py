@@ -197,6 +197,12 @@ class Document:
         self.meta_changed.emit(key)
         self.changed.emit()
 
+    def remove_setting(self, name: str) -> None:
+        """Drop the ``settings`` entry ``name`` (undoing an edit that added it); signals as :meth:`set_meta`."""
+        self.settings.pop(name, None)
+        self.meta_changed.emit(f"settings.{name}")
+        self.changed.emit()
+
     # ---- whole-document helpers ------------------------------------------
     def snapshot(self) -> dict:
         """A deep, comparable copy of the content (no path, no signals)."""

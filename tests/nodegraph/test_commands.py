@@ -196,6 +196,22 @@ def test_set_meta_undo_redo(doc, stack):
     stack.undo()
     stack.undo()
     assert doc.name == "g" and doc.settings["size"] == [800, 600]
+    stack.redo()
+    stack.redo()
+    assert doc.name == "Bloom" and doc.settings["size"] == [640, 480]
+
+
+def test_undoing_a_setting_the_file_did_not_have_removes_it_and_says_so():
+    doc = Document("g", settings={})
+    stack = UndoStack(doc)
+    seen = []
+    doc.meta_changed.connect(seen.append)
+    stack.push(SetMeta.of(doc, "settings.glsl", "450"))
+    assert doc.settings == {"glsl": "450"}
+    stack.undo()
+    assert doc.settings == {}  # not {"glsl": None}
+    assert seen == ["settings.glsl", "settings.glsl"]
+    assert not stack.dirty
 
 
 def test_remove_selection_deletes_nodes_and_selected_links_in_one_step(doc, stack):
