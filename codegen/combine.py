@@ -234,14 +234,11 @@ def _scene_difference(sa, sb, lights_a, lights_b) -> str | None:
         return "their models"
     if len(sa.lights) != len(sb.lights):
         return f"{len(sa.lights)} and {len(sb.lights)} lights"
-    for ia, ib in zip(sa.lights, sb.lights):
-        if ia == ib:
-            continue
-        if lights_a is not None and lights_b is not None and ia in lights_a and ib in lights_b:
-            if _first_difference(lights_a[ia], lights_b[ib]) is None:
-                continue
+    for ia, ib in zip(sa.lights, sb.lights, strict=True):
+        same_definition = (lights_a is not None and lights_b is not None and ia in lights_a and ib in lights_b
+                           and _first_difference(lights_a[ia], lights_b[ib]) is None)
+        if ia != ib and not same_definition:
             return f"their lights '{ia}' and '{ib}'"
-        return f"their lights '{ia}' and '{ib}'"
     return None
 
 
@@ -536,25 +533,19 @@ def _merge_functions(fa: tuple[FunctionSpec, ...], fb: tuple[FunctionSpec, ...])
     for f in fa + fb:
         by_name.setdefault(f.name, []).append(f)
     out: list[FunctionSpec] = []
-    for name, funcs in by_name.items():
+    for funcs in by_name.values():
         if len(funcs) == 1:
             out.append(funcs[0])
             continue
-        winners: dict[str, FunctionSpec] = {}
+        # the winner of each stage (the first of equal priorities), then the stages each winner keeps
+        kept: dict[int, tuple[FunctionSpec, list[str]]] = {}
         for stage in ("vertex", "fragment"):
-            best = None
-            for f in funcs:
-                if stage in _stages(f.stage) and (best is None or f.priority > best.priority):
-                    best = f
-            if best is not None:
-                winners[stage] = best
-        seen: list[FunctionSpec] = []
-        for stage, f in winners.items():
-            if any(f is g for g in seen):
-                continue
-            seen.append(f)
-            both = [s for s, g in winners.items() if g is f]
-            new_stage = "both" if len(both) == 2 else both[0]
+            entrants = [f for f in funcs if stage in _stages(f.stage)]
+            if entrants:
+                best = max(entrants, key=lambda f: f.priority)
+                kept.setdefault(id(best), (best, []))[1].append(stage)
+        for f, stages in kept.values():
+            new_stage = "both" if len(stages) == 2 else stages[0]
             out.append(f if f.stage == new_stage else replace(f, stage=new_stage))
     return tuple(out)
 
@@ -701,7 +692,7 @@ def _label_of(labels: str | Mapping[str, str], p: Pass) -> str:
 
 
 def _merge_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
-                  labels_a, labels_b, drop: dict[str, TextureSpec], lights_a=None, lights_b=None):
+                  labels_a, labels_b, drop: dict[str, TextureSpec]):
     """The thesis's MergeRanges; returns (pass, source in a or None, source in b or None) triples."""
     result: list[tuple[Pass, Pass | None, Pass | None]] = []
     begin2, end2 = 0, len(seq_b)
@@ -711,7 +702,8 @@ def _merge_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None
         for k in range(begin2, end2):
             p2 = seq_b[k]
             lb = _label_of(labels_b, p2)
-            check = can_merge(p1, p2, la, lb, lights_a=lights_a, lights_b=lights_b)
+            # no light tables: combining has already given lights of equal definition one id
+            check = can_merge(p1, p2, la, lb)
             if not check.ok:
                 if log is not None:
                     log.append(MergeLogEntry(p1.name, la, p2.name, lb, False, check.condition, check.reason))
@@ -920,8 +912,8 @@ def _unify_ids(a: Effect, b: Effect):
 def _reid_pass(p: Pass, canon_camera, canon_scene, node_map: Mapping[str, str]) -> Pass:
     camera, scene = canon_camera(p.camera), canon_scene(p.scene)
     uniforms = p.uniforms
-    if node_map and any(u.source is not None and node_map.get(u.source.node, u.source.node) != u.source.node
-                        for u in uniforms):
+    # node_map holds only ids that change
+    if any(u.source is not None and u.source.node in node_map for u in uniforms):
         uniforms = tuple(u if u.source is None or u.source.node not in node_map else
                          replace(u, source=replace(u.source, node=node_map[u.source.node])) for u in uniforms)
     if camera is p.camera and scene is p.scene and uniforms is p.uniforms:
@@ -969,7 +961,7 @@ def _lifetimes(passes: Sequence[Pass], exclude) -> dict[str, tuple[int, int]]:
     for k, p in enumerate(passes):
         for name in _written(p):
             first_write.setdefault(name, k)
-            last_use[name] = max(last_use.get(name, k), k)
+            last_use[name] = k
         for i in p.inputs:
             last_use[i.texture.name] = k
     return {n: (first_write[n], max(last_use[n], first_write[n])) for n in first_write if n not in exclude}
@@ -1124,14 +1116,11 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     """
     if not effects:
         raise ValueError("combine_effects needs at least one effect")
-    log: list[MergeLogEntry] = []
-    acc = effects[0]
-    labels = {p.name: acc.name for p in acc.passes}
+    first = effects[0]
     if len(effects) == 1:
-        return (acc if name is None else replace(acc, name=name)), log
-    for k, e in enumerate(effects[1:], start=1):
-        acc, labels = _combine_two(acc, labels, e, log, name if k == len(effects) - 1 else None)
-    return acc, log
+        return (first if name is None else replace(first, name=name)), []
+    combined, _, log = combine_into(first, None, effects[1:], name)
+    return combined, log
 
 
 def combine_into(base: Effect, labels: Mapping[str, str] | None, more: Sequence[Effect],

@@ -173,8 +173,7 @@ class EffectLibrary:
     def clear_cache(self) -> None:
         """Drop every cached combination (the current one stays in use)."""
         for entry in self._cache.values():
-            if entry is not self._current:
-                self._drop(entry)
+            self._drop(entry)
         self._cache.clear()
 
     @property
@@ -327,8 +326,7 @@ class EffectLibrary:
         self._cache.move_to_end(key)
         while len(self._cache) > self.cache_size:
             _, old = self._cache.popitem(last=False)
-            if old is not self._current:
-                self._drop(old)
+            self._drop(old)
 
     def _kept(self, entry: _Entry) -> bool:
         return any(entry is e for e in self._cache.values()) or any(entry is e for e in self._singles.values())
@@ -337,6 +335,7 @@ class EffectLibrary:
         return self.build(effect) if self.build is not None else None
 
     def _drop(self, entry: _Entry) -> None:
+        """Release what was built for ``entry``, unless it is the combination in use."""
         if self.release is not None and entry.built is not None and entry is not self._current:
             self.release(entry.built)
             entry.built = None
