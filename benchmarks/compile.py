@@ -6,7 +6,13 @@ composed output of nested functions, uniforms and constants), and the
 thesis tutorial ``examples/shadow_mapping.json``. Goals: under 100 ms and
 under 5 ms. Headless: no OpenGL.
 
-Run with ``python -m benchmarks.compile``.
+The compile path caches what it reads from a piece of GLSL by the code
+itself (a function's signature, the words it uses, its layout), as an
+editor recompiling after each edit benefits from. So the big graph is also
+timed with new code in every run (each function renamed), where none of
+those caches can help: the first compile of a graph never seen before.
+
+Run with ``python -m benchmarks compile`` (or ``python -m benchmarks.compile``).
 """
 
 from __future__ import annotations
@@ -33,8 +39,12 @@ _F_TINT = "vec4 {name}(vec4 c, vec3 t) {{ return vec4(c.rgb * t, c.a); }}"
 _F_MIX = "vec4 {name}(vec4 a, vec4 b, float t) {{ return mix(a, b, t); }}"
 
 
-def big_graph(passes: int = 100) -> Document:
-    """A graph of exactly ``10 * passes`` nodes and ``passes`` live passes."""
+def big_graph(passes: int = 100, tag: str = "") -> Document:
+    """A graph of exactly ``10 * passes`` nodes and ``passes`` live passes.
+
+    ``tag`` starts the name of every 2D pass's functions (node ids stay), so
+    each tag gives GLSL code that no cache has seen.
+    """
     doc = Document("generated", "benchmark graph: one 3D pass, then a chain of 2D passes")
 
     def add(nid, typ, params=None):
@@ -66,10 +76,11 @@ def big_graph(passes: int = 100) -> Document:
         add(f"p{i}", "pass2d")
         add(f"o{i}", "output")
         add(f"t{i}", "texture", {"size": {"scale": 0.5}} if i % 10 == 0 else {})
-        add(f"sample{i}", "function", {"code": _F_SAMPLE.format(name=f"sample{i}"), "defaults": {"uv": "texcoord"}})
-        add(f"scale{i}", "function", {"code": _F_SCALE.format(name=f"scale{i}")})
-        add(f"tint{i}", "function", {"code": _F_TINT.format(name=f"tint{i}")})
-        add(f"mix{i}", "function", {"code": _F_MIX.format(name=f"mix{i}")})
+        add(f"sample{i}", "function", {"code": _F_SAMPLE.format(name=f"{tag}sample{i}"),
+                                       "defaults": {"uv": "texcoord"}})
+        add(f"scale{i}", "function", {"code": _F_SCALE.format(name=f"{tag}scale{i}")})
+        add(f"tint{i}", "function", {"code": _F_TINT.format(name=f"{tag}tint{i}")})
+        add(f"mix{i}", "function", {"code": _F_MIX.format(name=f"{tag}mix{i}")})
         add(f"k{i}", "uniform", {"type": "float", "value": 0.9, "ui_range": [0, 1]})
         add(f"tcol{i}", "uniform", {"type": "vec3", "value": [1.0, 0.95, 0.9]})
         add(f"w{i}", "constant", {"type": "float", "value": 0.5})
@@ -96,6 +107,17 @@ def _time(fn, repeat: int) -> tuple[float, float]:
     return statistics.median(runs), min(runs)
 
 
+def _time_fresh(repeat: int) -> tuple[float, float]:
+    """(median, best) ms of compiling the big graph with new GLSL code in each run."""
+    graphs = [big_graph(tag=f"run{k}_") for k in range(repeat)]
+    runs = []
+    for doc in graphs:
+        start = time.perf_counter()
+        compile_document(doc)
+        runs.append((time.perf_counter() - start) * 1000.0)
+    return statistics.median(runs), min(runs)
+
+
 def main() -> None:
     """Print the compile times of the generated graph and of the tutorial, with their goals."""
     big = big_graph()
@@ -105,20 +127,23 @@ def main() -> None:
     print(f"generated graph: {len(big.nodes)} nodes, {len(big.links)} links, {len(result.sources)} passes, "
           f"{lines} lines of GLSL")
     big_med, big_best = _time(lambda: compile_document(big), 15)
+    fresh_med, fresh_best = _time_fresh(15)
     tut_med, tut_best = _time(lambda: compile_document(tutorial), 200)
     print(f"compile 1000-node/100-pass graph: median {big_med:.1f} ms, best {big_best:.1f} ms (goal < 100 ms)")
+    print(f"  the same, new code each run:    median {fresh_med:.1f} ms, best {fresh_best:.1f} ms")
     print(f"compile shadow-mapping tutorial:  median {tut_med:.2f} ms, best {tut_best:.2f} ms (goal < 5 ms)")
     print(f"ratio big / tutorial (medians): {big_med / tut_med:.1f}")
     expanded = expand_macros(big)
     sched = schedule(expanded)
     effect = lower(expanded, sched)
+    found = validate_effect(effect)
     phases = [
         ("check", lambda: check_document(big)),
         ("expand", lambda: expand_macros(big)),
         ("schedule", lambda: schedule(expanded)),
         ("lower", lambda: lower(expanded, sched)),
         ("validate", lambda: validate_effect(effect)),
-        ("generate (validates again)", lambda: generate_effect(effect)),
+        ("generate", lambda: generate_effect(effect, diagnostics=found)),  # as the compiler calls it
     ]
     parts = ", ".join(f"{name} {_time(fn, 9)[0]:.1f}" for name, fn in phases)
     print(f"big graph by phase, median ms: {parts}")

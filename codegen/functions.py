@@ -22,12 +22,15 @@ from codegen.ir import FunctionSpec, Param
 
 _PARAM_QUALIFIERS = ("const", "in", "out", "inout")
 _PRECISIONS = ("lowp", "mediump", "highp")
+_NOT_PARAM_TYPES = frozenset(_PARAM_QUALIFIERS + _PRECISIONS + ("void",))
 # words that can start a statement or declaration but never a function's return type
 _NOT_TYPES = frozenset(
     "return else case default do if for while switch break continue discard uniform in out inout "
     "const layout struct attribute varying flat smooth centroid invariant precision buffer".split()
 )
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_WORDS = re.compile(r"[0-9][A-Za-z0-9_]*|\.[ \t\r\n]*[A-Za-z_][A-Za-z0-9_]*|([A-Za-z_][A-Za-z0-9_]*)")
+_NO_WORD = frozenset(("",))  # what findall gives for the matches that capture nothing
 _ARRAY = r"(?:\s*\[\s*[A-Za-z0-9_]*\s*\])?"
 _SIGNATURE = re.compile(
     r"\s*(?P<ret>(?:(?:lowp|mediump|highp|precise)\s+)*[A-Za-z_][A-Za-z0-9_]*" + _ARRAY + r")"
@@ -51,6 +54,8 @@ def strip_comments(code: str) -> str:
     >>> strip_comments("a; // b\\nc /* d */;")
     'a;     \\nc        ;'
     """
+    if "/" not in code:
+        return code  # no comment can start: the common case, asked for every snippet
     out = []
     i, n = 0, len(code)
     while i < n:
@@ -62,7 +67,7 @@ def strip_comments(code: str) -> str:
         elif code.startswith("/*", i):
             end = code.find("*/", i + 2)
             end = n if end < 0 else end + 2
-            out.append(re.sub(r"[^\n]", " ", code[i:end]))
+            out.append(_NOT_NEWLINE.sub(" ", code[i:end]))
             i = end
         else:
             nxt = min((j for j in (code.find("//", i), code.find("/*", i)) if j >= 0), default=n)
@@ -79,19 +84,10 @@ def identifiers(code: str) -> frozenset[str]:
     ``material``, not ``diffuse``), so a swizzle or field never looks like a
     use of a built-in of the same name.
     """
-    text = strip_comments(code)
-    found = set()
-    for m in _IDENT.finditer(text):
-        start = m.start()
-        j = start - 1
-        while j >= 0 and text[j] in " \t\r\n":
-            j -= 1
-        if j >= 0 and text[j] == ".":
-            continue
-        if start > 0 and text[start - 1].isdigit():
-            continue  # a literal suffix such as the 'u' of 1u or the 'e5' of 1e5
-        found.add(m.group())
-    return frozenset(found)
+    # One scan: numbers (with their suffixes: the 'u' of 1u, the 'e5' of 1e5) and
+    # members after a dot ('material.diffuse', 'v . x') match as wholes and are
+    # dropped; only the third alternative captures a word that is used.
+    return frozenset(_WORDS.findall(strip_comments(code))) - _NO_WORD
 
 
 def _error(message: str, node: str | None, line: int | None = None) -> CodegenError:
@@ -107,22 +103,32 @@ def _excerpt(text: str, offset: int) -> str:
     return line if len(line) <= 60 else line[:57] + "..."
 
 
+_BRACKETS = {("(", ")"): re.compile(r"[()]"), ("{", "}"): re.compile(r"[{}]")}
+
+
 def _match_close(text: str, start: int, open_ch: str, close_ch: str) -> int:
     """Index of the bracket closing the one at ``start``, or -1."""
     depth = 0
-    for i in range(start, len(text)):
-        ch = text[i]
-        if ch == open_ch:
+    # only the brackets themselves are visited, not every character of a function's body
+    for m in _BRACKETS[(open_ch, close_ch)].finditer(text, start):
+        if m.group() == open_ch:
             depth += 1
-        elif ch == close_ch:
+        else:
             depth -= 1
             if depth == 0:
-                return i
+                return m.start()
     return -1
 
 
+_SPACES = re.compile(r"\s+")
+_ARRAY_TAIL = re.compile(r"\[.*")
+_BEFORE_OPEN = re.compile(r"\s*\[\s*")
+_BEFORE_CLOSE = re.compile(r"\s*\]")
+_NOT_NEWLINE = re.compile(r"[^\n]")
+
+
 def _normalise_array(text: str) -> str:
-    return re.sub(r"\s+", "", text)
+    return _SPACES.sub("", text) if text else text
 
 
 def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
@@ -136,24 +142,26 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
             raise _error(
                 f"{where}: cannot read parameter {index} '{' '.join(chunk.split())}': "
                 f"expected '[const] [in|out|inout] TYPE NAME'", origin or None, line)
-        quals = m.group("quals").split()
-        if m.group("name") is None:
+        quals_text, type_name, tarr, name, narr = m.group("quals", "type", "tarr", "name", "narr")
+        if name is None:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no name; "
                 f"every parameter needs one", origin or None, line)
-        type_name = m.group("type")
-        if type_name in _PARAM_QUALIFIERS + _PRECISIONS or type_name == "void":
+        if type_name in _NOT_PARAM_TYPES:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no type", origin or None, line)
-        precision = [q for q in quals if q in _PRECISIONS]
-        qualifier = " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")
-        array = _normalise_array(m.group("tarr") or "") + _normalise_array(m.group("narr") or "")
-        full_type = " ".join(precision + [type_name + array])
-        params.append(Param(type=full_type, name=m.group("name"), qualifier=qualifier))
-    names = [p.name for p in params]
-    for name in names:
-        if names.count(name) > 1:
-            raise _error(f"{where}: two parameters are named '{name}'", origin or None, line)
+        full_type = type_name + (_normalise_array(tarr) if tarr else "") + (_normalise_array(narr) if narr else "")
+        qualifier = ""
+        if quals_text:
+            quals = quals_text.split()
+            full_type = " ".join([q for q in quals if q in _PRECISIONS] + [full_type])
+            qualifier = " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")
+        params.append(Param(full_type, name, qualifier))
+    if len(params) > 1:
+        names = [p.name for p in params]
+        for name in names:
+            if names.count(name) > 1:
+                raise _error(f"{where}: two parameters are named '{name}'", origin or None, line)
     return tuple(params)
 
 
@@ -196,6 +204,25 @@ def parse_function(code: str, origin: str = "", stage: str = "fragment", priorit
 
 @lru_cache(maxsize=4096)
 def _parse_cached(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
+    # The checks, the composition and the lowering each ask for the same code with
+    # other origins, stages and priorities: the code itself is read once.
+    found = _parse_code(code)
+    if found is None:
+        _parse(code, origin, stage, priority)  # raises, with the node named in the message
+    return FunctionSpec(name=found.name, code=code, return_type=found.return_type, params=found.params,
+                        stage=stage, priority=priority, origin=origin)
+
+
+@lru_cache(maxsize=4096)
+def _parse_code(code: str) -> FunctionSpec | None:
+    """The function ``code`` defines, or None when it is not one (:func:`_parse` says why)."""
+    try:
+        return _parse(code, "", "fragment", 0)
+    except CodegenError:
+        return None
+
+
+def _parse(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
     where = f"function of node '{origin}'" if origin else "function"
     node = origin or None
     text = strip_comments(code)
@@ -211,7 +238,7 @@ def _parse_cached(code: str, origin: str, stage: str, priority: int) -> Function
     if m is None:
         raise _error(
             f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found '{_excerpt(text, first)}'", node, _line_of(text, first))
-    base_type = re.sub(r"\[.*", "", m.group("ret").split()[-1])
+    base_type = _ARRAY_TAIL.sub("", m.group("ret").split()[-1])
     if base_type in _NOT_TYPES:
         raise _error(
             f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found the statement "
@@ -220,7 +247,7 @@ def _parse_cached(code: str, origin: str, stage: str, priority: int) -> Function
     where = f"function '{name}' of node '{origin}'" if origin else f"function '{name}'"
     sig_line = _line_of(text, m.start("name"))
     ret = " ".join(m.group("ret").split())
-    ret = re.sub(r"\s*\[\s*", "[", re.sub(r"\s*\]", "]", ret))
+    ret = _BEFORE_OPEN.sub("[", _BEFORE_CLOSE.sub("]", ret))
     open_paren = m.end() - 1
     close_paren = _match_close(text, open_paren, "(", ")")
     if close_paren < 0:

@@ -147,7 +147,10 @@ def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
     last = len(lines)
     while last > first and not lines[last - 1].strip():
         last -= 1
-    body = textwrap.dedent("\n".join(lines[first:last])).split("\n") if last > first else []
+    body = lines[first:last]
+    # A line starting at column 0 leaves no common margin to take off; only then is dedent needed.
+    if body and not any(line and line[0] not in " \t" for line in body):
+        body = textwrap.dedent("\n".join(body)).split("\n")
     return tuple((first + offset + 1, text.rstrip() if text.strip() else "") for offset, text in enumerate(body))
 
 

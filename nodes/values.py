@@ -42,6 +42,12 @@ def try_parse(code, origin: str = "") -> tuple[FunctionSpec | None, str | None]:
         return None, exc.message
 
 
+@lru_cache(maxsize=256)
+def _pins(name: str, type_name: str, multi: bool, doc: str = "") -> tuple[PinSpec, ...]:
+    # One pin of a value type; pins are asked for at every check and link, and are frozen, so shared.
+    return (PinSpec(name, type_name, multi=multi, doc=doc),)
+
+
 def _check_name(params: dict) -> list[str]:
     name = params.get("name")
     if name is not None and (not isinstance(name, str) or not IDENT.match(name)):
@@ -83,11 +89,11 @@ class Uniform(NodeType):
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return (PinSpec("value", cls._type(params), doc="from a camera or light value pin"),)
+        return _pins("value", cls._type(params), False, "from a camera or light value pin")
 
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
-        return (PinSpec("value", cls._type(params), multi=True),)
+        return _pins("value", cls._type(params), True)
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
@@ -120,7 +126,7 @@ class Constant(NodeType):
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
         t = cls.param_value(params, "type")
-        return (PinSpec("value", t if glsl_types.is_value_type(t) else "float", multi=True),)
+        return _pins("value", t if glsl_types.is_value_type(t) else "float", True)
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
@@ -151,7 +157,7 @@ class Varying(NodeType):
     @classmethod
     def outputs(cls, params: dict) -> tuple[PinSpec, ...]:
         t = cls.param_value(params, "type")
-        return (PinSpec("varying", t if glsl_types.is_value_type(t) else "vec4", multi=True),)
+        return _pins("varying", t if glsl_types.is_value_type(t) else "vec4", True)
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
