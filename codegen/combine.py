@@ -1110,9 +1110,14 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
 
     Example
     -------
-    >>> combined, log = combine_effects([shadow, lighting])       # doctest: +SKIP
+    >>> from codegen.ir import Effect, Pass
+    >>> shadow = Effect("shadow", (Pass("shadow_pass", semantics="pre"), Pass("surface")))
+    >>> lighting = Effect("lighting", (Pass("lit"),))
+    >>> combined, log = combine_effects([shadow, lighting])
     >>> print(format_log(log))
-    merged 'surface' (shadow) + 'surface' (lighting)
+    merged 'surface' (shadow) + 'lit' (lighting)
+    >>> [p.name for p in combined.passes]
+    ['shadow_pass', 'surface+lit']
     """
     if not effects:
         raise ValueError("combine_effects needs at least one effect")

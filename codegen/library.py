@@ -96,12 +96,14 @@ class EffectLibrary:
 
     Example
     -------
-    >>> lib = EffectLibrary(cache_size=5)                          # doctest: +SKIP
-    >>> lib.add("shadow", shadow); lib.add("light", lighting)
-    >>> lib.activate("light"); lib.activate("shadow")
-    True
-    >>> lib.current.name
-    'lighting+shadow'
+    >>> from codegen.ir import Effect, Pass
+    >>> lib = EffectLibrary(cache_size=5)
+    >>> lib.add("shadow", Effect("shadow", (Pass("shadow_pass", semantics="pre"), Pass("surface"))))
+    >>> lib.add("light", Effect("lighting", (Pass("lit"),)))
+    >>> lib.activate("light"), lib.activate("shadow")
+    (True, True)
+    >>> lib.current.name, [p.name for p in lib.current.passes], lib.last_action.cache
+    ('lighting+shadow', ['shadow_pass', 'lit+surface'], 'miss')
     """
 
     def __init__(self, cache_size: int = 5, build: Callable[[Effect], Any] | None = None,
