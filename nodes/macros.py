@@ -5,9 +5,12 @@ nodes and links that replace it, plus where its own pins lead inside. The
 graph layer (``nodegraph.expand``) performs the replacement on a copy of the
 document, so everything downstream sees primitives only.
 
-This module holds the mechanism and one macro, ``blur`` (a separable
-Gaussian blur: two 2D passes and an intermediate texture). No document, no
-OpenGL and no GUI here: expansions are plain dicts and ``"node.pin"`` strings.
+This module holds the mechanism, what every macro builds its expansion
+and checks its parameters with (:func:`add_pass`, :func:`spec_problems`,
+:func:`check_color_format`, :func:`check_size`), and one macro, ``blur``
+(a separable Gaussian blur: two 2D passes and an intermediate texture); the
+other effect nodes are in ``nodes.effects``. No document, no OpenGL and no
+GUI here: expansions are plain dicts and ``"node.pin"`` strings.
 """
 
 from __future__ import annotations
@@ -19,6 +22,11 @@ from codegen.ir import TEXTURE_FORMATS
 from nodes.glsl_types import CHANNEL_TYPES, float_literal
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 from nodes.textures import format_kind, parse_size
+
+#: The colour (not depth) texture formats, for a macro's ``format`` parameter.
+COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
+#: The swizzle that takes the channels of a texture with 1 to 4 channels from a ``vec4``.
+SWIZZLES = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}
 
 
 @dataclass
@@ -54,6 +62,87 @@ class MacroType(NodeType):
         raise NotImplementedError(f"macro type '{cls.type_name}' does not implement expand()")
 
 
+def add_pass(exp: Expansion, pass_id: str, code: str, target: str, target_params: dict,
+             semantics: str = "post", defaults: dict | None = None) -> str:
+    """Add a 2D pass that writes the value of one function into a new texture.
+
+    Adds nodes ``pass_id`` (pass2d), ``pass_id + "_fn"`` (function with
+    ``code``; its ``uv`` parameter defaults to ``texcoord`` unless
+    ``defaults`` says otherwise), ``pass_id + "_out"`` (output) and
+    ``target`` (texture with ``target_params``), linked pass -> output <-
+    function, output -> texture. Returns the function node's id, whose
+    parameter pins the caller links.
+    """
+    fn_id = f"{pass_id}_fn"
+    out_id = f"{pass_id}_out"
+    exp.nodes[pass_id] = {"type": "pass2d", "params": {"semantics": semantics}}
+    exp.nodes[fn_id] = {"type": "function", "params": {"code": code, "defaults": dict(defaults or {"uv": "texcoord"})}}
+    exp.nodes[out_id] = {"type": "output", "params": {}}
+    exp.nodes[target] = {"type": "texture", "params": dict(target_params)}
+    exp.links += [
+        (f"{pass_id}.outputs", f"{out_id}.pass"),
+        (f"{fn_id}.result", f"{out_id}.value"),
+        (f"{out_id}.target", f"{target}.write"),
+    ]
+    return fn_id
+
+
+def spec_problems(cls: type[NodeType], params: dict, names) -> list[str]:
+    """Problems with the parameters ``names`` of ``params``, judged by their :class:`ParamSpec`.
+
+    Numbers are checked for their kind and the spec's ``minimum`` and
+    ``maximum``, enums for their ``choices``, booleans for being booleans.
+    A macro's own ``check`` calls this, so that the limits written in its
+    parameter list are the ones it enforces when it expands.
+
+    Example
+    -------
+    >>> spec_problems(Blur, {"radius": 40, "sigma": -1.0}, ("radius", "sigma"))
+    ['radius must be a whole number from 1 to 32, got 40', 'sigma must be a number >= 0, got -1.0']
+    """
+    problems = []
+    for name in names:
+        spec, value = cls.param(name), params.get(name)
+        if spec.kind in ("int", "float"):
+            whole = spec.kind == "int"
+            number = (isinstance(value, int if whole else (int, float)) and not isinstance(value, bool)
+                      and math.isfinite(value))
+            if not (number and (spec.minimum is None or value >= spec.minimum)
+                    and (spec.maximum is None or value <= spec.maximum)):
+                problems.append(f"{name} must be {_expected_number(spec, whole)}, got {value!r}")
+        elif spec.kind == "enum" and value not in spec.choices:
+            problems.append(f"{name} must be one of {', '.join(map(str, spec.choices))}, got {value!r}")
+        elif spec.kind == "bool" and not isinstance(value, bool):
+            problems.append(f"{name} must be true or false, got {value!r}")
+    return problems
+
+
+def _expected_number(spec: ParamSpec, whole: bool) -> str:
+    what = "a whole number" if whole else "a number"
+    if spec.minimum is not None and spec.maximum is not None:
+        return f"{what} from {spec.minimum:g} to {spec.maximum:g}"
+    if spec.minimum is not None:
+        return f"{what} >= {spec.minimum:g}"
+    return what if spec.maximum is None else f"{what} <= {spec.maximum:g}"
+
+
+def check_color_format(params: dict, key: str = "format") -> list[str]:
+    """A problem message when ``params[key]`` is not a colour texture format."""
+    fmt = params.get(key)
+    if fmt not in COLOR_FORMATS:
+        return [f"{key} must be a colour format ({', '.join(COLOR_FORMATS)}), got {fmt!r}"]
+    return []
+
+
+def check_size(params: dict, key: str = "size") -> list[str]:
+    """A problem message when ``params[key]`` is not a texture size."""
+    try:
+        parse_size(params.get(key))
+    except ValueError as exc:
+        return [f"{key}: {exc}"]
+    return []
+
+
 def gaussian_weights(radius: int, sigma: float) -> list[float]:
     """Normalised weights of taps 0..radius of a 1D Gaussian (tap 0 is the centre).
 
@@ -78,7 +167,7 @@ def blur_function(name: str, radius: int, sigma: float, offset: str, channels: i
     no uniforms and no loop.
     """
     t = CHANNEL_TYPES[channels]
-    swz = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}[channels]
+    swz = SWIZZLES[channels]
     w = gaussian_weights(radius, sigma)
     lines = [
         f"{t} {name}(sampler2D src, vec2 uv)",
@@ -106,7 +195,7 @@ class Blur(MacroType):
         ParamSpec("radius", "int", 4, minimum=1, maximum=32, doc="taps on each side of the centre"),
         ParamSpec("sigma", "float", 0.0, minimum=0.0, doc="standard deviation in texels (0: radius / 2)"),
         ParamSpec("direction", "enum", "both", choices=("both", "horizontal", "vertical")),
-        ParamSpec("format", "enum", "rgba8", choices=tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")),
+        ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the blurred texture"),
         ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
     )
@@ -115,15 +204,9 @@ class Blur(MacroType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = []
-        r = params.get("radius")
-        if not (isinstance(r, int) and not isinstance(r, bool) and 1 <= r <= 32):
-            problems.append(f"radius must be a whole number from 1 to 32, got {r!r}")
-        s = params.get("sigma")
-        if not (isinstance(s, (int, float)) and not isinstance(s, bool) and s >= 0):
-            problems.append(f"sigma must be a number >= 0, got {s!r}")
+        problems = spec_problems(cls, params, ("radius", "sigma"))
         fmt = params.get("format")
-        if fmt not in TEXTURE_FORMATS or format_kind(fmt) != "color":
+        if fmt not in COLOR_FORMATS:
             problems.append(f"format must be a colour format, got {fmt!r}")
         try:
             parse_size(params.get("size"))
@@ -142,24 +225,11 @@ class Blur(MacroType):
         source_pins: list[str] = []
         previous: str | None = None  # texture the next step reads
         for i, step in enumerate(steps):
-            last = i == len(steps) - 1
-            pass_id = f"{node_id}_{step}"
-            fn_id = f"{pass_id}_fn"
-            out_id = f"{pass_id}_out"
-            tex_id = node_id if last else f"{node_id}_tmp"
+            tex_id = node_id if i == len(steps) - 1 else f"{node_id}_tmp"
             offset = "tex_offset_hor" if step == "h" else "tex_offset_vert"
-            exp.nodes[pass_id] = {"type": "pass2d", "params": {"semantics": p["semantics"]}}
-            exp.nodes[fn_id] = {"type": "function", "params": {
-                "code": blur_function(f"{node_id}_blur_{step}", radius, sigma, offset, channels),
-                "defaults": {"uv": "texcoord"},
-            }}
-            exp.nodes[out_id] = {"type": "output", "params": {}}
-            exp.nodes[tex_id] = {"type": "texture", "params": {"format": p["format"], "size": p["size"]}}
-            exp.links += [
-                (f"{pass_id}.outputs", f"{out_id}.pass"),
-                (f"{fn_id}.result", f"{out_id}.value"),
-                (f"{out_id}.target", f"{tex_id}.write"),
-            ]
+            fn_id = add_pass(exp, f"{node_id}_{step}",
+                             blur_function(f"{node_id}_blur_{step}", radius, sigma, offset, channels),
+                             tex_id, {"format": p["format"], "size": p["size"]}, p["semantics"])
             if previous is None:
                 source_pins.append(f"{fn_id}.src")
             else:

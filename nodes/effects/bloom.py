@@ -21,8 +21,8 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 from __future__ import annotations
 
 from codegen.ir import TEXTURE_FORMATS
-from nodes.effects.downsample import add_pass, box_body, check_size, downsample_function
-from nodes.macros import Blur, Expansion, MacroType
+from nodes.effects.downsample import box_body, downsample_function
+from nodes.macros import Blur, Expansion, MacroType, add_pass, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
 
@@ -103,15 +103,7 @@ class Bloom(MacroType):
         if params.get("format") not in RGBA_FORMATS:
             problems.append(f"format must be a four-channel colour format ({', '.join(RGBA_FORMATS)}), "
                             f"got {params.get('format')!r}")
-        for key in ("threshold", "knee", "strength", "sigma"):
-            v = params.get(key)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0):
-                problems.append(f"{key} must be a number >= 0, got {v!r}")
-        for key, hi in (("levels", 6), ("radius", 32)):
-            v = params.get(key)
-            if not (isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= hi):
-                problems.append(f"{key} must be a whole number from 1 to {hi}, got {v!r}")
-        return problems
+        return problems + spec_problems(cls, params, ("threshold", "knee", "strength", "sigma", "levels", "radius"))
 
     @classmethod
     def expand(cls, node_id: str, params: dict) -> Expansion:

@@ -27,9 +27,8 @@ from __future__ import annotations
 
 import math
 
-from nodes.effects.downsample import COLOR_FORMATS, add_pass, check_color_format, check_size
 from nodes.glsl_types import float_literal
-from nodes.macros import Expansion, MacroType
+from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
 DEPTH_KINDS = ("depth", "linear")
@@ -183,29 +182,17 @@ class Dof(MacroType):
     @classmethod
     def check(cls, params: dict) -> list[str]:
         problems = check_color_format(params) + check_size(params)
-
-        def number(key):
-            v = params.get(key)
-            return v if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else None
-
-        for key in ("focus_distance", "focus_range", "aperture", "near", "far"):
-            v = number(key)
-            if v is None or v < 0:
-                problems.append(f"{key} must be a number >= 0, got {params.get(key)!r}")
-        mr = number("max_radius")
-        if mr is None or not 0.0005 <= mr <= 0.1:
+        problems += spec_problems(cls, params, ("focus_distance", "focus_range", "aperture", "near", "far"))
+        if spec_problems(cls, params, ("max_radius",)):
+            # the spec's limits, in words that say what the radius is a fraction of
             problems.append(f"max_radius must be a fraction of the image height from 0.0005 to 0.1, "
                             f"got {params.get('max_radius')!r}")
-        s = params.get("samples")
-        if not (isinstance(s, int) and not isinstance(s, bool) and 1 <= s <= 256):
-            problems.append(f"samples must be a whole number from 1 to 256, got {s!r}")
-        if params.get("depth_kind") not in DEPTH_KINDS:
-            problems.append(f"depth_kind must be one of {', '.join(DEPTH_KINDS)}, got {params.get('depth_kind')!r}")
-        elif params["depth_kind"] == "depth":
-            near, far = number("near"), number("far")
-            if near is not None and far is not None and not 0 < near < far:
-                problems.append(f"near and far must satisfy 0 < near < far (the camera's planes), "
-                                f"got near {near} and far {far}")
+        problems += spec_problems(cls, params, ("samples", "depth_kind"))
+        near, far = params.get("near"), params.get("far")
+        if (params.get("depth_kind") == "depth" and not spec_problems(cls, params, ("near", "far"))
+                and not 0 < near < far):
+            problems.append(f"near and far must satisfy 0 < near < far (the camera's planes), "
+                            f"got near {near} and far {far}")
         return problems
 
     @classmethod

@@ -13,14 +13,20 @@ from __future__ import annotations
 
 from codegen.ir import TEXTURE_FORMATS
 from nodes.glsl_types import CHANNEL_TYPES
-from nodes.macros import Expansion, MacroType
+from nodes.macros import (
+    COLOR_FORMATS,
+    SWIZZLES,
+    Expansion,
+    MacroType,
+    add_pass,
+    check_color_format,
+    check_size,
+    spec_problems,
+)
 from nodes.registry import ParamSpec, PinSpec, register
-from nodes.textures import format_kind, parse_size
 
-COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
 FILTERS = ("box", "bilinear")
 MASKS = ("none", "alpha")
-SWIZZLES = {1: ".r", 2: ".rg", 3: ".rgb", 4: ""}
 
 
 def box_body(src: str, uv: str, result: str = "sum", mask: str = "none") -> list[str]:
@@ -92,46 +98,6 @@ def downsample_function(name: str, channels: int = 4, filter: str = "box", mask:
     return "\n".join(lines)
 
 
-def check_color_format(params: dict, key: str = "format") -> list[str]:
-    """A problem message when ``params[key]`` is not a colour texture format."""
-    fmt = params.get(key)
-    if fmt not in COLOR_FORMATS:
-        return [f"{key} must be a colour format ({', '.join(COLOR_FORMATS)}), got {fmt!r}"]
-    return []
-
-
-def check_size(params: dict, key: str = "size") -> list[str]:
-    """A problem message when ``params[key]`` is not a texture size."""
-    try:
-        parse_size(params.get(key))
-    except ValueError as exc:
-        return [f"{key}: {exc}"]
-    return []
-
-
-def add_pass(exp: Expansion, pass_id: str, code: str, target: str, target_params: dict,
-             semantics: str = "post", defaults: dict | None = None, output_value: bool = True) -> str:
-    """Add a 2D pass that writes the value of one function into a new texture.
-
-    Adds nodes ``pass_id`` (pass2d), ``pass_id + "_fn"`` (function with
-    ``code``), ``pass_id + "_out"`` (output) and ``target`` (texture with
-    ``target_params``), linked pass -> output <- function, output -> texture.
-    Returns the function node's id, whose parameter pins the caller links.
-    """
-    fn_id = f"{pass_id}_fn"
-    out_id = f"{pass_id}_out"
-    exp.nodes[pass_id] = {"type": "pass2d", "params": {"semantics": semantics}}
-    exp.nodes[fn_id] = {"type": "function", "params": {"code": code, "defaults": dict(defaults or {"uv": "texcoord"})}}
-    exp.nodes[out_id] = {"type": "output", "params": {}}
-    exp.nodes[target] = {"type": "texture", "params": dict(target_params)}
-    exp.links += [
-        (f"{pass_id}.outputs", f"{out_id}.pass"),
-        (f"{fn_id}.result", f"{out_id}.value"),
-        (f"{out_id}.target", f"{target}.write"),
-    ]
-    return fn_id
-
-
 @register
 class Downsample(MacroType):
     """A smaller, box-filtered copy of a texture (one 2D pass)."""
@@ -153,12 +119,7 @@ class Downsample(MacroType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = check_color_format(params) + check_size(params)
-        if params.get("filter") not in FILTERS:
-            problems.append(f"filter must be one of {', '.join(FILTERS)}, got {params.get('filter')!r}")
-        if params.get("mask") not in MASKS:
-            problems.append(f"mask must be one of {', '.join(MASKS)}, got {params.get('mask')!r}")
-        return problems
+        return check_color_format(params) + check_size(params) + spec_problems(cls, params, ("filter", "mask"))
 
     @classmethod
     def expand(cls, node_id: str, params: dict) -> Expansion:

@@ -18,9 +18,8 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
-from nodes.effects.downsample import COLOR_FORMATS, add_pass, check_color_format, check_size
 from nodes.glsl_types import float_literal
-from nodes.macros import Expansion, MacroType
+from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
 # Search distance multipliers along the edge: one-texel steps first, then
@@ -206,15 +205,8 @@ class Fxaa(MacroType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = check_color_format(params) + check_size(params)
-        for key in ("edge_threshold", "edge_threshold_min", "subpix"):
-            v = params.get(key)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= v <= 1.0):
-                problems.append(f"{key} must be a number from 0 to 1, got {v!r}")
-        s = params.get("search")
-        if not (isinstance(s, int) and not isinstance(s, bool) and 1 <= s <= len(SEARCH_STEPS)):
-            problems.append(f"search must be a whole number from 1 to {len(SEARCH_STEPS)}, got {s!r}")
-        return problems
+        return check_color_format(params) + check_size(params) + spec_problems(
+            cls, params, ("edge_threshold", "edge_threshold_min", "subpix", "search"))
 
     @classmethod
     def expand(cls, node_id: str, params: dict) -> Expansion:

@@ -31,8 +31,7 @@ from __future__ import annotations
 import math
 import random
 
-from nodes.effects.downsample import COLOR_FORMATS, add_pass, check_color_format, check_size
-from nodes.macros import Expansion, MacroType
+from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
 # 4x4 Bayer matrix: neighbouring pixels get very different kernel rotations
@@ -162,21 +161,11 @@ class SSAO(MacroType):
     @classmethod
     def check(cls, params: dict) -> list[str]:
         problems = check_color_format(params) + check_size(params)
-        s = params.get("samples")
-        if not (isinstance(s, int) and not isinstance(s, bool) and 4 <= s <= 64):
-            problems.append(f"samples must be a whole number from 4 to 64, got {s!r}")
-        for key in ("radius", "bias", "power"):
-            v = params.get(key)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0):
-                problems.append(f"{key} must be a number >= 0, got {v!r}")
+        problems += spec_problems(cls, params, ("samples", "radius", "bias", "power"))
+        # a radius of 0 fits the spec's minimum but samples nothing around the point
         if isinstance(params.get("radius"), (int, float)) and params.get("radius") == 0:
             problems.append("radius must be greater than 0")
-        seed = params.get("seed")
-        if not (isinstance(seed, int) and not isinstance(seed, bool)):
-            problems.append(f"seed must be a whole number, got {seed!r}")
-        if not isinstance(params.get("blur"), bool):
-            problems.append(f"blur must be true or false, got {params.get('blur')!r}")
-        return problems
+        return problems + spec_problems(cls, params, ("seed", "blur"))
 
     @classmethod
     def expand(cls, node_id: str, params: dict) -> Expansion:

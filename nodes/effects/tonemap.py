@@ -10,8 +10,7 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
-from nodes.effects.downsample import COLOR_FORMATS, add_pass, check_color_format, check_size
-from nodes.macros import Expansion, MacroType
+from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
 # operator -> GLSL statements mapping ``vec3 c`` (exposed HDR) to ``vec3 c`` in [0, 1]
@@ -84,14 +83,8 @@ class Tonemap(MacroType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = check_color_format(params) + check_size(params)
-        if params.get("operator") not in CURVES:
-            problems.append(f"operator must be one of {', '.join(CURVES)}, got {params.get('operator')!r}")
-        for key, low in (("exposure", 0.0), ("gamma", 0.1)):
-            v = params.get(key)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and v >= low):
-                problems.append(f"{key} must be a number >= {low}, got {v!r}")
-        return problems
+        return check_color_format(params) + check_size(params) + spec_problems(
+            cls, params, ("operator", "exposure", "gamma"))
 
     @classmethod
     def expand(cls, node_id: str, params: dict) -> Expansion:
