@@ -16,10 +16,15 @@ from codegen.errors import GraphFormatError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
 from nodes.effects.bloom import Bloom, bright_function, combine_function
+from nodes.effects.dof import Dof
 from nodes.effects.downsample import Downsample, downsample_function
+from nodes.effects.fxaa import Fxaa
 from nodes.effects.ssao import BAYER4, MIN_ELEVATION, SSAO, box4_function, hemisphere_kernel
 from nodes.effects.tonemap import CURVES, Tonemap, tonemap_function
+from nodes.macros import Blur
 from nodes.registry import all_types
+
+from fullscreen import run_fullscreen
 
 MACROS = {"downsample": Downsample, "tonemap": Tonemap, "bloom": Bloom, "ssao": SSAO}
 
@@ -114,6 +119,17 @@ def test_check_names_the_bad_parameter_and_what_was_expected(cls, params, fragme
     assert any(fragment in p for p in problems), problems
 
 
+@pytest.mark.parametrize("cls", [Blur, Tonemap, Bloom, SSAO, Fxaa, Dof], ids=lambda c: c.type_name)
+def test_every_numeric_limit_in_a_macros_parameter_list_is_enforced_by_its_check(cls):
+    limited = [(spec, bound, step) for spec in cls.params if spec.kind in ("int", "float")
+               for bound, step in ((spec.minimum, -1), (spec.maximum, 1)) if bound is not None]
+    assert limited
+    for spec, bound, step in limited:
+        value = int(bound) + step if spec.kind == "int" else bound + step
+        problems = cls.check(cls.resolved_params({spec.name: value}))
+        assert [p for p in problems if p.startswith(f"{spec.name} must be")], (spec.name, value, problems)
+
+
 def test_defaults_pass_their_own_checks():
     for cls in MACROS.values():
         assert cls.check(cls.resolved_params({})) == [], cls.type_name
@@ -182,51 +198,6 @@ def test_bayer_tile_uses_each_of_the_16_rotations_once():
 
 # ---------------------------------------------------------------- the GLSL on tiny images
 
-VERTEX = """#version 330 core
-out vec2 vs_texcoord;
-void main()
-{
-    vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
-    vs_texcoord = p * 0.5 + 0.5;
-    gl_Position = vec4(p, 0.0, 1.0);
-}"""
-
-
-def _run(ctx, code: str, call: str, textures: dict, size: tuple[int, int], uniforms: str = "",
-         values: dict | None = None) -> np.ndarray:
-    """Draw ``result = vec4(CALL)`` over a float target of ``size``; return its pixels (rows bottom-up).
-
-    The 2D built-ins ``tex_offset_hor`` and ``tex_offset_vert`` are set for
-    ``size``, as the renderer sets them for a pass's viewport.
-    """
-    samplers = "".join(f"uniform sampler2D {name};\n" for name in textures)
-    fragment = (f"#version 330 core\nin vec2 vs_texcoord;\nuniform vec2 tex_offset_hor;\nuniform vec2 tex_offset_vert;\n"
-                f"{uniforms}\n{samplers}out vec4 result;\n{code}\n"
-                f"void main()\n{{\n    vec2 texcoord = vs_texcoord;\n    result = vec4({call});\n}}\n")
-    prog = ctx.program(vertex_shader=VERTEX, fragment_shader=fragment)
-    target = ctx.texture(size, 4, dtype="f4")
-    fbo = ctx.framebuffer([target])
-    vao = ctx.vertex_array(prog, [])
-    try:
-        fbo.use()
-        ctx.viewport = (0, 0, *size)
-        for name, value in {"tex_offset_hor": (1.0 / size[0], 0.0), "tex_offset_vert": (0.0, 1.0 / size[1]),
-                            **(values or {})}.items():
-            if name in prog:
-                prog[name].value = value
-        for unit, (name, tex) in enumerate(textures.items()):
-            tex.use(unit)
-            prog[name].value = unit
-        vao.render(vertices=3)
-        return np.frombuffer(target.read(), np.float32).reshape(size[1], size[0], 4).copy()
-    finally:
-        # moderngl rebinds the last framebuffer it bound when it makes the next one:
-        # leave framebuffer 0 bound, not the one released here
-        ctx.detect_framebuffer(0).use()
-        for obj in (vao, fbo, target, prog):
-            obj.release()
-
-
 def _texture(ctx, pixels: np.ndarray):
     """A float RGBA texture from ``(h, w, 4)`` pixels (row 0 at the bottom), bilinear, clamped."""
     h, w = pixels.shape[:2]
@@ -247,7 +218,7 @@ def test_box_downsample_is_the_exact_mean_of_each_block_of_texels(ctx, factor):
     src = rng.random((32, 32, 4)).astype(np.float32)
     tex = _texture(ctx, src)
     try:
-        out = _run(ctx, downsample_function("reduce", 4), "reduce(src, texcoord)", {"src": tex},
+        out = run_fullscreen(ctx, downsample_function("reduce", 4), "reduce(src, texcoord)", {"src": tex},
                    (32 // factor, 32 // factor))
     finally:
         tex.release()
@@ -261,7 +232,7 @@ def test_alpha_masked_downsample_averages_colour_times_mask(ctx):
     src[0, 0, 3] = src[0, 1, 3] = 1.0            # two of the four texels of block (0, 0) glow
     tex = _texture(ctx, src)
     try:
-        out = _run(ctx, downsample_function("reduce", 4, mask="alpha"), "reduce(src, texcoord)", {"src": tex}, (2, 2))
+        out = run_fullscreen(ctx, downsample_function("reduce", 4, mask="alpha"), "reduce(src, texcoord)", {"src": tex}, (2, 2))
     finally:
         tex.release()
     np.testing.assert_allclose(out[0, 0], [0.5, 0.5, 0.5, 1.0], atol=2e-3)
@@ -290,7 +261,7 @@ def test_tone_curves_match_their_formulas_and_stay_in_range(ctx, op):
     tex = _texture(ctx, src)
     tex.filter = (ctx.NEAREST, ctx.NEAREST)
     try:
-        out = _run(ctx, tonemap_function("tm", op, "exposure", "gamma"), "tm(src, texcoord)", {"src": tex},
+        out = run_fullscreen(ctx, tonemap_function("tm", op, "exposure", "gamma"), "tm(src, texcoord)", {"src": tex},
                    (len(hdr), 1), uniforms="uniform float exposure;\nuniform float gamma;",
                    values={"exposure": 2.0, "gamma": 2.2})
     finally:
@@ -311,7 +282,7 @@ def test_bloom_threshold_drops_dim_light_and_keeps_the_excess_of_bright_light(ct
     tex = _texture(ctx, src)
     tex.filter = (ctx.NEAREST, ctx.NEAREST)
     try:
-        out = _run(ctx, bright_function("bright", "1.0", "0.5"), "bright(src, texcoord)", {"src": tex},
+        out = run_fullscreen(ctx, bright_function("bright", "1.0", "0.5"), "bright(src, texcoord)", {"src": tex},
                    (len(levels), 1))[0, :, 0]
     finally:
         tex.release()
@@ -326,7 +297,7 @@ def test_bloom_combine_adds_the_mean_of_the_levels_times_strength(ctx):
     base = _texture(ctx, np.full((2, 2, 4), 0.25, np.float32))
     lv = [_texture(ctx, np.full((1, 1, 4), v, np.float32)) for v in (1.0, 2.0, 3.0)]
     try:
-        out = _run(ctx, combine_function("add", 3, "0.5"), "add(src, l0, l1, l2, texcoord)",
+        out = run_fullscreen(ctx, combine_function("add", 3, "0.5"), "add(src, l0, l1, l2, texcoord)",
                    {"src": base, "l0": lv[0], "l1": lv[1], "l2": lv[2]}, (2, 2))
     finally:
         for t in (base, *lv):
@@ -344,7 +315,7 @@ def test_ssao_box_blur_cancels_the_4x4_rotation_tile_exactly(ctx):
     src[..., 0] = noise
     tex = _texture(ctx, src)
     try:
-        out = _run(ctx, box4_function("box4"), "box4(src, texcoord)", {"src": tex}, (16, 16))[..., 0]
+        out = run_fullscreen(ctx, box4_function("box4"), "box4(src, texcoord)", {"src": tex}, (16, 16))[..., 0]
     finally:
         tex.release()
     inner = out[2:-2, 2:-2]                                     # clamped borders repeat edge texels

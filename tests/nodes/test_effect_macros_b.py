@@ -20,6 +20,8 @@ from nodes.effects.dof import Dof, coc_function, gather_function
 from nodes.effects.fxaa import Fxaa, fxaa_function
 from nodes.registry import all_types, get_type
 
+from fullscreen import run_fullscreen
+
 
 # ---------------------------------------------------------------- expansion
 
@@ -110,41 +112,6 @@ def test_dof_without_depth_is_refused_naming_the_node_and_pin():
 
 # ---------------------------------------------------------------- the GLSL on tiny images
 
-VERTEX = """#version 330 core
-out vec2 vs_texcoord;
-void main()
-{
-    vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
-    vs_texcoord = p * 0.5 + 0.5;
-    gl_Position = vec4(p, 0.0, 1.0);
-}"""
-
-
-def _run(ctx, code: str, call: str, textures: dict, size: tuple[int, int], out_type: str = "vec4") -> np.ndarray:
-    """Draw ``out = CALL;`` over a float target of ``size``; return its pixels (rows bottom-up)."""
-    samplers = "".join(f"uniform sampler2D {name};\n" for name in textures)
-    fragment = (f"#version 330 core\nin vec2 vs_texcoord;\n{samplers}out vec4 result;\n{code}\n"
-                f"void main()\n{{\n    vec2 texcoord = vs_texcoord;\n    result = vec4({call});\n}}\n")
-    prog = ctx.program(vertex_shader=VERTEX, fragment_shader=fragment)
-    target = ctx.texture(size, 4, dtype="f4")
-    fbo = ctx.framebuffer([target])
-    vao = ctx.vertex_array(prog, [])
-    try:
-        fbo.use()
-        ctx.viewport = (0, 0, *size)
-        for unit, (name, tex) in enumerate(textures.items()):
-            tex.use(unit)
-            prog[name].value = unit
-        vao.render(vertices=3)
-        return np.frombuffer(target.read(), np.float32).reshape(size[1], size[0], 4).copy()
-    finally:
-        # bind the default framebuffer before releasing ours: moderngl re-binds the
-        # current framebuffer when it makes the next one, and a deleted name is an error
-        ctx.detect_framebuffer(0).use()
-        for obj in (vao, fbo, target, prog):
-            obj.release()
-
-
 def _shape_mask(w: int, h: int, ss: int) -> np.ndarray:
     """A tilted square on black, sampled ``ss`` x ``ss`` times per pixel (ss=1: hard aliased edges)."""
     ys, xs = np.mgrid[0:h * ss, 0:w * ss]
@@ -163,7 +130,7 @@ def test_fxaa_brings_a_hard_edge_closer_to_the_supersampled_truth(ctx):
     rgba = np.repeat(aliased[..., None], 4, axis=2).astype("f4")
     src = ctx.texture((w, h), 4, rgba.tobytes(), dtype="f4")
     try:
-        out = _run(ctx, fxaa_function("aa"), "aa(image, texcoord)", {"image": src}, (w, h))[..., 0]
+        out = run_fullscreen(ctx, fxaa_function("aa"), "aa(image, texcoord)", {"image": src}, (w, h))[..., 0]
     finally:
         src.release()
     err_before = np.abs(aliased - truth).mean()
@@ -199,7 +166,7 @@ def test_coc_is_zero_in_the_focus_band_and_grows_with_defocus(ctx):
     code = coc_function("coc", focus_distance=5.0, focus_range=0.5, aperture=0.08, max_radius=0.12,
                         near=near, far=far)
     try:
-        out = _run(ctx, code, "coc(depth, texcoord)", {"depth": tex}, (len(depth), 1))[0, :, 0]
+        out = run_fullscreen(ctx, code, "coc(depth, texcoord)", {"depth": tex}, (len(depth), 1))[0, :, 0]
     finally:
         tex.release()
     expected = np.minimum(0.08 * np.maximum(np.abs(distances - 5.0) - 0.5, 0.0) / distances / 0.12, 1.0)
@@ -215,7 +182,7 @@ def _gather(ctx, image: np.ndarray, coc: np.ndarray) -> np.ndarray:
     coc_tex.filter = (ctx.NEAREST, ctx.NEAREST)  # the image keeps linear filtering, as in a graph
     try:
         # max_radius: 12 pixels of this image's height
-        return _run(ctx, gather_function("g", 12.0 / h, 64), "g(image, coc, texcoord)",
+        return run_fullscreen(ctx, gather_function("g", 12.0 / h, 64), "g(image, coc, texcoord)",
                     {"image": img_tex, "coc": coc_tex}, (w, h))[..., 0]
     finally:
         img_tex.release()
