@@ -15,9 +15,10 @@ measured frames. The table gives, per pass, the median at 800x600 and at
   the cost the frame really pays for the pass, and what the renderer
   reports as GPU ms there.
 
-Run with ``python -m benchmarks effects`` (optionally followed by example
-names) or ``python -m benchmarks.effects [NAME ...]``. The figures are in
-docs/performance.md, section "Effects".
+Run with ``python -m benchmarks effects`` (every example) or
+``python -m benchmarks.effects [NAME ...]`` (only the examples named: the
+benchmark runner takes benchmark names, not example names). The figures are
+in docs/performance.md, section "Effects".
 """
 
 from __future__ import annotations
