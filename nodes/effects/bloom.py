@@ -20,6 +20,8 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from codegen.ir import TEXTURE_FORMATS
 from nodes.effects.downsample import box_body, downsample_function
 from nodes.macros import Blur, Expansion, MacroType, add_pass, check_size, spec_problems
@@ -88,8 +90,9 @@ class Bloom(MacroType):
         ParamSpec("knee", "float", 0.5, minimum=0.0, doc="half width of the soft ramp around the threshold"),
         ParamSpec("strength", "float", 0.8, minimum=0.0, doc="how much of the blurred light is added back"),
         ParamSpec("levels", "int", 3, minimum=1, maximum=6, doc="reductions of the chain (1/2, 1/4, 1/8 ...)"),
-        ParamSpec("radius", "int", 4, minimum=1, maximum=32, doc="blur taps each side, per level"),
-        ParamSpec("sigma", "float", 0.0, minimum=0.0, doc="blur standard deviation in texels (0: radius / 2)"),
+        # handed to the blur macro for every level: its limits are the blur's own
+        replace(Blur.param("radius"), doc="blur taps each side, per level"),
+        replace(Blur.param("sigma"), doc="blur standard deviation in texels (0: radius / 2)"),
         ParamSpec("format", "enum", "rgba16f", choices=RGBA_FORMATS, doc="format of the chain and the result"),
         ParamSpec("size", "size", "viewport", doc="size of the result"),
         ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
