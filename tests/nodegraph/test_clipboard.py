@@ -90,6 +90,7 @@ def test_duplicate_places_copies_beside_the_originals(doc):
     stack = UndoStack(doc)
     cmd, ids = clipboard.duplicate_command(doc, ["shade"], offset=(30, 30))
     stack.push(cmd)
+    assert ids == {"shade": "shade_2"}
     assert cmd.label == "duplicate 'shade_2'"
     assert doc.nodes["shade_2"].pos == (230.0, 80.0)
     # a link from outside the selection is not copied
