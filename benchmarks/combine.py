@@ -182,6 +182,7 @@ class GLBuild:
         return self.lr.build(effect, sources)
 
     def release(self, built) -> None:
+        """The library's release hook: drop the programs built for a combination."""
         self.lr.release_built(built)
 
     def switch(self, built) -> tuple[float, float]:
@@ -195,6 +196,7 @@ class GLBuild:
         return t1 - t0, time.perf_counter() - t1
 
     def close(self) -> None:
+        """Release the renderer and everything it built."""
         self.lr.release()
 
 
@@ -275,6 +277,7 @@ def best_rows(runs: list[list[dict]]) -> list[dict]:
 
 
 def fmt_time(s: float) -> str:
+    """Seconds in the unit that suits them (``"-"`` for none at all)."""
     if s == 0:
         return "-"
     if s < 1e-6:
@@ -285,6 +288,7 @@ def fmt_time(s: float) -> str:
 
 
 def print_table(title: str, rows: list[dict], thesis: list[tuple], gl: bool) -> None:
+    """Print the rows of one run beside the thesis's rows of the same table."""
     print(title)
     print(f"{'id':>2} {'action':<10} {'cache':<7} {'time':>9} {'merge':>9} {'GLSL':>9} {'GL':>9} {'draw':>9} "
           f"{'SE':>2} {'SP':>2} {'AE':>2} {'AP':>2}   | thesis: {'cache':<7} {'time':>9} SE SP AE AP")
@@ -408,6 +412,7 @@ def _gl_context():
 
 
 def print_frames(title: str, pairs: list[tuple[str, dict]]) -> None:
+    """Print GPU and wall time per frame, merged against one after another, for each case."""
     print(title)
     print(f"{'effects':<34} {'merged':>22} {'one after another':>22} {'GPU ratio':>10}")
     for label, t in pairs:

@@ -95,6 +95,7 @@ def table(results: dict[str, dict[tuple[int, int], list[Row]]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Measure the examples named in ``argv`` (all of them by default) and print the table."""
     from renderer.context import create_headless, release
 
     names = list(argv) if argv else list(EXAMPLES)
