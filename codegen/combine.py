@@ -1130,7 +1130,7 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
 
 def combine_into(base: Effect, labels: Mapping[str, str] | None, more: Sequence[Effect],
                  name: str | None = None) -> tuple[Effect, dict[str, str], list[MergeLogEntry]]:
-    """Combine ``more`` into an existing combination ``base`` (used by the effect library).
+    """Combine ``more`` into an existing combination ``base`` (the effect library's step 5).
 
     Parameters
     ----------

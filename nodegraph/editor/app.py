@@ -146,6 +146,13 @@ class Editor:
         Size of the preview image.
     offer_recovery : bool
         Ask to restore a recovery copy left by a crashed editor.
+    autosave_every : float
+        Seconds between recovery copies while there are unsaved changes.
+    build_delay : float
+        Seconds of quiet after an edit before the graph is rebuilt.
+    worker : PreviewWorker, optional
+        The compile-and-render worker to use (default: a new one with
+        ``preview`` and ``preview_size``).
     """
 
     def __init__(self, path=None, *, config: Path | None = None, preview: bool = True,
