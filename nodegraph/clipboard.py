@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 
 from codegen.errors import GraphFormatError
 from nodegraph.commands import AddLink, AddNode, Macro
@@ -88,7 +89,7 @@ def validate(data) -> None:
         if not isinstance(n.get("params", {}), dict):
             raise GraphFormatError(f"clipboard node '{nid}' has \"params\" that is not an object", node=nid)
         pos = n.get("pos", [0, 0])
-        if not (isinstance(pos, (list, tuple)) and len(pos) == 2 and all(isinstance(v, (int, float)) for v in pos)):
+        if not (isinstance(pos, (list, tuple)) and len(pos) == 2 and all(_is_coordinate(v) for v in pos)):
             raise GraphFormatError(f"clipboard node '{nid}' has \"pos\" {pos!r}, expected [x, y]", node=nid)
     links = data.get("links", [])
     if not isinstance(links, list):
@@ -100,6 +101,11 @@ def validate(data) -> None:
         for end in (link.src, link.dst):
             if end not in nodes:
                 raise GraphFormatError(f"clipboard link {link} names node '{end}', which is not in the clipboard", node=end)
+
+
+def _is_coordinate(v) -> bool:
+    # JSON text may hold 1e999 (infinity), which no canvas can place
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tuple[Macro, dict[str, str]]:

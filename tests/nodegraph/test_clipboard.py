@@ -102,6 +102,8 @@ def test_duplicate_places_copies_beside_the_originals(doc):
     ('{"nodes": {}}', "expected an object with \"passgraph_clipboard\": 1"),
     ('{"passgraph_clipboard": 1, "nodes": {"1x": {"type": "uniform"}}}', "'1x' is not a valid identifier"),
     ('{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "pos": [1]}}}', "expected \\[x, y\\]"),
+    ('{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "pos": [0, 1e999]}}}', "\\[0, inf\\], expected \\[x, y\\]"),
+    ('{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "pos": [true, 0]}}}', "True, 0\\], expected"),
     ('{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform"}}, "links": [{"from": "a.value", "to": "b.x"}]}',
      "names node 'b', which is not in the clipboard"),
 ])
