@@ -897,8 +897,11 @@ class Editor:
         if self._redraw_canvas:
             self._redraw_canvas = False
             errors = self.canvas.errors
-            self.canvas.attach(self.doc)
-            self.canvas.set_errors(errors)
+            try:
+                self.canvas.attach(self.doc)
+                self.canvas.set_errors(errors)
+            except Exception as exc:  # drawing fails again: report it once and keep the editor running
+                self.report_exception(exc)
         if self._pending_place:
             self._place_pending()
         sel = self.canvas.selected_nodes()

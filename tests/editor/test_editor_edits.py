@@ -341,6 +341,20 @@ def test_a_failing_view_is_redrawn_and_the_edit_stands(editor, monkeypatch):
     assert ed.doc.nodes == {} and ed.canvas.node_items == {}
 
 
+def test_a_view_that_keeps_failing_is_reported_and_the_editor_keeps_running(editor, monkeypatch):
+    ed = editor
+
+    def always_fail(node, before=0):
+        raise RuntimeError("boom every time")
+
+    monkeypatch.setattr(ed.canvas, "_build_node", always_fail)
+    ed.guard(lambda: ed.add_node("texture", (0, 0)))()
+    reported = ed.errors_logged
+    ed.step(3)  # the redraw from the document fails as well: reported once, not raised out of the frame
+    assert ed.errors_logged == reported + 1
+    assert "texture" in ed.doc.nodes and len(ed.stack) == 1
+
+
 def test_problem_click_selects_its_node(editor):
     from codegen.errors import Diagnostic
 
