@@ -223,8 +223,15 @@ class Inspector:
         doc = spec.doc
         if value is None and spec.default is None:
             doc = (doc + "\n" if doc else "") + "unset: the node's automatic value"
-        kind = spec.kind
+        try:
+            self._typed_row(spec, value, resolved, doc, is_set)
+        except (TypeError, ValueError, OverflowError):
+            # a value its widget cannot hold (a hand-edited file): edit it as JSON; the problems list says why
+            self._json_row(key, value, doc, is_set)
 
+    def _typed_row(self, spec: ParamSpec, value, resolved: dict, doc: str, is_set: bool) -> None:
+        """The row for ``spec``'s kind; raises (before adding anything) when ``value`` does not fit it."""
+        key, kind = spec.name, spec.kind
         if kind == "float":
             self._number_row(key, float(value or 0.0), doc, is_set, **_range(spec, float))
         elif kind == "int":

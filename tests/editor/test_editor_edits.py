@@ -398,6 +398,22 @@ def test_path_and_value_widgets_follow_their_kinds(editor):
     assert ed.doc.nodes["u"].params["value"] == [0.1, 0.2, 0.3]
 
 
+def test_values_that_do_not_fit_their_widget_are_shown_as_json_to_fix(editor):
+    ed = editor
+    add(ed, "tex", "texture", params={"samples": "four", "size": ["a", 2]})
+    add(ed, "light", "light", params={"position": [1, "x"]})
+    for node_id, keys in (("tex", ("samples", "size")), ("light", ("position",))):
+        ed.focus_node(node_id)
+        ed.step()
+        assert ed.inspector.node_id == node_id
+        for key in keys:
+            w = ed.inspector.widgets[key]
+            assert dpg.get_item_type(w).endswith("mvInputText"), key
+        dpg.get_item_callback(ed.inspector.widgets[keys[0]])(ed.inspector.widgets[keys[0]], "2", None)
+    assert ed.doc.nodes["tex"].params["samples"] == 2
+    assert ed.doc.nodes["light"].params["position"] == 2  # what was typed: the problems list will say why not
+
+
 def test_reset_button_returns_a_param_to_its_default(editor):
     ed = editor
     add(ed, "tex", "texture", params={"format": "r32f"})
