@@ -109,19 +109,22 @@ def _time(fn, repeat: int) -> tuple[float, float]:
 
 def _time_fresh(repeat: int) -> tuple[float, float]:
     """(median, best) ms of compiling the big graph with new GLSL code in each run."""
-    graphs = [big_graph(tag=f"run{k}_") for k in range(repeat)]
     runs = []
-    for doc in graphs:
+    for k in range(repeat):
+        doc = big_graph(tag=f"run{k}_")  # built untimed, one at a time: many graphs alive would slow the collector
         start = time.perf_counter()
         compile_document(doc)
         runs.append((time.perf_counter() - start) * 1000.0)
+        del doc
     return statistics.median(runs), min(runs)
 
 
 def main() -> None:
     """Print the compile times of the generated graph and of the tutorial, with their goals."""
     big = big_graph()
+    start = time.perf_counter()
     result = compile_document(big)
+    first = (time.perf_counter() - start) * 1000.0
     tutorial = load(ROOT / "examples" / "shadow_mapping.json")
     lines = sum(s.vertex.text.count("\n") + s.fragment.text.count("\n") for s in result.sources)
     print(f"generated graph: {len(big.nodes)} nodes, {len(big.links)} links, {len(result.sources)} passes, "
@@ -130,7 +133,8 @@ def main() -> None:
     fresh_med, fresh_best = _time_fresh(15)
     tut_med, tut_best = _time(lambda: compile_document(tutorial), 200)
     print(f"compile 1000-node/100-pass graph: median {big_med:.1f} ms, best {big_best:.1f} ms (goal < 100 ms)")
-    print(f"  the same, new code each run:    median {fresh_med:.1f} ms, best {fresh_best:.1f} ms")
+    print(f"  the same, new code each run:    median {fresh_med:.1f} ms, best {fresh_best:.1f} ms "
+          f"(the first compile of this process: {first:.1f} ms)")
     print(f"compile shadow-mapping tutorial:  median {tut_med:.2f} ms, best {tut_best:.2f} ms (goal < 5 ms)")
     print(f"ratio big / tutorial (medians): {big_med / tut_med:.1f}")
     expanded = expand_macros(big)

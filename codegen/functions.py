@@ -209,6 +209,8 @@ def _parse_cached(code: str, origin: str, stage: str, priority: int) -> Function
     found = _parse_code(code)
     if found is None:
         _parse(code, origin, stage, priority)  # raises, with the node named in the message
+    if not origin and stage == "fragment" and priority == 0:
+        return found
     return FunctionSpec(name=found.name, code=code, return_type=found.return_type, params=found.params,
                         stage=stage, priority=priority, origin=origin)
 
@@ -238,7 +240,9 @@ def _parse(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
     if m is None:
         raise _error(
             f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found '{_excerpt(text, first)}'", node, _line_of(text, first))
-    base_type = _ARRAY_TAIL.sub("", m.group("ret").split()[-1])
+    base_type = m.group("ret").split()[-1]
+    if "[" in base_type:
+        base_type = _ARRAY_TAIL.sub("", base_type)
     if base_type in _NOT_TYPES:
         raise _error(
             f"{where}: expected a GLSL function 'TYPE NAME(PARAMS) {{ ... }}', found the statement "
@@ -247,7 +251,8 @@ def _parse(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
     where = f"function '{name}' of node '{origin}'" if origin else f"function '{name}'"
     sig_line = _line_of(text, m.start("name"))
     ret = " ".join(m.group("ret").split())
-    ret = _BEFORE_OPEN.sub("[", _BEFORE_CLOSE.sub("]", ret))
+    if "[" in ret:
+        ret = _BEFORE_OPEN.sub("[", _BEFORE_CLOSE.sub("]", ret))
     open_paren = m.end() - 1
     close_paren = _match_close(text, open_paren, "(", ")")
     if close_paren < 0:

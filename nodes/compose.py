@@ -155,7 +155,7 @@ def graph_symbols(graph) -> set[str]:
             found.update((name, f"vs_{name}", f"tout_{name}", f"tin_{name}"))
         elif t == "function":
             ftype = get_type(t, node=node.id)
-            spec = ftype.signature(node.params, node.id)
+            spec = ftype.signature(node.params)  # only the name: the parse the checks made serves
             if spec is not None:
                 found.add(spec.name)
             defaults = ftype.param_value(node.params, "defaults")
@@ -243,10 +243,12 @@ class _Composer:
         if self.uses[link.src] > 1:
             return  # its arguments were counted on the first visit
         spec = self.signature(link.src)
+        stack.append(link.src)  # the path from the output down to here, for the cycle message
         for p in spec.params:
             inner = self.link_into(link.src, p.name)
             if inner is not None:
-                self.count(inner, stack + [link.src])
+                self.count(inner, stack)
+        stack.pop()
 
     # ---- stage 2: expressions ----------------------------------------------
     def expr(self, link, want: str | None) -> tuple[str, str]:
