@@ -453,11 +453,9 @@ def format_json(data) -> str:
 
 
 def save(doc: Document, path=None) -> Path:
-    """Write a graph file atomically and set ``doc.path``.
+    """Write a graph file atomically (:func:`write_atomic`) and set ``doc.path``.
 
-    The text goes to a temporary file in the same folder, is flushed to disk,
-    and replaces the target in one step, so a failure leaves the old file
-    untouched.
+    A failure leaves the old file untouched.
 
     Parameters
     ----------
@@ -484,7 +482,36 @@ def save(doc: Document, path=None) -> Path:
             raise GraphFormatError("the document has no file yet: give a path to save it to")
         path = doc.path
     path = Path(path).resolve()
-    text = dumps(doc)
+    write_atomic(path, dumps(doc))
+    doc.path = path
+    return path
+
+
+def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
+    """Write ``text`` to ``path`` so that readers see the old file or the new, never half of one.
+
+    The text goes to a temporary file in the same folder (a rename across
+    file systems would not be atomic), is flushed to disk, takes the old
+    file's permissions, and replaces the target in one step; on any failure
+    the temporary file is removed and the old file is left untouched.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (UTF-8, ``\\n`` line endings).
+    text : str
+        Its whole new content.
+    make_folder : bool
+        Create the missing folders above ``path`` first.
+
+    Raises
+    ------
+    OSError
+        The file cannot be written; the old one is unchanged.
+    """
+    path = Path(path)
+    if make_folder:
+        path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
@@ -494,6 +521,7 @@ def save(doc: Document, path=None) -> Path:
         try:
             os.chmod(tmp, path.stat().st_mode & 0o7777)
         except FileNotFoundError:
+            # mkstemp makes the file private; a new graph gets the usual permissions
             os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
@@ -503,8 +531,6 @@ def save(doc: Document, path=None) -> Path:
             pass
         raise
     _fsync_dir(path.parent)
-    doc.path = path
-    return path
 
 
 def schema() -> dict:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,21 +29,6 @@ def config_dir() -> Path:
     """``$XDG_CONFIG_HOME/passgraph``, or ``~/.config/passgraph``."""
     base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
     return Path(base) / "passgraph"
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 class RecentFiles:
@@ -80,18 +64,18 @@ class RecentFiles:
         p = str(Path(path).resolve())
         self._items = [p] + [q for q in self._items if q != p]
         self._items = self._items[: self.limit]
-        try:
-            _write_atomic(self.path, json.dumps({"files": self._items}, indent=2) + "\n")
-        except OSError:
-            pass  # a read-only config folder must not stop saving the graph itself
+        self._write()
 
     def clear(self) -> None:
         """Forget every recent file."""
         self._items = []
+        self._write()
+
+    def _write(self) -> None:
         try:
-            _write_atomic(self.path, json.dumps({"files": []}) + "\n")
+            fileformat.write_atomic(self.path, json.dumps({"files": self._items}, indent=2) + "\n", make_folder=True)
         except OSError:
-            pass
+            pass  # a read-only config folder must not stop saving the graph itself
 
 
 def _pid_alive(pid: int) -> bool:
@@ -142,9 +126,9 @@ class Recovery:
     def write(self, doc: Document) -> Path:
         """Write the autosave copy of ``doc`` (atomically) and return its path."""
         text = fileformat.dumps(doc)
-        _write_atomic(self.path, text)
+        fileformat.write_atomic(self.path, text, make_folder=True)
         meta = {"source": str(doc.path) if doc.path else None, "time": time.time(), "name": doc.name}
-        _write_atomic(self._meta(self.path), json.dumps(meta, indent=2) + "\n")
+        fileformat.write_atomic(self._meta(self.path), json.dumps(meta, indent=2) + "\n", make_folder=True)
         return self.path
 
     def clear(self) -> None:

@@ -11,7 +11,7 @@ import pytest
 from codegen.errors import GraphFormatError
 from nodegraph import fileformat, migrations
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import dumps, load, loads, save
+from nodegraph.fileformat import dumps, load, loads, save, write_atomic
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.json"))
@@ -146,6 +146,25 @@ def test_save_keeps_the_files_permissions(tmp_path):
     target.chmod(0o640)
     save(_doc(), target)
     assert target.stat().st_mode & 0o777 == 0o640
+
+
+def test_write_atomic_makes_missing_folders_only_when_asked(tmp_path):
+    target = tmp_path / "a" / "b" / "list.json"
+    with pytest.raises(FileNotFoundError):
+        write_atomic(target, "x\n")
+    assert not (tmp_path / "a").exists()
+    write_atomic(target, "x\n", make_folder=True)
+    assert target.read_bytes() == b"x\n"
+    assert [p.name for p in target.parent.iterdir()] == ["list.json"]
+
+
+def test_write_atomic_gives_a_new_file_the_umask_permissions(tmp_path):
+    old = os.umask(0o022)
+    try:
+        write_atomic(tmp_path / "new.json", "{}\n")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "new.json").stat().st_mode & 0o777 == 0o644
 
 
 # ---- bad files ------------------------------------------------------------
@@ -365,3 +384,4 @@ def test_format_doc_example_file_loads_checks_and_round_trips():
     doc = loads(text)
     assert [d for d in check_document(doc) if d.severity == "error"] == []
     assert dumps(doc) == text  # the example is written exactly as dumps writes
+
