@@ -136,13 +136,10 @@ def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tu
     """
     validate(data)
     nodes = data["nodes"]
-    taken = set(doc.nodes)
     names = {str(n.params.get("name", n.id)) for n in doc.nodes.values()}
     id_map: dict[str, str] = {}
     for old in nodes:
-        new = _fresh(old, taken)
-        taken.add(new)
-        id_map[old] = new
+        id_map[old] = doc.unique_id(old, id_map.values())
     if at is not None and nodes:
         x0 = min(float(n.get("pos", [0, 0])[0]) for n in nodes.values())
         y0 = min(float(n.get("pos", [0, 0])[1]) for n in nodes.values())
@@ -154,8 +151,9 @@ def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tu
         params = copy.deepcopy(n.get("params", {}))
         if params.get("name") == old:
             del params["name"]
-        if "name" in params and isinstance(params["name"], str):
-            params["name"] = _fresh(params["name"], names | taken)
+        # a name that is no identifier is left for the checks to report, not replaced by "node"
+        if isinstance(params.get("name"), str) and IDENT.match(params["name"]):
+            params["name"] = doc.unique_id(params["name"], names.union(id_map.values()))
         names.add(str(params.get("name", id_map[old])))
         pos = n.get("pos", [0, 0])
         node = Node(id_map[old], n["type"], params, (float(pos[0]) + shift[0], float(pos[1]) + shift[1]))
@@ -174,16 +172,3 @@ def duplicate_command(doc: Document, node_ids, offset=(40.0, 40.0)) -> tuple[Mac
     macro.label = macro.label.replace("paste", "duplicate", 1)
     return macro, id_map
 
-
-def _fresh(base: str, taken: set[str]) -> str:
-    """``base``, else ``base_2``, ``base_3`` … not in ``taken`` (as Document.unique_id)."""
-    if base not in taken:
-        return base
-    stem = base
-    tail = stem.rsplit("_", 1)
-    if len(tail) == 2 and tail[1].isdigit():
-        stem = tail[0]
-    i = 2
-    while f"{stem}_{i}" in taken:
-        i += 1
-    return f"{stem}_{i}"

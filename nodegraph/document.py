@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -120,14 +121,25 @@ class Document:
     def links_from(self, node_id: str, pin: str | None = None) -> list[Link]:
         return [k for k in self.links if k.src == node_id and (pin is None or k.src_pin == pin)]
 
-    def unique_id(self, base: str) -> str:
-        """An id not yet used: ``base``, else ``base_2``, ``base_3`` ..."""
+    def unique_id(self, base: str, also_taken: Iterable[str] = ()) -> str:
+        """An id not yet used: ``base``, else ``base_2``, ``base_3`` ...
+
+        Parameters
+        ----------
+        base : str
+            The wanted id; a trailing ``_N`` is replaced rather than extended
+            (``blur_2`` taken gives ``blur_3``). Not an identifier: ``node``.
+        also_taken : iterable of str
+            Names that count as used besides the document's node ids (ids
+            handed out for a paste not yet done, GLSL names of other nodes).
+        """
         base = base if IDENT.match(base or "") else "node"
-        if base not in self.nodes:
+        taken = set(also_taken)
+        if base not in self.nodes and base not in taken:
             return base
         stem = re.sub(r"_\d+\Z", "", base)
         i = 2
-        while f"{stem}_{i}" in self.nodes:
+        while f"{stem}_{i}" in self.nodes or f"{stem}_{i}" in taken:
             i += 1
         return f"{stem}_{i}"
 

@@ -110,3 +110,11 @@ def test_duplicate_places_copies_beside_the_originals(doc):
 def test_bad_clipboard_text_is_refused_with_the_reason(text, message):
     with pytest.raises(GraphFormatError, match=message):
         clipboard.from_text(text)
+
+
+def test_pasted_name_that_is_no_identifier_is_left_for_the_checks(doc):
+    data = clipboard.copy_nodes(doc, ["bias"])
+    data["nodes"]["bias"]["params"]["name"] = "not a name"
+    macro, id_map = clipboard.paste_command(doc, data)
+    macro.do(doc)
+    assert doc.nodes[id_map["bias"]].params["name"] == "not a name"
