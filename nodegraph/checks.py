@@ -18,6 +18,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
@@ -263,7 +264,7 @@ def _link_problem_kind(doc: Document, link: Link,
     return None
 
 
-def check_link(doc: Document, link: Link) -> Diagnostic | None:
+def check_link(doc: Document, link: Link, ignore: Iterable[Link] = ()) -> Diagnostic | None:
     """Why ``link`` cannot be added to ``doc``, or None when it can.
 
     Refused: a missing node or pin, a node of an unknown type, a link from
@@ -277,6 +278,9 @@ def check_link(doc: Document, link: Link) -> Diagnostic | None:
         The graph the link would join.
     link : Link
         The candidate link.
+    ignore : iterable of Link
+        Links of ``doc`` to judge as if they were gone: the link that a new
+        one into a one-link pin would replace.
 
     Returns
     -------
@@ -289,22 +293,30 @@ def check_link(doc: Document, link: Link) -> Diagnostic | None:
     >>> why.message                                                   # doctest: +SKIP
     "pin 'uv' of node 'blur_h' expects vec2, got vec3 from 'noise.result'"
     """
-    problem = _link_problem(doc, link)
-    if problem is not None:
-        return problem
+    found = _check_link(doc, link, ignore)
+    return None if found is None else found[0]
+
+
+def _check_link(doc: Document, link: Link, ignore: Iterable[Link] = ()) -> tuple[Diagnostic, type[PassgraphError]] | None:
+    table = _Pins()
+    found = _link_problem_kind(doc, link, table)
+    if found is not None:
+        return found
     for end in (doc.nodes[link.src], doc.nodes[link.dst]):
-        if node_type_of(end) is None:  # no pins to check against: refuse rather than guess
-            return Diagnostic(unknown_type_message(end.type), node=end.id, node_type=end.type)
+        if table.of(end) is None:  # no pins to check against: refuse rather than guess
+            return Diagnostic(unknown_type_message(end.type), node=end.id, node_type=end.type), GraphFormatError
     dst = doc.nodes[link.dst]
-    if link in doc.links:
-        return Diagnostic(f"link {link} is already there", node=dst.id, node_type=dst.type, pin=link.dst_pin)
-    cls = node_type_of(dst)
-    spec = cls.input_pin(dst.params, link.dst_pin) if cls is not None else None
-    if spec is not None and not spec.multi:
-        existing = doc.links_into(dst.id, link.dst_pin)
+    ignored = set(ignore)
+    if link in doc.links and link not in ignored:
+        return Diagnostic(f"link {link} is already there", node=dst.id, node_type=dst.type,
+                          pin=link.dst_pin), GraphFormatError
+    spec = table.of(dst)[3][link.dst_pin]  # the pin exists: _link_problem_kind looked for it
+    if not spec.multi:
+        existing = [k for k in doc.links_into(dst.id, link.dst_pin) if k not in ignored]
         if existing:
             return Diagnostic(f"pin '{link.dst_pin}' of node '{dst.id}' takes one link and already has one "
-                              f"from '{existing[0].src_ref}'", node=dst.id, node_type=dst.type, pin=link.dst_pin)
+                              f"from '{existing[0].src_ref}'", node=dst.id, node_type=dst.type,
+                              pin=link.dst_pin), GraphFormatError
     return None
 
 
@@ -314,12 +326,9 @@ def link_error(doc: Document, link: Link) -> PassgraphError | None:
     :class:`codegen.errors.PinTypeError` when the pin types do not fit,
     :class:`codegen.errors.GraphFormatError` for every other reason.
     """
-    found = _link_problem_kind(doc, link)
+    found = _check_link(doc, link)
     if found is None:
-        problem = check_link(doc, link)
-        if problem is None:
-            return None
-        found = (problem, GraphFormatError)
+        return None
     diag, cls = found
     return cls(diag.format(), [diag])
 

@@ -546,13 +546,7 @@ class Editor:
                 spec = None
             if spec is not None and not spec.multi:
                 replaced = [k for k in doc.links_into(link.dst, link.dst_pin) if k != link]
-        # judge the link as if the one it replaces were gone
-        saved = list(doc.links)
-        doc.links[:] = [k for k in saved if k not in replaced]
-        try:
-            why = check_link(doc, link)
-        finally:
-            doc.links[:] = saved
+        why = check_link(doc, link, ignore=replaced)
         if why is not None:
             self.refuse(why.message)
             return False

@@ -219,6 +219,16 @@ def test_check_link_refuses_a_second_link_into_a_single_pin_with_the_reason():
     assert (d.node, d.node_type, d.pin) == ("shade", "function", "tint")
 
 
+def test_check_link_judges_a_replacement_as_if_the_ignored_link_were_gone():
+    doc = _post()
+    doc.add_node(Node("tint2", "constant", {"type": "vec3", "value": [0, 0, 0]}))
+    old = Link.parse("tint.value", "shade.tint")
+    assert check_link(doc, Link.parse("tint2.value", "shade.tint"), ignore=[old]) is None
+    assert old in doc.links  # judged without touching the document
+    assert check_link(doc, old, ignore=[old]) is None  # re-adding the very link it replaces
+    assert check_link(doc, old).message == "link tint.value -> shade.tint is already there"
+
+
 def test_check_link_refuses_duplicates_self_links_and_missing_nodes():
     doc = _post()
     assert check_link(doc, Link.parse("src.read", "blur.textures")).message == \
