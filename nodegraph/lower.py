@@ -253,7 +253,8 @@ class _Lowering:
         if scene_link is not None:
             scene = self.scene(scene_link.src)
 
-        uniforms: dict[str, UniformSpec] = {}       # by node id (implicit ones by name)
+        # by node id; implicit ones by their source pin, a key no node id can equal
+        uniforms: dict[str | tuple[str, str], UniformSpec] = {}
         varyings: dict[str, VaryingSpec] = {}
         functions: dict[str, FunctionSpec] = {}
         inputs: list[str] = []                      # texture node ids
@@ -308,8 +309,9 @@ class _Lowering:
                         self.camera(iu.node)
                     else:
                         self.light(iu.node)
-                    uniforms.setdefault(iu.name, UniformSpec(name=iu.name, type=iu.type, stage="fragment",
-                                                             source=UniformSource(iu.node, iu.pin), origin=iu.node))
+                    uniforms.setdefault((iu.node, iu.pin), UniformSpec(
+                        name=iu.name, type=iu.type, stage="fragment", source=UniformSource(iu.node, iu.pin),
+                        origin=iu.node))
             elif not code.strip():
                 raise self.fail(GraphFormatError, f"output '{out_id}' has no code and no value linked: give it "
                                                   f"statements ending in '{target.name} = ...;' or link a value",

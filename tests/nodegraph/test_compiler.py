@@ -226,3 +226,16 @@ def test_the_compiler_validates_each_pass_once(monkeypatch):
     monkeypatch.setattr(validate, "validate_pass", lambda p: calls.append(p.name) or real(p))
     result = compile_file(EXAMPLES / "blur.json")
     assert calls == [s.name for s in result.sources] == ["surface", "blur_h", "blur_v"]
+
+
+def test_an_implicit_uniform_is_declared_even_when_a_node_id_equals_its_name(glslang):
+    # uniform node 'cam_position' is named 'tint'; the implicit uniform of cam.position is 'cam_position'
+    doc = _valued({"cam": ("camera", {}),
+                   "cam_position": ("uniform", {"name": "tint", "type": "vec3", "value": [1, 0, 0]}),
+                   "f": ("function", {"code": "vec4 f(vec3 a, vec3 b) { return vec4(a + b, 1.0); }"})},
+                  [("cam.position", "f.a"), ("cam_position.value", "f.b"), ("f.result", "out.value")])
+    result = compile_document(doc)
+    assert [(u.name, u.origin) for u in result.effect.passes[0].uniforms] == [("tint", "cam_position"),
+                                                                              ("cam_position", "cam")]
+    assert _uniform_lines(result.sources[0].fragment.text) == ["uniform vec3 tint;", "uniform vec3 cam_position;"]
+    _checked(result)
