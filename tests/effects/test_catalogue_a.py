@@ -1,10 +1,10 @@
 """The effect catalogue, part A: lighting, shadow mapping variants, SSAO, glow and bloom.
 
 Each example graph is rendered headless at 160x120 and compared with its
-golden image (llvmpipe only; ``--regen-golden`` rewrites them, a failure
-writes the render and an amplified difference next to the test's temporary
-folder). Each effect also gets a check, measured on the image, that it does
-its job: the spot light's cone has a sharp rim and the point light fades
+golden image (``tests/golden_images.py``: llvmpipe only; ``--regen-golden``
+rewrites them; a failure writes the render, the golden image and their
+amplified difference into the test's temporary folder). Each effect also
+gets a check, measured on the image, that it does its job: the spot light's cone has a sharp rim and the point light fades
 with distance; PCF and VSM shadow edges are wider ramps than plain shadow
 mapping's; SSAO darkens the ground where objects meet it and leaves open
 ground alone; glow and bloom spread light around the lamps and nowhere
@@ -16,9 +16,9 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+import golden_images
 import numpy as np
 import pytest
-from PIL import Image
 
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
@@ -63,40 +63,14 @@ def luminance(image: np.ndarray) -> np.ndarray:
     return image[..., :3].astype(np.float64).mean(axis=-1)
 
 
-def is_llvmpipe(ctx) -> bool:
-    return "llvmpipe" in ctx.info.get("GL_RENDERER", "").lower()
-
-
-# ---------------------------------------------------------------- golden images
-
-def compare_golden(name: str, image: np.ndarray, regen: bool, out_dir: Path) -> None:
-    path = GOLDEN / f"{name}.png"
-    if regen:
-        Image.fromarray(image, "RGBA").save(path)
-        return
-    assert path.is_file(), f"no golden image {path}: run pytest with --regen-golden on llvmpipe"
-    ref = np.asarray(Image.open(path).convert("RGBA"))
-    assert ref.shape == image.shape, f"{name}: golden image is {ref.shape}, render is {image.shape}"
-    diff = np.abs(ref[..., :3].astype(np.int16) - image[..., :3].astype(np.int16))
-    mean = float(diff.mean())
-    bad = float((diff.max(axis=-1) > PIXEL_TOLERANCE).mean())
-    if mean > MEAN_TOLERANCE or bad > BAD_SHARE:
-        Image.fromarray(image, "RGBA").save(out_dir / f"{name}.actual.png")
-        amplified = np.clip(diff * 8, 0, 255).astype(np.uint8)
-        Image.fromarray(amplified, "RGB").save(out_dir / f"{name}.diff.png")
-        pytest.fail(f"{name} differs from {path.name}: mean {mean:.2f} (limit {MEAN_TOLERANCE}), "
-                    f"{100 * bad:.2f}% of pixels off by more than {PIXEL_TOLERANCE} (limit {100 * BAD_SHARE}%); "
-                    f"render and difference written to {out_dir}")
-
-
 @pytest.mark.gl
 @pytest.mark.parametrize("name", CATALOGUE)
 def test_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
-    if not regen_golden and not is_llvmpipe(ctx):
-        pytest.skip(f"golden images are made on Mesa llvmpipe, this is {ctx.info.get('GL_RENDERER')}")
+    golden_images.skip_unless_llvmpipe(ctx)
     image, _ = render(ctx, example(name))
     assert image[..., :3].max() > 100, f"{name} renders almost black"
-    compare_golden(name, image, regen_golden, tmp_path)
+    golden_images.compare(image, GOLDEN / f"{name}.png", tmp_path, regen=regen_golden,
+                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
 
 
 @pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])

@@ -1,9 +1,10 @@
 """The effect catalogue, part B: antialiasing (FXAA, MLAA, MSAA, SSAA), depth of field, deferred and forward
 shading, z-prepass, toon, reflectance models.
 
-Every example renders and matches its golden image (llvmpipe only; run
-pytest with ``--regen-golden`` to rewrite them; a failure writes the image
-and an amplified difference to ``tests/effects/_failures/``), and its GLSL
+Every example renders and matches its golden image (``tests/golden_images.py``:
+llvmpipe only; ``--regen-golden`` rewrites them; a failure writes the render,
+the golden image and their amplified difference into the test's temporary
+folder), and its GLSL
 passes glslangValidator for every target. Then, for each effect, a check
 measured on the image that it does its job: antialiasing brings edges closer
 to a supersampled reference, depth of field blurs the far region and keeps
@@ -22,6 +23,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import golden_images
 import numpy as np
 import pytest
 
@@ -33,7 +35,6 @@ from nodegraph.fileformat import load
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
-FAILURES = Path(__file__).resolve().parent / "_failures"
 PART_B = ("fxaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance", "mlaa")
 TARGETS = ("330", "410", "420", "450", "300es")
 SIZE = (160, 120)
@@ -125,14 +126,6 @@ def single_sphere(doc: Document, light_position=(0.0, 0.0, 3.0)) -> Document:
     return doc
 
 
-@pytest.fixture(scope="module")
-def llvmpipe(gl_ctx):
-    renderer_name = gl_ctx.info.get("GL_RENDERER", "")
-    if "llvmpipe" not in renderer_name:
-        pytest.skip(f"golden images are made with Mesa llvmpipe; this context is '{renderer_name}'")
-    return gl_ctx
-
-
 AA_SIZE = (320, 240)  # big enough for edges longer than a few pixels
 AA_EXAMPLES = ("fxaa", "mlaa", "msaa", "ssaa")
 
@@ -173,11 +166,10 @@ def test_example_has_a_description_of_its_technique(name):
 
 @pytest.mark.gl
 @pytest.mark.parametrize("name", PART_B)
-def test_example_matches_its_golden_image(name, ctx, llvmpipe, regen_golden):
-    from PIL import Image
-
+def test_example_matches_its_golden_image(name, ctx, regen_golden, tmp_path):
     from renderer.runner import EffectRenderer
 
+    golden_images.skip_unless_llvmpipe(ctx)
     effect = compile_file(EXAMPLES / f"{name}.json").effect
     r = EffectRenderer(ctx, effect, size=SIZE, base_dir=EXAMPLES)
     try:
@@ -186,24 +178,8 @@ def test_example_matches_its_golden_image(name, ctx, llvmpipe, regen_golden):
         actual = r.read()
     finally:
         r.release()
-    golden_path = GOLDEN / f"{name}.png"
-    if regen_golden or not golden_path.exists():
-        GOLDEN.mkdir(exist_ok=True)
-        Image.fromarray(actual, "RGBA").save(golden_path)
-        if not regen_golden:
-            pytest.fail(f"no golden image for {name}: wrote {golden_path}; check it and commit it")
-    golden = np.asarray(Image.open(golden_path).convert("RGBA"))
-    assert golden.shape == actual.shape, f"golden {golden.shape} vs rendered {actual.shape}"
-    diff = np.abs(golden.astype(np.int16) - actual.astype(np.int16))
-    mean = float(diff.mean())
-    off = float((diff.max(axis=2) > 16).mean())
-    if mean > 0.5 or off > 0.002:
-        FAILURES.mkdir(exist_ok=True)
-        Image.fromarray(actual, "RGBA").save(FAILURES / f"{name}.actual.png")
-        amplified = np.clip(diff[..., :3] * 8, 0, 255).astype(np.uint8)
-        Image.fromarray(amplified, "RGB").save(FAILURES / f"{name}.diff.png")
-        pytest.fail(f"{name} differs from its golden image: mean abs difference {mean:.3f} (at most 0.5), "
-                    f"{off:.2%} of pixels off by more than 16 (at most 0.2%); see {FAILURES}")
+    golden_images.compare(actual, GOLDEN / f"{name}.png", tmp_path, regen=regen_golden,
+                          mean_limit=0.5, pixel_limit=16, share_limit=0.002)
 
 
 # ---------------------------------------------------------------- antialiasing

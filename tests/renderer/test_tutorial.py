@@ -6,9 +6,9 @@ import dataclasses
 import math
 from pathlib import Path
 
+import golden_images
 import numpy as np
 import pytest
-from PIL import Image
 
 from renderer.camera import Camera
 from renderer.runner import EffectRenderer
@@ -91,35 +91,11 @@ def _example_effect():
     return compile_file(ROOT / "examples" / "shadow_mapping.json").effect
 
 
-def _compare(actual: np.ndarray, golden: Path, diff_dir: Path) -> tuple[float, float]:
-    with Image.open(golden) as img:
-        expected = np.asarray(img.convert("RGBA"))
-    assert expected.shape == actual.shape, f"golden {golden.name} is {expected.shape}, rendered {actual.shape}"
-    diff = np.abs(actual.astype(int) - expected.astype(int))
-    bad = float((diff.max(axis=2) > 8).mean())
-    mean = float(diff.mean())
-    if bad > 0.002 or mean > 0.5:
-        diff_dir.mkdir(parents=True, exist_ok=True)
-        out = diff_dir / f"{golden.stem}.diff.png"
-        vis = np.clip(diff[..., :3] * 8, 0, 255).astype(np.uint8)
-        Image.fromarray(np.concatenate([actual[..., :3], expected[..., :3], vis], axis=1)).save(out)
-        pytest.fail(f"{golden.name}: {bad:.2%} of pixels differ by more than 8, mean difference {mean:.2f}; "
-                    f"rendered | golden | difference x8 written to {out}")
-    return bad, mean
-
-
 def test_shadow_mapping_example_matches_its_golden_image(ctx, regen_golden, tmp_path):
-    if "llvmpipe" not in ctx.info["GL_RENDERER"]:
-        pytest.skip(f"golden images are made with Mesa llvmpipe, this is {ctx.info['GL_RENDERER']}")
+    golden_images.skip_unless_llvmpipe(ctx)
     img = _render(ctx, _example_effect(), base_dir=ROOT / "examples")
-    golden = GOLDEN / "shadow_mapping.png"
-    if regen_golden or not golden.exists():
-        GOLDEN.mkdir(exist_ok=True)
-        Image.fromarray(img, "RGBA").save(golden)
-        if regen_golden:
-            pytest.skip(f"rewrote {golden}")
-        pytest.fail(f"no golden image yet: wrote {golden}; look at it, then commit it")
-    _compare(img, golden, tmp_path)
+    golden_images.compare(img, GOLDEN / "shadow_mapping.png", tmp_path, regen=regen_golden,
+                          mean_limit=0.5, pixel_limit=8, share_limit=0.002)
 
 
 def test_shadow_mapping_example_shows_the_sphere_shadow(ctx):
