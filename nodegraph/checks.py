@@ -333,13 +333,13 @@ def link_error(doc: Document, link: Link) -> PassgraphError | None:
     return cls(diag.format(), [diag])
 
 
-def check_document(doc: Document, nodes=None) -> list[Diagnostic]:
+def check_document(doc: Document, only: Iterable[str] | None = None) -> list[Diagnostic]:
     """Every problem of a document against the node vocabulary.
 
     Parameters
     ----------
     doc : Document
-    nodes : iterable of str, optional
+    only : iterable of str, optional
         Check only what concerns these node ids: their types and parameters,
         the links to or from them, and their pins' link counts. The result is
         exactly the part of the whole check's result about them. None checks
@@ -353,7 +353,7 @@ def check_document(doc: Document, nodes=None) -> list[Diagnostic]:
         then pins taking too many links and required pins left unlinked.
         Empty when all is well.
     """
-    only = None if nodes is None else set(nodes)
+    only = None if only is None else set(only)
     chosen = [n for n in doc.nodes.values() if only is None or n.id in only]
     links = doc.links if only is None else [k for k in doc.links if k.src in only or k.dst in only]
     found: list[Diagnostic] = []

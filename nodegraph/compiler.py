@@ -117,7 +117,7 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
             # The expansion's own links are checked too: a macro wired to an
             # unfitting texture shows up here, on the inner node. Only what the
             # expansion touched: the rest was checked just above.
-            inner = check_document(expanded, nodes=_touched(doc, expanded))
+            inner = check_document(expanded, only=_touched(doc, expanded))
             raise_for(inner)
             seen = {(d.node, d.message) for d in warnings}
             warnings += [d for d in inner if d.severity != "error" and (d.node, d.message) not in seen]

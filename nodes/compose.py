@@ -24,9 +24,8 @@ document layer. No OpenGL and no GUI here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import re
+from dataclasses import dataclass, field
 
 from codegen import names as reserved
 from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError

@@ -299,10 +299,10 @@ def test_checking_some_nodes_gives_exactly_the_problems_about_them_and_their_lin
     whole = check_document(doc)
     assert [(d.node, d.pin) for d in whole] == [("shade", None), ("tint", None), ("shade", "uv"), ("out", "pass")]
 
-    about_grey = check_document(doc, nodes={"grey"})
+    about_grey = check_document(doc, only={"grey"})
     assert [(d.node, d.pin) for d in about_grey] == [("shade", "uv")]   # its link, reported on the other end
-    about_out = check_document(doc, nodes=["out"])
+    about_out = check_document(doc, only=["out"])
     assert [(d.node, d.pin) for d in about_out] == [("out", "pass")]
-    about_tint_and_shade = check_document(doc, nodes={"tint", "shade"})
+    about_tint_and_shade = check_document(doc, only={"tint", "shade"})
     assert about_tint_and_shade == [d for d in whole if d.node in ("tint", "shade")]
-    assert check_document(doc, nodes=set(doc.nodes)) == whole
+    assert check_document(doc, only=set(doc.nodes)) == whole

@@ -206,7 +206,7 @@ def test_after_expanding_macros_only_what_the_expansion_touched_is_checked_again
     asked = []
     real = compiler.check_document
     monkeypatch.setattr(compiler, "check_document",
-                        lambda doc, nodes=None: asked.append(None if nodes is None else set(nodes)) or real(doc, nodes))
+                        lambda doc, only=None: asked.append(None if only is None else set(only)) or real(doc, only))
     doc = build({**POST_NODES, "soft": ("blur", {})}, [*POST_LINKS[:2], ("result.read", "soft.image"),
                                                         ("soft.read", "screen.image")])
     result = compile_document(doc)
