@@ -93,13 +93,20 @@ def load(path) -> Document:
     Raises
     ------
     GraphFormatError
-        The file is not valid JSON or not a format-1 (or older) graph.
+        The file is not UTF-8 text, not valid JSON or not a format-1 (or
+        older) graph.
     OSError
         The file cannot be read.
     """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    doc = loads(text)
+    data = path.read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise GraphFormatError(f"not a graph file: byte {exc.start} (0x{data[exc.start]:02X}) is not UTF-8 text, "
+                               f"and graph files are UTF-8 JSON") from None
+    # universal newlines, as reading the file as text would give
+    doc = loads(text.replace("\r\n", "\n").replace("\r", "\n"))
     doc.path = path.resolve()
     return doc
 

@@ -169,6 +169,22 @@ def test_write_atomic_gives_a_new_file_the_umask_permissions(tmp_path):
 
 # ---- bad files ------------------------------------------------------------
 
+def test_a_file_that_is_not_utf8_is_a_format_error_naming_the_byte(tmp_path):
+    path = tmp_path / "g.json"
+    path.write_bytes(b'{"passgraph": 1, "name": "caf\xe9"}')
+    with pytest.raises(GraphFormatError) as info:
+        load(path)
+    assert info.value.message == ("not a graph file: byte 29 (0xE9) is not UTF-8 text, "
+                                  "and graph files are UTF-8 JSON")
+
+
+def test_old_mac_line_endings_still_give_the_right_line(tmp_path):
+    path = tmp_path / "g.json"
+    path.write_bytes(b'{\r  "passgraph": 1,\r  "nodes": {,}\r}')
+    with pytest.raises(GraphFormatError, match="at line 3, column 13"):
+        load(path)
+
+
 def test_malformed_json_gives_line_and_column():
     err = _error('{\n  "passgraph": 1,\n  "nodes": {,}\n}')
     assert err.message == "malformed JSON at line 3, column 13: Expecting property name enclosed in double quotes"
