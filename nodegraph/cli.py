@@ -18,10 +18,12 @@ import argparse
 import dataclasses
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
+from codegen.ir import Size
 from nodegraph import fileformat
 from nodegraph.document import Document
 from nodegraph.examples import example_path
@@ -60,21 +62,29 @@ def _os_error(exc: OSError, file=None) -> int:
     return 1
 
 
-def _load(path: str) -> Document:
-    return fileformat.load(path)
+def _load_and_compile(path: str, target: str | None, adjust: Callable[[Document], None] | None = None):
+    """Load, ``adjust`` (on this copy) and compile one graph, printing what stops it.
 
-
-def _compile(path: str, target: str | None, doc: Document | None = None):
-    """Load (unless given), check and compile one graph; raise PassgraphError for its problems.
-
-    Returns ``(doc, result)``.
+    Returns
+    -------
+    (Document or None, CompileResult or None, int)
+        The document (None when it could not be read), the result (None when
+        loading or compiling failed: its problems are printed) and the exit
+        status for that failure. The result's own diagnostics are not
+        printed: callers add theirs to them.
     """
     from nodegraph.compiler import compile_document  # checks, schedule, lowering, GLSL
 
-    if doc is None:
-        doc = _load(path)
-    result = compile_document(doc, target=target)
-    return doc, result
+    doc = None
+    try:
+        doc = fileformat.load(path)
+        if adjust is not None:
+            adjust(doc)
+        return doc, compile_document(doc, target=target), 0
+    except PassgraphError as exc:
+        return doc, None, _report(path, exc.diagnostics, doc)
+    except OSError as exc:
+        return doc, None, _os_error(exc, path)
 
 
 # ---------------------------------------------------------------------------
@@ -90,9 +100,9 @@ def _size(size) -> object:
 
 def _plain(value):
     """Dataclasses, tuples and IR sizes as JSON data."""
+    if isinstance(value, Size):
+        return _size(value)
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        if type(value).__name__ == "Size":
-            return _size(value)
         return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
@@ -207,14 +217,9 @@ def _print_sources(sources, header: str) -> None:
 
 def cmd_compile(args) -> int:
     """``passgraph compile GRAPH [-o DIR] [--glsl T]``."""
-    doc = None
-    try:
-        doc = _load(args.graph)
-        doc, result = _compile(args.graph, args.glsl, doc)
-    except PassgraphError as exc:
-        return _report(args.graph, exc.diagnostics, doc)
-    except OSError as exc:
-        return _os_error(exc, args.graph)
+    doc, result, status = _load_and_compile(args.graph, args.glsl)
+    if result is None:
+        return status
     status = _report(args.graph, result.diagnostics, doc)
     if status:
         return status
@@ -255,15 +260,9 @@ def cmd_validate(args) -> int:
         print("passgraph: note: glslangValidator not found, so the generated GLSL is not compiled "
               "(install Debian's glslang-tools)", file=sys.stderr)
     for path in args.graphs:
-        doc = None
-        try:
-            doc = _load(path)
-            doc, result = _compile(path, None, doc)
-        except PassgraphError as exc:
-            status = max(status, _report(path, exc.diagnostics, doc))
-            continue
-        except OSError as exc:
-            status = max(status, _os_error(exc, path))
+        doc, result, failed = _load_and_compile(path, None)
+        if result is None:
+            status = max(status, failed)
             continue
         diagnostics = list(result.diagnostics)
         if compile_shaders:
@@ -303,14 +302,13 @@ def cmd_render(args) -> int:
     except PassgraphError as exc:
         return _report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
-    doc = None
+    adjust = (lambda doc: _apply_scene(doc, args.scene)) if args.scene else None
+    doc, result, status = _load_and_compile(graph, None, adjust)
+    if result is None:
+        return status
+    if _report(graph, result.diagnostics, doc):
+        return 1
     try:
-        doc = _load(graph)
-        if args.scene:
-            _apply_scene(doc, args.scene)
-        doc, result = _compile(graph, None, doc)
-        if _report(graph, result.diagnostics, doc):
-            return 1
         import renderer  # moderngl: only this command and demo need it
 
         output.parent.mkdir(parents=True, exist_ok=True)
@@ -326,6 +324,44 @@ def cmd_render(args) -> int:
         print(renderer.format_profile(timings))
     print(f"wrote {output}")
     return 0
+
+
+def _priority_lines(effects, combined) -> list[str]:
+    """A line for each function or semantic output of ``effects`` that a higher priority replaced in ``combined``.
+
+    Variants are told apart by their code: one that no pass of the
+    combination keeps lost to the kept one of highest priority. Variants
+    with the same code look alike, so they are not named.
+    """
+    kept = {("function", f.name, f.code) for p in combined.passes for f in p.functions}
+    kept |= {("output", o.texture.semantic, o.code) for p in combined.passes for o in p.outputs}
+    groups: dict[tuple[str, str], dict[str, tuple]] = {}
+    for e in effects:
+        for p in e.passes:
+            for f in p.functions:
+                groups.setdefault(("function", f.name), {}).setdefault(f.code, (e.name, f.priority, f.name))
+            for o in p.outputs:
+                if o.texture.semantic:
+                    groups.setdefault(("output", o.texture.semantic), {}).setdefault(
+                        o.code, (e.name, o.priority, o.texture.name))
+    lines = []
+    for (kind, key), variants in groups.items():
+        won = [v for code, v in variants.items() if (kind, key, code) in kept]
+        lost = [v for code, v in variants.items() if (kind, key, code) not in kept]
+        if not won or not lost:
+            continue
+        w_effect, w_priority, w_name = max(won, key=lambda v: v[1])
+        for l_effect, l_priority, l_name in lost:
+            if l_priority >= w_priority:
+                continue   # not decided by priority
+            if kind == "function":
+                lines.append(f"priority: function '{key}' of '{w_effect}' (priority {w_priority}) replaces "
+                             f"the one of '{l_effect}' (priority {l_priority})")
+            else:
+                lines.append(f"priority: output '{w_name}' of '{w_effect}' (priority {w_priority}) replaces "
+                             f"output '{l_name}' of '{l_effect}' (priority {l_priority}), both of semantic "
+                             f"'{key}'")
+    return lines
 
 
 def cmd_combine(args) -> int:
@@ -346,14 +382,9 @@ def cmd_combine(args) -> int:
     """
     effects, paths = [], []
     for path in args.graphs:
-        doc = None
-        try:
-            doc = _load(path)
-            doc, result = _compile(path, args.glsl, doc)
-        except PassgraphError as exc:
-            return _report(path, exc.diagnostics, doc)
-        except OSError as exc:
-            return _os_error(exc, path)
+        doc, result, status = _load_and_compile(path, args.glsl)
+        if result is None:
+            return status
         if _report(path, result.diagnostics, doc):
             return 1
         if args.glsl is None and effects and result.effect.glsl != effects[0].glsl:
@@ -365,49 +396,12 @@ def cmd_combine(args) -> int:
     label = " + ".join(paths)
     target = args.glsl or effects[0].glsl
 
-    def replaced(combined) -> list[str]:
-        """A line for each function, or output of a semantic, that gave way to a higher priority.
-
-        Variants are told apart by their code: one that no pass of the
-        combination keeps lost to the kept one of highest priority. Variants
-        with the same code look alike, so they are not named.
-        """
-        kept = {("function", f.name, f.code) for p in combined.passes for f in p.functions}
-        kept |= {("output", o.texture.semantic, o.code) for p in combined.passes for o in p.outputs}
-        groups: dict[tuple[str, str], dict[str, tuple]] = {}
-        for e in effects:
-            for p in e.passes:
-                for f in p.functions:
-                    groups.setdefault(("function", f.name), {}).setdefault(f.code, (e.name, f.priority, f.name))
-                for o in p.outputs:
-                    if o.texture.semantic:
-                        groups.setdefault(("output", o.texture.semantic), {}).setdefault(
-                            o.code, (e.name, o.priority, o.texture.name))
-        lines = []
-        for (kind, key), variants in groups.items():
-            won = [v for code, v in variants.items() if (kind, key, code) in kept]
-            lost = [v for code, v in variants.items() if (kind, key, code) not in kept]
-            if not won or not lost:
-                continue
-            w_effect, w_priority, w_name = max(won, key=lambda v: v[1])
-            for l_effect, l_priority, l_name in lost:
-                if l_priority >= w_priority:
-                    continue   # not decided by priority
-                if kind == "function":
-                    lines.append(f"priority: function '{key}' of '{w_effect}' (priority {w_priority}) replaces "
-                                 f"the one of '{l_effect}' (priority {l_priority})")
-                else:
-                    lines.append(f"priority: output '{w_name}' of '{w_effect}' (priority {w_priority}) replaces "
-                                 f"output '{l_name}' of '{l_effect}' (priority {l_priority}), both of semantic "
-                                 f"'{key}'")
-        return lines
-
     try:
         from codegen.combine import combine_effects, format_log
 
         effect, log = combine_effects(effects)
         print(format_log(log))
-        for line in replaced(effect):
+        for line in _priority_lines(effects, effect):
             print(line)
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
