@@ -70,7 +70,7 @@ for _n in (2, 3, 4):
 _CAMERA_PINS = {"view_projection": "mat4", "view": "mat4", "projection": "mat4", "position": "vec3"}
 _LIGHT_PINS = {"position": "vec3", "direction": "vec3"}
 _MATERIAL_SAMPLERS = tuple(f"material_{kind}_map" for kind in TEXTURE_KINDS)
-_IDENTITY = np.identity(4)
+_IDENTITY_BYTES = gl_bytes(np.identity(4))
 
 
 def _fit_bytes(data: bytes, uniform) -> bytes:
@@ -107,7 +107,16 @@ def static_uniform_bytes(spec: UniformSpec) -> bytes:
     return np.asarray(values, dtype=dtype).tobytes()
 
 
+def _light_pin_bytes(light: LightSpec, pin: str) -> bytes:
+    """The vec3 bytes of a light's ``position`` or ``direction`` value pin (the direction normalised)."""
+    if pin == "position":
+        return np.asarray(light.position, np.float32).tobytes()
+    v = np.asarray(light.direction, np.float64)
+    return np.asarray(v / max(float(np.linalg.norm(v)), 1e-12), np.float32).tobytes()
+
+
 _SERIALS = itertools.count(1)
+_UNPACKED = object()   # a light buffer's key before its first packing
 
 
 @dataclass
@@ -145,10 +154,12 @@ class _PassRuntime:
     material_units: list = field(default_factory=list)  # (unit, texture kind)
     builtins: dict = field(default_factory=dict)       # name -> moderngl Uniform
     statics: list = field(default_factory=list)        # (Uniform, bytes)
-    sourced: list = field(default_factory=list)        # (Uniform, UniformSource, type)
+    camera_sourced: list = field(default_factory=list)  # (Uniform, UniformSource) of camera value pins
+    light_sourced: list = field(default_factory=list)   # (Uniform, bytes): light values are fixed per effect
+    state_plan: list = field(default_factory=list)      # StateCache.plan of the pass's render state
     light_buffer: moderngl.Buffer | None = None
-    light_ids: tuple = ()
-    light_key: tuple | None = None
+    lights: tuple = ()                                  # LightSpecs packed into light_buffer
+    light_key: object = _UNPACKED                       # camera serial the buffer was packed for
     light_total: int = 0
     light_count: object = None
     scene: GpuScene | None = None
@@ -652,6 +663,7 @@ class EffectRenderer:
         rt.clear_all = len(rt.clear_colors) == len(p.outputs)
         rt.clear_all_color = tuple(clear.color) if rt.clear_all and p.outputs else None
         try:
+            rt.state_plan = self.state.plan(p.state, rt.blends, p.name)
             self._attach_targets(rt)
         except PassgraphError:
             phase(log, p.name, "initializing framebuffer", "FAILED")
@@ -712,7 +724,10 @@ class EffectRenderer:
             if pins[src.pin] != spec.type or spec.array:
                 raise RenderError(f"uniform '{spec.name}' is {spec.type} but '{src.node}.{src.pin}' gives "
                                   f"{pins[src.pin]}", node=spec.origin or spec.name)
-            rt.sourced.append((uniform, src, "camera" if src.node in cameras else "light"))
+            if src.node in cameras:
+                rt.camera_sourced.append((uniform, src))
+            else:
+                rt.light_sourced.append((uniform, _light_pin_bytes(effect.lights[src.node], src.pin)))
         # Blocks.
         if p.lights > 0:
             block = program.get("LightBlock", None)
@@ -726,7 +741,7 @@ class EffectRenderer:
                 if missing:
                     raise RenderError(f"pass '{p.name}': light '{missing[0]}' of its scene is not a light of "
                                       f"the effect", node=node)
-                rt.light_ids = tuple(ids)
+                rt.lights = tuple(effect.lights[i] for i in ids)
                 rt.light_buffer = self.ctx.buffer(reserve=64 * p.lights)
         block = program.get("MaterialBlock", None)
         if isinstance(block, moderngl.UniformBlock):
@@ -838,21 +853,10 @@ class EffectRenderer:
             cam.bytes[what] = data
         return data
 
-    def _sourced_value(self, src, kind: str, cameras) -> bytes:
-        if kind == "camera":
-            spec = self._cameras_by_id[src.node]
-            return self._camera_bytes(self._camera(spec, cameras), src.pin)
-        light = self.effect.lights[src.node]
-        value = light.position if src.pin == "position" else light.direction
-        if src.pin == "direction":
-            v = np.asarray(value, np.float64)
-            value = v / max(float(np.linalg.norm(v)), 1e-12)
-        return np.asarray(value, np.float32).tobytes()
-
     def _run_pass(self, rt: _PassRuntime, t: float, cameras: dict[str, _CameraFrame]) -> None:
         p = rt.spec
         gl = self.gl
-        self.state.apply(p.state, rt.blends, p.name)
+        self.state.apply_plan(rt.state_plan)
         rt.fbo.use()
         # Clears honour the masks the framebuffer just applied (colour mask, depth
         # mask, stencil write mask), like glClear.
@@ -877,6 +881,8 @@ class EffectRenderer:
             # Another pass with the same program set its values last.
             for uniform, data in rt.statics:
                 uniform.write(data)
+            for uniform, data in rt.light_sourced:
+                uniform.write(data)
             if "resolution" in b:
                 b["resolution"].value = (float(rt.size[0]), float(rt.size[1]))
             if "tex_offset_hor" in b:
@@ -888,8 +894,8 @@ class EffectRenderer:
             b["time"].value = t
         if "frame" in b:
             b["frame"].value = self.frame_index
-        for uniform, src, kind in rt.sourced:
-            uniform.write(self._sourced_value(src, kind, cameras))
+        for uniform, src in rt.camera_sourced:
+            uniform.write(self._camera_bytes(self._camera(self._cameras_by_id[src.node], cameras), src.pin))
         cam = self._camera(rt.camera, cameras) if rt.camera is not None else None
         view_space = p.space == "view"
         if cam is not None:
@@ -901,10 +907,10 @@ class EffectRenderer:
                 b["camera_position"].write(b"\0" * 12 if view_space else self._camera_bytes(cam, "position"))
         if rt.light_buffer is not None:
             view = cam.view if (view_space and cam is not None) else None
-            lights = tuple(self.effect.lights[i] for i in rt.light_ids)
-            key = (lights, cam.serial if view is not None else None)
+            # world-space lights are packed once; view-space ones again whenever the camera moved
+            key = cam.serial if view is not None else None
             if key != rt.light_key:
-                data, rt.light_total = pack_lights(lights, p.lights, view)
+                data, rt.light_total = pack_lights(rt.lights, p.lights, view)
                 rt.light_buffer.write(data)
                 rt.light_key = key
             if "light_count" in b:
@@ -914,7 +920,7 @@ class EffectRenderer:
             self._draw_scene(rt, cam, view_space)
         else:
             if "model_matrix" in b:
-                b["model_matrix"].write(gl_bytes(_IDENTITY))
+                b["model_matrix"].write(_IDENTITY_BYTES)
             if cam is not None:
                 if "mv_matrix" in b:
                     b["mv_matrix"].write(self._camera_bytes(cam, "view"))

@@ -75,11 +75,12 @@ class StateCache:
             self.current[key] = value
             self.calls += 1
 
-    def apply(self, state: RenderState, blends: tuple[Blend | None, ...] = (), where: str = "") -> None:
-        """Make ``state`` and the per-output ``blends`` current.
+    def plan(self, state: RenderState, blends: tuple[Blend | None, ...] = (), where: str = "") -> list[tuple]:
+        """The GL values that make ``state`` and the per-output ``blends`` current, for :meth:`apply_plan`.
 
-        The GL values a (state, blends) pair stands for are worked out once
-        and kept; each call then only compares them with what is set.
+        Worked out once per (state, blends) pair and kept; the renderer asks
+        for each pass's plan when it builds the pass, so bad names are
+        reported then and a frame only compares values.
 
         Parameters
         ----------
@@ -101,6 +102,20 @@ class StateCache:
         plan = self._plans.get(key)
         if plan is None:
             plan = self._plans[key] = self._plan(state, blends, where)
+        return plan
+
+    def apply(self, state: RenderState, blends: tuple[Blend | None, ...] = (), where: str = "") -> None:
+        """Make ``state`` and the per-output ``blends`` current (:meth:`plan`, then :meth:`apply_plan`).
+
+        Raises
+        ------
+        RenderError
+            As :meth:`plan`.
+        """
+        self.apply_plan(self.plan(state, blends, where))
+
+    def apply_plan(self, plan: list[tuple]) -> None:
+        """Issue the entries of a :meth:`plan` whose values differ from what is set."""
         current = self.current
         for name, value, issue in plan:
             if name is _DROP:

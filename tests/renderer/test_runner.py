@@ -155,6 +155,33 @@ def test_uniform_value_from_a_camera_node(run):
     np.testing.assert_allclose(f[0, 0, :2], [-5.0, 5.0], atol=1e-5)
 
 
+def test_uniform_values_from_a_light_node_with_the_direction_normalised(run):
+    from codegen.ir import LightSpec
+
+    lamp = LightSpec("lamp", kind="spot", position=(1.0, 2.0, 3.0), direction=(0.0, 0.0, -4.0))
+    pos = UniformSpec("lamp_pos", "vec3", source=UniformSource("lamp", "position"))
+    dirn = UniformSpec("lamp_dir", "vec3", source=UniformSource("lamp", "direction"))
+    out = _tex("v", fmt="rgba32f")
+    p = _pass2d("peek", (OutputSpec(out, "v = vec4(lamp_pos.xy, lamp_pos.z + lamp_dir.z * 10.0, lamp_dir.x);"),),
+                uniforms=(pos, dirn))
+    r = run(_effect([p], "v", lights={"lamp": lamp}))
+    for _ in range(2):     # the values are written once, and stay on the next frame
+        r.frame(0.0)
+        np.testing.assert_allclose(r.read_float()[0, 0], [1.0, 2.0, -7.0, 0.0], atol=1e-6)
+
+
+def test_an_unknown_render_state_name_is_reported_when_the_pass_is_built(ctx):
+    p = _pass2d("odd", (OutputSpec(_tex("v"), "v = vec4(1.0);"),),
+                state=RenderState(cull="none", depth_test=True, depth_func="sometimes"))
+    r = EffectRenderer(ctx, _effect([p], "v"))
+    log = []
+    with pytest.raises(RenderError, match="pass 'odd': depth function 'sometimes' is unknown"):
+        r.build(log=log.append)
+    assert log[-1] == "pass 'odd': initializing framebuffer ... FAILED"
+    assert not r.built
+    r.release()
+
+
 def test_uniform_source_that_is_not_a_camera_or_light_is_an_error(ctx):
     u = UniformSpec("m", "mat4", source=UniformSource("nobody", "view"), origin="m_node")
     p = _pass2d("peek", (OutputSpec(_tex("v"), "v = m[0];"),), uniforms=(u,))
@@ -368,6 +395,24 @@ def test_view_space_pass_gets_lights_and_camera_in_view_space(run):
     r = run(_effect([p], "v", lights={"lamp": light}, scenes={"s": scene}))
     r.frame(0.0)
     np.testing.assert_allclose(r.read_float()[0, 0], [0.0, 5.0, -5.0, 1.0], atol=1e-5)
+
+
+def test_view_space_lights_follow_the_viewer_camera_when_it_moves(run):
+    from codegen.ir import LightSpec
+
+    light = LightSpec("lamp", kind="point", position=(0.0, 5.0, 0.0))
+    viewer = CameraSpec("viewer", mode="viewer", position=(0, 0, 5), target=(0, 0, 0), near=0.1, far=50)
+    scene = SceneSpec("s", models=(ModelSpec("builtin:cube", scale=(20, 20, 20)),), lights=("lamp",))
+    p = Pass("view_pass", kind="3d", state=RenderState(cull="front"), camera=viewer, scene=scene, lights=1,
+             space="view", attributes=("position",),
+             outputs=(OutputSpec(_tex("v", fmt="rgba32f"), "v = vec4(lights[0].position, 1.0);"),),
+             origin="view_pass")
+    r = run(_effect([p], "v", lights={"lamp": light}, scenes={"s": scene}, cameras={"viewer": viewer}))
+    r.frame(0.0)
+    np.testing.assert_allclose(r.read_float()[0, 0, :3], [0.0, 5.0, -5.0], atol=1e-5)
+    r.camera_controller.zoom(-1)       # one step away: the lamp is further down the view axis
+    r.frame(0.0)
+    np.testing.assert_allclose(r.read_float()[0, 0, :3], [0.0, 5.0, -5.0 / 0.9], atol=1e-4)
 
 
 def test_orbit_controller_moves_the_viewer_camera(run):
