@@ -33,15 +33,16 @@ DEPTH = 0x1801
 STENCIL = 0x1802
 DEPTH_STENCIL = 0x84F9
 TEXTURE_2D = 0x0DE1
+TEXTURE0 = 0x84C0
+TEXTURE_WRAP_S = 0x2802
+TEXTURE_WRAP_T = 0x2803
+MIRRORED_REPEAT = 0x8370
 TEXTURE_2D_MULTISAMPLE = 0x9100
 FRAMEBUFFER = 0x8D40
 READ_FRAMEBUFFER = 0x8CA8
 DRAW_FRAMEBUFFER = 0x8CA9
-FRAMEBUFFER_BINDING = 0x8CA6
 FRAMEBUFFER_COMPLETE = 0x8CD5
-DEPTH_ATTACHMENT = 0x8D00
 STENCIL_ATTACHMENT = 0x8D20
-DEPTH_STENCIL_ATTACHMENT = 0x821A
 COLOR_BUFFER_BIT = 0x4000
 DEPTH_BUFFER_BIT = 0x0100
 STENCIL_BUFFER_BIT = 0x0400
@@ -56,25 +57,14 @@ DEPTH_COMPONENT32F = 0x8CAC
 DEPTH24_STENCIL8 = 0x88F0
 TEXTURE_INTERNAL_FORMAT = 0x1003
 TEXTURE_COMPARE_MODE = 0x884C
-NONE = 0
-DEPTH_WRITEMASK = 0x0B72
-COLOR_WRITEMASK = 0x0C23
-STENCIL_BITS = 0x0D57
-STENCIL_FUNC = 0x0B92
-STENCIL_REF = 0x0B97
-STENCIL_WRITEMASK = 0x0B98
-DEPTH_FUNC = 0x0B74
 CULL_FACE_MODE = 0x0B45
 BLEND_SRC_RGB = 0x80C9
 BLEND_DST_RGB = 0x80C8
-BLEND_EQUATION_RGB = 0x8009
 VERTEX_SHADER = 0x8B31
 FRAGMENT_SHADER = 0x8B30
 COMPILE_STATUS = 0x8B81
 INFO_LOG_LENGTH = 0x8B84
 SRGB8_ALPHA8 = 0x8C43
-RGBA = 0x1908
-UNSIGNED_BYTE = 0x1401
 
 COMPARE = {
     "never": 0x0200, "less": 0x0201, "equal": 0x0202, "lequal": 0x0203, "less_equal": 0x0203,
@@ -102,7 +92,6 @@ _B4 = c_ubyte * 4
 _SIGNATURES: dict[str, tuple] = {
     "glGetError": (c_uint, ()),
     "glGetIntegerv": (None, (c_uint, POINTER(c_int))),
-    "glGetIntegeri_v": (None, (c_uint, c_uint, POINTER(c_int))),
     "glGetBooleanv": (None, (c_uint, POINTER(_B4))),
     "glGetBooleani_v": (None, (c_uint, c_uint, POINTER(_B4))),
     "glIsEnabled": (c_ubyte, (c_uint,)),
@@ -127,7 +116,6 @@ _SIGNATURES: dict[str, tuple] = {
     "glClearDepth": (None, (ctypes.c_double,)),
     "glClearStencil": (None, (c_int,)),
     "glClearBufferfv": (None, (c_uint, c_int, POINTER(c_float))),
-    "glClearBufferfi": (None, (c_uint, c_int, c_float, c_int)),
     "glClearBufferiv": (None, (c_uint, c_int, POINTER(c_int))),
     "glBindTexture": (None, (c_uint, c_uint)),
     "glActiveTexture": (None, (c_uint,)),
@@ -140,8 +128,6 @@ _SIGNATURES: dict[str, tuple] = {
     "glFramebufferTexture2D": (None, (c_uint, c_uint, c_uint, c_uint, c_int)),
     "glCheckFramebufferStatus": (c_uint, (c_uint,)),
     "glBlitFramebuffer": (None, (c_int, c_int, c_int, c_int, c_int, c_int, c_int, c_int, c_uint, c_uint)),
-    "glReadBuffer": (None, (c_uint,)),
-    "glDrawBuffer": (None, (c_uint,)),
     "glCreateShader": (c_uint, (c_uint,)),
     "glShaderSource": (None, (c_uint, c_int, POINTER(c_char_p), POINTER(c_int))),
     "glCompileShader": (None, (c_uint,)),
@@ -206,12 +192,6 @@ class GL:
         self.glGetIntegerv(pname, ctypes.byref(value))
         return value.value
 
-    def get_int_i(self, pname: int, index: int) -> int:
-        """``glGetIntegeri_v`` for one value."""
-        value = c_int()
-        self.glGetIntegeri_v(pname, index, ctypes.byref(value))
-        return value.value
-
     def get_bools(self, pname: int, index: int | None = None) -> tuple[bool, ...]:
         """``glGetBooleanv`` (or the indexed form) as a 4-tuple of bools."""
         value = _B4()
@@ -226,6 +206,14 @@ class GL:
         if index is None:
             return bool(self.glIsEnabled(cap))
         return bool(self.glIsEnabledi(cap, index))
+
+    def use_scratch_unit(self, ctx) -> None:
+        """Make the last texture unit active, as moderngl does for its own uploads.
+
+        Binding a texture there to change it by hand leaves the units the
+        renderer's passes sample from alone.
+        """
+        self.glActiveTexture(TEXTURE0 + ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1)
 
     def clear_color(self, drawbuffer: int, rgba) -> None:
         """Clear one colour attachment of the bound draw framebuffer (honours its colour mask)."""

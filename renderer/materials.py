@@ -83,13 +83,18 @@ class Material:
 
     def key(self) -> tuple:
         """A hashable identity: meshes whose materials have equal keys are drawn as one group."""
-        tex = tuple(sorted((k, tuple((l.path, id(l.pixels) if l.path is None else 0, l.op, l.factor)
-                                     for l in v)) for k, v in self.textures.items()))
+        tex = tuple(sorted((kind, layers_key(layers)) for kind, layers in self.textures.items()))
         return (self.ambient, self.diffuse, self.specular, self.emissive, self.alpha,
                 self.shininess, self.shininess_strength, self.user_flags, tex)
 
 
 DEFAULT_MATERIAL = Material()
+
+
+def layers_key(layers: list[TextureLayer]) -> tuple:
+    """What makes a texture kind's layers the same image: files by path, pixel arrays by identity."""
+    return tuple((layer.path, id(layer.pixels) if layer.path is None else 0, layer.op, layer.factor)
+                 for layer in layers)
 
 
 def pack_material(material: Material) -> bytes:
@@ -192,21 +197,32 @@ def upload_texture(ctx, pixels: np.ndarray, mipmaps: bool = True, filter: str = 
     With ``mipmaps`` the texture is trilinear; otherwise bilinear (or
     nearest with ``filter="nearest"``).
     """
-    import moderngl
+    from renderer import gl as G
 
     height, width = pixels.shape[:2]
     data = np.ascontiguousarray(pixels[::-1]).tobytes()
-    internal = 0x8C43 if srgb else None   # GL_SRGB8_ALPHA8
-    tex = ctx.texture((width, height), 4, data, internal_format=internal)
-    nearest = filter == "nearest"
+    tex = ctx.texture((width, height), 4, data, internal_format=G.SRGB8_ALPHA8 if srgb else None)
     if mipmaps:
         tex.build_mipmaps()
-        tex.filter = ((moderngl.NEAREST_MIPMAP_NEAREST if nearest else moderngl.LINEAR_MIPMAP_LINEAR),
-                      moderngl.NEAREST if nearest else moderngl.LINEAR)
-    else:
-        tex.filter = (moderngl.NEAREST, moderngl.NEAREST) if nearest else (moderngl.LINEAR, moderngl.LINEAR)
-    set_wrap(tex, wrap)
+    set_sampling(tex, filter, mipmaps, wrap)
     return tex
+
+
+def set_sampling(tex, filter: str = "linear", mipmaps: bool = False, wrap: str = "repeat") -> None:
+    """Set a moderngl texture's filter and wrap.
+
+    With ``mipmaps`` the filter is trilinear (nearest-mipmap-nearest with
+    ``filter="nearest"``); without, bilinear or nearest.
+    """
+    import moderngl
+
+    one = moderngl.NEAREST if filter == "nearest" else moderngl.LINEAR
+    if mipmaps:
+        tex.filter = (moderngl.NEAREST_MIPMAP_NEAREST if one == moderngl.NEAREST else moderngl.LINEAR_MIPMAP_LINEAR,
+                      one)
+    else:
+        tex.filter = (one, one)
+    set_wrap(tex, wrap)
 
 
 def set_wrap(tex, wrap: str) -> None:
@@ -215,14 +231,15 @@ def set_wrap(tex, wrap: str) -> None:
         tex.repeat_x = tex.repeat_y = True
     elif wrap == "mirror":
         tex.repeat_x = tex.repeat_y = True
-        # moderngl has no mirrored-repeat switch; 0x8370 is GL_MIRRORED_REPEAT.
-        from renderer.gl import GL, TEXTURE_2D
-        gl = GL.get()
-        gl.glActiveTexture(0x84C0 + tex.ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1)
-        gl.glBindTexture(TEXTURE_2D, tex.glo)
-        gl.glTexParameteri(TEXTURE_2D, 0x2802, 0x8370)
-        gl.glTexParameteri(TEXTURE_2D, 0x2803, 0x8370)
-        gl.glBindTexture(TEXTURE_2D, 0)
+        # moderngl has no mirrored-repeat switch: set it by hand
+        from renderer import gl as G
+
+        gl = G.GL.get()
+        gl.use_scratch_unit(tex.ctx)
+        gl.glBindTexture(G.TEXTURE_2D, tex.glo)
+        gl.glTexParameteri(G.TEXTURE_2D, G.TEXTURE_WRAP_S, G.MIRRORED_REPEAT)
+        gl.glTexParameteri(G.TEXTURE_2D, G.TEXTURE_WRAP_T, G.MIRRORED_REPEAT)
+        gl.glBindTexture(G.TEXTURE_2D, 0)
     else:
         tex.repeat_x = tex.repeat_y = False
 
@@ -246,7 +263,7 @@ class GpuMaterial:
         for kind, layers in material.textures.items():
             if not layers:
                 continue
-            key = tuple((l.path, id(l.pixels) if l.path is None else 0, l.op, l.factor) for l in layers)
+            key = layers_key(layers)
             if key not in cache:
                 cache[key] = upload_texture(ctx, blend_layers(layers), mipmaps=True)
             self.textures[kind] = cache[key]

@@ -928,7 +928,7 @@ class EffectRenderer:
                     b["mvp_matrix"].write(self._camera_bytes(cam, "view_projection"))
             rt.vao.render(moderngl.TRIANGLES, vertices=3)
         for src, dst, size, depth, stencil in rt.resolves:
-            resolve(self.ctx, src, dst, size, depth, stencil)
+            resolve(src, dst, size, depth, stencil)
         for tex in rt.mipmaps:
             tex.build_mipmaps()
 

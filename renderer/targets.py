@@ -26,13 +26,14 @@ the framebuffer by hand. No GUI here.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import moderngl
 
 from codegen.errors import RenderError
 from codegen.ir import Effect, Pass, TextureSpec
 from renderer import gl as G
-from renderer.materials import load_image, set_wrap, upload_texture
+from renderer.materials import load_image, set_sampling, upload_texture
 
 _DTYPES = {"8": "f1", "16f": "f2", "32f": "f4"}
 _DEPTH_FORMATS = {  # format -> (internal format, pixel format, pixel type)
@@ -42,6 +43,9 @@ _DEPTH_FORMATS = {  # format -> (internal format, pixel format, pixel type)
     "depth24_stencil8": (G.DEPTH24_STENCIL8, G.DEPTH_STENCIL, G.UNSIGNED_INT_24_8),
 }
 PRIVATE_DEPTH = "__depth_{index}"
+# A GPU target's key starts with its shape (format, size, samples, filter, wrap,
+# mipmaps): a texture of that shape can be reused by another allocation.
+_SHAPE_KEY = 6
 
 
 def _color_dtype(fmt: str) -> str:
@@ -97,8 +101,7 @@ class GpuTarget:
 def _respecify_depth(ctx, tex: moderngl.Texture, fmt: str, size, samples: int) -> None:
     internal, pixel_format, pixel_type = _DEPTH_FORMATS[fmt]
     gl = G.GL.get()
-    # moderngl binds on its last texture unit for its own uploads; do the same.
-    gl.glActiveTexture(0x84C0 + ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1)
+    gl.use_scratch_unit(ctx)
     if samples:
         gl.glBindTexture(G.TEXTURE_2D_MULTISAMPLE, tex.glo)
         gl.glTexImage2DMultisample(G.TEXTURE_2D_MULTISAMPLE, samples, internal, size[0], size[1], 1)
@@ -107,17 +110,6 @@ def _respecify_depth(ctx, tex: moderngl.Texture, fmt: str, size, samples: int) -
         gl.glBindTexture(G.TEXTURE_2D, tex.glo)
         gl.glTexImage2D(G.TEXTURE_2D, 0, internal, size[0], size[1], 0, pixel_format, pixel_type, None)
         gl.glBindTexture(G.TEXTURE_2D, 0)
-
-
-def _sampling(tex: moderngl.Texture, spec: TextureSpec) -> None:
-    nearest = spec.filter == "nearest"
-    if spec.mipmaps:
-        tex.filter = ((moderngl.NEAREST_MIPMAP_NEAREST if nearest else moderngl.LINEAR_MIPMAP_LINEAR),
-                      moderngl.NEAREST if nearest else moderngl.LINEAR)
-    else:
-        mode = moderngl.NEAREST if nearest else moderngl.LINEAR
-        tex.filter = (mode, mode)
-    set_wrap(tex, spec.wrap)
 
 
 def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int | None = None):
@@ -151,7 +143,7 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
         else:
             tex = ctx.texture(size, spec.channels, samples=n, dtype=_color_dtype(spec.format))
         if not n:
-            _sampling(tex, spec)
+            set_sampling(tex, spec.filter, spec.mipmaps, spec.wrap)
         return tex
 
     try:
@@ -228,7 +220,7 @@ def release_framebuffer(ctx, fbo: moderngl.Framebuffer) -> None:
     fbo.release()
 
 
-def resolve(ctx, source: moderngl.Framebuffer, dest: moderngl.Framebuffer, size, depth: bool, stencil: bool) -> None:
+def resolve(source: moderngl.Framebuffer, dest: moderngl.Framebuffer, size, depth: bool, stencil: bool) -> None:
     """Blit a multisampled framebuffer into its single-sampled copy."""
     gl = G.GL.get()
     mask = G.DEPTH_BUFFER_BIT if depth else G.COLOR_BUFFER_BIT
@@ -302,11 +294,6 @@ def _first_writer_clears(p: Pass, name: str) -> bool:
 def pass_needs_private_depth(p: Pass) -> bool:
     """A 3D pass that tests or writes depth but has no depth target gets one of its own."""
     return p.kind == "3d" and p.depth is None and (p.state.depth_test or p.state.depth_write)
-
-
-def pass_viewport(p: Pass, viewport: tuple[int, int]) -> tuple[int, int]:
-    """Pixel size of a pass's targets."""
-    return p.viewport.resolve(viewport)
 
 
 def private_depth_spec(p: Pass, index: int) -> TextureSpec:
@@ -407,16 +394,16 @@ class Targets:
         # Reuse GPU textures from the previous allocation where the shape matches.
         old = {}
         for target in self.targets:
-            old.setdefault(target.key[:6], []).append(target)
+            old.setdefault(target.key[:_SHAPE_KEY], []).append(target)
         slots: dict[int, GpuTarget] = {}
         self.by_name = {}
         self.unaliased_bytes = 0
-        for name, key, first, last, size, spec in sorted(items, key=lambda x: plan[x[0]]):
+        for name, key, _, _, size, spec in sorted(items, key=lambda x: plan[x[0]]):
             self.unaliased_bytes += texture_bytes(spec, size)
             slot = plan[name]
             target = slots.get(slot)
             if target is None:
-                reuse = old.get(key[:6])
+                reuse = old.get(key[:_SHAPE_KEY])
                 if reuse:
                     target = reuse.pop()
                     target.key, target.names = key, []
@@ -433,8 +420,6 @@ class Targets:
         self.specs = all_specs
 
     def _load_images(self, specs: dict[str, TextureSpec]) -> None:
-        from pathlib import Path
-
         keep = {}
         for name, spec in specs.items():
             path = Path(spec.image)

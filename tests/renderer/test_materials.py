@@ -124,3 +124,42 @@ def test_gpu_material_shares_one_upload_per_image(ctx):
         b.release()
         for tex in cache.values():
             tex.release()
+
+
+def _tex_parameter(tex, pname: int, level: bool = False) -> int:
+    import ctypes
+
+    from renderer import gl as G
+
+    gl = G.GL.get()
+    tex.use(0)
+    value = ctypes.c_int(-1)
+    if level:
+        gl.glGetTexLevelParameteriv(G.TEXTURE_2D, 0, pname, ctypes.byref(value))
+    else:
+        gl.glGetTexParameteriv(G.TEXTURE_2D, pname, ctypes.byref(value))
+    gl.glBindTexture(G.TEXTURE_2D, 0)
+    return value.value
+
+
+@pytest.mark.gl
+def test_upload_texture_sets_mirrored_repeat_and_srgb_storage(ctx):
+    import moderngl
+
+    from renderer import gl as G
+
+    pixels = np.zeros((2, 2, 4), np.uint8)
+    tex = upload_texture(ctx, pixels, mipmaps=False, filter="nearest", wrap="mirror", srgb=True)
+    try:
+        assert _tex_parameter(tex, G.TEXTURE_WRAP_S) == G.MIRRORED_REPEAT
+        assert _tex_parameter(tex, G.TEXTURE_WRAP_T) == G.MIRRORED_REPEAT
+        assert _tex_parameter(tex, G.TEXTURE_INTERNAL_FORMAT, level=True) == G.SRGB8_ALPHA8
+        assert tex.filter == (moderngl.NEAREST, moderngl.NEAREST)
+    finally:
+        tex.release()
+    tex = upload_texture(ctx, pixels, mipmaps=True, filter="nearest", wrap="clamp")
+    try:
+        assert tex.filter == (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
+        assert (tex.repeat_x, tex.repeat_y) == (False, False)
+    finally:
+        tex.release()

@@ -115,12 +115,12 @@ def test_multisampled_target_resolves_exactly_and_antialiases_edges(ctx):
         gl.clear_color(0, (0, 0, 0, 0))
         prog["color"].value = (1.0, 1.0, 1.0, 1.0)
         full.render()
-        resolve(ctx, src, dst, (4, 4), depth=False, stencil=False)
+        resolve(src, dst, (4, 4), depth=False, stencil=False)
         assert rgba(resolved).reshape(-1, 4).tolist() == [[255, 255, 255, 255]] * 16
         fbo.use()
         gl.clear_color(0, (0, 0, 0, 0))
         half.render()
-        resolve(ctx, src, dst, (4, 4), depth=False, stencil=False)
+        resolve(src, dst, (4, 4), depth=False, stencil=False)
         red = rgba(resolved)[:, :, 0]
         diagonal = [int(red[i, i]) for i in range(4)]
         assert all(0 < v < 255 for v in diagonal), diagonal      # partly covered: blended samples
