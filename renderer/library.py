@@ -239,26 +239,21 @@ class LibraryRenderer:
             From GLSL generation, compiling, or the renderer's rebuild; the
             library and the screen stay as they were.
         """
-        self.last_compiled = []
-        if not self.library.activate(effect_id):
-            return False
-        try:
-            self._follow()
-        except BaseException:
-            self.library.deactivate(effect_id)
-            self._follow()
-            raise
-        return True
+        return self._switch(effect_id, self.library.activate, self.library.deactivate)
 
     def deactivate(self, effect_id: str) -> bool:
         """Deactivate an effect and show the combination of the others (False: it was not active)."""
+        return self._switch(effect_id, self.library.deactivate, self.library.activate)
+
+    def _switch(self, effect_id: str, switch, undo) -> bool:
+        """Switch the library and show the result; on a failure to show it, switch back."""
         self.last_compiled = []
-        if not self.library.deactivate(effect_id):
+        if not switch(effect_id):
             return False
         try:
             self._follow()
         except BaseException:
-            self.library.activate(effect_id)
+            undo(effect_id)
             self._follow()
             raise
         return True

@@ -363,7 +363,6 @@ def default_scene_meshes() -> list[tuple[MeshData, np.ndarray]]:
     a light at (10, 10, 10).
     """
     ground = make_plane(12.0, 12, _material("ground", (0.75, 0.75, 0.72), 8.0, (0.1, 0.1, 0.1)))
-    ground.name = "ground"
     items = [
         (ground, model_matrix()),
         (make_sphere(0.6, material=_material("red", (0.8, 0.2, 0.15), 64.0)), model_matrix((-1.3, 0.6, 0.2))),
@@ -495,7 +494,7 @@ def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
     return out
 
 
-def _meshes_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: str) -> MeshData | None:
+def _mesh_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: str) -> MeshData | None:
     import trimesh
 
     if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
@@ -580,7 +579,7 @@ def load_model_file(path: str | Path) -> list[MeshData]:
         for node in loaded.graph.nodes_geometry:
             transform, geom_name = loaded.graph[node]
             geometry = loaded.geometry.get(geom_name)
-            mesh = _meshes_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
+            mesh = _mesh_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
                                         str(geom_name))
             if mesh is not None:
                 meshes.append(mesh)
