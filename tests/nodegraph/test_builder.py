@@ -47,7 +47,7 @@ def test_save_then_load_gives_the_same_document(tmp_path):
     assert Graph.load(path).dumps() == path.read_text(encoding="utf-8")
 
 
-def test_nodes_without_a_position_are_laid_out_in_columns_along_the_links(tmp_path):
+def test_nodes_without_a_position_are_laid_out_in_columns_along_the_links():
     g = _gradient()
     g.node("note", "constant", pos=(5, 7))
     nodes = json.loads(g.dumps())["nodes"]

@@ -201,7 +201,7 @@ def test_default_scene_stands_on_the_ground_inside_light_and_view():
         lo, hi = mesh.bounds(matrix)
         assert lo[1] >= -1e-6, mesh.name                       # nothing sinks into the ground
         assert lo[1] < 0.01, mesh.name                         # and everything touches it (contact AO)
-        for vp, aspect in ((light.view_projection(1.0), 1.0), (viewer.view_projection(4 / 3), 4 / 3)):
+        for vp in (light.view_projection(1.0), viewer.view_projection(4 / 3)):
             for corner in [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]:
                 c = vp @ [*corner, 1.0]
                 assert np.all(np.abs(c[:3] / c[3]) < 1.0), (mesh.name, corner)
