@@ -132,9 +132,6 @@ MATERIAL_ACCESSORS: dict[str, str] = {
     "get_normal": "vec3",
 }
 
-LIGHT_NAMES: tuple[str, ...] = ("Light", "LightBlock", "lights", "light_count")
-MATERIAL_NAMES: tuple[str, ...] = ("MaterialBlock", "material")
-
 #: Every name the generator declares itself, with what it is (for messages).
 PROJECT_NAMES: dict[str, str] = {
     "main": "the shader entry point",

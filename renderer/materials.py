@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from codegen.errors import RenderError
+from codegen.names import MATERIAL_FLAG_BIT, MATERIAL_TEXTURES
 
-TEXTURE_KINDS = ("diffuse", "ambient", "specular", "emissive", "shininess", "alpha", "normal", "height")
-FLAG_BITS = {kind: 1 << (24 + i) for i, kind in enumerate(TEXTURE_KINDS)}
+TEXTURE_KINDS = MATERIAL_TEXTURES   # the generator's flag-bit order (docs/generated-glsl.md)
+FLAG_BITS = {kind: 1 << MATERIAL_FLAG_BIT[kind] for kind in TEXTURE_KINDS}
 USER_FLAGS_MASK = (1 << 24) - 1
 MATERIAL_SIZE = 64
 LAYER_OPS = ("multiply", "add", "subtract", "divide", "smooth_add", "signed_add", "replace")

@@ -35,6 +35,7 @@ from codegen.errors import CodegenError, PassgraphError, RenderError
 from codegen.glsl import generate_pass
 from codegen.ir import CameraSpec, Effect, LightSpec, ModelSpec, Pass, SceneSpec, UniformSpec
 from codegen.linemap import PassSource
+from codegen.names import BUILTIN_UNIFORMS, MATERIAL_SAMPLERS
 from renderer import gl as G
 from renderer.camera import Camera, FreeFlyController, OrbitController, gl_bytes, light_camera, normal_matrix
 from renderer.context import check_thread
@@ -69,7 +70,8 @@ for _n in (2, 3, 4):
 
 _CAMERA_PINS = {"view_projection": "mat4", "view": "mat4", "projection": "mat4", "position": "vec3"}
 _LIGHT_PINS = {"position": "vec3", "direction": "vec3"}
-_MATERIAL_SAMPLERS = tuple(f"material_{kind}_map" for kind in TEXTURE_KINDS)
+# the built-in uniforms a pass may declare, looked up once per program
+_BUILTINS = (*BUILTIN_UNIFORMS, "light_count")
 _IDENTITY_BYTES = gl_bytes(np.identity(4))
 
 
@@ -689,7 +691,7 @@ class EffectRenderer:
                 uniform.value = unit
                 rt.inputs.append((unit, name))
                 unit += 1
-        for kind, sampler in zip(TEXTURE_KINDS, _MATERIAL_SAMPLERS):
+        for kind, sampler in zip(TEXTURE_KINDS, MATERIAL_SAMPLERS):
             uniform = program.get(sampler, None)
             if isinstance(uniform, moderngl.Uniform):
                 uniform.value = unit
@@ -698,9 +700,7 @@ class EffectRenderer:
         limit = self.ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1
         if unit > limit:
             raise RenderError(f"pass '{p.name}' samples {unit} textures; this OpenGL allows {limit}", node=node)
-        for name in ("model_matrix", "view_matrix", "projection_matrix", "mv_matrix", "mvp_matrix",
-                     "normal_matrix", "camera_position", "time", "frame", "resolution", "tex_offset_hor",
-                     "tex_offset_vert", "light_count"):
+        for name in _BUILTINS:
             uniform = program.get(name, None)
             if isinstance(uniform, moderngl.Uniform):
                 rt.builtins[name] = uniform
