@@ -147,8 +147,8 @@ class OutputSpec:
 
     ``code`` is one or more GLSL statements whose last one assigns the
     output variable, which the generator declares with the texture's name
-    (``color_buffer = vec4(shading(), 1.0);``). ``location`` is the index of
-    the colour attachment, in the order of ``Pass.outputs``.
+    (``color_buffer = vec4(shading(), 1.0);``). Its ``layout(location = N)``
+    and colour attachment are its index in ``Pass.outputs``.
     """
 
     texture: TextureSpec
