@@ -31,8 +31,8 @@ import networkx as nx
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
+from nodegraph.checks import node_type_of
 from nodegraph.document import Document, Node
-from nodes import registry
 
 #: tie-break of the topological sort, before the node id
 SEMANTICS_ORDER = {"pre": 0, "surface": 1, "post": 2}
@@ -86,19 +86,12 @@ class Schedule:
 
 def node_role(node: Node) -> str | None:
     """The ``role`` of a node's type, or None for an unknown type or one without a role."""
-    try:
-        cls = registry.get_type(node.type, node=node.id)
-    except GraphFormatError:
-        return None
-    return getattr(cls, "role", None)
+    return getattr(node_type_of(node), "role", None)
 
 
-def _resolved(node: Node) -> dict:
-    # read only, so a view rather than a copy
-    try:
-        return registry.get_type(node.type, node=node.id).params_view(node.params)
-    except GraphFormatError:
-        return dict(node.params)
+def _types_and_roles(doc: Document) -> tuple[dict, dict[str, str | None]]:
+    types = {nid: node_type_of(n) for nid, n in doc.nodes.items()}
+    return types, {nid: getattr(cls, "role", None) for nid, cls in types.items()}
 
 
 def _add_unique(items: list, value) -> None:
@@ -138,14 +131,16 @@ def schedule(doc: Document) -> Schedule:
     >>> s.passes, s.culled, s.lifetimes["shadow_map"]          # doctest: +SKIP
     (['shadow_pass', 'surface'], [], (0, 1))
     """
-    roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
+    types, roles = _types_and_roles(doc)
     if "macro" in roles.values():
         from nodegraph.expand import expand_macros  # only graphs with macros need it
 
         doc = expand_macros(doc)
-        roles = {nid: node_role(n) for nid, n in doc.nodes.items()}
-    # Only these roles have parameters the schedule reads (semantics, blend, keep).
-    params = {nid: _resolved(n) for nid, n in doc.nodes.items() if roles[nid] in ("pass", "output", "texture")}
+        types, roles = _types_and_roles(doc)
+    # Only these roles have parameters the schedule reads (semantics, blend, keep);
+    # they are only read, so views rather than copies.
+    params = {nid: types[nid].params_view(n.params) for nid, n in doc.nodes.items()
+              if roles[nid] in ("pass", "output", "texture")}
     pass_ids = [nid for nid, r in roles.items() if r == "pass"]
     texture_ids = [nid for nid, r in roles.items() if r == "texture"]
     screen_ids = [nid for nid, r in roles.items() if r == "screen"]
