@@ -29,7 +29,6 @@ Example
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import networkx as nx
@@ -175,7 +174,7 @@ class Graph:
         if problems:
             raise GraphFormatError(problems[0].format(), problems)
         for key in params:
-            self.document.set_param(node_id, key, copy.deepcopy(trial.params.get(key)))
+            self.document.set_param(node_id, key, trial.params.get(key))   # set_param copies the value
 
     def link(self, src, dst) -> None:
         """Link output pin ``src`` to input pin ``dst`` (``"node.pin"`` strings or ``ref["pin"]``).
@@ -211,7 +210,7 @@ class Graph:
 
     def layout(self) -> None:
         """Place the nodes added without a position: one column per depth along the links."""
-        todo = [nid for nid in self.document.nodes if nid not in self._placed]
+        todo = {nid for nid in self.document.nodes if nid not in self._placed}
         if not todo:
             return
         g = nx.DiGraph()
