@@ -202,7 +202,7 @@ def with_depth24(effect):
                                textures={n: fix(t) for n, t in effect.textures.items()})
 
 
-def _measure(ctx, frame, n) -> tuple[float, float]:
+def _measure(ctx, frame) -> tuple[float, float]:
     cpu0 = time.thread_time_ns()
     wall0 = time.perf_counter_ns()
     frame()
@@ -234,7 +234,7 @@ def frame_costs(ctx, effect, size) -> dict:
     for i in range(FRAMES[size]):
         # rotate the order so that no variant always follows the same one
         for name, fn in runs[i % 3:] + runs[:i % 3]:
-            cpu, wall = _measure(ctx, fn, i)
+            cpu, wall = _measure(ctx, fn)
             samples[name][0].append(cpu)
             samples[name][1].append(wall)
     # the two agree on the image (same maths), up to rasterisation of the same triangles
@@ -273,37 +273,46 @@ def _with_nonce(effect, nonce: str):
     return dataclasses.replace(effect, passes=tuple(passes))
 
 
+def _timed_ms(fn, *args):
+    """``fn(*args)`` and the milliseconds it took."""
+    t = time.perf_counter()
+    value = fn(*args)
+    return value, (time.perf_counter() - t) * 1e3
+
+
 def build_costs(ctx, effect, rounds: int = 5) -> dict:
     """Median ms of build + first frame: cold, warm in Mesa's cache, warm in the renderer's cache."""
     from renderer.runner import EffectRenderer
 
-    cold, warm_driver, warm_cache = [], [], []
-    for k in range(rounds):
-        fresh = _with_nonce(effect, f"n{time.time_ns()}_{k}")
-        t = time.perf_counter()
+    def built(fresh):
         r = EffectRenderer(ctx, fresh, size=(64, 64), base_dir=EXAMPLE.parent)
         r.build()
         r.frame(0.0)
         ctx.finish()
-        cold.append((time.perf_counter() - t) * 1e3)
-        r.release()
-        t = time.perf_counter()
-        r = EffectRenderer(ctx, fresh, size=(64, 64), base_dir=EXAMPLE.parent)
-        r.build()
-        r.frame(0.0)
-        ctx.finish()
-        warm_driver.append((time.perf_counter() - t) * 1e3)
-        t = time.perf_counter()
+        return r
+
+    def updated(r, fresh):
         r.update(fresh)
         r.frame(0.0)
         ctx.finish()
-        warm_cache.append((time.perf_counter() - t) * 1e3)
+
+    cold, warm_driver, warm_cache = [], [], []
+    for k in range(rounds):
+        fresh = _with_nonce(effect, f"n{time.time_ns()}_{k}")
+        r, ms = _timed_ms(built, fresh)
+        cold.append(ms)
+        r.release()
+        r, ms = _timed_ms(built, fresh)
+        warm_driver.append(ms)
+        _, ms = _timed_ms(updated, r, fresh)
+        warm_cache.append(ms)
         r.release()
     return {"cold": statistics.median(cold), "warm_driver": statistics.median(warm_driver),
             "warm_cache": statistics.median(warm_cache)}
 
 
-def main(argv: list[str] | None = None) -> int:
+def main() -> int:
+    """Print both measurements; the runner of ``python -m benchmarks`` calls this."""
     from nodegraph.compiler import compile_file
     from renderer.context import create_headless, release
 
@@ -329,4 +338,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())
