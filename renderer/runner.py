@@ -248,7 +248,7 @@ class EffectRenderer:
         # the one the renderer itself left bound (so the two are told apart).
         self._outer_fbo: moderngl.Framebuffer | None = None
         self._left_bound: moderngl.Framebuffer | None = None
-        viewer = next((c for c in self._all_cameras(effect).values() if c.mode == "viewer"),
+        viewer = next((c for c in self._cameras_by_id.values() if c.mode == "viewer"),
                       CameraSpec(id="viewer"))
         self.viewer_camera = Camera.from_spec(viewer)
         self.camera_controller = OrbitController(self.viewer_camera)
@@ -554,6 +554,7 @@ class EffectRenderer:
             generated.append((p, source, program, key))
         # 2. Scenes (kept across rebuilds while their models are unchanged).
         scenes = self._load_scenes(effect, log)
+        cameras = self._all_cameras(effect)
         # 3. Textures and 4. per-pass GL objects; on failure go back to the old effect.
         passes: list[_PassRuntime] = []
         try:
@@ -567,7 +568,7 @@ class EffectRenderer:
                     f"{report['bytes_aliased'] / 1024:.0f} KiB; {report['bytes_unaliased'] / 1024:.0f} KiB "
                     f"without aliasing)")
             for i, (p, source, program, key) in enumerate(generated):
-                passes.append(self._make_pass(i, p, source, program, key, scenes, effect, log))
+                passes.append(self._make_pass(i, p, source, program, key, scenes, effect, cameras, log))
         except PassgraphError:
             for rt in passes:
                 rt.release()
@@ -576,7 +577,7 @@ class EffectRenderer:
         old_passes, old_programs = self._passes, {rt.key: rt.program for rt in self._passes}
         self._passes = passes
         self.effect = effect
-        self._cameras_by_id = self._all_cameras(effect)
+        self._cameras_by_id = cameras
         self._camera_cache = {}
         self._leave_framebuffers(old_passes)
         for rt in old_passes:
@@ -642,11 +643,11 @@ class EffectRenderer:
         return scenes
 
     def _make_pass(self, index: int, p: Pass, source: PassSource, program, key: str, scenes, effect: Effect,
-                   log: Log) -> _PassRuntime:
+                   cameras: dict[str, CameraSpec], log: Log) -> _PassRuntime:
         size = p.viewport.resolve(self.size)
         rt = _PassRuntime(index, p, source, program, key, size, camera=p.camera)
         try:
-            self._bind_program(rt, effect)
+            self._bind_program(rt, effect, cameras)
         except PassgraphError:
             phase(log, p.name, "processing uniforms", "FAILED")
             raise
@@ -674,7 +675,7 @@ class EffectRenderer:
         phase(log, p.name, "initializing framebuffer", "OK")
         return rt
 
-    def _bind_program(self, rt: _PassRuntime, effect: Effect) -> None:
+    def _bind_program(self, rt: _PassRuntime, effect: Effect, cameras: dict[str, CameraSpec]) -> None:
         p, program = rt.spec, rt.program
         node = p.origin or p.name
         # Texture units: inputs first, then material maps; the last unit stays free
@@ -704,7 +705,6 @@ class EffectRenderer:
             uniform = program.get(name, None)
             if isinstance(uniform, moderngl.Uniform):
                 rt.builtins[name] = uniform
-        cameras = self._all_cameras(effect)
         for spec in p.uniforms:
             uniform = program.get(spec.name, None)
             if not isinstance(uniform, moderngl.Uniform):
