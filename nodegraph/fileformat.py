@@ -38,7 +38,7 @@ import copy
 import json
 import math
 import os
-import tempfile
+import secrets
 from pathlib import Path
 
 from codegen.errors import Diagnostic, GraphFormatError
@@ -519,7 +519,7 @@ def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
     path = Path(path)
     if make_folder:
         path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = _create_beside(path)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
@@ -528,8 +528,7 @@ def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
         try:
             os.chmod(tmp, path.stat().st_mode & 0o7777)
         except FileNotFoundError:
-            # mkstemp makes the file private; a new graph gets the usual permissions
-            os.chmod(tmp, 0o666 & ~_umask())
+            pass  # a new file keeps the permissions it was created with
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -545,10 +544,19 @@ def schema() -> dict:
     return json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _create_beside(path: Path) -> tuple[int, Path]:
+    """A new temporary file in ``path``'s folder, open for writing, as (descriptor, path).
+
+    It is created with mode 0o666 less the umask, as any new file, rather
+    than mkstemp's private 0o600 (asking for the umask would change it for
+    every thread for a moment).
+    """
+    while True:
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
+        except FileExistsError:
+            continue
 
 
 def _fsync_dir(folder: Path) -> None:
