@@ -7,6 +7,9 @@
   (render state, masks, bound framebuffer) so tests do not depend on order.
 * ``xvfb`` (session): starts Xvfb on a free display for tests marked ``gui``
   and sets ``DISPLAY``.
+* ``regen_golden`` (session): whether pytest runs with ``--regen-golden``,
+  which makes the golden-image tests (``tests/golden_images.py``) rewrite
+  their references.
 """
 
 from __future__ import annotations
@@ -18,9 +21,6 @@ import time
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = ROOT / "examples"
 
 
 def pytest_addoption(parser):
