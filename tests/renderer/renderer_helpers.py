@@ -43,3 +43,19 @@ def rgba(texture) -> np.ndarray:
     """A 4-channel uint8 texture as (rows, cols, 4), row 0 at the bottom as OpenGL stores it."""
     w, h = texture.size
     return np.frombuffer(texture.read(), dtype=np.uint8).reshape(h, w, texture.components)
+
+
+def render_once(ctx, effect, **kw) -> np.ndarray:
+    """One frame (at time 0) of ``effect`` by a fresh EffectRenderer, read as uint8 RGBA, top row first.
+
+    ``kw`` goes to :class:`renderer.runner.EffectRenderer` (size, base_dir...).
+    """
+    from renderer.runner import EffectRenderer
+
+    r = EffectRenderer(ctx, effect, **kw)
+    try:
+        r.build()
+        r.frame(0.0)
+        return r.read()
+    finally:
+        r.release()

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from renderer_helpers import render_once
 
 from codegen.errors import RenderError, ShaderCompileError
 from nodegraph.compiler import compile_file
@@ -40,15 +41,7 @@ def lib(ctx, effects):
 
 
 def alone(ctx, effect) -> np.ndarray:
-    from renderer.runner import EffectRenderer
-
-    r = EffectRenderer(ctx, effect, size=SIZE, base_dir=EXAMPLES)
-    try:
-        r.build()
-        r.frame(0.0)
-        return r.read()
-    finally:
-        r.release()
+    return render_once(ctx, effect, size=SIZE, base_dir=EXAMPLES)
 
 
 def shown(lr) -> np.ndarray:

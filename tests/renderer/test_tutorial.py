@@ -9,9 +9,9 @@ from pathlib import Path
 import golden_images
 import numpy as np
 import pytest
+from renderer_helpers import render_once
 
 from renderer.camera import Camera
-from renderer.runner import EffectRenderer
 
 pytestmark = pytest.mark.gl
 
@@ -54,13 +54,7 @@ def _tutorial_effect():
 
 
 def _render(ctx, effect, size=SIZE, **kw):
-    r = EffectRenderer(ctx, effect, size=size, **kw)
-    try:
-        r.build()
-        r.frame(0.0)
-        return r.read()
-    finally:
-        r.release()
+    return render_once(ctx, effect, size=size, **kw)
 
 
 def test_ground_in_the_sphere_shadow_is_darker_than_lit_ground(ctx):
