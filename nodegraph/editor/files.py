@@ -166,7 +166,7 @@ class Recovery:
         GraphFormatError
             The copy is damaged.
         """
-        doc = fileformat.loads(copy_path.read_text(encoding="utf-8"))
+        doc = fileformat.load(copy_path)    # the same checks as any graph file, UTF-8 included
         source = self.describe(copy_path)["source"]
         doc.path = Path(source) if source else None
         return doc

@@ -197,3 +197,18 @@ def test_open_dialog_opens_the_chosen_file_and_remembers_it(editor, tmp_path):
     assert ed.doc.name == "other" and ed.doc.nodes["screen"].pos == (70.0, 80.0)
     assert ed.recent.items()[0] == (tmp_path / "other.json").resolve()
     assert ed.title().startswith("other.json - other")
+
+
+def test_a_recovery_copy_that_is_not_utf8_is_refused_and_kept(editor):
+    ed = editor
+    dead = ed.config / "recovery-999999998.json"
+    ed.config.mkdir(parents=True, exist_ok=True)
+    dead.write_bytes(b'{"passgraph": 1, "name": "caf\xe9"}')
+    before = ed.doc.snapshot()
+    ed._offer_recovery()
+    assert ed.files.asking == "Restore unsaved work?"
+    ed.files.answer("Restore")
+    assert "the recovery copy is damaged: not a graph file: byte " in ed.log_text()
+    assert ed.doc.snapshot() == before
+    assert dead.is_file()   # nothing lost: the copy stays for the user to look at
+    dead.unlink()
