@@ -13,6 +13,7 @@ import copy
 
 import nodes  # noqa: F401  (registers the node types)
 from codegen.errors import Diagnostic, GraphFormatError
+from nodegraph.checks import check_params
 from nodegraph.document import Document, Link, Node
 from nodes.registry import get_type
 
@@ -71,13 +72,13 @@ def expand_macros(doc: Document) -> Document:
     Returns
     -------
     Document
-        The expanded copy (``doc`` itself when it has no macros is never
-        returned: the result is always a copy).
+        The expanded copy; a copy even when ``doc`` has no macros.
 
     Raises
     ------
     GraphFormatError
-        An expansion creates a node id that already exists, names an inner
+        A macro node's parameters are wrong (the graph layer's checks of
+        each parameter, then the type's own), an expansion creates a node id that already exists, names an inner
         pin of a node it did not create, leaves a linked macro pin unmapped,
         or macros keep expanding past ``MAX_DEPTH`` rounds.
     """
@@ -96,12 +97,14 @@ def expand_macros(doc: Document) -> Document:
 
 
 def _expand_one(doc: Document, node: Node) -> None:
+    # The same checks as the document's (ParamSpec kinds and limits, then the
+    # type's own), because a macro made by another macro's expansion was never
+    # in the checked document, and a type's check() assumes the generic ones passed.
+    problems = [d for d in check_params(node) if d.severity == "error"]
+    if problems:
+        raise GraphFormatError(f"node '{node.id}' ({node.type}): {problems[0].message}", problems)
     mtype = get_type(node.type, node=node.id)
     params = mtype.resolved_params(node.params)
-    problems = mtype.check(params)
-    if problems:
-        raise GraphFormatError(f"node '{node.id}' ({node.type}): {problems[0]}",
-                               [Diagnostic(p, node=node.id, node_type=node.type) for p in problems])
     new_nodes, inner_links, input_map, output_map = mtype.expand(node.id, params)
 
     def fail(message: str) -> GraphFormatError:

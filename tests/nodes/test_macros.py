@@ -88,3 +88,15 @@ def test_an_expansion_colliding_with_an_existing_id_is_an_error():
     assert "creates node 'soft_tmp', but the graph already has a node with that id" in str(info.value)
     assert info.value.diagnostics[0].node == "soft"
     assert info.value.diagnostics[0].node_type == "blur"
+
+
+def test_expand_macros_runs_the_generic_param_checks_on_a_macro_node():
+    # 'direction' is checked only by its ParamSpec's choices, never by Blur.check
+    doc = make_doc()
+    doc.set_param("soft", "direction", "diagonal")
+    with pytest.raises(GraphFormatError) as info:
+        expand_macros(doc)
+    assert str(info.value) == ("node 'soft' (blur): parameter 'direction' expects one of "
+                               '"both", "horizontal", "vertical", got "diagonal"')
+    assert info.value.diagnostics[0].node == "soft"
+    assert info.value.diagnostics[0].node_type == "blur"
