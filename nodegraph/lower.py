@@ -157,7 +157,7 @@ class _Lowering:
             light = self.light(link.src)
             fields["light"] = light.id
             fields["position"] = light.position
-            fields["target"] = tuple(a + b for a, b in zip(light.position, light.direction))
+            fields["target"] = tuple(a + b for a, b in zip(light.position, light.direction, strict=True))
             if abs(light.direction[1]) > 0.999:  # looking straight up or down: 'up' must not be parallel
                 fields["up"] = (0.0, 0.0, -1.0)
             if light.kind == "directional":
@@ -335,7 +335,7 @@ class _Lowering:
                     raise self.fail(PinTypeError, f"pin 'depth' of pass '{pass_id}' writes '{depth_link.dst}', a "
                                                   f"{depth.format} texture: expected a depth format", pass_id, "depth")
 
-        state = self.render_state(pass_id, kind, p)
+        state = self.render_state(kind, p)
         input_specs = tuple(InputSpec(texture=self.textures[tid], stage=self.sampler_stage(
             self.textures[tid].name, functions.values(), varyings.values(), outputs), origin=tid) for tid in inputs)
         after = tuple(k.src for k in self.linked(pass_id, "after"))
@@ -376,7 +376,7 @@ class _Lowering:
             return "both"
         return "vertex" if vert else "fragment"
 
-    def render_state(self, pass_id: str, kind: str, p: dict) -> RenderState:
+    def render_state(self, kind: str, p: dict) -> RenderState:
         clear_p = p["clear"] or {}
         if kind == "2d":
             clear = Clear(color=_clear_color(clear_p, (0.0, 0.0, 0.0, 1.0)), depth=None, stencil=None)

@@ -97,7 +97,7 @@ class Light(NodeType):
         """The normalised direction from the light into the scene."""
         p = cls.resolved_params(params)
         if p.get("target") is not None:
-            d = [t - s for t, s in zip(p["target"], p["position"])]
+            d = [t - s for t, s in zip(p["target"], p["position"], strict=True)]
         elif p.get("direction") is not None:
             d = list(p["direction"])
         else:

@@ -14,7 +14,7 @@ from nodes.registry import get_type
 def test_gaussian_weights_sum_to_one_and_fall_off():
     w = gaussian_weights(4, 2.0)
     assert abs(w[0] + 2 * sum(w[1:]) - 1.0) < 1e-12
-    assert all(a > b for a, b in zip(w, w[1:]))
+    assert all(a > b for a, b in zip(w[:-1], w[1:], strict=True))
 
 
 def test_blur_both_expands_into_two_passes_and_an_intermediate_texture():
