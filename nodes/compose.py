@@ -256,12 +256,12 @@ class _Composer:
         code, have = self.source(src, link.src_pin, link)
         if want is None or want == "any":
             return code, have
-        if want == "sampler2D" or have == "texture":
-            if want == "sampler2D" and have == "texture":
-                return code, want
-            raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects {want}, "
-                               f"got {have} from '{link.src}.{link.src_pin}'", node=link.dst, pin=link.dst_pin)
-        if not glsl_types.is_value_type(have) or glsl_types.conversion(have, want) is None:
+        if want == "sampler2D" and have == "texture":
+            return code, want
+        # a texture fits only a sampler2D, and a sampler2D takes nothing but a texture
+        fits = (want != "sampler2D" and have != "texture" and glsl_types.is_value_type(have)
+                and glsl_types.conversion(have, want) is not None)
+        if not fits:
             raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects {want}, "
                                f"got {have} from '{link.src}.{link.src_pin}'", node=link.dst, pin=link.dst_pin)
         return glsl_types.convert(code, have, want), want
