@@ -67,7 +67,8 @@ def test_function_precision_words_are_not_part_of_pin_types():
 
 def test_function_check_reports_unparseable_code_and_main():
     t = get_type("function")
-    assert t.check(t.resolved_params({"code": "not a function"}))
+    assert t.check(t.resolved_params({"code": "not a function"})) == [
+        "function: expected a GLSL function 'TYPE NAME(PARAMS) { ... }', found 'not a function'"]
     problems = t.check(t.resolved_params({"code": "void main() { }"}))
     assert any("'main'" in p for p in problems)
 
@@ -170,7 +171,8 @@ def test_link_rules_for_structural_and_value_pins():
     assert pins.link_problem(u3, "value", fn, "uv") == (
         "pin 'uv' of node 'fn' expects vec2, got vec3 from 'u3.value'")
     assert pins.link_problem(u3, "value", p, "uniforms") is None
-    assert pins.link_problem(fn, "result", p, "uniforms") is not None
+    assert pins.link_problem(fn, "result", p, "uniforms") == (
+        "pin 'uniforms' of node 'p' expects a uniform node, got a vec4 pin of a function node from 'fn.result'")
     assert pins.link_problem(fn, "result", out, "value") is None
     assert pins.link_problem(tex, "read", out, "value") == (
         "pin 'value' of node 'out' expects a GLSL value, got texture from 'tex.read'")
