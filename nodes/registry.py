@@ -11,7 +11,7 @@ their contributions; the graph layer (``nodegraph``) drives them.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from codegen.errors import GraphFormatError
 
