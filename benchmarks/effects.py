@@ -37,7 +37,7 @@ FRAMES = 7
 
 # The catalogue's examples, in the order of the effect catalogue.
 EXAMPLES: list[str] = [
-    "phong", "shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "glow", "bloom",
+    "phong", "shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "hbao", "glow", "bloom",
     "fxaa", "mlaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance",
 ]
 

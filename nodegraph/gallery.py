@@ -33,7 +33,7 @@ COLUMNS = 3
 
 # The thesis's order (chapter 2): lighting, shadows, occlusion, glow, antialiasing,
 # depth of field, shading strategies, reflectance models; other graphs follow by name.
-ORDER = ("phong", "shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "glow", "bloom", "blur",
+ORDER = ("phong", "shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "hbao", "glow", "bloom", "blur",
          "fxaa", "mlaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance")
 
 

@@ -1,0 +1,133 @@
+"""The horizon-based ambient occlusion example (``examples/hbao.json``).
+
+HBAO is built from plain nodes: the SSAO example's G-buffer and surface
+pass, with a 2D pass whose function node marches screen-space directions
+and tracks the horizon above the tangent plane, then a Gaussian blur. The
+render is compared with its golden image (llvmpipe only; ``--regen-golden``
+rewrites it); a check measured on the occlusion texture shows that the
+ground darkens where it meets the objects' walls and stays open elsewhere;
+glslangValidator accepts every pass for every target.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import golden_images
+import numpy as np
+import pytest
+
+from nodegraph.compiler import compile_document
+from nodegraph.fileformat import dumps, load
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "hbao.json"
+GOLDEN = Path(__file__).resolve().parent / "golden" / "hbao.png"
+SIZE = (160, 120)
+# the same tolerances as the rest of the effect catalogue
+MEAN_TOLERANCE = 1.0
+PIXEL_TOLERANCE = 24
+BAD_SHARE = 0.005
+
+
+def render(ctx, doc, textures: tuple[str, ...] = ()):
+    """The screen image (uint8 RGBA, top row first) and float copies of ``textures``."""
+    from renderer.runner import EffectRenderer
+
+    r = EffectRenderer(ctx, compile_document(doc).effect, size=SIZE, base_dir=EXAMPLE.parent)
+    try:
+        r.build()
+        r.frame(0.0)
+        image = r.read()
+        extra = {name: r.read_float(name) for name in textures}
+    finally:
+        r.release()
+    return image, extra
+
+
+def luminance(image: np.ndarray) -> np.ndarray:
+    return image[..., :3].astype(np.float64).mean(axis=-1)
+
+
+def _nearest_distance(points: np.ndarray, to: np.ndarray) -> np.ndarray:
+    out = np.empty(len(points))
+    for i in range(0, len(points), 1024):
+        chunk = points[i:i + 1024]
+        out[i:i + 1024] = np.sqrt(((chunk[:, None, :] - to[None, :, :]) ** 2).sum(axis=-1)).min(axis=1)
+    return out
+
+
+def test_example_is_canonical_and_describes_its_technique():
+    doc = load(EXAMPLE)
+    assert dumps(doc) == EXAMPLE.read_text()
+    assert doc.name == "Horizon-based ambient occlusion"
+    sentences = [s for s in doc.description.split(". ") if s.strip()]
+    assert 2 <= len(sentences) <= 4, doc.description
+
+
+def test_occlusion_pass_is_a_plain_2d_pass_with_a_function_node():
+    doc = load(EXAMPLE)
+    assert doc.nodes["hbao_pass"].type == "pass2d"
+    assert doc.nodes["hbao_fn"].type == "function"
+    assert doc.nodes["ao"].type == "blur"
+    names = [src.name for src in compile_document(doc).sources]
+    # G-buffer, the horizon pass, the two halves of the blur, then the surface
+    assert names.index("gbuffer") < names.index("hbao_pass") < names.index("surface")
+
+
+@pytest.mark.gl
+def test_hbao_matches_its_golden_image(ctx, regen_golden, tmp_path):
+    golden_images.skip_unless_llvmpipe(ctx)
+    image, _ = render(ctx, load(EXAMPLE))
+    assert image[..., :3].max() > 100, "hbao renders almost black"
+    golden_images.compare(image, GOLDEN, tmp_path, regen=regen_golden,
+                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
+
+
+@pytest.mark.gl
+def test_hbao_darkens_the_foot_of_the_walls_but_not_open_ground(ctx):
+    _, tex = render(ctx, load(EXAMPLE), textures=("ao", "view_position", "view_normal"))
+    ao = tex["ao"][..., 0]
+    pos = tex["view_position"][..., :3]
+    nrm = tex["view_normal"][..., :3]
+    geometry = tex["view_position"][..., 3] > 0.5
+    up = np.median(nrm[geometry], axis=0)           # most pixels are ground: its normal is "up"
+    up /= np.linalg.norm(up)
+    ground = geometry & (nrm @ up > 0.98)
+    height = pos @ up - np.median(pos[ground] @ up)
+    # the feet of vertical faces: the other side of the concave corner with the ground
+    wall_foot = geometry & (np.abs(nrm @ up) < 0.2) & (height < 0.25)
+    assert wall_foot.sum() > 30
+    d = _nearest_distance(pos[ground], pos[wall_foot])
+    corner = ao[ground][d < 0.15]
+    near = ao[ground][(d >= 0.2) & (d < 0.4)]
+    open_ground = ao[ground][d > 1.0]
+    assert len(corner) > 20 and len(open_ground) > 1000
+    assert open_ground.mean() > 0.97               # a flat face lies on its own tangent plane: no horizon
+    assert corner.mean() < open_ground.mean() - 0.12
+    assert corner.mean() < near.mean() < open_ground.mean()   # fading out of the corner
+    assert ao[wall_foot].mean() < open_ground.mean() - 0.12
+
+
+@pytest.mark.gl
+def test_hbao_darkening_reaches_the_final_image(ctx):
+    image, tex = render(ctx, load(EXAMPLE), textures=("ao",))
+    doc = load(EXAMPLE)
+    doc.nodes["hbao_fn"].params["defaults"]["strength"] = 0.0   # AO = 1 everywhere
+    flat, _ = render(ctx, doc)
+    occluded = tex["ao"][..., 0] < 0.85
+    assert occluded.sum() > 50
+    assert (luminance(flat)[occluded] - luminance(image)[occluded]).mean() > 5
+    untouched = tex["ao"][..., 0] > 0.99
+    assert np.abs(luminance(flat)[untouched] - luminance(image)[untouched]).max() <= 2
+
+
+@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
+def test_glslang_accepts_every_pass_for_every_target(target, glslang, tmp_path):
+    for src in compile_document(load(EXAMPLE), target).sources:
+        vert, frag = tmp_path / f"{src.name}.vert", tmp_path / f"{src.name}.frag"
+        vert.write_text(src.vertex.text)
+        frag.write_text(src.fragment.text)
+        run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
+        assert run.returncode == 0, f"hbao pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
