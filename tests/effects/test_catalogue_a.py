@@ -17,6 +17,7 @@ import subprocess
 from pathlib import Path
 
 import golden_images
+from catalogue import luminance, nearest_distance, occlusion_regions, render
 import numpy as np
 import pytest
 
@@ -27,7 +28,6 @@ from nodegraph.fileformat import dumps, load
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
-SIZE = (160, 120)
 CATALOGUE = ("phong", "shadow_pcf", "shadow_vsm", "ssao", "glow", "bloom")
 
 # Golden comparison: mean absolute difference (0..255, RGB) and the share of
@@ -39,28 +39,8 @@ BAD_SHARE = 0.005
 
 # ---------------------------------------------------------------- rendering
 
-def render(ctx, doc: Document, size=SIZE, textures: tuple[str, ...] = ()):
-    """The screen image (uint8 RGBA, top row first) and float copies of ``textures``."""
-    from renderer.runner import EffectRenderer
-
-    result = compile_document(doc)
-    r = EffectRenderer(ctx, result.effect, size=size, base_dir=doc.path.parent if doc.path else EXAMPLES)
-    try:
-        r.build()
-        r.frame(0.0)
-        image = r.read()
-        extra = {name: r.read_float(name) for name in textures}
-    finally:
-        r.release()
-    return image, extra
-
-
 def example(name: str) -> Document:
     return load(EXAMPLES / f"{name}.json")
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    return image[..., :3].astype(np.float64).mean(axis=-1)
 
 
 @pytest.mark.gl
@@ -201,37 +181,16 @@ def test_pcf_and_vsm_shadow_edges_are_softer_than_plain_shadow_mapping(ctx):
 
 # ---------------------------------------------------------------- SSAO
 
-def _nearest_distance(points: np.ndarray, to: np.ndarray) -> np.ndarray:
-    out = np.empty(len(points))
-    for i in range(0, len(points), 1024):
-        chunk = points[i:i + 1024]
-        out[i:i + 1024] = np.sqrt(((chunk[:, None, :] - to[None, :, :]) ** 2).sum(axis=-1)).min(axis=1)
-    return out
-
-
 @pytest.mark.gl
 def test_ssao_darkens_the_concave_corner_at_the_foot_of_a_wall_but_not_open_ground(ctx):
     _, tex = render(ctx, example("ssao"), textures=("ao", "view_position", "view_normal"))
-    ao = tex["ao"][..., 0]
-    pos = tex["view_position"][..., :3]
-    nrm = tex["view_normal"][..., :3]
-    geometry = tex["view_position"][..., 3] > 0.5
-    up = np.median(nrm[geometry], axis=0)           # most pixels are ground: its normal is "up"
-    up /= np.linalg.norm(up)
-    ground = geometry & (nrm @ up > 0.98)
-    height = pos @ up - np.median(pos[ground] @ up)
-    # the feet of vertical faces (cube, cylinder, brick cube): the corner's other side
-    wall_foot = geometry & (np.abs(nrm @ up) < 0.2) & (height < 0.25)
-    assert wall_foot.sum() > 30
-    d = _nearest_distance(pos[ground], pos[wall_foot])
-    corner = ao[ground][d < 0.15]
-    near = ao[ground][(d >= 0.2) & (d < 0.4)]
-    open_ground = ao[ground][d > 1.0]
-    assert len(corner) > 20 and len(open_ground) > 1000
-    assert open_ground.mean() > 0.95               # a flat open face does not occlude itself
-    assert corner.mean() < open_ground.mean() - 0.12
-    assert corner.mean() < near.mean() < open_ground.mean()   # fading out of the corner
-    assert ao[wall_foot].mean() < open_ground.mean() - 0.12
+    o = occlusion_regions(tex)
+    assert o.wall_foot_pixels > 30
+    assert len(o.corner) > 20 and len(o.open_ground) > 1000
+    assert o.open_ground.mean() > 0.95               # a flat open face does not occlude itself
+    assert o.corner.mean() < o.open_ground.mean() - 0.12
+    assert o.corner.mean() < o.near.mean() < o.open_ground.mean()   # fading out of the corner
+    assert o.wall_foot.mean() < o.open_ground.mean() - 0.12
 
 
 @pytest.mark.gl
@@ -255,7 +214,7 @@ def _distance_to(mask: np.ndarray) -> np.ndarray:
     ys, xs = np.nonzero(mask)
     gy, gx = np.mgrid[0:mask.shape[0], 0:mask.shape[1]]
     pts = np.stack([gy.ravel(), gx.ravel()], axis=1).astype(float)
-    return _nearest_distance(pts, np.stack([ys, xs], axis=1).astype(float)).reshape(mask.shape)
+    return nearest_distance(pts, np.stack([ys, xs], axis=1).astype(float)).reshape(mask.shape)
 
 
 @pytest.mark.gl

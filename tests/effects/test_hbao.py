@@ -15,6 +15,7 @@ import subprocess
 from pathlib import Path
 
 import golden_images
+from catalogue import luminance, occlusion_regions, render
 import numpy as np
 import pytest
 
@@ -24,38 +25,10 @@ from nodegraph.fileformat import dumps, load
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "hbao.json"
 GOLDEN = Path(__file__).resolve().parent / "golden" / "hbao.png"
-SIZE = (160, 120)
 # the same tolerances as the rest of the effect catalogue
 MEAN_TOLERANCE = 1.0
 PIXEL_TOLERANCE = 24
 BAD_SHARE = 0.005
-
-
-def render(ctx, doc, textures: tuple[str, ...] = ()):
-    """The screen image (uint8 RGBA, top row first) and float copies of ``textures``."""
-    from renderer.runner import EffectRenderer
-
-    r = EffectRenderer(ctx, compile_document(doc).effect, size=SIZE, base_dir=EXAMPLE.parent)
-    try:
-        r.build()
-        r.frame(0.0)
-        image = r.read()
-        extra = {name: r.read_float(name) for name in textures}
-    finally:
-        r.release()
-    return image, extra
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    return image[..., :3].astype(np.float64).mean(axis=-1)
-
-
-def _nearest_distance(points: np.ndarray, to: np.ndarray) -> np.ndarray:
-    out = np.empty(len(points))
-    for i in range(0, len(points), 1024):
-        chunk = points[i:i + 1024]
-        out[i:i + 1024] = np.sqrt(((chunk[:, None, :] - to[None, :, :]) ** 2).sum(axis=-1)).min(axis=1)
-    return out
 
 
 def test_example_is_canonical_and_describes_its_technique():
@@ -88,26 +61,13 @@ def test_hbao_matches_its_golden_image(ctx, regen_golden, tmp_path):
 @pytest.mark.gl
 def test_hbao_darkens_the_foot_of_the_walls_but_not_open_ground(ctx):
     _, tex = render(ctx, load(EXAMPLE), textures=("ao", "view_position", "view_normal"))
-    ao = tex["ao"][..., 0]
-    pos = tex["view_position"][..., :3]
-    nrm = tex["view_normal"][..., :3]
-    geometry = tex["view_position"][..., 3] > 0.5
-    up = np.median(nrm[geometry], axis=0)           # most pixels are ground: its normal is "up"
-    up /= np.linalg.norm(up)
-    ground = geometry & (nrm @ up > 0.98)
-    height = pos @ up - np.median(pos[ground] @ up)
-    # the feet of vertical faces: the other side of the concave corner with the ground
-    wall_foot = geometry & (np.abs(nrm @ up) < 0.2) & (height < 0.25)
-    assert wall_foot.sum() > 30
-    d = _nearest_distance(pos[ground], pos[wall_foot])
-    corner = ao[ground][d < 0.15]
-    near = ao[ground][(d >= 0.2) & (d < 0.4)]
-    open_ground = ao[ground][d > 1.0]
-    assert len(corner) > 20 and len(open_ground) > 1000
-    assert open_ground.mean() > 0.97               # a flat face lies on its own tangent plane: no horizon
-    assert corner.mean() < open_ground.mean() - 0.12
-    assert corner.mean() < near.mean() < open_ground.mean()   # fading out of the corner
-    assert ao[wall_foot].mean() < open_ground.mean() - 0.12
+    o = occlusion_regions(tex)
+    assert o.wall_foot_pixels > 30
+    assert len(o.corner) > 20 and len(o.open_ground) > 1000
+    assert o.open_ground.mean() > 0.97               # a flat face lies on its own tangent plane: no horizon
+    assert o.corner.mean() < o.open_ground.mean() - 0.12
+    assert o.corner.mean() < o.near.mean() < o.open_ground.mean()   # fading out of the corner
+    assert o.wall_foot.mean() < o.open_ground.mean() - 0.12
 
 
 @pytest.mark.gl
