@@ -13,7 +13,6 @@ else; a blurred or bloomed single bright pixel spreads symmetrically.
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import golden_images
@@ -21,7 +20,6 @@ from catalogue import luminance, nearest_distance, occlusion_regions, render
 import numpy as np
 import pytest
 
-from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load
 
@@ -51,17 +49,6 @@ def test_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
     assert image[..., :3].max() > 100, f"{name} renders almost black"
     golden_images.compare(image, GOLDEN / f"{name}.png", tmp_path, regen=regen_golden,
                           mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
-
-
-@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
-def test_glslang_accepts_every_pass_of_every_example_for_every_target(target, glslang, tmp_path):
-    for name in CATALOGUE:
-        for src in compile_document(example(name), target).sources:
-            vert, frag = tmp_path / f"{name}_{src.name}.vert", tmp_path / f"{name}_{src.name}.frag"
-            vert.write_text(src.vertex.text)
-            frag.write_text(src.fragment.text)
-            run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
-            assert run.returncode == 0, f"{name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
 
 
 @pytest.mark.parametrize("name", CATALOGUE)

@@ -4,8 +4,8 @@ shading, z-prepass, toon, reflectance models.
 Every example renders and matches its golden image (``tests/golden_images.py``:
 llvmpipe only; ``--regen-golden`` rewrites them; a failure writes the render,
 the golden image and their amplified difference into the test's temporary
-folder), and its GLSL
-passes glslangValidator for every target. Then, for each effect, a check
+folder); glslangValidator checks its GLSL for every target in
+``tests/nodegraph/test_examples.py``. Then, for each effect, a check
 measured on the image that it does its job: antialiasing brings edges closer
 to a supersampled reference, depth of field blurs the far region and keeps
 the focal one, deferred and forward shading of the same lights agree, a
@@ -27,7 +27,6 @@ import golden_images
 import numpy as np
 import pytest
 
-from codegen import glslang as glslang_check
 from nodegraph.compiler import compile_document, compile_file
 from nodegraph.document import Document, Link
 from nodegraph.fileformat import load
@@ -36,7 +35,6 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
 PART_B = ("fxaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance", "mlaa")
-TARGETS = ("330", "410", "420", "450", "300es")
 SIZE = (160, 120)
 LUMA = np.array([0.299, 0.587, 0.114], np.float32)
 
@@ -143,17 +141,6 @@ def aa_images(gl_ctx):
 
 
 # ---------------------------------------------------------------- every example
-
-@pytest.mark.parametrize("name", PART_B)
-def test_example_glsl_passes_glslang_for_every_target(name, glslang):
-    for target in TARGETS:
-        result = compile_file(EXAMPLES / f"{name}.json", target)
-        assert result.sources, f"{name} has no live pass"
-        for source in result.sources:
-            for stage in (source.vertex, source.fragment):
-                problems = [d for d in glslang_check.check(stage, target) if d.severity == "error"]
-                assert not problems, f"{name} {target} {source.name} {stage.stage}: {problems[0].message}"
-
 
 @pytest.mark.parametrize("name", PART_B)
 def test_example_has_a_description_of_its_technique(name):

@@ -5,13 +5,13 @@ pass, with a 2D pass whose function node marches screen-space directions
 and tracks the horizon above the tangent plane, then a Gaussian blur. The
 render is compared with its golden image (llvmpipe only; ``--regen-golden``
 rewrites it); a check measured on the occlusion texture shows that the
-ground darkens where it meets the objects' walls and stays open elsewhere;
-glslangValidator accepts every pass for every target.
+ground darkens where it meets the objects' walls and stays open elsewhere.
+glslangValidator checks every pass for every target with the other examples
+(``tests/nodegraph/test_examples.py``).
 """
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import golden_images
@@ -82,12 +82,3 @@ def test_hbao_darkening_reaches_the_final_image(ctx):
     untouched = tex["ao"][..., 0] > 0.99
     assert np.abs(luminance(flat)[untouched] - luminance(image)[untouched]).max() <= 2
 
-
-@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
-def test_glslang_accepts_every_pass_for_every_target(target, glslang, tmp_path):
-    for src in compile_document(load(EXAMPLE), target).sources:
-        vert, frag = tmp_path / f"{src.name}.vert", tmp_path / f"{src.name}.frag"
-        vert.write_text(src.vertex.text)
-        frag.write_text(src.fragment.text)
-        run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
-        assert run.returncode == 0, f"hbao pass {src.name} ({target}):\n{run.stdout}{run.stderr}"

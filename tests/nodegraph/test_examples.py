@@ -1,4 +1,10 @@
-"""The shipped example graphs: each compiles for every target, and outside compilers accept the GLSL."""
+"""The shipped example graphs: each compiles for every target, and outside compilers accept the GLSL.
+
+This is the one place where every example's shaders go through
+glslangValidator for every GLSL target (example x target, one linked run per
+pass); the effect tests in ``tests/effects/`` check images and leave the
+GLSL to this module.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from codegen import glslang as glslang_check
 from nodegraph.compiler import compile_file
 from nodegraph.fileformat import dumps, load
 
@@ -42,7 +49,11 @@ def test_every_example_compiles_and_glslang_accepts_every_shader(path, target, g
         assert src.vertex.text.startswith(first) and src.fragment.text.startswith(first)
         # -l links the two stages, so an out/in mismatch between them fails too
         run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
-        assert run.returncode == 0, f"{path.name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
+        if run.returncode != 0:
+            # only on failure: each stage again through codegen.glslang, whose
+            # problems name the node and the line of its code
+            mapped = "\n".join(d.format() for d in glslang_check.check_pass(src, target))
+            pytest.fail(f"{path.name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}{mapped}")
 
 
 @pytest.mark.gl
