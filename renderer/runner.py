@@ -1,4 +1,4 @@
-"""EffectRenderer: runs an effect's passes with moderngl, frame after frame (DESIGN.md §8).
+"""EffectRenderer: runs an effect's passes with moderngl, frame after frame.
 
 Building an effect: generate each pass's GLSL (``codegen.glsl.generate_pass``),
 take its program from the :class:`~renderer.programs.ProgramCache`, allocate

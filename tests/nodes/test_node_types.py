@@ -1,4 +1,4 @@
-"""The node vocabulary of DESIGN.md section 3: pins, parameters, roles and type checks."""
+"""The node vocabulary (docs/format.md, "Node types"): pins, parameters, roles and type checks."""
 
 from __future__ import annotations
 
