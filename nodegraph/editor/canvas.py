@@ -7,7 +7,7 @@ of them; the canvas then follows the document's signals like any other view.
 It never edits the document itself.
 
 Dear PyGui has no node-moved event and no way to read the editor's panning
-(DPG_NOTES.md): moves are found by polling node positions when the mouse is
+(docs/editor.md): moves are found by polling node positions when the mouse is
 released, and a screen point is turned into grid space through a node that
 has already been drawn (grid = point - rect_min(node) + pos(node)).
 """

@@ -2,7 +2,7 @@
 
 :class:`PreviewWorker` owns a thread with its own headless EGL OpenGL context
 (contexts are current per thread, and a context made on Dear PyGui's thread
-breaks its drawing, DPG_NOTES.md). Given a copy of the document it compiles
+breaks its drawing, docs/editor.md). Given a copy of the document it compiles
 it (GLSL, diagnostics), builds or updates the renderer (which recompiles only
 the passes whose source changed), renders a frame and reads it back as
 float RGBA. The UI thread picks up results and frames without waiting.
