@@ -8,7 +8,7 @@ none (Table 6.4); each row prints the time, cache result, merged effects
 (SE), merged passes (SP), active effects (AE) and active passes (AP) beside
 the thesis's row. Time is split into merging, GLSL generation and the GL
 build: :class:`GLBuild` is the ``gl_build`` hook, a real
-:class:`renderer.runner.EffectRenderer` on a headless EGL context
+:class:`renderer.effect_renderer.EffectRenderer` on a headless EGL context
 (:class:`renderer.library.LibraryRenderer`): the library's build hook
 compiles and links the programs of the passes a combination created, and
 each switch rebuilds the renderer (textures, framebuffers, bindings) and
@@ -364,7 +364,7 @@ def gpu_frame_ms(ctx, effects: dict[str, Effect], size=(800, 600), frames: int =
     dict
         name -> (GPU ms, wall ms, passes).
     """
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     renderers = {}
     try:

@@ -46,7 +46,7 @@ Row = tuple[str, float | None, float | None]   # pass, query ms, finished ms
 
 def measure(ctx, name: str, size: tuple[int, int], frames: int = FRAMES, warmup: int = WARMUP) -> list[Row]:
     """Median query and finished milliseconds of each pass of example ``name`` at ``size``, in pass order."""
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     path = EXAMPLES_DIR / f"{name}.json"
     effect = compile_file(path).effect

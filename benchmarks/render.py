@@ -214,7 +214,7 @@ def _measure(ctx, frame) -> tuple[float, float]:
 
 def frame_costs(ctx, effect, size) -> dict:
     """Median per-frame CPU and wall µs of the renderer and the hand-written program, interleaved."""
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
     from renderer.targets import park_framebuffer
 
     from codegen.glsl import generate_pass
@@ -282,7 +282,7 @@ def _timed_ms(fn, *args):
 
 def build_costs(ctx, effect, rounds: int = 5) -> dict:
     """Median ms of build + first frame: cold, warm in Mesa's cache, warm in the renderer's cache."""
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     def built(fresh):
         r = EffectRenderer(ctx, fresh, size=(64, 64), base_dir=EXAMPLE.parent)

@@ -93,7 +93,7 @@ def render_gallery(names=None, out_dir: Path = GALLERY_DIR, size=DEFAULT_SIZE, l
         could not be rendered).
     """
     from renderer.context import create_headless, release
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

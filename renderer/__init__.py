@@ -14,9 +14,12 @@ __all__ = ["EffectRenderer", "render_png", "format_profile", "create_headless", 
 
 
 def __getattr__(name):
-    if name in ("EffectRenderer", "render_png"):
-        from renderer import runner
-        return getattr(runner, name)
+    if name == "EffectRenderer":
+        from renderer.effect_renderer import EffectRenderer
+        return EffectRenderer
+    if name == "render_png":
+        from renderer.headless import render_png
+        return render_png
     if name == "format_profile":
         from renderer.timing import format_profile
         return format_profile

@@ -1,7 +1,7 @@
 """The effect library on screen: EffectLibrary's build and release hooks on an EffectRenderer.
 
 :class:`LibraryRenderer` owns an :class:`~codegen.library.EffectLibrary`
-and one :class:`~renderer.runner.EffectRenderer`. The library's ``build``
+and one :class:`~renderer.effect_renderer.EffectRenderer`. The library's ``build``
 hook generates the GLSL of every pass of a new combination (or of an effect
 being added) and compiles and links its programs; ``release`` lets a
 dropped combination's programs go. Activating or deactivating an effect then
@@ -41,7 +41,7 @@ from codegen.ir import Effect
 from codegen.library import EffectLibrary, PassCache
 from codegen.linemap import PassSource
 from renderer.programs import ProgramCache
-from renderer.runner import EffectRenderer
+from renderer.effect_renderer import EffectRenderer
 
 Log = Callable[[str], None] | None
 

@@ -8,7 +8,7 @@ Each light is 64 bytes::
             48 float spot_exponent  52  float constant_attenuation
             56 float linear_attenuation  60 float quadratic_attenuation
 
-Pure numpy and struct: no OpenGL here (the runner uploads the bytes).
+Pure numpy and struct: no OpenGL here (the pass uploads the bytes, :mod:`renderer.pass_runtime`).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ State is split in two by where OpenGL keeps it:
   changed. ``calls`` counts the calls it issued, so tests can prove it.
 
 Anything else drawing into the same context (an editor's UI) changes this
-state behind the cache's back, so the runner calls :meth:`StateCache.invalidate`
+state behind the cache's back, so the effect renderer calls :meth:`StateCache.invalidate`
 at the start of every frame. No GUI here.
 """
 

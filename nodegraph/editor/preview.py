@@ -71,7 +71,7 @@ def default_context():
 
 def default_renderer(ctx, effect, size, base_dir=None):
     """A renderer for ``effect`` on ``ctx`` (not yet built); relative paths from ``base_dir``."""
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     return EffectRenderer(ctx, effect, size, base_dir=base_dir)
 

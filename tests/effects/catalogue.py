@@ -19,7 +19,7 @@ SIZE = (160, 120)
 
 def render(ctx, doc: Document, size=SIZE, textures: tuple[str, ...] = ()):
     """The screen image (uint8 RGBA, top row first) and float copies of ``textures``."""
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     result = compile_document(doc)
     r = EffectRenderer(ctx, result.effect, size=size, base_dir=doc.path.parent if doc.path else EXAMPLES)

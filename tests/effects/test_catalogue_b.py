@@ -53,7 +53,7 @@ def render(ctx, doc: Document, size=SIZE, textures=(None,)) -> dict:
     ``None`` stands for the screen. Aliasing is off so intermediate textures
     still hold what their pass wrote.
     """
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     effect = compile_document(doc).effect
     r = EffectRenderer(ctx, effect, size=size, base_dir=EXAMPLES, aliasing=False)
@@ -167,7 +167,7 @@ def test_example_has_a_description_of_its_technique(name):
 @pytest.mark.gl
 @pytest.mark.parametrize("name", PART_B)
 def test_example_matches_its_golden_image(name, ctx, regen_golden, tmp_path):
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     golden_images.skip_unless_llvmpipe(ctx)
     effect = compile_file(EXAMPLES / f"{name}.json").effect

@@ -31,7 +31,7 @@ def fx():
 
 
 def render(ctx, effect) -> np.ndarray:
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     r = EffectRenderer(ctx, effect, size=SIZE, base_dir=EXAMPLES)
     try:

@@ -48,9 +48,9 @@ def rgba(texture) -> np.ndarray:
 def render_once(ctx, effect, **kw) -> np.ndarray:
     """One frame (at time 0) of ``effect`` by a fresh EffectRenderer, read as uint8 RGBA, top row first.
 
-    ``kw`` goes to :class:`renderer.runner.EffectRenderer` (size, base_dir...).
+    ``kw`` goes to :class:`renderer.effect_renderer.EffectRenderer` (size, base_dir...).
     """
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     r = EffectRenderer(ctx, effect, **kw)
     try:

@@ -208,7 +208,7 @@ def test_show_draws_what_another_library_built_with_these_hooks(ctx, effects):
 
 
 def test_a_cached_switch_generates_no_glsl_in_the_renderer(lib, monkeypatch):
-    import renderer.runner as runner_module
+    import renderer.effect_renderer as effect_renderer_module
 
     lib.activate("lighting")
     lib.activate("shadow")
@@ -220,7 +220,7 @@ def test_a_cached_switch_generates_no_glsl_in_the_renderer(lib, monkeypatch):
         calls.append(args[0].name)
         raise AssertionError("the renderer generated GLSL the build hook had made already")
 
-    monkeypatch.setattr(runner_module, "generate_pass", counting)
+    monkeypatch.setattr(effect_renderer_module, "generate_pass", counting)
     lines = []
     lib.log = lines.append
     assert lib.activate("shadow") and lib.library.last_action.cache == "hit"

@@ -244,5 +244,5 @@ def test_unknown_state_names_are_errors_naming_the_pass(ctx):
 
 
 def test_clear_default_rule_is_plain_data():
-    # documents the IR defaults the runner's clear rules start from
+    # documents the IR defaults a pass's clear rules start from (renderer.pass_runtime)
     assert Clear().color == (0.0, 0.0, 0.0, 1.0) and Clear().depth == 1.0 and Clear().stencil == 0

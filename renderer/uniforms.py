@@ -1,0 +1,233 @@
+"""Uniform and uniform-block binding: which value each uniform of a pass's program gets.
+
+When a pass is built, :func:`bind_program` looks at its linked program once:
+it gives texture units to the textures the pass samples and to the material
+maps, finds the built-in uniforms the program declares, turns static values
+into the bytes ``glUniform*v`` takes (:func:`static_uniform_bytes`), checks
+the uniforms fed by camera and light value pins, and binds the light and
+material blocks to their binding points (0 and 1). The result, a
+:class:`ProgramBinding`, is what drawing the pass writes from then on.
+
+This module writes only uniforms, texture-unit numbers and block bindings:
+it never draws, never binds framebuffers and never reads the per-frame
+cameras (the pass writes those values, :mod:`renderer.pass_runtime`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from codegen.errors import RenderError
+from codegen.ir import CameraSpec, Effect, LightSpec, Pass, UniformSpec
+from codegen.names import BUILTIN_UNIFORMS, MATERIAL_SAMPLERS
+from renderer.lights import LIGHT_SIZE
+from renderer.materials import MATERIAL_SIZE, TEXTURE_KINDS
+
+# GLSL type -> (numpy dtype, components)
+_UNIFORM_TYPES = {"float": ("f4", 1), "int": ("i4", 1), "uint": ("u4", 1), "bool": ("i4", 1)}
+for _n in (2, 3, 4):
+    _UNIFORM_TYPES[f"vec{_n}"] = ("f4", _n)
+    _UNIFORM_TYPES[f"ivec{_n}"] = ("i4", _n)
+    _UNIFORM_TYPES[f"uvec{_n}"] = ("u4", _n)
+    _UNIFORM_TYPES[f"bvec{_n}"] = ("i4", _n)
+    _UNIFORM_TYPES[f"mat{_n}"] = ("f4", _n * _n)
+    for _m in (2, 3, 4):
+        _UNIFORM_TYPES[f"mat{_n}x{_m}"] = ("f4", _n * _m)
+
+# the value pins of camera and light nodes a uniform may take its value from, with their types
+_CAMERA_PINS = {"view_projection": "mat4", "view": "mat4", "projection": "mat4", "position": "vec3"}
+_LIGHT_PINS = {"position": "vec3", "direction": "vec3"}
+# the built-in uniforms a pass may declare, looked up once per program
+_BUILTINS = (*BUILTIN_UNIFORMS, "light_count")
+
+
+def _fit_bytes(data: bytes, uniform) -> bytes:
+    """Trim or zero-pad to what the linked uniform holds (drivers shorten arrays to the last used index)."""
+    size = uniform.array_length * uniform.element_size
+    return data[:size] if len(data) >= size else data + bytes(size - len(data))
+
+
+def static_uniform_bytes(spec: UniformSpec) -> bytes:
+    """The bytes of a uniform's static value (zeros when it has none), as ``glUniform*v`` takes them.
+
+    Matrices are given column by column, as GLSL constructors take them.
+
+    Raises
+    ------
+    RenderError
+        A type the renderer cannot set, or a value of the wrong length.
+    """
+    try:
+        dtype, comps = _UNIFORM_TYPES[spec.type]
+    except KeyError:
+        raise RenderError(f"uniform '{spec.name}' has type {spec.type}, which the renderer cannot set; "
+                          f"expected a scalar, vector or matrix type", node=spec.origin or spec.name) from None
+    count = comps * max(1, spec.array)
+    if spec.value is None:
+        return bytes(np.zeros(count, dtype=dtype))
+    values = np.asarray(spec.value, dtype=np.float64).ravel()
+    if values.size == 1 and count > 1 and not spec.array:
+        values = np.repeat(values, count) if comps in (2, 3, 4) and not spec.type.startswith("mat") \
+            else (np.identity(int(round(comps ** 0.5))) * values[0]).T.ravel()
+    if values.size != count:
+        raise RenderError(f"uniform '{spec.name}' ({spec.type}{f'[{spec.array}]' if spec.array else ''}) needs "
+                          f"{count} numbers, its value has {values.size}", node=spec.origin or spec.name)
+    return np.asarray(values, dtype=dtype).tobytes()
+
+
+def _light_pin_bytes(light: LightSpec, pin: str) -> bytes:
+    """The vec3 bytes of a light's ``position`` or ``direction`` value pin (the direction normalised)."""
+    if pin == "position":
+        return np.asarray(light.position, np.float32).tobytes()
+    v = np.asarray(light.direction, np.float64)
+    return np.asarray(v / max(float(np.linalg.norm(v)), 1e-12), np.float32).tobytes()
+
+
+@dataclass
+class ProgramBinding:
+    """What a pass's program was bound to: texture units, built-ins, fixed values and blocks.
+
+    Made by :func:`bind_program`; the pass that owns it releases it.
+    """
+
+    inputs: list = field(default_factory=list)          # (unit, texture name)
+    material_units: list = field(default_factory=list)  # (unit, texture kind)
+    builtins: dict = field(default_factory=dict)        # name -> moderngl Uniform
+    statics: list = field(default_factory=list)         # (Uniform, bytes)
+    camera_sourced: list = field(default_factory=list)  # (Uniform, UniformSource) of camera value pins
+    light_sourced: list = field(default_factory=list)   # (Uniform, bytes): light values are fixed per effect
+    lights: tuple = ()                                  # LightSpecs the LightBlock holds
+    light_buffer: moderngl.Buffer | None = None         # the LightBlock's buffer
+
+    def write_pass_values(self, size: tuple[int, int]) -> None:
+        """Write the values fixed for the pass: static values, light value pins, resolution and texel offsets.
+
+        Passes that share a program overwrite each other's values, so a
+        pass writes these again whenever another pass used the program
+        since it last drew.
+        """
+        for uniform, data in self.statics:
+            uniform.write(data)
+        for uniform, data in self.light_sourced:
+            uniform.write(data)
+        b = self.builtins
+        if "resolution" in b:
+            b["resolution"].value = (float(size[0]), float(size[1]))
+        if "tex_offset_hor" in b:
+            b["tex_offset_hor"].value = (1.0 / size[0], 0.0)
+        if "tex_offset_vert" in b:
+            b["tex_offset_vert"].value = (0.0, 1.0 / size[1])
+
+    def release(self) -> None:
+        """Free the light buffer (the program itself belongs to the program cache)."""
+        if self.light_buffer is not None:
+            self.light_buffer.release()
+            self.light_buffer = None
+
+
+def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
+                 cameras: dict[str, CameraSpec]) -> ProgramBinding:
+    """Bind a pass's linked program: texture units, built-ins, static and node-fed uniforms, blocks.
+
+    Texture units go to the pass's inputs first, then to the material maps;
+    the last unit stays free for moderngl's own uploads. Uniforms the driver
+    optimised away are skipped.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    p : Pass
+    program : moderngl.Program
+        The pass's linked program.
+    effect : Effect
+        The effect the pass belongs to (its lights).
+    cameras : dict
+        Every camera of the effect by id, the passes' own cameras included.
+
+    Returns
+    -------
+    ProgramBinding
+
+    Raises
+    ------
+    RenderError
+        More textures than the OpenGL has units for, a uniform fed by a pin
+        no camera or light of the effect has (or of another type), a light
+        of the scene that is not one of the effect's, or a block whose
+        driver size is not the std140 size.
+    """
+    binding = ProgramBinding()
+    node = p.origin or p.name
+    unit = 0
+    seen = set()
+    for inp in p.inputs:
+        name = inp.texture.name
+        if name in seen:
+            continue
+        seen.add(name)
+        uniform = program.get(name, None)
+        if isinstance(uniform, moderngl.Uniform):
+            uniform.value = unit
+            binding.inputs.append((unit, name))
+            unit += 1
+    for kind, sampler in zip(TEXTURE_KINDS, MATERIAL_SAMPLERS):
+        uniform = program.get(sampler, None)
+        if isinstance(uniform, moderngl.Uniform):
+            uniform.value = unit
+            binding.material_units.append((unit, kind))
+            unit += 1
+    limit = ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1
+    if unit > limit:
+        raise RenderError(f"pass '{p.name}' samples {unit} textures; this OpenGL allows {limit}", node=node)
+    for name in _BUILTINS:
+        uniform = program.get(name, None)
+        if isinstance(uniform, moderngl.Uniform):
+            binding.builtins[name] = uniform
+    for spec in p.uniforms:
+        uniform = program.get(spec.name, None)
+        if not isinstance(uniform, moderngl.Uniform):
+            continue          # optimised away by the driver
+        src = spec.source
+        if src is None:
+            binding.statics.append((uniform, _fit_bytes(static_uniform_bytes(spec), uniform)))
+            continue
+        pins = _CAMERA_PINS if src.node in cameras else _LIGHT_PINS if src.node in effect.lights else None
+        if pins is None:
+            raise RenderError(f"uniform '{spec.name}' takes its value from '{src.node}.{src.pin}', but "
+                              f"'{src.node}' is not a camera or light of this effect",
+                              node=spec.origin or spec.name)
+        if src.pin not in pins:
+            raise RenderError(f"uniform '{spec.name}': node '{src.node}' has no value pin '{src.pin}'; "
+                              f"expected one of {', '.join(pins)}", node=spec.origin or spec.name)
+        if pins[src.pin] != spec.type or spec.array:
+            raise RenderError(f"uniform '{spec.name}' is {spec.type} but '{src.node}.{src.pin}' gives "
+                              f"{pins[src.pin]}", node=spec.origin or spec.name)
+        if src.node in cameras:
+            binding.camera_sourced.append((uniform, src))
+        else:
+            binding.light_sourced.append((uniform, _light_pin_bytes(effect.lights[src.node], src.pin)))
+    if p.lights > 0:
+        block = program.get("LightBlock", None)
+        if isinstance(block, moderngl.UniformBlock):
+            block.binding = 0
+            if block.size != LIGHT_SIZE * p.lights:
+                raise RenderError(f"pass '{p.name}': the driver's LightBlock is {block.size} bytes, "
+                                  f"expected {LIGHT_SIZE * p.lights} (std140, {LIGHT_SIZE} per light)",
+                                  node=node)
+            ids = p.scene.lights if p.scene is not None else tuple(effect.lights)
+            missing = [i for i in ids if i not in effect.lights]
+            if missing:
+                raise RenderError(f"pass '{p.name}': light '{missing[0]}' of its scene is not a light of "
+                                  f"the effect", node=node)
+            binding.lights = tuple(effect.lights[i] for i in ids)
+            binding.light_buffer = ctx.buffer(reserve=LIGHT_SIZE * p.lights)
+    block = program.get("MaterialBlock", None)
+    if isinstance(block, moderngl.UniformBlock):
+        block.binding = 1
+        if block.size != MATERIAL_SIZE:
+            raise RenderError(f"pass '{p.name}': the driver's MaterialBlock is {block.size} bytes, "
+                              f"expected {MATERIAL_SIZE}", node=node)
+    return binding
