@@ -192,15 +192,6 @@ class GL:
         self.glGetIntegerv(pname, ctypes.byref(value))
         return value.value
 
-    def get_bools(self, pname: int, index: int | None = None) -> tuple[bool, ...]:
-        """``glGetBooleanv`` (or the indexed form) as a 4-tuple of bools."""
-        value = _B4()
-        if index is None:
-            self.glGetBooleanv(pname, ctypes.byref(value))
-        else:
-            self.glGetBooleani_v(pname, index, ctypes.byref(value))
-        return tuple(bool(x) for x in value)
-
     def is_enabled(self, cap: int, index: int | None = None) -> bool:
         """``glIsEnabled`` / ``glIsEnabledi``."""
         if index is None:
