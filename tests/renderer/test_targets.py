@@ -1,4 +1,4 @@
-"""Render targets: depth formats, several targets, multisample resolve, aliasing and viewport-relative sizes."""
+"""Render targets: depth formats, several targets, multisample resolve, aliasing, viewport-relative sizes, mipmaps."""
 
 from __future__ import annotations
 
@@ -219,3 +219,33 @@ def test_blend_output_prevents_clearing_rule_documented():
     # An output that blends keeps its target's colour: the aliasing rule treats it as not clearing.
     o = OutputSpec(TextureSpec("t"), "t = vec4(1.0);", blend=Blend())
     assert o.blend is not None
+
+
+
+@gl_mark
+def test_mipmapped_target_has_its_levels_built_after_the_pass_writes_it(ctx):
+    from renderer.effect_renderer import EffectRenderer
+
+    # Red is a per-block value plus or minus 20 in a checker, so each 2x2 block averages to its
+    # block value exactly: level 1 holds the four block values, level 2 their mean.
+    code = ("ivec2 p = ivec2(texcoord * 4.0);\n"
+            "float block = float(40 + 40 * (p.x / 2 + 2 * (p.y / 2)));\n"
+            "float checker = (p.x + p.y) % 2 == 0 ? 20.0 : -20.0;\n"
+            "m = vec4((block + checker) / 255.0, 0.0, 0.0, 1.0);")
+    spec = TextureSpec("m", format="rgba8", size=Size(4, 4), filter="nearest", mipmaps=True)
+    p = Pass("fill", kind="2d", state=RenderState(cull="none", depth_test=False, depth_write=False),
+             outputs=(OutputSpec(spec, code),))
+    r = EffectRenderer(ctx, Effect("mips", passes=(p,), screen="m", size=(4, 4)))
+    try:
+        r.build()
+        r.frame(0.0)
+        tex = r.texture("m")
+        level0 = np.frombuffer(tex.read(level=0), dtype=np.uint8).reshape(4, 4, 4)
+        assert level0[0, :, 0].tolist() == [60, 20, 100, 60]          # the pass wrote the pattern
+        level1 = np.frombuffer(tex.read(level=1), dtype=np.uint8).reshape(2, 2, 4)
+        level2 = np.frombuffer(tex.read(level=2), dtype=np.uint8).reshape(1, 1, 4)
+        # rows from the bottom, as OpenGL stores them: blocks (0,0), (1,0), then (0,1), (1,1)
+        np.testing.assert_allclose(level1[..., 0].ravel(), [40, 80, 120, 160], atol=1)
+        np.testing.assert_allclose(level2[0, 0, 0], 100, atol=1)
+    finally:
+        r.release()
