@@ -3,8 +3,8 @@
 Building an effect: generate each pass's GLSL (``codegen.glsl.generate_pass``),
 take its program from the :class:`~renderer.programs.ProgramCache`, allocate
 the textures (:class:`~renderer.targets.Targets`, aliasing transient ones),
-load the scenes (:class:`~renderer.scene_cache.SceneCache`), and make each pass's framebuffer,
-texture units, uniform buffers and vertex arrays
+load the scenes (:class:`~renderer.scene_cache.SceneCache`), and make each
+pass's framebuffer, texture units, uniform buffers and vertex arrays
 (:func:`renderer.pass_runtime.make_pass`). A phase log reports each step,
 one line per pass and phase.
 
