@@ -1,0 +1,45 @@
+"""Combining effects: merge the passes of several effects into one (thesis 5.4).
+
+The package's rooms, in the order combining uses them:
+
+- :mod:`~codegen.combine.conditions`: whether two passes can merge, and the
+  reason when not (:func:`can_merge`, :data:`CONDITIONS`);
+- :mod:`~codegen.combine.merging`: two passes into one (:func:`merge`) and
+  two pass sequences into one, keeping each order (:func:`merge_ranges`);
+- :mod:`~codegen.combine.log`: what was tried and decided
+  (:class:`MergeLogEntry`, :func:`format_log`);
+- :mod:`~codegen.combine.effects`: whole effects (:func:`combine_effects`,
+  :func:`combine_into`): one id per camera, light and scene definition,
+  renamed textures, inputs resolved by semantic, lifetimes and screen;
+- :mod:`~codegen.combine.pass_facts`: what all of them read off a pass.
+
+Everything here is pure: no OpenGL, no GUI, no files, and no argument is
+ever changed (the IR is frozen).
+
+Example
+-------
+>>> from codegen.combine import combine_effects, format_log
+>>> from codegen.ir import Effect, Pass
+>>> combined, log = combine_effects([Effect("shadow", (Pass("shadow_pass", semantics="pre"), Pass("surface"))),
+...                                  Effect("lighting", (Pass("lit"),))])
+>>> print(format_log(log))
+merged 'surface' (shadow) + 'lit' (lighting)
+"""
+
+from codegen.combine.conditions import CONDITIONS, MAX_COLOR_TARGETS, MergeCheck, can_merge
+from codegen.combine.effects import combine_effects, combine_into
+from codegen.combine.log import MergeLogEntry, format_log
+from codegen.combine.merging import merge, merge_ranges
+
+__all__ = [
+    "CONDITIONS",
+    "MAX_COLOR_TARGETS",
+    "MergeCheck",
+    "MergeLogEntry",
+    "can_merge",
+    "combine_effects",
+    "combine_into",
+    "format_log",
+    "merge",
+    "merge_ranges",
+]
