@@ -326,44 +326,6 @@ def cmd_render(args) -> int:
     return 0
 
 
-def _priority_lines(effects, combined) -> list[str]:
-    """A line for each function or semantic output of ``effects`` that a higher priority replaced in ``combined``.
-
-    Variants are told apart by their code: one that no pass of the
-    combination keeps lost to the kept one of highest priority. Variants
-    with the same code look alike, so they are not named.
-    """
-    kept = {("function", f.name, f.code) for p in combined.passes for f in p.functions}
-    kept |= {("output", o.texture.semantic, o.code) for p in combined.passes for o in p.outputs}
-    groups: dict[tuple[str, str], dict[str, tuple]] = {}
-    for e in effects:
-        for p in e.passes:
-            for f in p.functions:
-                groups.setdefault(("function", f.name), {}).setdefault(f.code, (e.name, f.priority, f.name))
-            for o in p.outputs:
-                if o.texture.semantic:
-                    groups.setdefault(("output", o.texture.semantic), {}).setdefault(
-                        o.code, (e.name, o.priority, o.texture.name))
-    lines = []
-    for (kind, key), variants in groups.items():
-        won = [v for code, v in variants.items() if (kind, key, code) in kept]
-        lost = [v for code, v in variants.items() if (kind, key, code) not in kept]
-        if not won or not lost:
-            continue
-        w_effect, w_priority, w_name = max(won, key=lambda v: v[1])
-        for l_effect, l_priority, l_name in lost:
-            if l_priority >= w_priority:
-                continue   # not decided by priority
-            if kind == "function":
-                lines.append(f"priority: function '{key}' of '{w_effect}' (priority {w_priority}) replaces "
-                             f"the one of '{l_effect}' (priority {l_priority})")
-            else:
-                lines.append(f"priority: output '{w_name}' of '{w_effect}' (priority {w_priority}) replaces "
-                             f"output '{l_name}' of '{l_effect}' (priority {l_priority}), both of semantic "
-                             f"'{key}'")
-    return lines
-
-
 def cmd_combine(args) -> int:
     """``passgraph combine GRAPH GRAPH... [-o DIR] [--render PNG] [--size WxH] [--glsl T]``.
 
@@ -401,8 +363,9 @@ def cmd_combine(args) -> int:
 
         effect, log = combine_effects(effects)
         print(format_log(log))
-        for line in _priority_lines(effects, effect):
-            print(line)
+        for entry in log:
+            for decision in entry.replaced:
+                print(decision.format())
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
               f"{', '.join(p.name for p in effect.passes)}")

@@ -7,7 +7,7 @@ The package's rooms, in the order combining uses them:
 - :mod:`~codegen.combine.merging`: two passes into one (:func:`merge`) and
   two pass sequences into one, keeping each order (:func:`merge_ranges`);
 - :mod:`~codegen.combine.log`: what was tried and decided
-  (:class:`MergeLogEntry`, :func:`format_log`);
+  (:class:`MergeLogEntry`, :class:`PriorityDecision`, :func:`format_log`);
 - :mod:`~codegen.combine.effects`: whole effects (:func:`combine_effects`,
   :func:`combine_into`): one id per camera, light and scene definition,
   renamed textures, inputs resolved by semantic, lifetimes and screen;
@@ -28,7 +28,7 @@ merged 'surface' (shadow) + 'lit' (lighting)
 
 from codegen.combine.conditions import CONDITIONS, MAX_COLOR_TARGETS, MergeCheck, can_merge
 from codegen.combine.effects import combine_effects, combine_into
-from codegen.combine.log import MergeLogEntry, format_log
+from codegen.combine.log import MergeLogEntry, PriorityDecision, format_log
 from codegen.combine.merging import merge, merge_ranges
 
 __all__ = [
@@ -36,6 +36,7 @@ __all__ = [
     "MAX_COLOR_TARGETS",
     "MergeCheck",
     "MergeLogEntry",
+    "PriorityDecision",
     "can_merge",
     "combine_effects",
     "combine_into",

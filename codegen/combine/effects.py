@@ -23,7 +23,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
 from codegen.combine.log import MergeLogEntry
-from codegen.combine.merging import label_of, pair_ranges
+from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
 from codegen.combine.pass_facts import pass_textures, unite_stage, written
 from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
 from codegen.rename import Renaming
@@ -228,9 +228,13 @@ def _lifetimes(passes: Sequence[Pass], exclude) -> dict[str, tuple[int, int]]:
     return {n: (first_write[n], max(last_use[n], first_write[n])) for n in first_write if n not in exclude}
 
 
-def _combine_two(a: Effect, labels_a: Mapping[str, str], b: Effect, log: list,
-                 name: str | None) -> tuple[Effect, dict[str, str]]:
-    """Combine effect ``b`` into ``a`` (which may already be a combination)."""
+def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Effect, log: list,
+                 name: str | None) -> tuple[Effect, dict[str, str], dict[str, Mapping[Slot, str]]]:
+    """Combine effect ``b`` into ``a`` (which may already be a combination).
+
+    Returns the combination, its pass labels and, for its merged passes,
+    which effect gave each function and semantic output (for the log).
+    """
     label_b = b.name
     # 1. one id for each camera, light and scene definition
     lights, cameras, scenes, light_map, cam_map, canon_camera, canon_scene = _unify_ids(a, b)
@@ -251,29 +255,30 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], b: Effect, log: list,
 
     # 3. merge group by group
     drop: dict[str, TextureSpec] = {}
-    triples = []
+    placed: list[Placed] = []
     for sem in SEMANTICS:
-        triples += pair_ranges(_group(a.passes, sem), _group(b_passes, sem), log, labels_a, label_b, drop)
+        placed += pair_ranges(_group(a.passes, sem), _group(b_passes, sem), log, labels_a, label_b, drop, owners_a)
     # passes of a semantics outside the three groups stay, in order, after them
-    triples += [(p, p, None) for p in a.passes if p.semantics not in SEMANTICS]
-    triples += [(p, None, p) for p in b_passes if p.semantics not in SEMANTICS]
+    placed += [Placed(p, p, None, owners_a.get(p.name, {})) for p in a.passes if p.semantics not in SEMANTICS]
+    placed += [Placed(p, None, p, {}) for p in b_passes if p.semantics not in SEMANTICS]
 
     # 4. unique pass names; 'after' follows the new names
     used: set[str] = set()
     names_a: dict[str, str] = {}
     names_b: dict[str, str] = {}
     named = []
-    for p, src_a, src_b in triples:
+    for p, src_a, src_b, owners in placed:
         final = _unique(p.name, used)
         used.add(final)
         if src_a is not None:
             names_a[src_a.name] = final
         if src_b is not None:
             names_b[src_b.name] = final
-        named.append((final, p, src_a, src_b))
+        named.append((final, p, src_a, src_b, owners))
     passes: list[Pass] = []
     labels: dict[str, str] = {}
-    for final, p, src_a, src_b in named:
+    owners_out: dict[str, Mapping[Slot, str]] = {}
+    for final, p, src_a, src_b, owners in named:
         after = []
         for src, table in ((src_a, names_a), (src_b, names_b)):
             if src is not None:
@@ -284,6 +289,8 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], b: Effect, log: list,
         passes.append(p)
         la = label_of(labels_a, src_a) if src_a is not None else None
         labels[final] = la if src_b is None else (label_b if la is None or la == label_b else f"{la}+{label_b}")
+        if owners:
+            owners_out[final] = owners
 
     # 5. readers of dropped outputs and depth buffers read the kept ones
     if drop:
@@ -335,7 +342,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], b: Effect, log: list,
         glsl=a.glsl,
         description="; ".join(d for d in (a.description, b.description) if d),
     )
-    return effect, labels
+    return effect, labels, owners_out
 
 
 def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple[Effect, list[MergeLogEntry]]:
@@ -412,7 +419,10 @@ def combine_into(base: Effect, labels: Mapping[str, str] | None, more: Sequence[
     """
     log: list[MergeLogEntry] = []
     labels = dict(labels) if labels is not None else {p.name: base.name for p in base.passes}
+    # which effect gave each function and output of a pass merged in this call;
+    # a pass of ``base`` speaks for all its elements through its label
+    owners: dict[str, Mapping[Slot, str]] = {}
     acc = base
     for k, e in enumerate(more):
-        acc, labels = _combine_two(acc, labels, e, log, name if k == len(more) - 1 else None)
+        acc, labels, owners = _combine_two(acc, labels, owners, e, log, name if k == len(more) - 1 else None)
     return acc, labels, log

@@ -14,16 +14,56 @@ frozen); it returns new passes that share the unchanged parts.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import replace
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 from codegen.combine.conditions import can_merge
-from codegen.combine.log import MergeLogEntry
+from codegen.combine.log import MergeLogEntry, PriorityDecision
 from codegen.combine.pass_facts import SHADER_STAGES, clear_parts, stages, unite_stage
-from codegen.ir import ATTRIBUTES, Clear, FunctionSpec, InputSpec, Pass, TextureSpec, UniformSpec, VaryingSpec
+from codegen.ir import (
+    ATTRIBUTES,
+    Clear,
+    FunctionSpec,
+    InputSpec,
+    OutputSpec,
+    Pass,
+    TextureSpec,
+    UniformSpec,
+    VaryingSpec,
+)
 
 # bits of depth each depth format stores, for the depth-buffer choice
 _DEPTH_BITS = {"depth16": 16, "depth24": 24, "depth32f": 32, "depth24_stencil8": 24}
+
+#: Where in a pass the priority rule can decide: ``(stage, function name)``
+#: for a function in one shader, ``("output", semantic)`` for an output.
+Slot = tuple[str, str]
+
+
+@dataclass(frozen=True)
+class _Contest:
+    """One element that a higher priority beat when two passes merged.
+
+    ``winner_first``/``loser_first`` tell which pass each came from (True:
+    the first), so that the log can name their effects.
+    """
+
+    slot: Slot
+    winner: FunctionSpec | OutputSpec
+    winner_first: bool
+    loser: FunctionSpec | OutputSpec
+    loser_first: bool
+
+
+def _slots(p: Pass) -> Iterator[Slot]:
+    for f in p.functions:
+        for stage in SHADER_STAGES:
+            if stage in stages(f.stage):
+                yield (stage, f.name)
+    for o in p.outputs:
+        if o.texture.semantic:
+            yield ("output", o.texture.semantic)
 
 
 def _pick_depth(da: TextureSpec, db: TextureSpec) -> TextureSpec:
@@ -35,40 +75,46 @@ def _pick_depth(da: TextureSpec, db: TextureSpec) -> TextureSpec:
     return db if _DEPTH_BITS.get(db.format, 0) > _DEPTH_BITS.get(da.format, 0) else da
 
 
-def _merge_functions(fa: tuple[FunctionSpec, ...], fb: tuple[FunctionSpec, ...]) -> tuple[FunctionSpec, ...]:
+def _merge_functions(fa: tuple[FunctionSpec, ...], fb: tuple[FunctionSpec, ...],
+                     contests: list[_Contest]) -> tuple[FunctionSpec, ...]:
     """Unite two passes' functions; of same-name functions in one shader the higher priority wins.
 
     A ``both`` function beaten in one stage only stays in the other stage.
+    Every function beaten by a higher priority is added to ``contests``.
     """
-    by_name: dict[str, list[FunctionSpec]] = {}
-    for f in fa + fb:
-        by_name.setdefault(f.name, []).append(f)
+    by_name: dict[str, list[tuple[FunctionSpec, bool]]] = {}
+    for f, first in [(f, True) for f in fa] + [(f, False) for f in fb]:
+        by_name.setdefault(f.name, []).append((f, first))
     out: list[FunctionSpec] = []
-    for funcs in by_name.values():
+    for name, funcs in by_name.items():
         if len(funcs) == 1:
-            out.append(funcs[0])
+            out.append(funcs[0][0])
             continue
         # the winner of each stage (the first of equal priorities), then the stages each winner keeps
         kept: dict[int, tuple[FunctionSpec, list[str]]] = {}
         for stage in SHADER_STAGES:
-            entrants = [f for f in funcs if stage in stages(f.stage)]
+            entrants = [(f, first) for f, first in funcs if stage in stages(f.stage)]
             if entrants:
-                best = max(entrants, key=lambda f: f.priority)
+                best, best_first = max(entrants, key=lambda entrant: entrant[0].priority)
                 kept.setdefault(id(best), (best, []))[1].append(stage)
+                contests.extend(_Contest((stage, name), best, best_first, f, first)
+                                for f, first in entrants if f.priority < best.priority)
         for f, won in kept.values():
             new_stage = "both" if len(won) == 2 else won[0]
             out.append(f if f.stage == new_stage else replace(f, stage=new_stage))
     return tuple(out)
 
 
-def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec]]:
+def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec], list[_Contest]]:
     """Merge two passes that :func:`can_merge` accepted.
 
-    Returns the merged pass and the textures it dropped: name of a dropped
+    Returns the merged pass, the textures it dropped (name of a dropped
     output or depth buffer -> the texture that now holds its content, so that
-    the passes reading the dropped one can be pointed at the kept one.
+    the passes reading the dropped one can be pointed at the kept one), and
+    the functions and outputs that a higher priority beat.
     """
     drop: dict[str, TextureSpec] = {}
+    contests: list[_Contest] = []
     sa, sb = a.state, b.state
 
     # state
@@ -91,15 +137,22 @@ def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec]]:
 
     # outputs: same semantic unite, the higher priority keeps its texture and code
     outputs = list(a.outputs)
+    from_a = [True] * len(outputs)  # which pass each kept output came from
     for ob in b.outputs:
         sem = ob.texture.semantic
         idx = next((k for k, oa in enumerate(outputs) if sem and oa.texture.semantic == sem), None)
         if idx is None:
             outputs.append(ob)
+            from_a.append(False)
             continue
-        oa = outputs[idx]
-        win, lose = (ob, oa) if ob.priority > oa.priority else (oa, ob)
-        outputs[idx] = win
+        oa, oa_first = outputs[idx], from_a[idx]
+        if ob.priority > oa.priority:
+            win, win_first, lose, lose_first = ob, False, oa, oa_first
+        else:
+            win, win_first, lose, lose_first = oa, oa_first, ob, False
+        outputs[idx], from_a[idx] = win, win_first
+        if win.priority > lose.priority:
+            contests.append(_Contest(("output", sem), win, win_first, lose, lose_first))
         if lose.texture.name != win.texture.name:
             drop[lose.texture.name] = win.texture
 
@@ -156,12 +209,12 @@ def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec]]:
         depth=depth,
         uniforms=tuple(uniforms.values()),
         varyings=tuple(varyings.values()),
-        functions=_merge_functions(a.functions, b.functions),
+        functions=_merge_functions(a.functions, b.functions, contests),
         mergeable=True,
         after=after,
         origin=origin,
     )
-    return merged, drop
+    return merged, drop, contests
 
 
 def merge(a: Pass, b: Pass) -> Pass:
@@ -191,7 +244,8 @@ def merge(a: Pass, b: Pass) -> Pass:
         Named ``"A+B"`` from the two names; ``origin`` keeps both origins,
         joined with ``+``.
     """
-    return _merge(a, b)[0]
+    merged, _, _ = _merge(a, b)
+    return merged
 
 
 # --------------------------------------------------------------------------
@@ -203,13 +257,75 @@ def label_of(labels: str | Mapping[str, str], p: Pass) -> str:
     return labels if isinstance(labels, str) else labels.get(p.name, "?")
 
 
-def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
-                labels_a, labels_b, drop: dict[str, TextureSpec]):
-    """The thesis's MergeRanges; returns (pass, source in a or None, source in b or None) triples.
+#: Pass name -> the effect each function and semantic output of that pass
+#: came from, by :data:`Slot`. Only merged passes need one: elsewhere the
+#: pass's own label says it.
+Owners = Mapping[str, Mapping[Slot, str]]
 
+
+class Placed(NamedTuple):
+    """A pass of the merged sequence, where it came from, and which effect gave each of its slots."""
+
+    pass_: Pass
+    first: Pass | None       # its source in the first sequence, if any
+    second: Pass | None      # its source in the second sequence, if any
+    owners: Mapping[Slot, str]
+
+
+class _Side(NamedTuple):
+    """One of two merging passes, as the log names the effects of its elements."""
+
+    owners: Mapping[Slot, str]
+    label: str
+
+    def owner(self, slot: Slot) -> str:
+        return self.owners.get(slot, self.label)
+
+
+def _merged_owners(p1: Pass, p2: Pass, contests: Sequence[_Contest], first: _Side, second: _Side) -> dict[Slot, str]:
+    """Which effect gave each slot of the merge of ``p1`` and ``p2``: its own, or the winner's."""
+    owners = {slot: first.owner(slot) for slot in _slots(p1)}
+    for slot in _slots(p2):
+        owners.setdefault(slot, second.owner(slot))
+    for c in contests:
+        owners[c.slot] = (first if c.winner_first else second).owner(c.slot)
+    return owners
+
+
+def _decisions(contests: Sequence[_Contest], first: _Side, second: _Side) -> tuple[PriorityDecision, ...]:
+    """The log's record of the contests; a loser with the winner's code replaced nothing."""
+    out: dict[PriorityDecision, None] = {}  # a function beaten in both shaders is one decision
+    for c in contests:
+        if c.loser.code == c.winner.code:
+            continue
+        w, lo = c.winner, c.loser
+        if c.slot[0] == "output":
+            kind, w_name, lo_name = "output", w.texture.name, lo.texture.name
+        else:
+            kind, w_name, lo_name = "function", w.name, lo.name
+        out.setdefault(PriorityDecision(
+            kind, c.slot[1],
+            w_name, (first if c.winner_first else second).owner(c.slot), w.priority,
+            lo_name, (first if c.loser_first else second).owner(c.slot), lo.priority,
+        ))
+    return tuple(out)
+
+
+def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
+                labels_a, labels_b, drop: dict[str, TextureSpec],
+                owners_a: Owners | None = None, owners_b: Owners | None = None) -> list[Placed]:
+    """The thesis's MergeRanges, keeping track of where each pass and its elements came from.
+
+    ``owners_a``/``owners_b`` say which effect gave the elements of already
+    merged passes (an element they do not list belongs to its pass's label).
     The textures the merges drop are added to ``drop`` (see :func:`_merge`).
     """
-    result: list[tuple[Pass, Pass | None, Pass | None]] = []
+    owners_a, owners_b = owners_a or {}, owners_b or {}
+    result: list[Placed] = []
+
+    def unmerged(p: Pass, from_a: bool) -> Placed:
+        return Placed(p, p, None, owners_a.get(p.name, {})) if from_a else Placed(p, None, p, owners_b.get(p.name, {}))
+
     begin2, end2 = 0, len(seq_b)
     for p1 in seq_a:
         la = label_of(labels_a, p1)
@@ -224,18 +340,20 @@ def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
                     log.append(MergeLogEntry(p1.name, la, p2.name, lb, False, check.condition, check.reason))
                 continue
             # the second sequence's passes skipped over come first, to keep its order
-            result.extend((seq_b[j], None, seq_b[j]) for j in range(begin2, k))
-            merged, dropped = _merge(p1, p2)
+            result.extend(unmerged(seq_b[j], False) for j in range(begin2, k))
+            merged, dropped, contests = _merge(p1, p2)
             drop.update(dropped)
+            first, second = _Side(owners_a.get(p1.name, {}), la), _Side(owners_b.get(p2.name, {}), lb)
             if log is not None:
-                log.append(MergeLogEntry(p1.name, la, p2.name, lb, True, check.condition, check.reason, merged.name))
-            result.append((merged, p1, p2))
+                log.append(MergeLogEntry(p1.name, la, p2.name, lb, True, check.condition, check.reason, merged.name,
+                                         _decisions(contests, first, second)))
+            result.append(Placed(merged, p1, p2, _merged_owners(p1, p2, contests, first, second)))
             begin2 = k + 1
             partner = p2
             break
         if partner is None:
-            result.append((p1, p1, None))
-    result.extend((seq_b[j], None, seq_b[j]) for j in range(begin2, end2))
+            result.append(unmerged(p1, True))
+    result.extend(unmerged(seq_b[j], False) for j in range(begin2, end2))
     return result
 
 
@@ -263,4 +381,4 @@ def merge_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None 
     -------
     list of Pass
     """
-    return [p for p, _, _ in pair_ranges(seq_a, seq_b, log, effect_a, effect_b, {})]
+    return [placed.pass_ for placed in pair_ranges(seq_a, seq_b, log, effect_a, effect_b, {})]
