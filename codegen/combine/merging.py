@@ -135,6 +135,9 @@ def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec], list[_Contes
         elif old.stage != i.stage:
             inputs[i.texture.name] = replace(old, stage=unite_stage(old.stage, i.stage))
 
+    # functions first, so that the log lists a merge's functions before its outputs
+    functions = _merge_functions(a.functions, b.functions, contests)
+
     # outputs: same semantic unite, the higher priority keeps its texture and code
     outputs = list(a.outputs)
     from_a = [True] * len(outputs)  # which pass each kept output came from
@@ -209,7 +212,7 @@ def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec], list[_Contes
         depth=depth,
         uniforms=tuple(uniforms.values()),
         varyings=tuple(varyings.values()),
-        functions=_merge_functions(a.functions, b.functions, contests),
+        functions=functions,
         mergeable=True,
         after=after,
         origin=origin,

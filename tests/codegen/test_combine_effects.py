@@ -206,6 +206,33 @@ def test_three_effects_fold_in_order_with_labels():
                                "merged 'blur+blur' (x+y) + 'blur' (z)")
 
 
+def test_the_log_names_the_effect_each_winner_came_from_inside_a_merged_pass():
+    def effect(name: str, priority: int) -> Effect:
+        shade = p2(name, name="shade", uniforms=(UniformSpec("k", "float"),),
+                   outputs=(OutputSpec(tex(f"color_{name}", semantic="surface"), f"color_{name} = vec4({priority});",
+                                       priority=priority),))
+        return Effect(name, (shade,), screen=f"color_{name}")
+
+    _, log = combine_effects([effect("x", 0), effect("y", 2), effect("z", -1)])
+    assert [(e.first_effect, e.second_effect) for e in log] == [("x", "y"), ("x+y", "z")]
+    assert [[d.format() for d in e.replaced] for e in log] == [
+        ["priority: output 'color_y' of 'y' (priority 2) replaces output 'color_x' of 'x' (priority 0), "
+         "both of semantic 'surface'"],
+        # the winner is y's output, not the merged pass's 'x+y'
+        ["priority: output 'color_y' of 'y' (priority 2) replaces output 'color_z' of 'z' (priority -1), "
+         "both of semantic 'surface'"],
+    ]
+
+
+def test_the_log_records_the_shadow_function_that_replaced_the_default():
+    _, log = combine_effects([lighting_effect(), shadow_effect()])
+    assert [d.format() for e in log for d in e.replaced] == [
+        "priority: function 'shadow' of 'shadow' (priority 5) replaces the one of 'lighting' (priority 0)",
+        "priority: output 'shaded' of 'shadow' (priority 1) replaces output 'shaded' of 'lighting' (priority 0), "
+        "both of semantic 'surface'",
+    ]
+
+
 # --------------------------------------------------------------------------
 # the combined effect still generates GLSL
 

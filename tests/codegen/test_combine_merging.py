@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
-from codegen.combine import MergeLogEntry, can_merge, format_log, merge, merge_ranges
+from codegen.combine import MergeLogEntry, PriorityDecision, can_merge, format_log, merge, merge_ranges
 from codegen.ir import FunctionSpec, InputSpec, Pass, UniformSpec
 
 from combine_samples import CAM, out, p2, p3, state, tex
@@ -65,6 +67,16 @@ def test_merge_unites_state_lights_materials_and_elements():
     assert both_early.state.early_depth is True
 
 
+@pytest.mark.parametrize("second", ["back", "front", "both"])
+def test_merged_pass_culls_nothing_when_the_first_pass_culls_nothing(second):
+    # the first pass draws both sides of its triangles; culling in the merged
+    # pass would take half of them away from it, whatever the second pass culls
+    a, b = p3("a", state=state(cull="none")), p3("b", state=state(cull=second))
+    assert can_merge(a, b).ok
+    assert merge(a, b).state.cull == "none"
+    assert merge(b, a).state.cull == "none"
+
+
 def test_same_name_inputs_unite_their_stages():
     a = p3("a", inputs=(InputSpec(tex("noise"), stage="vertex"),))
     b = p3("b", inputs=(InputSpec(tex("noise"), stage="fragment"),))
@@ -118,6 +130,47 @@ def test_merge_ranges_of_an_empty_sequence():
     seq = [tok("a1", "float"), tok("a2", "vec2")]
     assert [p.name for p in merge_ranges(seq, [])] == ["a1", "a2"]
     assert [p.name for p in merge_ranges([], seq)] == ["a1", "a2"]
+
+
+def test_the_log_records_the_function_a_higher_priority_replaced():
+    default = FunctionSpec("shadow", "float shadow() { return 1.0; }", "float", priority=0)
+    real = FunctionSpec("shadow", "float shadow() { return texture(smap, uv).r; }", "float", priority=3)
+    log: list[MergeLogEntry] = []
+    merge_ranges([p3("a", functions=(default,))], [p3("b", functions=(real,))], log, "lighting", "shadow")
+    (entry,) = log
+    assert entry.replaced == (PriorityDecision("function", "shadow", "shadow", "shadow", 3, "shadow", "lighting", 0),)
+    assert entry.replaced[0].format() == (
+        "priority: function 'shadow' of 'shadow' (priority 3) replaces the one of 'lighting' (priority 0)")
+
+
+def test_the_log_records_the_output_a_higher_priority_replaced():
+    a = p3("a", outputs=(out("color", "color = vec4(1.0);", semantic="surface", priority=2),))
+    b = p3("b", outputs=(out("lit", "lit = vec4(0.5);", semantic="surface", priority=0),))
+    log: list[MergeLogEntry] = []
+    merge_ranges([a], [b], log, "lit", "glow")
+    assert log[0].replaced == (PriorityDecision("output", "surface", "color", "lit", 2, "lit", "glow", 0),)
+    assert log[0].replaced[0].format() == (
+        "priority: output 'color' of 'lit' (priority 2) replaces output 'lit' of 'glow' (priority 0), "
+        "both of semantic 'surface'")
+
+
+def test_a_function_beaten_in_both_shaders_is_one_decision_and_one_beaten_in_one_shader_too():
+    wide = FunctionSpec("h", "float h() { return 1.0; }", "float", stage="both", priority=0)
+    for strong_stage in ("both", "fragment"):
+        strong = FunctionSpec("h", "float h() { return 2.0; }", "float", stage=strong_stage, priority=1)
+        log: list[MergeLogEntry] = []
+        merge_ranges([p3("a", functions=(wide,))], [p3("b", functions=(strong,))], log)
+        assert log[0].replaced == (PriorityDecision("function", "h", "h", "B", 1, "h", "A", 0),)
+
+
+def test_the_log_records_no_decision_where_the_code_or_the_priority_is_the_same():
+    f = FunctionSpec("luma", "float luma(vec3 c) { return c.g; }", "float", priority=0)
+    log: list[MergeLogEntry] = []
+    # the same library function at another priority: the winner has the loser's code, nothing changed
+    merge_ranges([p3("a", functions=(f,))], [p3("b", functions=(replace(f, priority=2),))], log)
+    # the same function at the same priority: not decided by priority
+    merge_ranges([p3("c", functions=(f,))], [p3("d", functions=(f,))], log)
+    assert [(e.merged, e.replaced) for e in log] == [(True, ()), (True, ())]
 
 
 def test_format_log_reads_well():

@@ -60,6 +60,17 @@ def test_three_effects_log_every_merge_in_order(capsys):
                         f"lit+surface+glow_mask, glow_small_pass, glow_blur_h, glow_blur_v, glow_add")
 
 
+def test_a_priority_line_names_the_effect_whose_output_won(capsys):
+    # the glow's stand-in colour (priority -1) gives way to the shadow effect's; the glow's own
+    # glow_add writes the same texture at priority 0 but took no part in the merge
+    status, out, _ = _run(capsys, "combine", GLOW, SHADOW)
+    assert status == 0
+    assert out.splitlines()[:2] == [
+        "merged 'glow_mask' (Lamp glow) + 'surface' (Spot shadow mapping)",
+        "priority: output 'color_buffer' of 'Spot shadow mapping' (priority 0) replaces output 'color_buffer' of "
+        "'Lamp glow' (priority -1), both of semantic 'surface'"]
+
+
 def test_passes_kept_apart_are_logged_with_the_failed_condition(capsys):
     status, out, _ = _run(capsys, "combine", LIGHTING, EXAMPLES / "shadow_mapping.json")
     assert status == 0
@@ -97,6 +108,16 @@ def test_output_folder_gets_the_shaders_and_plan_as_compile_writes_them(tmp_path
     assert _run(capsys, "compile", SHADOW, "-o", single)[0] == 0
     strip = lambda text: [line for line in text.splitlines() if "of effect" not in line]  # noqa: E731
     assert strip((out_dir / "shadow_pass.vert").read_text()) == strip((single / "shadow_pass.vert").read_text())
+
+
+def test_plan_merge_log_holds_the_priority_decisions(tmp_path, capsys):
+    assert _run(capsys, "combine", LIGHTING, SHADOW, "-o", tmp_path)[0] == 0
+    (entry,) = json.loads((tmp_path / "plan.json").read_text())["merge_log"]
+    assert entry["replaced"] == [{
+        "kind": "function", "key": "shadow",
+        "winner": "shadow", "winner_effect": "Spot shadow mapping", "winner_priority": 5,
+        "loser": "shadow", "loser_effect": "Spot lighting", "loser_priority": 0,
+    }]
 
 
 def test_glsl_option_sets_the_target_of_the_combination(tmp_path, capsys):
