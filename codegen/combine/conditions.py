@@ -4,9 +4,7 @@
 :data:`CONDITIONS`, and returns the first refusal as a :class:`MergeCheck`
 whose reason names both passes, their effects and what differs. The wording
 of those reasons is part of the command line's output, so it is kept here
-beside the checks that give it. (That is why this module runs a little
-over 500 lines: splitting the wording off would part each message from the
-test that decides it.)
+beside the checks that give it.
 
 Pure: no OpenGL, no GUI, no files. It only reads passes; merging them is
 :mod:`codegen.combine.merging`'s job.
@@ -17,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 
-from codegen.combine.pass_facts import clear_parts, stages, written
+from codegen.combine.pass_facts import clear_parts, declared_attributes, is_empty, samples, stages, symbols, written
 from codegen.ir import ATTRIBUTES, FunctionSpec, Pass, Size, UniformSpec
 
 #: The most colour targets one pass may write (GL_MAX_DRAW_BUFFERS is at least 8).
@@ -158,47 +156,9 @@ def _scene_difference(sa, sb, lights_a, lights_b) -> str | None:
     return None
 
 
-# --------------------------------------------------------------------------
-# what the checks read off a pass
-
-
-def _samples(p: Pass) -> int:
-    """The pass's multisampling: 0 when not multisampled (1 sample counts as none)."""
-    n = max([p.state.samples] + [o.texture.samples for o in p.outputs])
-    return n if n > 1 else 0
-
-
-def _is_empty(p: Pass) -> bool:
-    return not (p.inputs or p.outputs or p.depth is not None or p.uniforms or p.varyings
-                or p.functions or p.lights or p.materials or p.attributes)
-
-
 def _same_function(f: FunctionSpec, g: FunctionSpec) -> bool:
     """Identical source and signature: the same library function included twice."""
     return f.code == g.code and f.return_type == g.return_type and f.params == g.params
-
-
-def _symbols(p: Pass) -> dict[str, str]:
-    """Every user name of a pass and what it names (for the ``names`` check)."""
-    sym: dict[str, str] = {}
-    for u in p.uniforms:
-        sym[u.name] = "uniform"
-    for v in p.varyings:
-        sym.setdefault(v.name, "varying")
-    for f in p.functions:
-        sym.setdefault(f.name, "function")
-    for i in p.inputs:
-        sym.setdefault(i.texture.name, "texture")
-    for name in written(p):
-        sym.setdefault(name, "texture")
-    return sym
-
-
-def _declared_attributes(p: Pass) -> tuple[str, ...]:
-    """The standard attributes whose names the generated shaders of a pass declare."""
-    if p.kind != "3d":
-        return ()
-    return tuple(x for x in ATTRIBUTES if x == "position" or x in p.attributes)
 
 
 # --------------------------------------------------------------------------
@@ -265,7 +225,7 @@ def _scissor(pr: _Pair) -> str | None:  # 5
 
 
 def _multisampling(pr: _Pair) -> str | None:  # 6
-    ma, mb = _samples(pr.a), _samples(pr.b)
+    ma, mb = samples(pr.a), samples(pr.b)
     if ma != mb:
         def ms(n):
             return f"with {n} samples" if n else "without multisampling"
@@ -434,12 +394,12 @@ def _names(pr: _Pair) -> str | None:
     # one name, one thing; a standard attribute's name is taken only where
     # the pass declares it, which the merged pass does if either half does
     a, b, A, B = pr.a, pr.b, pr.A, pr.B
-    syms_a, syms_b = _symbols(a), _symbols(b)
+    syms_a, syms_b = symbols(a), symbols(b)
     for name, kind in syms_b.items():
         other = syms_a.get(name)
         if other is not None and other != kind:
             return f"'{name}' is a {other} in {A} and a {kind} in {B}"
-    for syms, attrs, user, owner in ((syms_b, _declared_attributes(a), B, A), (syms_a, _declared_attributes(b), A, B)):
+    for syms, attrs, user, owner in ((syms_b, declared_attributes(a), B, A), (syms_a, declared_attributes(b), A, B)):
         for name in attrs:
             if name in syms:
                 return f"'{name}' is a {syms[name]} in {user} and a standard attribute in {owner}"
@@ -521,7 +481,7 @@ def can_merge(a: Pass, b: Pass, effect_a: str = "A", effect_b: str = "B", *,
         reason = check(pair)
         if reason is not None:
             return MergeCheck(False, condition, reason)
-    if _is_empty(a) and _is_empty(b):
+    if is_empty(a) and is_empty(b):
         return MergeCheck(True, "empty", f"{pair.A} and {pair.B} are both empty")
     for condition, check in _CONTENT_CHECKS:
         reason = check(pair)

@@ -6,7 +6,10 @@ has it off, lights the maximum, uniforms and varyings united, the higher
 priority winning among same-name functions and same-semantic outputs, the
 depth buffer chosen by semantic, stencil and bits. :func:`merge_ranges` is the
 thesis's MergeRanges: it pairs the passes of two sequences, keeping the order
-of each, and logs every pair it tried.
+of each, and logs every pair it tried with what the priority rule replaced in
+each merge, naming the effect every winner and loser came from (inside a pass
+that is already a merge too, which is what the per-pass ``owners`` tables
+carry from one combining step to the next).
 
 Pure: no OpenGL, no GUI, no files. It never changes its arguments (the IR is
 frozen); it returns new passes that share the unchanged parts.
@@ -54,16 +57,6 @@ class _Contest:
     winner_first: bool
     loser: FunctionSpec | OutputSpec
     loser_first: bool
-
-
-def _slots(p: Pass) -> Iterator[Slot]:
-    for f in p.functions:
-        for stage in SHADER_STAGES:
-            if stage in stages(f.stage):
-                yield (stage, f.name)
-    for o in p.outputs:
-        if o.texture.semantic:
-            yield ("output", o.texture.semantic)
 
 
 def _pick_depth(da: TextureSpec, db: TextureSpec) -> TextureSpec:
@@ -275,6 +268,17 @@ class Placed(NamedTuple):
     owners: Mapping[Slot, str]
 
 
+def _slots(p: Pass) -> Iterator[Slot]:
+    """Every slot of a pass: each function once per shader it is in, each semantic output."""
+    for f in p.functions:
+        for stage in SHADER_STAGES:
+            if stage in stages(f.stage):
+                yield (stage, f.name)
+    for o in p.outputs:
+        if o.texture.semantic:
+            yield ("output", o.texture.semantic)
+
+
 class _Side(NamedTuple):
     """One of two merging passes, as the log names the effects of its elements."""
 
@@ -326,8 +330,11 @@ def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
     owners_a, owners_b = owners_a or {}, owners_b or {}
     result: list[Placed] = []
 
-    def unmerged(p: Pass, from_a: bool) -> Placed:
-        return Placed(p, p, None, owners_a.get(p.name, {})) if from_a else Placed(p, None, p, owners_b.get(p.name, {}))
+    def alone_a(p: Pass) -> Placed:
+        return Placed(p, p, None, owners_a.get(p.name, {}))
+
+    def alone_b(p: Pass) -> Placed:
+        return Placed(p, None, p, owners_b.get(p.name, {}))
 
     begin2, end2 = 0, len(seq_b)
     for p1 in seq_a:
@@ -343,7 +350,7 @@ def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
                     log.append(MergeLogEntry(p1.name, la, p2.name, lb, False, check.condition, check.reason))
                 continue
             # the second sequence's passes skipped over come first, to keep its order
-            result.extend(unmerged(seq_b[j], False) for j in range(begin2, k))
+            result.extend(alone_b(seq_b[j]) for j in range(begin2, k))
             merged, dropped, contests = _merge(p1, p2)
             drop.update(dropped)
             first, second = _Side(owners_a.get(p1.name, {}), la), _Side(owners_b.get(p2.name, {}), lb)
@@ -355,8 +362,8 @@ def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
             partner = p2
             break
         if partner is None:
-            result.append(unmerged(p1, True))
-    result.extend(unmerged(seq_b[j], False) for j in range(begin2, end2))
+            result.append(alone_a(p1))
+    result.extend(alone_b(seq_b[j]) for j in range(begin2, end2))
     return result
 
 

@@ -1,8 +1,8 @@
-"""What combining reads off a pass: the textures it touches, its shader stages, which clears matter.
+"""What combining reads off a pass: its textures, stages, names, sampling, which clears matter.
 
-The merge conditions, the merge itself and the effect-combining driver all
-ask these questions of a :class:`~codegen.ir.Pass`; they are answered here
-once so that the three agree. Pure functions of the frozen IR: nothing here
+The merge conditions, the merge itself and the effect-combining driver ask
+these questions of a :class:`~codegen.ir.Pass`; they are answered here once
+so that the three agree. Pure functions of the frozen IR: nothing here
 builds or changes a pass.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from codegen.ir import Pass, TextureSpec
+from codegen.ir import ATTRIBUTES, Pass, TextureSpec
 
 #: The two shader stages a function, input or uniform can be in.
 SHADER_STAGES = ("vertex", "fragment")
@@ -48,3 +48,38 @@ def clear_parts(p: Pass) -> tuple[bool, bool]:
     """Whether the pass's colour clear and its depth clear matter at all."""
     uses_depth = p.kind == "3d" and (p.depth is not None or p.state.depth_test or p.state.depth_write)
     return bool(p.outputs), uses_depth
+
+
+def samples(p: Pass) -> int:
+    """The pass's multisampling: 0 when not multisampled (1 sample counts as none)."""
+    n = max([p.state.samples] + [o.texture.samples for o in p.outputs])
+    return n if n > 1 else 0
+
+
+def is_empty(p: Pass) -> bool:
+    """Whether the pass reads, writes, declares and draws nothing."""
+    return not (p.inputs or p.outputs or p.depth is not None or p.uniforms or p.varyings
+                or p.functions or p.lights or p.materials or p.attributes)
+
+
+def symbols(p: Pass) -> dict[str, str]:
+    """Every user name of a pass and what it names: uniform, varying, function or texture."""
+    sym: dict[str, str] = {}
+    for u in p.uniforms:
+        sym[u.name] = "uniform"
+    for v in p.varyings:
+        sym.setdefault(v.name, "varying")
+    for f in p.functions:
+        sym.setdefault(f.name, "function")
+    for i in p.inputs:
+        sym.setdefault(i.texture.name, "texture")
+    for name in written(p):
+        sym.setdefault(name, "texture")
+    return sym
+
+
+def declared_attributes(p: Pass) -> tuple[str, ...]:
+    """The standard attributes whose names the generated shaders of a pass declare."""
+    if p.kind != "3d":
+        return ()
+    return tuple(x for x in ATTRIBUTES if x == "position" or x in p.attributes)
