@@ -81,6 +81,18 @@ class GraphFormatError(PassgraphError):
     """The graph file or document is malformed (JSON, keys, params, node types, pins)."""
 
 
+class ParamValueError(GraphFormatError, ValueError):
+    """A parameter's value does not have the shape it needs: a texture size, a GLSL type, a value of a GLSL type.
+
+    Raised where the value is read (``nodes.textures.parse_size``,
+    ``nodes.glsl_types``), without a node: a caller that knows the node
+    either turns the message into a diagnostic of its own or adds the node.
+    It is also a ``ValueError``, as Python's own errors for a value of the
+    right type but the wrong content are, so a caller checking one value may
+    catch it as either.
+    """
+
+
 class GraphCycleError(PassgraphError):
     """The pass dependencies contain a cycle; ``cycle`` lists the node ids in order."""
 

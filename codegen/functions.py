@@ -28,7 +28,6 @@ _NOT_TYPES = frozenset(
     "return else case default do if for while switch break continue discard uniform in out inout "
     "const layout struct attribute varying flat smooth centroid invariant precision buffer".split()
 )
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _WORDS = re.compile(r"[0-9][A-Za-z0-9_]*|\.[ \t\r\n]*[A-Za-z_][A-Za-z0-9_]*|([A-Za-z_][A-Za-z0-9_]*)")
 _NO_WORD = frozenset(("",))  # what findall gives for the matches that capture nothing
 _ARRAY = r"(?:\s*\[\s*[A-Za-z0-9_]*\s*\])?"

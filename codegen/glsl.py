@@ -18,26 +18,15 @@ from __future__ import annotations
 import textwrap
 from functools import lru_cache
 
-from codegen import names
+from codegen import glsl_types, names
 from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource
+from codegen.targets import DEFAULT_TARGET, GlslTarget, get_target
 from codegen.validate import errors_of, validate_effect, validate_pass
 
-__all__ = [
-    "GLSL_TARGETS", "LineOrigin", "ShaderSource", "PassSource", "generate_pass", "generate_effect", "version_line",
-]
-
-GLSL_TARGETS = ("330", "410", "420", "450", "300es")
-
-_VERSION_LINES = {
-    "330": ("#version 330 core",),
-    "410": ("#version 410 core",),
-    "420": ("#version 420 core",),
-    "450": ("#version 450 core",),
-    "300es": ("#version 300 es", "precision highp float;", "precision highp int;", "precision highp sampler2D;"),
-}
+__all__ = ["LineOrigin", "ShaderSource", "PassSource", "generate_pass", "generate_effect"]
 
 _BUILTIN_NOTES = {
     "model_matrix": "model -> world",
@@ -160,17 +149,6 @@ def _prototype(code: str, node: str) -> tuple[str, int]:
     return parse_function(code, node).prototype, signature_line(code)
 
 
-def version_line(target: str) -> str:
-    """The ``#version`` line of a target (``"330"`` -> ``"#version 330 core"``)."""
-    _check_target(target)
-    return _VERSION_LINES[target][0]
-
-
-def _check_target(target: str) -> None:
-    if target not in GLSL_TARGETS:
-        raise CodegenError(f"unknown GLSL target '{target}': expected one of {', '.join(GLSL_TARGETS)}")
-
-
 def _comment_text(text: str) -> str:
     """Text safe inside a ``//`` comment on one line (GLSL 3.30 allows ASCII only)."""
     flat = " ".join(text.split())
@@ -186,11 +164,7 @@ def _aligned(w: _Writer, rows: list[tuple[str, str, LineOrigin | None]]) -> None
 
 def _zero(type_name: str) -> str:
     """A constant zero of a value type; globals start from it so no driver warns they are read unset."""
-    return f"{type_name}(0)" if names.is_integer_type(type_name) else f"{type_name}(0.0)"
-
-
-def _output_type(channels: int) -> str:
-    return {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}[channels]
+    return f"{type_name}(0)" if glsl_types.is_integer_type(type_name) else f"{type_name}(0.0)"
 
 
 def _node(origin: str, p: Pass) -> str | None:
@@ -214,7 +188,7 @@ def _unique(items):
 
 
 class _PassGenerator:
-    def __init__(self, p: Pass, target: str, effect_name: str) -> None:
+    def __init__(self, p: Pass, target: GlslTarget, effect_name: str) -> None:
         self.p = p
         self.target = target
         self.effect_name = effect_name
@@ -227,7 +201,7 @@ class _PassGenerator:
     # ---- shared pieces -------------------------------------------------------------------------
 
     def header(self, w: _Writer) -> None:
-        for text in _VERSION_LINES[self.target]:
+        for text in self.target.header_lines:
             w.line(text)
         p = self.p
         node = f" (node {p.origin})" if p.origin and p.origin != p.name else ""
@@ -480,7 +454,7 @@ class _PassGenerator:
             for loc, o in enumerate(p.outputs):
                 t = o.texture
                 node = _node(o.origin or t.origin, p)
-                rows.append((f"layout(location = {loc}) out {_output_type(t.channels)} {t.name};",
+                rows.append((f"layout(location = {loc}) out {glsl_types.CHANNEL_TYPES[t.channels]} {t.name};",
                              t.format + (f", node {node}" if node else ""), _at(node)))
             _aligned(w, rows)
         self.functions_section(w, fns, accessors)
@@ -519,7 +493,7 @@ class _PassGenerator:
         return w.result()
 
 
-def generate_pass(p: Pass, target: str = "330", effect_name: str = "",
+def generate_pass(p: Pass, target: str = DEFAULT_TARGET, effect_name: str = "",
                   diagnostics: list[Diagnostic] | None = None) -> PassSource:
     """Generate the vertex and fragment shaders of one pass.
 
@@ -528,7 +502,7 @@ def generate_pass(p: Pass, target: str = "330", effect_name: str = "",
     p : Pass
         The pass; it is validated first (:func:`codegen.validate.validate_pass`).
     target : str
-        One of :data:`GLSL_TARGETS`.
+        The name of one of :data:`codegen.targets.TARGETS`.
     effect_name : str
         Named in the header comment.
     diagnostics : list of Diagnostic, optional
@@ -563,14 +537,14 @@ def generate_pass(p: Pass, target: str = "330", effect_name: str = "",
             blurred = vec4(blur(scene_color), 1.0);
         }
     """
-    _check_target(target)
+    glsl_target = get_target(target)
     problems = errors_of(validate_pass(p) if diagnostics is None else diagnostics)
     if problems:
         raise CodegenError(_summary(f"pass '{p.name}'", problems), problems)
-    return _generate(p, target, effect_name)
+    return _generate(p, glsl_target, effect_name)
 
 
-def _generate(p: Pass, target: str, effect_name: str) -> PassSource:
+def _generate(p: Pass, target: GlslTarget, effect_name: str) -> PassSource:
     gen = _PassGenerator(p, target, effect_name)
     return PassSource(p.name, gen.vertex(), gen.fragment())
 
@@ -590,7 +564,7 @@ def generate_effect(effect: Effect, target: str | None = None,
         The effect; it is validated as a whole first, so one error report
         lists the problems of every pass.
     target : str, optional
-        One of :data:`GLSL_TARGETS`; None means ``effect.glsl``.
+        The name of one of :data:`codegen.targets.TARGETS`; None means ``effect.glsl``.
     diagnostics : list of Diagnostic, optional
         What :func:`codegen.validate.validate_effect` returned for
         ``effect``, when the caller has validated it already (to show its
@@ -608,9 +582,8 @@ def generate_effect(effect: Effect, target: str | None = None,
     >>> found = validate_effect(effect)                              # doctest: +SKIP
     >>> sources = generate_effect(effect, diagnostics=found)         # doctest: +SKIP
     """
-    target = effect.glsl if target is None else target
-    _check_target(target)
+    glsl_target = get_target(effect.glsl if target is None else target)
     problems = errors_of(validate_effect(effect) if diagnostics is None else diagnostics)
     if problems:
         raise CodegenError(_summary(f"effect '{effect.name}'", problems), problems)
-    return [_generate(p, target, effect.name) for p in effect.passes]
+    return [_generate(p, glsl_target, effect.name) for p in effect.passes]

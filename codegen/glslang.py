@@ -16,11 +16,10 @@ from pathlib import Path
 
 from codegen.errors import Diagnostic, ShaderCompileError
 from codegen.linemap import PassSource, ShaderSource, map_log
+from codegen.targets import get_target
 
 EXECUTABLE = "glslangValidator"
 _SUFFIX = {"vertex": "vert", "fragment": "frag"}
-_VERSIONS = {"330": "#version 330 core", "410": "#version 410 core", "420": "#version 420 core",
-             "450": "#version 450 core", "300es": "#version 300 es"}
 
 
 class GlslangNotFound(ShaderCompileError):
@@ -40,8 +39,9 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
     source : ShaderSource
         The shader; its ``stage`` picks the file suffix (``.vert``/``.frag``).
     target : str
-        The GLSL target it was generated for; its ``#version`` line must be
-        the first line of the source.
+        The name of the GLSL target it was generated for
+        (:data:`codegen.targets.TARGETS`); its ``#version`` line must be the
+        first line of the source.
     timeout : float
         Seconds before the validator is given up on.
 
@@ -55,15 +55,15 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
     ------
     GlslangNotFound
         When glslangValidator is not installed.
+    CodegenError
+        When ``target`` is not a known target.
     ValueError
-        When ``target`` is unknown or does not match the source.
+        When the source was not generated for ``target`` (a caller's mistake).
     """
-    if target not in _VERSIONS:
-        raise ValueError(f"unknown GLSL target {target!r}: expected one of {', '.join(_VERSIONS)}")
+    version = get_target(target).version_line
     first = source.text.split("\n", 1)[0].strip()
-    if first != _VERSIONS[target]:
-        raise ValueError(f"the {source.stage} shader starts with {first!r}, not {_VERSIONS[target]!r} of target "
-                         f"{target!r}")
+    if first != version:
+        raise ValueError(f"the {source.stage} shader starts with {first!r}, not {version!r} of target {target!r}")
     exe = shutil.which(EXECUTABLE)
     if exe is None:
         raise GlslangNotFound(f"{EXECUTABLE} not found: install Debian's glslang-tools to check shaders "

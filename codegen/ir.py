@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from codegen.targets import DEFAULT_TARGET
+
 STAGES = ("vertex", "fragment", "both")
 SEMANTICS = ("pre", "surface", "post")
 ATTRIBUTES = ("position", "normal", "tangent", "texcoord", "color")
@@ -412,5 +414,5 @@ class Effect:
     lifetimes: dict[str, tuple[int, int]] = field(default_factory=dict)
     culled: tuple[str, ...] = ()
     size: tuple[int, int] = (800, 600)
-    glsl: str = "330"
+    glsl: str = DEFAULT_TARGET
     description: str = ""

@@ -1,8 +1,13 @@
-"""Names a user symbol in a generated shader may not take.
+"""What a name in a graph or a generated shader may be, and the names a user symbol may not take.
 
-Three groups: the words GLSL itself owns (keywords, words reserved for future
-use, built-in functions; every ``gl_`` name and every name containing ``__``),
-and the names the passgraph generator declares itself (docs/generated-glsl.md):
+Every name the user gives (node ids, pin and parameter names, the GLSL names
+of uniforms, textures and functions) has the form :data:`IDENTIFIER_PATTERN`,
+checked with :func:`is_identifier`; that form is also what makes
+``"node.pin"`` unambiguous and node ids valid GLSL names.
+
+Three groups of names are taken: the words GLSL itself owns (keywords,
+words reserved for future use, built-in functions; every ``gl_`` name and
+every name containing ``__``), and the names the passgraph generator declares itself (docs/generated-glsl.md):
 built-in uniforms, attributes and their interpolated forms, the lights and
 material blocks and the material accessors.
 
@@ -15,7 +20,9 @@ from __future__ import annotations
 
 import re
 
-IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: The form of every name: a letter or ``_``, then letters, digits and ``_`` (a GLSL identifier).
+IDENTIFIER_PATTERN = "[A-Za-z_][A-Za-z0-9_]*"
+_IDENTIFIER = re.compile(rf"{IDENTIFIER_PATTERN}\Z")
 
 _VECTOR_TYPES = [f"{p}vec{n}" for p in ("", "b", "i", "u", "d") for n in (2, 3, 4)]
 _MATRIX_TYPES = [f"{p}mat{a}" for p in ("", "d") for a in (2, 3, 4)] + [
@@ -148,37 +155,15 @@ PROJECT_NAMES: dict[str, str] = {
     **{name: "material accessor" for name in MATERIAL_ACCESSORS},
 }
 
-#: Value types a uniform, varying, constant or function parameter may have.
-VALUE_TYPES: frozenset[str] = frozenset(
-    ["float", "int", "uint", "bool"]
-    + [t for t in _VECTOR_TYPES if not t.startswith("d")]
-    + [t for t in _MATRIX_TYPES if not t.startswith("d")]
-)
+def is_identifier(name) -> bool:
+    """True when ``name`` is a string of the form :data:`IDENTIFIER_PATTERN`.
 
-#: Components of each value type (matrices: columns × rows).
-_COMPONENTS: dict[str, int] = {"float": 1, "int": 1, "uint": 1, "bool": 1}
-for _t in VALUE_TYPES:
-    if "vec" in _t:
-        _COMPONENTS[_t] = int(_t[-1])
-    elif _t.startswith("mat"):
-        _dims = _t[3:].split("x")
-        _COMPONENTS[_t] = int(_dims[0]) * int(_dims[-1])
-
-
-def components(type_name: str) -> int:
-    """Return how many scalars a value type holds (``vec3`` -> 3, ``mat4`` -> 16).
-
-    Raises
-    ------
-    KeyError
-        When ``type_name`` is not one of :data:`VALUE_TYPES`.
+    Examples
+    --------
+    >>> is_identifier("blur_h"), is_identifier("2x"), is_identifier(None)
+    (True, False, False)
     """
-    return _COMPONENTS[type_name]
-
-
-def is_integer_type(type_name: str) -> bool:
-    """True for types built of ``int``, ``uint`` or ``bool`` (they cannot be interpolated smoothly)."""
-    return type_name in ("int", "uint", "bool") or (type_name[:1] in ("i", "u", "b") and "vec" in type_name)
+    return isinstance(name, str) and _IDENTIFIER.match(name) is not None
 
 
 def glsl_owner(name: str) -> str | None:

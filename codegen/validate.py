@@ -20,7 +20,7 @@ import re
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from codegen import names
+from codegen import glsl_types, names
 from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function
 from codegen.ir import ATTRIBUTES, SEMANTICS, STAGES, TEXTURE_FORMATS, Effect, Pass, TextureSpec
@@ -85,7 +85,7 @@ def _node(origin: str, p: Pass) -> str | None:
     return origin or p.origin or None
 
 
-_VALUE_TYPE_WORDS = "|".join(sorted(names.VALUE_TYPES))
+_VALUE_TYPE_WORDS = "|".join(sorted(glsl_types.VALUE_TYPES))
 
 
 def _declares(code: str, name: str) -> bool:
@@ -140,7 +140,7 @@ def declared_attributes(p: Pass) -> tuple[str, ...]:
 def _check_names(p: Pass, out: list[Diagnostic], syms: list[_Symbol]) -> None:
     for s in syms:
         of = f" of node '{s.node}'" if s.node else ""
-        if not names.IDENTIFIER.match(s.name):
+        if not names.is_identifier(s.name):
             out.append(Diagnostic(f"{s.what}{of} is not a GLSL identifier: expected letters, digits and '_', "
                                   f"not starting with a digit", node=s.node))
             continue
@@ -203,11 +203,11 @@ def _check_varyings(p: Pass, out: list[Diagnostic]) -> None:
     for v in p.varyings:
         node = _node(v.origin, p)
         label = f"varying '{v.name}' (node '{node}')"
-        if v.type not in names.VALUE_TYPES or v.type == "bool" or v.type.startswith("bvec"):
+        if v.type not in glsl_types.VALUE_TYPES or v.type == "bool" or v.type.startswith("bvec"):
             out.append(Diagnostic(f"{label} has type '{v.type}': expected a float, int or uint scalar, vector "
                                   f"or matrix type", node=node))
             continue
-        if names.is_integer_type(v.type) and not v.flat:
+        if glsl_types.is_integer_type(v.type) and not v.flat:
             out.append(Diagnostic(f"{label} has the integer type '{v.type}' and must be flat "
                                   f"(integers are not interpolated)", node=node))
         want = f"tout_{v.name}"
@@ -245,7 +245,7 @@ def _check_uniforms(p: Pass, out: list[Diagnostic]) -> None:
     for u in p.uniforms:
         node = _node(u.origin, p)
         label = f"uniform '{u.name}' (node '{node}')"
-        if u.type not in names.VALUE_TYPES:
+        if u.type not in glsl_types.VALUE_TYPES:
             out.append(Diagnostic(f"{label} has type '{u.type}': expected a GLSL value type such as float, "
                                   f"vec3, ivec2 or mat4 (textures are inputs, not uniforms)", node=node))
             continue
@@ -254,7 +254,7 @@ def _check_uniforms(p: Pass, out: list[Diagnostic]) -> None:
         if u.array < 0:
             out.append(Diagnostic(f"{label} has array size {u.array}: expected 0 (a scalar) or more", node=node))
         elif u.value is not None:
-            want = names.components(u.type) * max(1, u.array)
+            want = glsl_types.components(u.type) * max(1, u.array)
             if len(u.value) != want:
                 shape = f"{u.type}[{u.array}]" if u.array else u.type
                 out.append(Diagnostic(f"{label}: its value has {len(u.value)} numbers but a {shape} holds {want}",

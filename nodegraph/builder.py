@@ -34,6 +34,7 @@ from pathlib import Path
 import networkx as nx
 
 from codegen.errors import GraphFormatError
+from codegen.targets import target_names
 from nodegraph import checks, fileformat
 from nodegraph.document import Document, Link, Node
 
@@ -93,7 +94,8 @@ class Graph:
     size : (int, int), optional
         Viewport size in pixels (default 800x600).
     glsl : str, optional
-        Default GLSL target: ``"330"``, ``"410"``, ``"420"``, ``"450"`` or ``"300es"``.
+        Default GLSL target: the name of one of :data:`codegen.targets.TARGETS`
+        (``"330"``, ``"300es"`` ...).
 
     Attributes
     ----------
@@ -106,8 +108,8 @@ class Graph:
         if size is not None:
             self.document.settings["size"] = [int(size[0]), int(size[1])]
         if glsl is not None:
-            if glsl not in fileformat.GLSL_TARGETS:
-                raise GraphFormatError(f"GLSL target must be one of {', '.join(fileformat.GLSL_TARGETS)}, got {glsl!r}")
+            if glsl not in target_names():
+                raise GraphFormatError(f"GLSL target must be one of {', '.join(target_names())}, got {glsl!r}")
             self.document.settings["glsl"] = glsl
         self._placed: set[str] = set()
 

@@ -24,11 +24,11 @@ from pathlib import Path
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
 from codegen.ir import Size
+from codegen.targets import DEFAULT_TARGET, target_names
 from nodegraph import fileformat
 from nodegraph.document import Document
 from nodegraph.examples import example_path
 
-GLSL_TARGETS = fileformat.GLSL_TARGETS
 DEFAULT_EXAMPLE = "shadow_mapping"
 
 
@@ -116,7 +116,7 @@ def _texture(tex) -> dict:
             "samples": tex.samples, "semantic": tex.semantic, "image": tex.image, "origin": tex.origin}
 
 
-def build_plan(effect, sources, culled=(), lifetimes=None, target: str = "330") -> dict:
+def build_plan(effect, sources, culled=(), lifetimes=None, target: str = DEFAULT_TARGET) -> dict:
     """The content of ``plan.json``: what a renderer needs to run the shaders.
 
     Parameters
@@ -503,7 +503,7 @@ def make_parser() -> argparse.ArgumentParser:
                                    "or print the shaders when no DIR is given.")
     p.add_argument("graph", metavar="GRAPH")
     p.add_argument("-o", "--output", metavar="DIR", help="folder to write the shaders and plan.json into")
-    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graph's settings.glsl)")
+    p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graph's settings.glsl)")
     p.set_defaults(func=cmd_compile)
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
@@ -527,7 +527,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="DIR", help="write the combined shaders and plan.json here")
     p.add_argument("--render", metavar="PNG", help="render the combined effect to this image (headless OpenGL)")
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="size of the rendered image (default: the first graph's settings.size)")
-    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graphs' settings.glsl, which must agree)")
+    p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graphs' settings.glsl, which must agree)")
     p.set_defaults(func=cmd_combine)
 
     p = sub.add_parser("edit", help="the node editor")

@@ -17,8 +17,9 @@ import json
 import math
 
 from codegen.errors import GraphFormatError
+from codegen.names import is_identifier
 from nodegraph.commands import AddLink, AddNode, Macro
-from nodegraph.document import IDENT, Document, Link, Node
+from nodegraph.document import Document, Link, Node
 
 CLIPBOARD_VERSION = 1
 _KEY = "passgraph_clipboard"
@@ -82,7 +83,7 @@ def validate(data) -> None:
     if not isinstance(nodes, dict):
         raise GraphFormatError("clipboard data needs \"nodes\": an object of node id to node")
     for nid, n in nodes.items():
-        if not isinstance(nid, str) or not IDENT.match(nid):
+        if not is_identifier(nid):
             raise GraphFormatError(f"clipboard node id {nid!r} is not a valid identifier")
         if not isinstance(n, dict) or not isinstance(n.get("type"), str):
             raise GraphFormatError(f"clipboard node '{nid}' needs a \"type\" string", node=nid)
@@ -152,7 +153,7 @@ def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tu
         if params.get("name") == old:
             del params["name"]
         # a name that is no identifier is left for the checks to report, not replaced by "node"
-        if isinstance(params.get("name"), str) and IDENT.match(params["name"]):
+        if is_identifier(params.get("name")):
             params["name"] = doc.unique_id(params["name"], names.union(id_map.values()))
         names.add(str(params.get("name", id_map[old])))
         pos = n.get("pos", [0, 0])

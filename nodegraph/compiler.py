@@ -22,6 +22,7 @@ from codegen.errors import Diagnostic, PassgraphError
 from codegen.glsl import generate_effect
 from codegen.ir import Effect
 from codegen.linemap import PassSource
+from codegen.targets import DEFAULT_TARGET
 from codegen.validate import validate_effect
 from nodegraph.checks import check_document, raise_for
 from nodegraph.document import Document
@@ -56,7 +57,7 @@ class CompileResult:
     schedule: Schedule
     diagnostics: list[Diagnostic] = field(default_factory=list)
     document: Document | None = None
-    target: str = "330"
+    target: str = DEFAULT_TARGET
 
 
 def _with_types(diags, *docs: Document) -> list[Diagnostic]:
@@ -88,8 +89,9 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     doc : Document
         The graph; it is not changed.
     target : str, optional
-        ``"330"``, ``"410"``, ``"420"``, ``"450"`` or ``"300es"``; None means
-        the document's ``settings["glsl"]`` (default ``"330"``).
+        The name of one of :data:`codegen.targets.TARGETS`; None means the
+        document's ``settings["glsl"]`` (by default
+        :data:`codegen.targets.DEFAULT_TARGET`).
 
     Returns
     -------

@@ -15,16 +15,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from codegen.errors import GraphFormatError
+from codegen.names import is_identifier
+from codegen.targets import DEFAULT_TARGET
 from nodegraph.signal import Signal
 
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-DEFAULT_SETTINGS = {"size": [800, 600], "glsl": "330"}
+DEFAULT_SETTINGS = {"size": [800, 600], "glsl": DEFAULT_TARGET}
 
 
 def check_identifier(name: str, what: str) -> None:
     """Raise GraphFormatError unless ``name`` is a valid node id or pin name."""
-    if not isinstance(name, str) or not IDENT.match(name):
+    if not is_identifier(name):
         raise GraphFormatError(f"{what} {name!r} is not a valid identifier (letters, digits and '_', not starting with a digit)")
 
 
@@ -133,7 +133,7 @@ class Document:
             Names that count as used besides the document's node ids (ids
             handed out for a paste not yet done, GLSL names of other nodes).
         """
-        base = base if IDENT.match(base or "") else "node"
+        base = base if is_identifier(base) else "node"
         taken = set(also_taken)
         if base not in self.nodes and base not in taken:
             return base

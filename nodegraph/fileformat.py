@@ -42,11 +42,12 @@ import secrets
 from pathlib import Path
 
 from codegen.errors import Diagnostic, GraphFormatError
+from codegen.names import is_identifier
+from codegen.targets import target_names
 from nodegraph import migrations
-from nodegraph.document import DEFAULT_SETTINGS, IDENT, Document, Link, Node
+from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node
 
 FORMAT_VERSION = 1
-GLSL_TARGETS = ("330", "410", "420", "450", "300es")
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 
 TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
@@ -226,10 +227,10 @@ def _read_settings(settings, bad) -> dict:
             else:
                 bad(f"settings 'size' must be [width, height] in whole pixels above 0, got {json.dumps(value)}")
         elif key == "glsl":
-            if value in GLSL_TARGETS:
+            if value in target_names():
                 out["glsl"] = value
             else:
-                bad(f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {json.dumps(value)}")
+                bad(f"settings 'glsl' must be one of {', '.join(target_names())}, got {json.dumps(value)}")
         elif key == "allow_outside_paths":
             if isinstance(value, bool):
                 out[key] = value
@@ -241,7 +242,7 @@ def _read_settings(settings, bad) -> dict:
 def _read_node(node_id, entry, bad) -> Node | None:
     # A node with a usable type is kept even when other parts are wrong, so
     # that links to it do not add a second, misleading "missing node" error.
-    if not IDENT.match(node_id):
+    if not is_identifier(node_id):
         bad(f"node id '{node_id}' is not a valid identifier (letters, digits and '_', not starting with a digit)")
         return None
     if not isinstance(entry, dict):
@@ -259,10 +260,10 @@ def _read_node(node_id, entry, bad) -> Node | None:
         bad(f"'params' must be an object, got {_json_kind(params)}", node=node_id)
         params = {}
     for key in params:
-        if not IDENT.match(key):
+        if not is_identifier(key):
             bad(f"parameter name '{key}' is not a valid identifier", node=node_id)
     node_type = entry.get("type")
-    if not isinstance(node_type, str) or not IDENT.match(node_type):
+    if not isinstance(node_type, str) or not is_identifier(node_type):
         bad("the node has no 'type' (a node type name such as 'pass3d')" if node_type is None
             else f"'type' must be a node type name, got {json.dumps(node_type)}", node=node_id)
         return None
@@ -305,7 +306,7 @@ def _split(ref) -> tuple[str, str] | None:
     if not isinstance(ref, str) or ref.count(".") != 1:
         return None
     node, pin = ref.split(".")
-    if not IDENT.match(node) or not IDENT.match(pin):
+    if not is_identifier(node) or not is_identifier(pin):
         return None
     return node, pin
 

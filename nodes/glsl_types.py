@@ -1,10 +1,12 @@
-"""GLSL type names, value shapes, literals and the implicit conversions of value links.
+"""GLSL-typed values in graphs: type names with array sizes, value shapes, literals, link conversions.
 
 The node layer uses this to check a parameter value against its declared
 GLSL type, to write constants as GLSL literals and to decide whether a value
 link between two typed pins is allowed (exact match, ``float -> vecN`` splat,
-``vec3 -> vec4`` with alpha 1.0, nothing else).
+``vec3 -> vec4`` with alpha 1.0, nothing else). The types themselves are
+``codegen.glsl_types``'s table; none is listed here.
 
+A value or type that does not fit raises :class:`codegen.errors.ParamValueError`.
 Pure string and number handling: no OpenGL, no GUI, no document here.
 """
 
@@ -14,21 +16,14 @@ import math
 import re
 from functools import lru_cache
 
-# GLSL value type -> (scalar kind, number of scalar components)
-VALUE_TYPES: dict[str, tuple[str, int]] = {
-    "float": ("float", 1), "int": ("int", 1), "uint": ("uint", 1), "bool": ("bool", 1),
-    "vec2": ("float", 2), "vec3": ("float", 3), "vec4": ("float", 4),
-    "ivec2": ("int", 2), "ivec3": ("int", 3), "ivec4": ("int", 4),
-    "uvec2": ("uint", 2), "uvec3": ("uint", 3), "uvec4": ("uint", 4),
-    "bvec2": ("bool", 2), "bvec3": ("bool", 3), "bvec4": ("bool", 4),
-    "mat2": ("float", 4), "mat3": ("float", 9), "mat4": ("float", 16),
-}
-OPAQUE_TYPES = ("sampler2D",)
-_ARRAY = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*(\d+)\s*\]\Z")
+from codegen.errors import ParamValueError
+from codegen.glsl_types import VALUE_TYPES
+# Not used here: nodegraph.lower still imports CHANNEL_TYPES from this module;
+# once it imports codegen.glsl_types instead, this line goes.
+from codegen.glsl_types import CHANNEL_TYPES  # noqa: F401
+from codegen.names import IDENTIFIER_PATTERN
 
-# Output channel count -> GLSL type of the output variable (docs/generated-glsl.md)
-CHANNEL_TYPES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
-
+_ARRAY = re.compile(rf"({IDENTIFIER_PATTERN})\s*\[\s*(\d+)\s*\]\Z")
 
 PRECISIONS = ("lowp", "mediump", "highp", "precise")
 
@@ -45,11 +40,11 @@ def parse_type(text: str) -> tuple[str, int]:
 
     Raises
     ------
-    ValueError
+    ParamValueError
         When ``text`` is not a GLSL value type, optionally with an array size of at least 1.
     """
     if not isinstance(text, str):
-        raise ValueError(f"GLSL type must be a string, got {text!r}")
+        raise ParamValueError(f"GLSL type must be a string, got {text!r}")
     return _parse_type(text)
 
 
@@ -62,28 +57,22 @@ def _parse_type(text: str) -> tuple[str, int]:
     if m:
         base, size = m.group(1), int(m.group(2))
         if size < 1:
-            raise ValueError(f"array size of '{text}' must be at least 1")
+            raise ParamValueError(f"array size of '{text}' must be at least 1")
     if base not in VALUE_TYPES:
         known = ", ".join(VALUE_TYPES)
-        raise ValueError(f"'{text}' is not a GLSL value type (expected one of {known}, optionally with [N])")
+        raise ParamValueError(f"'{text}' is not a GLSL value type (expected one of {known}, optionally with [N])")
     return base, size
 
 
 def is_value_type(text: str) -> bool:
     """True for a GLSL value type (scalar, vector or matrix), with or without array size."""
-    if isinstance(text, str) and text in VALUE_TYPES:
-        return True
+    if isinstance(text, str) and "[" not in text:
+        return text.strip() in VALUE_TYPES  # what parse_type decides, without raising for every pin kind
     try:
         parse_type(text)
-    except ValueError:
+    except ParamValueError:
         return False
     return True
-
-
-def components(type_name: str) -> int:
-    """Number of scalars in one value of ``type_name`` times its array size."""
-    base, size = parse_type(type_name)
-    return VALUE_TYPES[base][1] * max(size, 1)
 
 
 def value_problem(type_name: str, value) -> str | None:
@@ -95,8 +84,8 @@ def value_problem(type_name: str, value) -> str | None:
     """
     try:
         flat = flatten(type_name, value)
-    except ValueError as exc:
-        return str(exc)
+    except ParamValueError as exc:
+        return exc.message
     del flat
     return None
 
@@ -106,14 +95,14 @@ def flatten(type_name: str, value) -> tuple:
 
     Raises
     ------
-    ValueError
-        When the value's shape or scalar kinds do not fit the type.
+    ParamValueError
+        When the type is unknown or the value's shape or scalar kinds do not fit it.
     """
     base, size = parse_type(type_name)
     kind, count = VALUE_TYPES[base]
     if size:
         if not isinstance(value, (list, tuple)) or len(value) != size:
-            raise ValueError(f"a {type_name} value must be a list of {size} {base} values, got {value!r}")
+            raise ParamValueError(f"a {type_name} value must be a list of {size} {base} values, got {value!r}")
         out: list = []
         for item in value:
             out.extend(_flatten_one(base, kind, count, item))
@@ -126,11 +115,11 @@ def _flatten_one(base: str, kind: str, count: int, value) -> list:
         items = [value]
         if isinstance(value, (list, tuple)):
             if len(value) != 1:
-                raise ValueError(f"a {base} value must be one number, got {value!r}")
+                raise ParamValueError(f"a {base} value must be one number, got {value!r}")
             items = list(value)
     else:
         if not isinstance(value, (list, tuple)):
-            raise ValueError(f"a {base} value must be a list of {count} numbers, got {value!r}")
+            raise ParamValueError(f"a {base} value must be a list of {count} numbers, got {value!r}")
         items = []
         for v in value:
             # matrices may be given as a list of columns
@@ -139,7 +128,7 @@ def _flatten_one(base: str, kind: str, count: int, value) -> list:
             else:
                 items.append(v)
         if len(items) != count:
-            raise ValueError(f"a {base} value must have {count} numbers, got {len(items)} in {value!r}")
+            raise ParamValueError(f"a {base} value must have {count} numbers, got {len(items)} in {value!r}")
     out = []
     for v in items:
         out.append(_scalar(base, kind, v))
@@ -150,18 +139,18 @@ def _scalar(base: str, kind: str, v):
     if kind == "bool":
         if isinstance(v, bool) or v in (0, 1):
             return bool(v)
-        raise ValueError(f"a {base} component must be true or false, got {v!r}")
+        raise ParamValueError(f"a {base} component must be true or false, got {v!r}")
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"a {base} component must be a number, got {v!r}")
+        raise ParamValueError(f"a {base} component must be a number, got {v!r}")
     if kind in ("int", "uint"):
         if isinstance(v, float) and not v.is_integer():
-            raise ValueError(f"a {base} component must be a whole number, got {v!r}")
+            raise ParamValueError(f"a {base} component must be a whole number, got {v!r}")
         v = int(v)
         if kind == "uint" and v < 0:
-            raise ValueError(f"a {base} component must not be negative, got {v!r}")
+            raise ParamValueError(f"a {base} component must not be negative, got {v!r}")
         return v
     if not math.isfinite(v):
-        raise ValueError(f"a {base} component must be finite, got {v!r}")
+        raise ParamValueError(f"a {base} component must be finite, got {v!r}")
     return float(v)
 
 

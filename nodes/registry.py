@@ -17,10 +17,6 @@ from codegen.errors import GraphFormatError
 
 # Pin kinds that are not GLSL value types.
 STRUCTURAL_PIN_TYPES = ("scene", "camera", "light", "texture", "target", "output", "pass", "function", "varying", "uniform", "any")
-GLSL_VALUE_TYPES = (
-    "float", "int", "uint", "bool", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4",
-    "uvec2", "uvec3", "uvec4", "bvec2", "bvec3", "bvec4", "mat2", "mat3", "mat4", "sampler2D",
-)
 
 
 @dataclass(frozen=True)

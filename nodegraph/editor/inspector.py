@@ -18,10 +18,10 @@ from pathlib import Path
 import dearpygui.dearpygui as dpg
 
 from codegen.errors import PassgraphError
+from codegen.targets import DEFAULT_TARGET, target_names
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_WARNING, category_color
 from nodes.registry import ParamSpec, get_type
 
-GLSL_TARGETS = ("330", "410", "420", "450", "300es")
 SIZE_MODES = ("viewport", "fixed", "scale")
 _VEC_N = {"vec2": 2, "vec3": 3, "vec4": 4}
 
@@ -128,8 +128,8 @@ class Inspector:
         self._row("size", lambda p: dpg.add_input_intx(default_value=size + [0, 0], size=2, width=-1, parent=p,
                                                        callback=self._meta_cb("settings.size", lambda v: [max(1, int(v[0])), max(1, int(v[1]))])),
                   doc="the viewport size in pixels")
-        glsl = str(doc.settings.get("glsl", "330"))
-        self._row("glsl", lambda p: dpg.add_combo(GLSL_TARGETS, default_value=glsl, width=-1, parent=p,
+        glsl = str(doc.settings.get("glsl", DEFAULT_TARGET))
+        self._row("glsl", lambda p: dpg.add_combo(target_names(), default_value=glsl, width=-1, parent=p,
                                                   callback=self._meta_cb("settings.glsl")),
                   doc="the GLSL version generated")
         dpg.add_spacer(height=6, parent=w)

@@ -24,7 +24,7 @@ from ir_samples import (
 
 from codegen import glslang as glslang_tool
 from codegen.errors import CodegenError
-from codegen.glsl import GLSL_TARGETS, generate_effect, generate_pass
+from codegen.glsl import generate_effect, generate_pass
 from codegen.ir import (
     FunctionSpec,
     OutputSpec,
@@ -34,6 +34,7 @@ from codegen.ir import (
     VaryingSpec,
 )
 from codegen.linemap import LineOrigin, map_program_log
+from codegen.targets import TARGETS, target_names
 
 
 def rich_pass() -> Pass:
@@ -254,11 +255,13 @@ def test_300es_has_precision_lines():
                            "precision highp sampler2D;\n")
 
 
-@pytest.mark.parametrize("target, first", [("330", "#version 330 core"), ("410", "#version 410 core"),
-                                           ("420", "#version 420 core"), ("450", "#version 450 core")])
-def test_version_line_per_target(target, first):
-    out = generate_pass(blur_pass(), target)
-    assert out.vertex.text.split("\n")[0] == first and out.fragment.text.split("\n")[0] == first
+@pytest.mark.parametrize("target", TARGETS, ids=lambda t: t.name)
+def test_both_stages_start_with_the_targets_version_and_precision_lines(target):
+    out = generate_pass(blur_pass(), target.name)
+    header = len(target.header_lines)
+    for shader in (out.vertex, out.fragment):
+        assert tuple(shader.text.split("\n")[:header]) == target.header_lines
+        assert shader.text.split("\n")[header].startswith(f"// {shader.stage} shader of 2D pass")
 
 
 def test_every_user_snippet_has_a_comment_naming_its_node():
@@ -363,7 +366,7 @@ def test_declarations_and_generated_lines_in_the_line_map():
 # ---- outside compilers -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("target", GLSL_TARGETS)
+@pytest.mark.parametrize("target", target_names())
 def test_glslang_accepts_every_pass_for_every_target(glslang, target):
     for p in all_passes():
         out = generate_pass(p, target)

@@ -21,6 +21,7 @@ from catalogue import luminance, nearest_distance, occlusion_regions, render
 import numpy as np
 import pytest
 
+from codegen.targets import target_names
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load
@@ -53,7 +54,7 @@ def test_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
                           mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
 
 
-@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
+@pytest.mark.parametrize("target", target_names())
 def test_glslang_accepts_every_pass_of_every_example_for_every_target(target, glslang, tmp_path):
     for name in CATALOGUE:
         for src in compile_document(example(name), target).sources:

@@ -28,6 +28,7 @@ import numpy as np
 import pytest
 
 from codegen import glslang as glslang_check
+from codegen.targets import target_names
 from nodegraph.compiler import compile_document, compile_file
 from nodegraph.document import Document, Link
 from nodegraph.fileformat import load
@@ -36,7 +37,6 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
 PART_B = ("fxaa", "msaa", "ssaa", "dof", "deferred", "zprepass", "toon", "oren_nayar", "cook_torrance", "mlaa")
-TARGETS = ("330", "410", "420", "450", "300es")
 SIZE = (160, 120)
 LUMA = np.array([0.299, 0.587, 0.114], np.float32)
 
@@ -146,7 +146,7 @@ def aa_images(gl_ctx):
 
 @pytest.mark.parametrize("name", PART_B)
 def test_example_glsl_passes_glslang_for_every_target(name, glslang):
-    for target in TARGETS:
+    for target in target_names():
         result = compile_file(EXAMPLES / f"{name}.json", target)
         assert result.sources, f"{name} has no live pass"
         for source in result.sources:

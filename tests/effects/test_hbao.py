@@ -19,6 +19,7 @@ from catalogue import luminance, occlusion_regions, render
 import numpy as np
 import pytest
 
+from codegen.targets import target_names
 from nodegraph.compiler import compile_document
 from nodegraph.fileformat import dumps, load
 
@@ -83,7 +84,7 @@ def test_hbao_darkening_reaches_the_final_image(ctx):
     assert np.abs(luminance(flat)[untouched] - luminance(image)[untouched]).max() <= 2
 
 
-@pytest.mark.parametrize("target", ["330", "410", "420", "450", "300es"])
+@pytest.mark.parametrize("target", target_names())
 def test_glslang_accepts_every_pass_for_every_target(target, glslang, tmp_path):
     for src in compile_document(load(EXAMPLE), target).sources:
         vert, frag = tmp_path / f"{src.name}.vert", tmp_path / f"{src.name}.frag"

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
+from codegen.targets import TARGETS
 from nodegraph.compiler import compile_file
 from nodegraph.fileformat import dumps, load
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 ALL = sorted(EXAMPLES.glob("*.json"))
-TARGETS = ("330", "410", "420", "450", "300es")
 
 
 def test_the_examples_folder_has_the_tutorial_and_a_2d_example():
@@ -28,9 +28,9 @@ def test_every_example_has_a_name_and_description(path):
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: p.stem)
-@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("target", TARGETS, ids=lambda t: t.name)
 def test_every_example_compiles_and_glslang_accepts_every_shader(path, target, glslang, tmp_path):
-    result = compile_file(path, target)
+    result = compile_file(path, target.name)
     assert result.sources, f"{path.name} has no live pass"
     assert [d for d in result.diagnostics if d.severity == "error"] == []
     for src in result.sources:
@@ -38,11 +38,11 @@ def test_every_example_compiles_and_glslang_accepts_every_shader(path, target, g
         frag = tmp_path / f"{src.name}.frag"
         vert.write_text(src.vertex.text)
         frag.write_text(src.fragment.text)
-        first = "#version 300 es" if target == "300es" else f"#version {target} core"
+        first = target.version_line
         assert src.vertex.text.startswith(first) and src.fragment.text.startswith(first)
         # -l links the two stages, so an out/in mismatch between them fails too
         run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
-        assert run.returncode == 0, f"{path.name} pass {src.name} ({target}):\n{run.stdout}{run.stderr}"
+        assert run.returncode == 0, f"{path.name} pass {src.name} ({target.name}):\n{run.stdout}{run.stderr}"
 
 
 @pytest.mark.gl

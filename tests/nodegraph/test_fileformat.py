@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 
 from codegen.errors import GraphFormatError
+from codegen.names import IDENTIFIER_PATTERN
+from codegen.targets import target_names
 from nodegraph import fileformat, migrations
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load, loads, save, write_atomic
@@ -354,6 +356,13 @@ def test_schema_and_loader_refuse_the_same_files(text):
     assert list(_validator().iter_errors(json.loads(text))) != []
     with pytest.raises(GraphFormatError):
         loads(text)
+
+
+def test_schema_takes_its_targets_and_identifiers_from_their_one_home():
+    schema = fileformat.schema()
+    assert schema["properties"]["settings"]["properties"]["glsl"]["enum"] == list(target_names())
+    assert schema["$defs"]["identifier"]["pattern"] == f"^{IDENTIFIER_PATTERN}$"
+    assert schema["$defs"]["pinRef"]["pattern"] == f"^{IDENTIFIER_PATTERN}\\.{IDENTIFIER_PATTERN}$"
 
 
 def test_schema_is_shipped_as_package_data():

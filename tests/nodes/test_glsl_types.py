@@ -4,16 +4,23 @@ from __future__ import annotations
 
 import pytest
 
+from codegen.errors import ParamValueError
 from nodes import glsl_types as g
 
 
 def test_parse_type_splits_arrays_and_refuses_unknown_types():
     assert g.parse_type("float[8]") == ("float", 8)
     assert g.parse_type("mat4") == ("mat4", 0)
-    with pytest.raises(ValueError, match="'colour' is not a GLSL value type"):
+    with pytest.raises(ParamValueError, match="'colour' is not a GLSL value type"):
         g.parse_type("colour")
-    with pytest.raises(ValueError, match="at least 1"):
+    with pytest.raises(ParamValueError, match="at least 1"):
         g.parse_type("vec2[0]")
+
+
+def test_is_value_type_takes_every_type_of_the_codegen_table_with_or_without_an_array():
+    assert g.is_value_type("mat2x3") and g.is_value_type(" vec3 ") and g.is_value_type("ivec2[4]")
+    for text in ("texture", "sampler2D", "vec5", "float[0]", None, 3):
+        assert not g.is_value_type(text), text
 
 
 @pytest.mark.parametrize("type_name, value, text", [
