@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from codegen.ir import TEXTURE_FORMATS
+from codegen.ir import SEMANTICS, TEXTURE_FORMATS
 from nodes.glsl_types import CHANNEL_TYPES, float_literal
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 from nodes.textures import format_kind, parse_size
@@ -197,7 +197,7 @@ class Blur(MacroType):
         ParamSpec("direction", "enum", "both", choices=("both", "horizontal", "vertical")),
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the blurred texture"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (PinSpec("image", "texture", optional=False, doc="the texture to blur"),)
     output_pins = (PinSpec("read", "texture", multi=True, doc="the blurred texture (named after this node)"),)

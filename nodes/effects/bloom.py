@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from codegen.ir import TEXTURE_FORMATS
+from codegen.ir import SEMANTICS, TEXTURE_FORMATS
 from nodes.effects.downsample import box_body, downsample_function
 from nodes.macros import Blur, Expansion, MacroType, add_pass, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
@@ -95,7 +95,7 @@ class Bloom(MacroType):
         replace(Blur.param("sigma"), doc="blur standard deviation in texels (0: radius / 2)"),
         ParamSpec("format", "enum", "rgba16f", choices=RGBA_FORMATS, doc="format of the chain and the result"),
         ParamSpec("size", "size", "viewport", doc="size of the result"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (PinSpec("image", "texture", optional=False, doc="the HDR image"),)
     output_pins = (PinSpec("read", "texture", multi=True, doc="the image with bloom added (named after this node)"),)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 
+from codegen.ir import SEMANTICS
 from nodes.glsl_types import float_literal
 from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
@@ -168,7 +169,7 @@ class Dof(MacroType):
         ParamSpec("far", "float", 100.0, minimum=0.0, doc="the camera's far plane (depth_kind depth)"),
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the result"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (
         PinSpec("image", "texture", optional=False, doc="the sharp image"),

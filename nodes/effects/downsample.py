@@ -11,8 +11,8 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
-from codegen.ir import TEXTURE_FORMATS
-from nodes.glsl_types import CHANNEL_TYPES
+from codegen.glsl_types import CHANNEL_TYPES
+from codegen.ir import SEMANTICS, TEXTURE_FORMATS
 from nodes.macros import (
     COLOR_FORMATS,
     SWIZZLES,
@@ -112,7 +112,7 @@ class Downsample(MacroType):
                   doc="box: average every texel under the pixel; bilinear: one bilinear tap"),
         ParamSpec("mask", "enum", "none", choices=MASKS,
                   doc="alpha: weight each colour by its alpha (a glow mask) and write alpha 1"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (PinSpec("image", "texture", optional=False, doc="the texture to reduce"),)
     output_pins = (PinSpec("read", "texture", multi=True, doc="the reduced texture (named after this node)"),)

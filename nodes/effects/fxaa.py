@@ -18,6 +18,7 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
+from codegen.ir import SEMANTICS
 from nodes.glsl_types import float_literal
 from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
@@ -197,7 +198,7 @@ class Fxaa(MacroType):
                   doc="reads along an edge in each direction"),
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the result (normally the image's own)"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (PinSpec("image", "texture", optional=False,
                           doc="the aliased image (sampled with linear filtering)"),)

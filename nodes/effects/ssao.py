@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 import random
 
+from codegen.ir import SEMANTICS
 from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
@@ -149,7 +150,7 @@ class SSAO(MacroType):
         ParamSpec("blur", "bool", True, doc="4x4 blur that removes the rotation noise"),
         ParamSpec("format", "enum", "r8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the occlusion textures"),
-        ParamSpec("semantics", "enum", "pre", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "pre", choices=SEMANTICS),
     )
     input_pins = (
         PinSpec("position", "texture", optional=False, doc="view-space positions, w = 1 on geometry"),

@@ -10,6 +10,7 @@ No OpenGL, no document and no GUI here: the expansion is plain dicts.
 
 from __future__ import annotations
 
+from codegen.ir import SEMANTICS
 from nodes.macros import COLOR_FORMATS, Expansion, MacroType, add_pass, check_color_format, check_size, spec_problems
 from nodes.registry import ParamSpec, PinSpec, register
 
@@ -76,7 +77,7 @@ class Tonemap(MacroType):
         ParamSpec("gamma", "float", 2.2, minimum=0.1, doc="display gamma (1: none)"),
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport"),
-        ParamSpec("semantics", "enum", "post", choices=("pre", "surface", "post")),
+        ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
     )
     input_pins = (PinSpec("image", "texture", optional=False, doc="the HDR texture"),)
     output_pins = (PinSpec("read", "texture", multi=True, doc="the tone-mapped texture (named after this node)"),)
