@@ -15,113 +15,14 @@ check. No OpenGL, no GUI and no changes to the document here.
 
 from __future__ import annotations
 
-import difflib
-import json
-import math
 from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
+from nodes.params import close_matches, param_message
 from nodes.registry import NodeType, ParamSpec
-from nodes.textures import parse_size
-
-_VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
-
-
-def _shown(value, limit: int = 60) -> str:
-    try:
-        text = json.dumps(value)
-    except (TypeError, ValueError):
-        text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _close(word: str, choices) -> list[str]:
-    return difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
-
-
-def param_problem(spec: ParamSpec, value) -> str | None:
-    """Why ``value`` does not fit parameter ``spec``, or None when it does.
-
-    Checks the JSON shape for the spec's ``kind``, ``choices`` and
-    ``minimum``/``maximum``; what only the node type knows (a value that
-    fits a GLSL type, say) is left to ``NodeType.check``.
-
-    Example
-    -------
-    >>> param_problem(ParamSpec("near", "float", 0.1, minimum=0.0), -1)
-    'expects a number >= 0.0, got -1'
-    """
-    kind = spec.kind
-    if value is None:
-        return None if spec.default is None else f"expects {_expected(spec)}, got null"
-    if kind in ("float", "int"):
-        whole = kind == "int"
-        if not _is_number(value) or (whole and not isinstance(value, int)):
-            return f"expects {_expected(spec)}, got {_shown(value)}"
-        if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
-            return f"expects {_expected(spec)}, got {_shown(value)}"
-        return None
-    if kind == "bool":
-        return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
-    if kind in ("str", "glsl", "path"):
-        return None if isinstance(value, str) else f"expects {_expected(spec)}, got {_shown(value)}"
-    if kind == "enum":
-        if value in spec.choices:
-            return None
-        hint = _close(value, [str(c) for c in spec.choices]) if isinstance(value, str) else []
-        guess = f"; did you mean {_shown(hint[0])}?" if hint else ""
-        return f"expects one of {', '.join(_shown(c) for c in spec.choices)}, got {_shown(value)}{guess}"
-    if kind in _VECTOR_SIZES:
-        n = _VECTOR_SIZES[kind]
-        if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
-            return None
-        return f"expects {_expected(spec)}, got {_shown(value)}"
-    if kind == "size":
-        try:
-            parse_size(value)
-        except ValueError as exc:
-            return str(exc)
-        return None
-    if kind == "list":
-        return None if isinstance(value, list) else f"expects a list, got {_shown(value)}"
-    if kind == "dict":
-        return None if isinstance(value, dict) else f"expects an object, got {_shown(value)}"
-    if kind == "value":
-        return None if _plain_value(value) else f"expects a number, a boolean or a list of them, got {_shown(value)}"
-    return None  # a kind this layer does not know: the node type checks it
-
-
-def _plain_value(value) -> bool:
-    if isinstance(value, bool) or _is_number(value):
-        return True
-    return isinstance(value, list) and all(_plain_value(v) for v in value)
-
-
-def _expected(spec: ParamSpec) -> str:
-    kind = spec.kind
-    if kind in ("float", "int"):
-        what = "a whole number" if kind == "int" else "a number"
-        if spec.minimum is not None and spec.maximum is not None:
-            return f"{what} from {spec.minimum} to {spec.maximum}"
-        if spec.minimum is not None:
-            return f"{what} >= {spec.minimum}"
-        if spec.maximum is not None:
-            return f"{what} <= {spec.maximum}"
-        return what
-    return {
-        "bool": "true or false", "str": "a string", "glsl": "a string of GLSL", "path": "a file path (a string)",
-        "vec2": "[x, y]", "vec3": "[x, y, z]", "vec4": "[x, y, z, w]", "color": "[r, g, b]",
-        "size": "[w, h], \"viewport\" or {\"scale\": s}", "list": "a list", "dict": "an object",
-        "enum": f"one of {', '.join(_shown(c) for c in spec.choices)}",
-        "value": "a number, a boolean or a list of them",
-    }.get(kind, kind)
 
 
 def node_type_of(node: Node) -> type[NodeType] | None:
@@ -135,7 +36,7 @@ def node_type_of(node: Node) -> type[NodeType] | None:
 def unknown_type_message(type_name: str) -> str:
     """"unknown node type 'pas3d'; did you mean pass3d?" (or the list of known types)."""
     known = sorted(registry.all_types())
-    close = _close(type_name, known)
+    close = close_matches(type_name, known)
     if close:
         return f"unknown node type '{type_name}'; did you mean {', '.join(close)}?"
     return f"unknown node type '{type_name}' (known types: {', '.join(known)})"
@@ -144,8 +45,10 @@ def unknown_type_message(type_name: str) -> str:
 def check_params(node: Node) -> list[Diagnostic]:
     """Problems with one node's type and parameters.
 
-    Unknown parameter names, values of the wrong kind or out of range, then
-    (when those are fine) the type's own :meth:`NodeType.check`.
+    Unknown parameter names, values of the wrong kind or out of range
+    (:func:`nodes.params.param_message`, the wording a type's own checks of
+    its limits use too), then (when those are fine) the type's own
+    :meth:`NodeType.check`.
     """
     return _check_params(node, node_type_of(node))
 
@@ -163,14 +66,14 @@ def _check_params(node: Node, cls: type[NodeType] | None) -> list[Diagnostic]:
         spec = specs.get(key)
         if spec is None:
             known = list(specs)
-            hint = _close(key, known)
+            hint = close_matches(key, known)
             guess = f"; did you mean '{hint[0]}'?" if hint else ""
             listed = ", ".join(known) if known else "none"
             found.append(diag(f"unknown parameter '{key}'{guess} (parameters of {cls.type_name}: {listed})"))
             continue
-        why = param_problem(spec, value)
-        if why:
-            found.append(diag(f"parameter '{key}' {why}"))
+        message = param_message(spec, value)
+        if message:
+            found.append(diag(message))
     if not found:
         # a view, not a copy: the checks only read, and copying every node's parameters was most of their cost
         for message in cls.check(cls.params_view(node.params)):

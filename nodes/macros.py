@@ -18,10 +18,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from codegen.errors import ParamValueError
+from codegen.glsl_types import CHANNEL_TYPES
 from codegen.ir import SEMANTICS, TEXTURE_FORMATS
-from nodes.glsl_types import CHANNEL_TYPES, float_literal
+from nodes.glsl_types import float_literal
+from nodes.params import param_message, parse_size
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
-from nodes.textures import format_kind, parse_size
+from nodes.textures import format_kind
 
 #: The colour (not depth) texture formats, for a macro's ``format`` parameter.
 COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
@@ -90,40 +93,20 @@ def add_pass(exp: Expansion, pass_id: str, code: str, target: str, target_params
 def spec_problems(cls: type[NodeType], params: dict, names) -> list[str]:
     """Problems with the parameters ``names`` of ``params``, judged by their :class:`ParamSpec`.
 
-    Numbers are checked for their kind and the spec's ``minimum`` and
-    ``maximum``, enums for their ``choices``, booleans for being booleans.
-    A macro's own ``check`` calls this, so that the limits written in its
-    parameter list are the ones it enforces when it expands.
+    The same judgement and the same words as the graph's own checks of every
+    parameter (:func:`nodes.params.param_message`). A macro's ``check`` calls
+    this, so that the limits written in its parameter list are the ones it
+    enforces when it expands, also when it is asked directly.
 
     Example
     -------
-    >>> spec_problems(Blur, {"radius": 40, "sigma": -1.0}, ("radius", "sigma"))
-    ['radius must be a whole number from 1 to 32, got 40', 'sigma must be a number >= 0, got -1.0']
+    >>> for line in spec_problems(Blur, {"radius": 40, "sigma": -1.0}, ("radius", "sigma")):
+    ...     print(line)
+    parameter 'radius' expects a whole number from 1 to 32, got 40
+    parameter 'sigma' expects a number >= 0.0, got -1.0
     """
-    problems = []
-    for name in names:
-        spec, value = cls.param(name), params.get(name)
-        if spec.kind in ("int", "float"):
-            whole = spec.kind == "int"
-            number = (isinstance(value, int if whole else (int, float)) and not isinstance(value, bool)
-                      and math.isfinite(value))
-            if not (number and (spec.minimum is None or value >= spec.minimum)
-                    and (spec.maximum is None or value <= spec.maximum)):
-                problems.append(f"{name} must be {_expected_number(spec, whole)}, got {value!r}")
-        elif spec.kind == "enum" and value not in spec.choices:
-            problems.append(f"{name} must be one of {', '.join(map(str, spec.choices))}, got {value!r}")
-        elif spec.kind == "bool" and not isinstance(value, bool):
-            problems.append(f"{name} must be true or false, got {value!r}")
-    return problems
-
-
-def _expected_number(spec: ParamSpec, whole: bool) -> str:
-    what = "a whole number" if whole else "a number"
-    if spec.minimum is not None and spec.maximum is not None:
-        return f"{what} from {spec.minimum:g} to {spec.maximum:g}"
-    if spec.minimum is not None:
-        return f"{what} >= {spec.minimum:g}"
-    return what if spec.maximum is None else f"{what} <= {spec.maximum:g}"
+    found = (param_message(cls.param(name), params.get(name)) for name in names)
+    return [message for message in found if message is not None]
 
 
 def check_color_format(params: dict, key: str = "format") -> list[str]:
@@ -138,8 +121,8 @@ def check_size(params: dict, key: str = "size") -> list[str]:
     """A problem message when ``params[key]`` is not a texture size."""
     try:
         parse_size(params.get(key))
-    except ValueError as exc:
-        return [f"{key}: {exc}"]
+    except ParamValueError as exc:
+        return [f"{key}: {exc.message}"]
     return []
 
 
@@ -210,8 +193,8 @@ class Blur(MacroType):
             problems.append(f"format must be a colour format, got {fmt!r}")
         try:
             parse_size(params.get("size"))
-        except ValueError as exc:
-            problems.append(str(exc))
+        except ParamValueError as exc:
+            problems.append(exc.message)
         return problems
 
     @classmethod

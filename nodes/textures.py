@@ -1,47 +1,21 @@
 """Texture node types: ``texture`` (a render target passes write and read) and ``image`` (a file).
 
-Also the parsing of the ``size`` parameter shared by every node that makes a
-texture. No OpenGL, no file access and no GUI here: an image path is only
-checked for shape; ``nodegraph.lower`` resolves it against the graph's folder.
+The ``size`` parameter every node making a texture has is read by
+``nodes.params.parse_size``. No OpenGL, no file access and no GUI here: an
+image path is only checked for shape; ``nodegraph.lower`` resolves it
+against the graph's folder.
 """
 
 from __future__ import annotations
 
-import re
-
-from codegen.ir import TEXTURE_FORMATS, Size
+from codegen.errors import ParamValueError
+from codegen.ir import TEXTURE_FORMATS
+from nodes.params import name_problems, parse_size
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 KINDS = ("color", "depth", "depth_stencil")
 FILTERS = ("linear", "nearest")
 WRAPS = ("clamp", "repeat", "mirror")
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-
-def parse_size(value) -> Size:
-    """The IR size of a ``size`` parameter.
-
-    ``"viewport"`` -> ``Size()``, ``[w, h]`` -> ``Size(w, h)``,
-    ``{"scale": s}`` -> ``Size(scale=s)``.
-
-    Raises
-    ------
-    ValueError
-        For any other shape, non-positive sizes or scales.
-    """
-    if value == "viewport":
-        return Size()
-    if isinstance(value, (list, tuple)):
-        if (len(value) == 2 and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
-                and value[0] > 0 and value[1] > 0 and max(value) <= 16384):
-            return Size(int(value[0]), int(value[1]))
-        raise ValueError(f"size [w, h] needs two whole numbers from 1 to 16384, got {value!r}")
-    if isinstance(value, dict):
-        scale = value.get("scale")
-        if set(value) == {"scale"} and isinstance(scale, (int, float)) and not isinstance(scale, bool) and 0 < scale <= 8:
-            return Size(scale=float(scale))
-        raise ValueError(f"size {{'scale': s}} needs one number s with 0 < s <= 8, got {value!r}")
-    raise ValueError(f"size must be [w, h], \"viewport\" or {{\"scale\": s}}, got {value!r}")
 
 
 def format_kind(fmt: str) -> str:
@@ -50,13 +24,6 @@ def format_kind(fmt: str) -> str:
     if has_stencil:
         return "depth_stencil"
     return "depth" if is_depth else "color"
-
-
-def _check_name(params: dict) -> list[str]:
-    name = params.get("name")
-    if name is not None and (not isinstance(name, str) or not IDENT.match(name)):
-        return [f"name {name!r} is not a valid GLSL identifier"]
-    return []
 
 
 @register
@@ -84,7 +51,7 @@ class Texture(NodeType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = _check_name(params)
+        problems = name_problems(params)
         fmt = params.get("format")
         kind = params.get("kind")
         if fmt not in TEXTURE_FORMATS:
@@ -94,8 +61,8 @@ class Texture(NodeType):
             problems.append(f"format '{fmt}' does not fit kind '{kind}' (expected one of {', '.join(fitting)})")
         try:
             parse_size(params.get("size"))
-        except ValueError as exc:
-            problems.append(str(exc))
+        except ParamValueError as exc:
+            problems.append(exc.message)
         return problems
 
 
@@ -119,7 +86,7 @@ class Image(NodeType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = _check_name(params)
+        problems = name_problems(params)
         path = params.get("path")
         if not isinstance(path, str) or not path.strip():
             problems.append(f"path must name an image file, got {path!r}")

@@ -9,16 +9,14 @@ and no GUI here.
 
 from __future__ import annotations
 
-import re
 from functools import lru_cache
 
-from codegen.errors import PassgraphError
+from codegen.errors import ParamValueError, PassgraphError
 from codegen.functions import parse_function
 from codegen.ir import STAGES, FunctionSpec
 from nodes import glsl_types
+from nodes.params import name_problems
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
-
-IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def parse_code(code: str, origin: str = "") -> FunctionSpec:
@@ -48,19 +46,12 @@ def _pins(name: str, type_name: str, multi: bool, doc: str = "") -> tuple[PinSpe
     return (PinSpec(name, type_name, multi=multi, doc=doc),)
 
 
-def _check_name(params: dict) -> list[str]:
-    name = params.get("name")
-    if name is not None and (not isinstance(name, str) or not IDENT.match(name)):
-        return [f"name {name!r} is not a valid GLSL identifier"]
-    return []
-
-
 def _check_type(params: dict, what: str, arrays: bool = True) -> list[str]:
     t = params.get("type")
     try:
         _, size = glsl_types.parse_type(t)
-    except ValueError as exc:
-        return [f"{what} type: {exc}"]
+    except ParamValueError as exc:
+        return [f"{what} type: {exc.message}"]
     if size and not arrays:
         return [f"{what} type '{t}' cannot be an array"]
     return []
@@ -97,7 +88,7 @@ class Uniform(NodeType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = _check_name(params) + _check_type(params, "uniform")
+        problems = name_problems(params) + _check_type(params, "uniform")
         if not problems and params.get("value") is not None:
             why = glsl_types.value_problem(params["type"], params["value"])
             if why:
@@ -167,7 +158,7 @@ class Varying(NodeType):
     def check_code(cls, params: dict, name: str | None) -> list[str]:
         """Problems with the transform functions; ``name`` is the varying's GLSL name
         (None: only the ``tout_``/``tin_`` prefixes are checked)."""
-        problems = _check_name(params) + _check_type(params, "varying", arrays=False)
+        problems = name_problems(params) + _check_type(params, "varying", arrays=False)
         if problems:
             return problems
         t = params["type"]

@@ -183,12 +183,8 @@ class Dof(MacroType):
     @classmethod
     def check(cls, params: dict) -> list[str]:
         problems = check_color_format(params) + check_size(params)
-        problems += spec_problems(cls, params, ("focus_distance", "focus_range", "aperture", "near", "far"))
-        if spec_problems(cls, params, ("max_radius",)):
-            # the spec's limits, in words that say what the radius is a fraction of
-            problems.append(f"max_radius must be a fraction of the image height from 0.0005 to 0.1, "
-                            f"got {params.get('max_radius')!r}")
-        problems += spec_problems(cls, params, ("samples", "depth_kind"))
+        problems += spec_problems(cls, params, ("focus_distance", "focus_range", "aperture", "near", "far",
+                                                "max_radius", "samples", "depth_kind"))
         near, far = params.get("near"), params.get("far")
         if (params.get("depth_kind") == "depth" and not spec_problems(cls, params, ("near", "far"))
                 and not 0 < near < far):

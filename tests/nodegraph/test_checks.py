@@ -7,10 +7,9 @@ from pathlib import Path
 import pytest
 
 from codegen.errors import GraphFormatError, PinTypeError
-from nodegraph.checks import check_document, check_link, check_params, link_error, param_problem
+from nodegraph.checks import check_document, check_link, check_params, link_error
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import load
-from nodes.registry import ParamSpec
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.json"))
@@ -90,32 +89,6 @@ def test_parameters_of_the_wrong_kind_range_or_enum():
 def test_type_specific_checks_run_once_the_kinds_are_right():
     (d,) = check_params(Node("cam", "camera", {"near": 10, "far": 1}))
     assert d.message == "near and far must satisfy 0 < near < far, got near 10 and far 1"
-
-
-@pytest.mark.parametrize("spec, value, expected", [
-    (ParamSpec("x", "float", 1.0, minimum=0.0), -1, "expects a number >= 0.0, got -1"),
-    (ParamSpec("x", "float", 1.0), True, "expects a number, got true"),
-    (ParamSpec("x", "int", 1), 1.5, "expects a whole number, got 1.5"),
-    (ParamSpec("x", "vec3", [0, 0, 0]), [1, 2], "expects [x, y, z], got [1, 2]"),
-    (ParamSpec("x", "color", [1, 1, 1]), [1, 1, "1"], "expects [r, g, b], got [1, 1, \"1\"]"),
-    (ParamSpec("x", "str", ""), None, "expects a string, got null"),
-    (ParamSpec("x", "size", "viewport"), [0, 10], "size [w, h] needs two whole numbers from 1 to 16384, got [0, 10]"),
-    (ParamSpec("x", "value", None), {"a": 1}, "expects a number, a boolean or a list of them, got {\"a\": 1}"),
-    (ParamSpec("x", "dict", None), [], "expects an object, got []"),
-])
-def test_param_problem_messages(spec, value, expected):
-    assert param_problem(spec, value) == expected
-
-
-@pytest.mark.parametrize("spec, value", [
-    (ParamSpec("x", "float", None), None),
-    (ParamSpec("x", "float", 1.0, minimum=0.0, maximum=2.0), 2),
-    (ParamSpec("x", "size", "viewport"), {"scale": 0.5}),
-    (ParamSpec("x", "enum", "a", choices=("a", "b")), "b"),
-    (ParamSpec("x", "value", None), [[1, 0], [0, 1]]),
-])
-def test_param_problem_accepts_good_values(spec, value):
-    assert param_problem(spec, value) is None
 
 
 # ---- links ----------------------------------------------------------------

@@ -103,16 +103,16 @@ def test_ssao_expands_into_occlusion_and_blur_with_the_kernel_as_a_uniform_array
 
 @pytest.mark.parametrize("cls, params, fragment", [
     (Downsample, {"format": "depth32f"}, "format must be a colour format"),
-    (Downsample, {"mask": "luma"}, "mask must be one of none, alpha"),
+    (Downsample, {"mask": "luma"}, "parameter 'mask' expects one of \"none\", \"alpha\""),
     (Downsample, {"size": {"scale": 0}}, "size"),
-    (Tonemap, {"operator": "filmic"}, "operator must be one of reinhard, aces, hable, clamp"),
-    (Tonemap, {"gamma": 0.0}, "gamma must be a number >= 0.1"),
-    (Bloom, {"levels": 7}, "levels must be a whole number from 1 to 6"),
+    (Tonemap, {"operator": "filmic"}, "parameter 'operator' expects one of \"reinhard\", \"aces\", \"hable\", \"clamp\""),
+    (Tonemap, {"gamma": 0.0}, "parameter 'gamma' expects a number >= 0.1"),
+    (Bloom, {"levels": 7}, "parameter 'levels' expects a whole number from 1 to 6"),
     (Bloom, {"format": "r16f"}, "four-channel colour format"),
-    (Bloom, {"threshold": -1.0}, "threshold must be a number >= 0"),
-    (SSAO, {"samples": 2}, "samples must be a whole number from 4 to 64"),
+    (Bloom, {"threshold": -1.0}, "parameter 'threshold' expects a number >= 0.0"),
+    (SSAO, {"samples": 2}, "parameter 'samples' expects a whole number from 4 to 64"),
     (SSAO, {"radius": 0.0}, "radius must be greater than 0"),
-    (SSAO, {"blur": "yes"}, "blur must be true or false"),
+    (SSAO, {"blur": "yes"}, "parameter 'blur' expects true or false"),
 ])
 def test_check_names_the_bad_parameter_and_what_was_expected(cls, params, fragment):
     problems = cls.check(cls.resolved_params(params))
@@ -127,7 +127,7 @@ def test_every_numeric_limit_in_a_macros_parameter_list_is_enforced_by_its_check
     for spec, bound, step in limited:
         value = int(bound) + step if spec.kind == "int" else bound + step
         problems = cls.check(cls.resolved_params({spec.name: value}))
-        assert [p for p in problems if p.startswith(f"{spec.name} must be")], (spec.name, value, problems)
+        assert [p for p in problems if p.startswith(f"parameter '{spec.name}' expects")], (spec.name, value, problems)
 
 
 def test_defaults_pass_their_own_checks():

@@ -58,8 +58,8 @@ def test_fxaa_parameters_become_literals_in_its_glsl():
 
 def test_fxaa_check_names_each_bad_parameter():
     problems = Fxaa.check(Fxaa.resolved_params({"subpix": 1.5, "search": 0, "format": "depth24"}))
-    assert "subpix must be a number from 0 to 1, got 1.5" in problems
-    assert "search must be a whole number from 1 to 12, got 0" in problems
+    assert "parameter 'subpix' expects a number from 0.0 to 1.0, got 1.5" in problems
+    assert "parameter 'search' expects a whole number from 1 to 12, got 0" in problems
     assert any(p.startswith("format must be a colour format") for p in problems)
 
 
@@ -76,7 +76,7 @@ def test_dof_expands_into_a_coc_pass_and_a_gather_pass():
 def test_dof_check_refuses_near_beyond_far_and_a_huge_radius():
     problems = Dof.check(Dof.resolved_params({"near": 10.0, "far": 5.0, "max_radius": 0.5}))
     assert "near and far must satisfy 0 < near < far (the camera's planes), got near 10.0 and far 5.0" in problems
-    assert "max_radius must be a fraction of the image height from 0.0005 to 0.1, got 0.5" in problems
+    assert "parameter 'max_radius' expects a number from 0.0005 to 0.1, got 0.5" in problems
     # a linear distance texture needs no clip planes
     assert Dof.check(Dof.resolved_params({"depth_kind": "linear", "near": 10.0, "far": 5.0})) == []
 
