@@ -26,7 +26,7 @@ from codegen.errors import Diagnostic, PassgraphError
 from codegen.ir import Size
 from codegen.targets import DEFAULT_TARGET, target_names
 from nodegraph import fileformat
-from nodegraph.document import Document
+from nodegraph.document import Document, with_node_types
 from nodegraph.examples import example_path
 
 DEFAULT_EXAMPLE = "shadow_mapping"
@@ -35,19 +35,10 @@ DEFAULT_EXAMPLE = "shadow_mapping"
 # ---------------------------------------------------------------------------
 # printing problems
 
-def _fill_types(diagnostics, doc: Document | None) -> list[Diagnostic]:
-    out = []
-    for d in diagnostics:
-        if doc is not None and d.node_type is None and d.node in doc.nodes:
-            d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
-        out.append(d)
-    return out
-
-
 def _report(file: str, diagnostics, doc: Document | None = None) -> int:
     """Print diagnostics on stderr; return 1 when one of them is an error."""
     status = 0
-    for d in _fill_types(diagnostics, doc):
+    for d in with_node_types(diagnostics, doc):
         print(d.format(file), file=sys.stderr)
         if d.severity == "error":
             status = 1

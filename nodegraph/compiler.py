@@ -13,7 +13,6 @@ this; the renderer takes the result).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,7 +24,7 @@ from codegen.linemap import PassSource
 from codegen.targets import DEFAULT_TARGET
 from codegen.validate import validate_effect
 from nodegraph.checks import check_document, raise_for
-from nodegraph.document import Document
+from nodegraph.document import Document, with_node_types
 from nodegraph.expand import expand_macros
 from nodegraph.fileformat import load
 from nodegraph.lower import lower
@@ -58,18 +57,6 @@ class CompileResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     document: Document | None = None
     target: str = DEFAULT_TARGET
-
-
-def _with_types(diags, *docs: Document) -> list[Diagnostic]:
-    out = []
-    for d in diags:
-        if d.node is not None and not d.node_type:
-            for doc in docs:
-                if doc is not None and d.node in doc.nodes:
-                    d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
-                    break
-        out.append(d)
-    return out
 
 
 def _touched(doc: Document, expanded: Document) -> set[str]:
@@ -130,13 +117,13 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         target = effect.glsl if target is None else target
         sources = generate_effect(effect, target, diagnostics=found)  # validated once, just above
     except PassgraphError as exc:
-        exc.diagnostics = _with_types(exc.diagnostics, expanded, doc)
+        exc.diagnostics = with_node_types(exc.diagnostics, expanded, doc)
         raise
     for pid in sched.culled:
         warnings.append(Diagnostic(f"pass '{pid}' is culled: nothing shown or kept depends on it",
                                    node=pid, severity="warning"))
     return CompileResult(effect=effect, sources=sources, schedule=sched,
-                         diagnostics=_with_types(warnings, expanded, doc), document=expanded, target=target)
+                         diagnostics=with_node_types(warnings, expanded, doc), document=expanded, target=target)
 
 
 def compile_file(path, target: str | None = None) -> CompileResult:

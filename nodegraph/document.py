@@ -3,18 +3,21 @@
 Plain data plus the signals views subscribe to. No file format here
 (``nodegraph.fileformat``), no GUI and no OpenGL. Checks that need the node
 vocabulary (pin names and types) live in ``nodegraph.checks``; the document
-itself only keeps ids unique and links pointing at existing nodes.
+itself only keeps ids unique and links pointing at existing nodes. Since the
+document is what knows each node's type, :func:`with_node_types` is where a
+diagnostic naming a node gets that node's type.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from codegen.errors import GraphFormatError
+from codegen.errors import Diagnostic, GraphFormatError
 from codegen.names import is_identifier
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.signal import Signal
@@ -230,3 +233,30 @@ class Document:
         return isinstance(other, Document) and self.snapshot() == other.snapshot()
 
     __hash__ = None
+
+
+def with_node_types(diagnostics: Iterable[Diagnostic], *docs: Document | None) -> list[Diagnostic]:
+    """The diagnostics, each naming a node given the type of that node.
+
+    A diagnostic that names a node but no type gets the type from the first
+    of ``docs`` holding that node (an expanded copy before the document it
+    came from, so a macro's inner node shows its own type); the others are
+    kept as they are. The command line and the compile driver both fill
+    types in here, so a problem prints the same whichever reported it.
+
+    Example
+    -------
+    >>> doc = Document("g")
+    >>> _ = doc.add_node(Node("blur", "pass2d"))
+    >>> [d.format() for d in with_node_types([Diagnostic("too wide", node="blur")], doc)]
+    ["node 'blur' (pass2d): error: too wide"]
+    """
+    out = []
+    for d in diagnostics:
+        if d.node is not None and not d.node_type:
+            for doc in docs:
+                if doc is not None and d.node in doc.nodes:
+                    d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
+                    break
+        out.append(d)
+    return out

@@ -1,6 +1,7 @@
-"""Document queries that other modules build on: unique ids."""
+"""Document queries that other modules build on: unique ids, the node types diagnostics name."""
 
-from nodegraph.document import Document, Node
+from codegen.errors import Diagnostic
+from nodegraph.document import Document, Node, with_node_types
 
 
 def _doc(*ids):
@@ -26,3 +27,15 @@ def test_unique_id_counts_also_taken_names_as_used():
 def test_unique_id_of_a_non_identifier_starts_from_node():
     doc = _doc("node")
     assert doc.unique_id("2 bad") == "node_2"
+
+
+def test_with_node_types_takes_the_type_from_the_first_document_holding_the_node():
+    doc = _doc("blur", "glow")
+    expanded = Document("expanded")
+    expanded.add_node(Node("blur", "pass2d"))
+    found = with_node_types([Diagnostic("a", node="blur"), Diagnostic("b", node="glow"),
+                             Diagnostic("c", node="gone"), Diagnostic("d"),
+                             Diagnostic("e", node="glow", node_type="texture")], expanded, None, doc)
+    assert [(d.message, d.node_type) for d in found] == [
+        ("a", "pass2d"), ("b", "constant"), ("c", None), ("d", None), ("e", "texture")]
+    assert found[0].format("g.json") == "g.json: node 'blur' (pass2d): error: a"
