@@ -442,6 +442,13 @@ def test_glslang_check_refuses_a_mismatched_target(glslang):
     assert "not '#version 450 core'" in str(info.value)
 
 
+def test_glslang_check_refuses_an_unknown_target_as_the_generator_does():
+    out = generate_pass(blur_pass(), "330")
+    with pytest.raises(CodegenError) as info:
+        glslang_tool.check(out.vertex, "460")
+    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es"
+
+
 def test_glslang_check_accepts_a_good_shader_and_is_available(glslang):
     assert glslang_tool.available() is True
     assert glslang_tool.check(generate_pass(blur_pass(), "300es").fragment, "300es") == []

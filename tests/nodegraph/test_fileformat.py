@@ -365,6 +365,13 @@ def test_schema_takes_its_targets_and_identifiers_from_their_one_home():
     assert schema["$defs"]["pinRef"]["pattern"] == f"^{IDENTIFIER_PATTERN}\\.{IDENTIFIER_PATTERN}$"
 
 
+def test_the_format_page_lists_the_targets_and_the_identifier_form():
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    (row,) = [line for line in page.splitlines() if line.startswith("| `glsl` |")]
+    assert row.split("|")[2].strip() == ", ".join(f'`"{name}"`' for name in target_names())
+    assert f"match `{IDENTIFIER_PATTERN}`" in page
+
+
 def test_schema_is_shipped_as_package_data():
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     assert '"*.json"' in pyproject
