@@ -11,7 +11,7 @@ diagnostic, a generated line or a timing can point back at that node.
 Conventions
 -----------
 * Names (``name`` fields) are GLSL identifiers, already checked by the graph
-  layer against ``[A-Za-z_][A-Za-z0-9_]*``.
+  layer against :data:`codegen.names.IDENTIFIER_PATTERN`.
 * Stages are ``"vertex"``, ``"fragment"`` or ``"both"``.
 * Vectors are tuples of floats.
 * A pass refers to textures by value (:class:`TextureSpec`), so a pass is

@@ -19,6 +19,7 @@ import re
 from dataclasses import dataclass
 
 from codegen.errors import Diagnostic
+from codegen.names import IDENTIFIER_PATTERN
 
 
 @dataclass(frozen=True)
@@ -209,7 +210,7 @@ def map_log(log: str, source: ShaderSource) -> list[Diagnostic]:
 
 
 _STAGE_HEADERS = {"vertex_shader": "vertex", "fragment_shader": "fragment", "program": None}
-_QUOTED = re.compile(r"[`'\"]([A-Za-z_][A-Za-z0-9_]*)['\"]")
+_QUOTED = re.compile(rf"[`'\"]({IDENTIFIER_PATTERN})['\"]")
 
 
 def split_program_log(log: str) -> list[tuple[str | None, str]]:

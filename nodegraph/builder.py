@@ -128,7 +128,7 @@ class Graph:
         Parameters
         ----------
         node_id : str
-            Its id, an identifier (``[A-Za-z_][A-Za-z0-9_]*``), unique in the graph.
+            Its id, an identifier (:func:`codegen.names.is_identifier`), unique in the graph.
         node_type : str
             A registered node type (``pass3d``, ``texture``, ``function`` ...).
         pos : (float, float), optional
