@@ -11,7 +11,7 @@ diagnostic, a generated line or a timing can point back at that node.
 Conventions
 -----------
 * Names (``name`` fields) are GLSL identifiers, already checked by the graph
-  layer against ``[A-Za-z_][A-Za-z0-9_]*``.
+  layer against :data:`codegen.names.IDENTIFIER_PATTERN`.
 * Stages are ``"vertex"``, ``"fragment"`` or ``"both"``.
 * Vectors are tuples of floats.
 * A pass refers to textures by value (:class:`TextureSpec`), so a pass is
@@ -22,6 +22,8 @@ Conventions
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+from codegen.targets import DEFAULT_TARGET
 
 STAGES = ("vertex", "fragment", "both")
 SEMANTICS = ("pre", "surface", "post")
@@ -412,5 +414,5 @@ class Effect:
     lifetimes: dict[str, tuple[int, int]] = field(default_factory=dict)
     culled: tuple[str, ...] = ()
     size: tuple[int, int] = (800, 600)
-    glsl: str = "330"
+    glsl: str = DEFAULT_TARGET
     description: str = ""

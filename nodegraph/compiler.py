@@ -13,7 +13,6 @@ this; the renderer takes the result).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,9 +21,10 @@ from codegen.errors import Diagnostic, PassgraphError
 from codegen.glsl import generate_effect
 from codegen.ir import Effect
 from codegen.linemap import PassSource
+from codegen.targets import DEFAULT_TARGET
 from codegen.validate import validate_effect
 from nodegraph.checks import check_document, raise_for
-from nodegraph.document import Document
+from nodegraph.document import Document, with_node_types
 from nodegraph.expand import expand_macros
 from nodegraph.fileformat import load
 from nodegraph.lower import lower
@@ -56,19 +56,7 @@ class CompileResult:
     schedule: Schedule
     diagnostics: list[Diagnostic] = field(default_factory=list)
     document: Document | None = None
-    target: str = "330"
-
-
-def _with_types(diags, *docs: Document) -> list[Diagnostic]:
-    out = []
-    for d in diags:
-        if d.node is not None and not d.node_type:
-            for doc in docs:
-                if doc is not None and d.node in doc.nodes:
-                    d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
-                    break
-        out.append(d)
-    return out
+    target: str = DEFAULT_TARGET
 
 
 def _touched(doc: Document, expanded: Document) -> set[str]:
@@ -88,8 +76,9 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     doc : Document
         The graph; it is not changed.
     target : str, optional
-        ``"330"``, ``"410"``, ``"420"``, ``"450"`` or ``"300es"``; None means
-        the document's ``settings["glsl"]`` (default ``"330"``).
+        The name of one of :data:`codegen.targets.TARGETS`; None means the
+        document's ``settings["glsl"]`` (by default
+        :data:`codegen.targets.DEFAULT_TARGET`).
 
     Returns
     -------
@@ -128,13 +117,13 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         target = effect.glsl if target is None else target
         sources = generate_effect(effect, target, diagnostics=found)  # validated once, just above
     except PassgraphError as exc:
-        exc.diagnostics = _with_types(exc.diagnostics, expanded, doc)
+        exc.diagnostics = with_node_types(exc.diagnostics, expanded, doc)
         raise
     for pid in sched.culled:
         warnings.append(Diagnostic(f"pass '{pid}' is culled: nothing shown or kept depends on it",
                                    node=pid, severity="warning"))
     return CompileResult(effect=effect, sources=sources, schedule=sched,
-                         diagnostics=_with_types(warnings, expanded, doc), document=expanded, target=target)
+                         diagnostics=with_node_types(warnings, expanded, doc), document=expanded, target=target)
 
 
 def compile_file(path, target: str | None = None) -> CompileResult:
