@@ -21,21 +21,14 @@ import moderngl
 import numpy as np
 
 from codegen.errors import RenderError
+from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import CameraSpec, Effect, LightSpec, Pass, UniformSpec
 from codegen.names import BUILTIN_UNIFORMS, MATERIAL_SAMPLERS
 from renderer.lights import LIGHT_SIZE
 from renderer.materials import MATERIAL_SIZE, TEXTURE_KINDS
 
-# GLSL type -> (numpy dtype, components)
-_UNIFORM_TYPES = {"float": ("f4", 1), "int": ("i4", 1), "uint": ("u4", 1), "bool": ("i4", 1)}
-for _n in (2, 3, 4):
-    _UNIFORM_TYPES[f"vec{_n}"] = ("f4", _n)
-    _UNIFORM_TYPES[f"ivec{_n}"] = ("i4", _n)
-    _UNIFORM_TYPES[f"uvec{_n}"] = ("u4", _n)
-    _UNIFORM_TYPES[f"bvec{_n}"] = ("i4", _n)
-    _UNIFORM_TYPES[f"mat{_n}"] = ("f4", _n * _n)
-    for _m in (2, 3, 4):
-        _UNIFORM_TYPES[f"mat{_n}x{_m}"] = ("f4", _n * _m)
+# the numpy dtype a uniform's scalars are written as (bool uniforms are set as ints)
+_DTYPES = {"float": "f4", "int": "i4", "uint": "u4", "bool": "i4"}
 
 # the value pins of camera and light nodes a uniform may take its value from, with their types
 _CAMERA_PINS = {"view_projection": "mat4", "view": "mat4", "projection": "mat4", "position": "vec3"}
@@ -61,10 +54,11 @@ def static_uniform_bytes(spec: UniformSpec) -> bytes:
         A type the renderer cannot set, or a value of the wrong length.
     """
     try:
-        dtype, comps = _UNIFORM_TYPES[spec.type]
+        scalar, comps = VALUE_TYPES[spec.type]
     except KeyError:
         raise RenderError(f"uniform '{spec.name}' has type {spec.type}, which the renderer cannot set; "
                           f"expected a scalar, vector or matrix type", node=spec.origin or spec.name) from None
+    dtype = _DTYPES[scalar]
     count = comps * max(1, spec.array)
     if spec.value is None:
         return bytes(np.zeros(count, dtype=dtype))
