@@ -23,7 +23,6 @@ from pathlib import Path
 
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
-from codegen.ir import Size
 from codegen.targets import DEFAULT_TARGET, target_names
 from nodegraph import fileformat
 from nodegraph.document import Document, with_node_types
@@ -79,108 +78,12 @@ def _load_and_compile(path: str, target: str | None, adjust: Callable[[Document]
 
 
 # ---------------------------------------------------------------------------
-# the plan written beside the shaders
+# the shaders and the plan written into a folder
 
-def _size(size) -> object:
-    if size.width is not None:
-        return [size.width, size.height]
-    if size.scale == 1.0:
-        return "viewport"
-    return {"scale": size.scale}
+def _write_outputs(out_dir: Path, sources, plan) -> list[Path]:
+    """Write every pass's shaders, then ``plan.json`` and its scene files (:func:`nodegraph.plan.write_plan`)."""
+    from nodegraph.plan import write_plan
 
-
-def _plain(value):
-    """Dataclasses, tuples and IR sizes as JSON data."""
-    if isinstance(value, Size):
-        return _size(value)
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    return value
-
-
-def _texture(tex) -> dict:
-    return {"name": tex.name, "kind": tex.kind, "format": tex.format, "size": _size(tex.size),
-            "samples": tex.samples, "semantic": tex.semantic, "image": tex.image, "origin": tex.origin}
-
-
-def build_plan(effect, sources, culled=(), lifetimes=None, target: str = DEFAULT_TARGET) -> dict:
-    """The content of ``plan.json``: what a renderer needs to run the shaders.
-
-    Parameters
-    ----------
-    effect : codegen.ir.Effect
-        The compiled effect.
-    sources : list
-        One ``PassSource`` per pass (``name``, ``vertex.text``, ``fragment.text``).
-    culled : sequence of str
-        Passes dropped because nothing shown depends on them.
-    lifetimes : dict, optional
-        Texture -> (first writer, last reader) pass indices; defaults to
-        ``effect.lifetimes``.
-    target : str
-        The GLSL target the shaders were generated for.
-
-    Returns
-    -------
-    dict
-        ``passes`` in order, each with its files, kind, semantics, render
-        state, inputs and outputs (with formats and sizes), depth target,
-        uniforms and their sources; ``culled``; ``lifetimes``; ``screen``.
-    """
-    files = {s.name: s for s in sources}
-    passes = []
-    for index, p in enumerate(effect.passes):
-        entry = {
-            "index": index,
-            "name": p.name,
-            "origin": p.origin,
-            "kind": p.kind,
-            "semantics": p.semantics,
-            "vertex": f"{p.name}.vert" if p.name in files else None,
-            "fragment": f"{p.name}.frag" if p.name in files else None,
-            "state": _plain(p.state),
-            "camera": p.camera.id if p.camera is not None else None,
-            "scene": p.scene.id if p.scene is not None else None,
-            "lights": p.lights,
-            "materials": p.materials,
-            "attributes": list(p.attributes),
-            "space": p.space,
-            "viewport": _size(p.viewport),
-            "inputs": [{**_texture(i.texture), "stage": i.stage} for i in p.inputs],
-            "outputs": [{**_texture(o.texture), "location": n, "blend": _plain(o.blend),
-                         "color_mask": list(o.color_mask), "origin": o.origin}
-                        for n, o in enumerate(p.outputs)],
-            "depth": _texture(p.depth) if p.depth is not None else None,
-            "uniforms": [{"name": u.name, "type": u.type, "array": u.array, "stage": u.stage,
-                          "value": _plain(u.value),
-                          "source": {"node": u.source.node, "pin": u.source.pin} if u.source else None,
-                          "origin": u.origin}
-                         for u in p.uniforms],
-            "varyings": [{"name": v.name, "type": v.type, "flat": v.flat, "origin": v.origin} for v in p.varyings],
-            "functions": [{"name": f.name, "stage": f.stage, "priority": f.priority, "origin": f.origin}
-                          for f in p.functions],
-            "after": list(p.after),
-        }
-        passes.append(entry)
-    lifetimes = effect.lifetimes if lifetimes is None else lifetimes
-    return {
-        "graph": effect.name,
-        "glsl": target,
-        "size": list(effect.size),
-        "screen": effect.screen,
-        "order": [p.name for p in effect.passes],
-        "passes": passes,
-        "culled": list(culled or effect.culled),
-        "lifetimes": {k: list(v) for k, v in sorted(lifetimes.items())},
-        "textures": {name: _texture(t) for name, t in sorted(effect.textures.items())},
-    }
-
-
-def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for s in sources:
@@ -188,10 +91,7 @@ def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
             path = out_dir / f"{s.name}.{suffix}"
             path.write_text(stage.text, encoding="utf-8")
             written.append(path)
-    plan_path = out_dir / "plan.json"
-    plan_path.write_text(fileformat.format_json(plan), encoding="utf-8")
-    written.append(plan_path)
-    return written
+    return written + write_plan(out_dir, plan)
 
 
 def _print_sources(sources, header: str) -> None:
@@ -215,18 +115,22 @@ def cmd_compile(args) -> int:
     if status:
         return status
     target = args.glsl or result.effect.glsl
-    plan = build_plan(result.effect, result.sources, result.schedule.culled if result.schedule else (),
-                      None, target)
+    culled_passes = list((result.schedule.culled if result.schedule else ()) or result.effect.culled)
     if args.output:
+        from nodegraph.plan import build_plan  # loads the scenes (no OpenGL): only when a plan is written
+
         try:
+            plan = build_plan(result.effect, result.sources, culled_passes, None, target, directory=args.output)
             written = _write_outputs(Path(args.output), result.sources, plan)
+        except PassgraphError as exc:
+            return _report(args.graph, exc.diagnostics, doc)
         except OSError as exc:
             return _os_error(exc)
-        culled = f", culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
+        culled = f", culled: {', '.join(culled_passes)}" if culled_passes else ""
         print(f"{args.graph}: {len(result.sources)} passes{culled}; wrote {len(written)} files to {args.output}")
     else:
-        culled = f"; culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
-        order = ", ".join(p["name"] for p in plan["passes"])
+        culled = f"; culled: {', '.join(culled_passes)}" if culled_passes else ""
+        order = ", ".join(p.name for p in result.effect.passes)
         _print_sources(result.sources, f"{args.graph}: GLSL {target}, passes in order: {order}{culled}")
     return 0
 
@@ -362,11 +266,11 @@ def cmd_combine(args) -> int:
               f"{', '.join(p.name for p in effect.passes)}")
         if args.output:
             from codegen.glsl import generate_effect
+            from nodegraph.plan import build_plan
 
             sources = generate_effect(effect, target=target)
-            plan = build_plan(effect, sources, target=target)
-            plan["combined_from"] = [str(p) for p in paths]
-            plan["merge_log"] = [dataclasses.asdict(entry) for entry in log]
+            plan = build_plan(effect, sources, target=target, directory=args.output, combined_from=paths,
+                              merge_log=log)
             written = _write_outputs(Path(args.output), sources, plan)
             print(f"wrote {len(written)} files to {args.output}")
         if args.render:
