@@ -493,13 +493,16 @@ def main(argv=None) -> int:
     parser.add_argument("--frames", type=int, default=1, help="frames to draw; frame k is at time + k/60")
     args = parser.parse_args(argv)
     size = tuple(int(x) for x in args.size.lower().split("x")) if args.size else None
-    ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
-    driver = PlanDriver(ctx, args.folder, size)
-    for k in range(args.frames):
-        driver.frame(args.time + k / 60.0, k)
     from PIL import Image
 
-    Image.fromarray(driver.read(), "RGBA").save(args.output)
+    ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
+    try:
+        driver = PlanDriver(ctx, args.folder, size)
+        for k in range(args.frames):
+            driver.frame(args.time + k / 60.0, k)
+        Image.fromarray(driver.read(), "RGBA").save(args.output)
+    finally:
+        ctx.release()
     print(f"wrote {args.output}")
     return 0
 

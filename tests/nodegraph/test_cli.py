@@ -192,10 +192,12 @@ def test_compile_writes_shaders_per_live_pass_and_a_plan(tmp_path, capsys):
     out_dir = tmp_path / "out"
     status, out, err = _run(capsys, "compile", str(SHADOW), "-o", str(out_dir))
     assert (status, err) == (0, "")
+    # plan format 2 writes the geometry of the scene the passes draw beside the plan
     assert sorted(p.name for p in out_dir.iterdir()) == [
-        "plan.json", "shadow_pass.frag", "shadow_pass.vert", "surface.frag", "surface.vert"]
+        "plan.json", "scene_scene.bin", "shadow_pass.frag", "shadow_pass.vert", "surface.frag", "surface.vert"]
     assert (out_dir / "surface.vert").read_text().startswith("#version 330 core\n")
     plan = json.loads((out_dir / "plan.json").read_text())
+    assert plan["format"] == 2 and plan["scenes"]["scene"]["geometry"] == "scene_scene.bin"
     assert plan["order"] == ["shadow_pass", "surface"]
     assert plan["culled"] == []
     assert plan["lifetimes"] == {"color_buffer": [1, 1], "shadow_map": [0, 1]}
@@ -206,7 +208,7 @@ def test_compile_writes_shaders_per_live_pass_and_a_plan(tmp_path, capsys):
     assert surface["outputs"][0]["name"] == "color_buffer" and surface["outputs"][0]["location"] == 0
     sources = {u["name"]: u["source"] for u in surface["uniforms"]}
     assert sources["light_vp_matrix"] == {"node": "light_cam", "pin": "view_projection"}
-    assert f"wrote 5 files to {out_dir}" in out
+    assert f"wrote 6 files to {out_dir}" in out
 
 
 def test_compile_for_another_target(tmp_path, capsys):

@@ -84,8 +84,9 @@ def test_output_folder_gets_the_shaders_and_plan_as_compile_writes_them(tmp_path
     out_dir = tmp_path / "combined"
     status, out, _ = _run(capsys, "combine", LIGHTING, SHADOW, GLOW, "-o", out_dir)
     assert status == 0
-    assert out.splitlines()[-1] == f"wrote 13 files to {out_dir}"
+    assert out.splitlines()[-1] == f"wrote 14 files to {out_dir}"     # 12 shaders, plan.json, scene_scene.bin
     plan = json.loads((out_dir / "plan.json").read_text())
+    assert plan["format"] == 2 and sorted(plan["scenes"]) == ["scene"]
     assert plan["order"] == ["shadow_pass", "lit+surface+glow_mask", "glow_small_pass", "glow_blur_h",
                              "glow_blur_v", "glow_add"]
     assert plan["graph"] == "Spot lighting+Spot shadow mapping+Lamp glow"
