@@ -38,6 +38,13 @@ from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import ATTRIBUTES, CameraSpec, Effect, LightSpec, ModelSpec, Pass, SceneSpec, Size, TextureSpec
 from codegen.names import ATTRIBUTE_TYPES, BUILTIN_UNIFORMS, MATERIAL_SAMPLERS, MATERIAL_TEXTURES
 from codegen.targets import DEFAULT_TARGET
+from nodegraph.fileformat import format_json
+from renderer.camera import Camera, light_camera
+from renderer.frame_cameras import FrameCameras, all_cameras
+from renderer.lights import LIGHT_SIZE, LIGHT_TYPES
+from renderer.materials import MATERIAL_SIZE
+from renderer.scene import model_matrix
+from renderer.scene_export import scene_arrays
 
 #: The version of the plan's layout, the value of its ``"format"`` key (a plan without one is format 1).
 PLAN_FORMAT = 2
@@ -62,7 +69,6 @@ LIGHT_LAYOUT = (
     ("constant_attenuation", "float", 52), ("linear_attenuation", "float", 56),
     ("quadratic_attenuation", "float", 60),
 )
-LIGHT_TYPES = {"directional": 0, "point": 1, "spot": 2}
 
 #: The std140 layout of ``MaterialBlock`` (as renderer.materials packs it): (member, type, offset).
 MATERIAL_LAYOUT = (
@@ -74,7 +80,6 @@ MATERIAL_LAYOUT = (
 _UNIFORM_LINE = re.compile(r"^uniform\s+(\w+)\s+(\w+)\s*(?:\[\s*\d+\s*\])?\s*;", re.MULTILINE)
 _BLOCK_LINE = re.compile(r"^(?:layout\([^)]*\)\s*)?uniform\s+(\w+)\s*\{", re.MULTILINE)
 _WRAPS = {"clamp": "clamp_to_edge", "repeat": "repeat", "mirror": "mirrored_repeat"}
-_CAMERA_PINS = ("view_projection", "view", "projection", "position")
 _BUILTIN_TYPES = {**BUILTIN_UNIFORMS, "light_count": "int"}
 
 
@@ -121,6 +126,7 @@ def _rows(m) -> list:
 
 
 def _vec(v) -> list[float]:
+    """A vector as a list of plain floats."""
     return [float(x) for x in v]
 
 
@@ -236,8 +242,7 @@ class _Scenes:
         self.specs: dict[str, SceneSpec] = {}     # name -> the first spec of that name
 
     def arrays(self, spec: SceneSpec):
-        from renderer.scene_export import scene_arrays
-
+        """The scene's arrays (:func:`renderer.scene_export.scene_arrays`), loaded on first use."""
         key = _scene_key(spec)
         if key not in self.loaded:
             try:
@@ -263,8 +268,6 @@ class _Scenes:
 
 def _scene_entry(name: str, spec: SceneSpec, arrays, directory: Path) -> tuple[dict, bytes]:
     """A scene's entry in the plan and the bytes of its geometry file."""
-    from renderer.scene import model_matrix
-
     blob = bytearray()
 
     def put(array: np.ndarray, dtype: str) -> dict:
@@ -333,9 +336,6 @@ def _look_at_up(eye, target, up) -> np.ndarray:
 
 def _cameras(effect: Effect, used: list[str], scenes: _Scenes, size: tuple[int, int]) -> dict:
     """Every camera a pass or a uniform uses, resolved as the renderer resolves it for its first frame."""
-    from renderer.camera import Camera, light_camera
-    from renderer.frame_cameras import FrameCameras, all_cameras
-
     cams = all_cameras(effect)
     viewer_spec = next((c for c in cams.values() if c.mode == "viewer"), CameraSpec(id="viewer"))
     viewer = Camera.from_spec(viewer_spec)
@@ -380,7 +380,7 @@ def _declared(source_text: str) -> tuple[dict[str, str], set[str]]:
     return loose, blocks
 
 
-def _builtin_entries(p: Pass, stages: dict[str, list[str]], pixels: tuple[int, int], light_count: int) -> list:
+def _builtin_entries(p: Pass, stages: dict[str, dict[str, str]], pixels: tuple[int, int], light_count: int) -> list:
     """The built-in uniforms a pass's shaders declare, each with how it is computed."""
     cam = f"cameras.{p.camera.id}" if p.camera is not None else None
     three_d = p.kind == "3d"
@@ -395,7 +395,7 @@ def _builtin_entries(p: Pass, stages: dict[str, list[str]], pixels: tuple[int, i
         "mv_matrix": ("mesh" if three_d else "frame", ("V * M" if three_d else "V") if cam else none, None),
         "mvp_matrix": ("mesh" if three_d else "frame", ("P * V * M" if three_d else "P * V") if cam else none,
                        None),
-        "normal_matrix": ("mesh", (f"transpose(inverse(mat3({'V * M' if view_space else 'M'}))), identity "
+        "normal_matrix": ("mesh" if three_d else "pass", (f"transpose(inverse(mat3({'V * M' if view_space else 'M'}))), identity "
                                    f"when that is singular") if three_d else "not set (stays 0) in a 2D pass",
                           None),
         "camera_position": ("frame", ("vec3(0): the eye in view space" if view_space else f"{cam}.eye")
@@ -568,8 +568,6 @@ def _pass_entry(index: int, p: Pass, source, ctx: dict) -> dict:
 
 def _used_cameras(effect: Effect) -> list[str]:
     """Ids of the cameras passes draw through or uniforms take values from, in order of first use."""
-    from renderer.frame_cameras import all_cameras
-
     cams = all_cameras(effect)
     used: list[str] = []
     for p in effect.passes:
@@ -654,9 +652,9 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         "lights": {lid: _light_entry(light) for lid, light in effect.lights.items()},
         "scenes": scene_entries,
         "blocks": {
-            "LightBlock": {"binding": LIGHT_BINDING, "layout": "std140", "stride": 64,
+            "LightBlock": {"binding": LIGHT_BINDING, "layout": "std140", "stride": LIGHT_SIZE,
                            "members": [{"name": n, "type": t, "offset": o} for n, t, o in LIGHT_LAYOUT]},
-            "MaterialBlock": {"binding": MATERIAL_BINDING, "layout": "std140", "size": 64,
+            "MaterialBlock": {"binding": MATERIAL_BINDING, "layout": "std140", "size": MATERIAL_SIZE,
                               "members": [{"name": n, "type": t, "offset": o} for n, t, o in MATERIAL_LAYOUT]},
         },
     }
@@ -675,8 +673,6 @@ def write_plan(directory, plan: Plan) -> list[Path]:
     OSError
         A file cannot be written.
     """
-    from nodegraph.fileformat import format_json
-
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []

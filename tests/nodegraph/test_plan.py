@@ -124,7 +124,8 @@ def test_the_schema_is_a_valid_draft_2020_12_schema():
 @pytest.mark.parametrize("name", list_examples())
 def test_every_examples_plan_matches_the_schema(name, tmp_path):
     plan = _plan_of(name, tmp_path)
-    errors = [f"{list(e.absolute_path)}: {e.message}" for e in jsonschema.Draft202012Validator(SCHEMA).iter_errors(plan)]
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    errors = [f"{list(e.absolute_path)}: {e.message}" for e in validator.iter_errors(plan)]
     assert errors == []
     assert plan["format"] == PLAN_FORMAT == 2
 
@@ -231,12 +232,47 @@ def test_depth_write_without_a_depth_target_gets_a_private_buffer_cleared_to_one
     assert entry["vertex"] is None     # no source given for it
 
 
+def test_the_block_layouts_are_the_renderers_packing():
+    import struct
+
+    from codegen.ir import LightSpec
+    from renderer.lights import pack_light
+    from renderer.materials import Material, pack_material
+
+    light = LightSpec("lamp", kind="spot", position=(1.0, 2.0, 3.0), direction=(0.0, 0.0, -2.0),
+                      intensity=(0.5, 0.25, 0.125), attenuation=(1.0, 0.5, 0.25), cutoff_deg=60.0, exponent=4.0)
+    plan = build_plan(Effect("e", lights={"lamp": light}), []).data
+    entry, data = plan["lights"]["lamp"], pack_light(light)
+    layout = {m["name"]: m["offset"] for m in plan["blocks"]["LightBlock"]["members"]}
+    assert len(data) == plan["blocks"]["LightBlock"]["stride"] == 64
+    assert struct.unpack_from("<3f", data, layout["position"]) == tuple(entry["position"])
+    assert struct.unpack_from("<i", data, layout["type"]) == (entry["type"],) == (2,)
+    assert struct.unpack_from("<3f", data, layout["direction"]) == (0.0, 0.0, -1.0) == tuple(entry["direction"])
+    assert struct.unpack_from("<f", data, layout["spot_cutoff"])[0] == pytest.approx(entry["spot_cutoff"])
+    assert struct.unpack_from("<f", data, layout["quadratic_attenuation"]) == (0.25,)
+    material = Material(diffuse=(1.0, 0.5, 0.0), shininess=12.0, user_flags=5)
+    data = pack_material(material)
+    layout = {m["name"]: m["offset"] for m in plan["blocks"]["MaterialBlock"]["members"]}
+    assert struct.unpack_from("<3f", data, layout["diffuse"]) == (1.0, 0.5, 0.0)
+    assert struct.unpack_from("<f", data, layout["shininess"]) == (12.0,)
+    assert struct.unpack_from("<I", data, layout["flags"]) == (5,)
+
+
 def test_static_uniform_data_follows_the_renderers_rules():
     assert uniform_data("float", 0, None) == [0.0]
     assert uniform_data("ivec2", 0, (3,)) == [3, 3]
     assert uniform_data("mat3", 0, (2.0,)) == [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]
     assert uniform_data("float", 4, (1, 2, 3, 4)) == [1.0, 2.0, 3.0, 4.0]
     assert uniform_data("vec3", 0, (1.0, 2.0)) is None       # the renderer refuses it too
+
+
+def test_the_modules_examples_run():
+    import doctest
+
+    import nodegraph.plan
+
+    result = doctest.testmod(nodegraph.plan)
+    assert (result.failed, result.attempted) == (0, 3)
 
 
 # ---- cameras, lights, scenes, paths ------------------------------------------
