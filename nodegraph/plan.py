@@ -77,8 +77,11 @@ MATERIAL_LAYOUT = (
     ("flags", "uint", 60),
 )
 
-_UNIFORM_LINE = re.compile(r"^uniform\s+(\w+)\s+(\w+)\s*(?:\[\s*\d+\s*\])?\s*;", re.MULTILINE)
-_BLOCK_LINE = re.compile(r"^(?:layout\([^)]*\)\s*)?uniform\s+(\w+)\s*\{", re.MULTILINE)
+# declarations in generated GLSL: a loose uniform, a uniform block, one member of a block
+_UNIFORM_LINE = re.compile(r"^(?:layout\([^)]*\)\s*)?uniform\s+(\w+)\s+(\w+)\s*(?:\[[^\]]*\])?\s*;", re.MULTILINE)
+_BLOCK = re.compile(r"^(?:layout\([^)]*\)\s*)?uniform\s+(\w+)\s*\{([^}]*)\}", re.MULTILINE)
+_MEMBER = re.compile(r"(\w+)\s+(\w+)\s*(?:\[[^\]]*\])?\s*;")
+_COMMENT = re.compile(r"//[^\n]*")
 _WRAPS = {"clamp": "clamp_to_edge", "repeat": "repeat", "mirror": "mirrored_repeat"}
 _BUILTIN_TYPES = {**BUILTIN_UNIFORMS, "light_count": "int"}
 
@@ -374,10 +377,15 @@ def _cameras(effect: Effect, used: list[str], scenes: _Scenes, size: tuple[int, 
 # passes
 
 def _declared(source_text: str) -> tuple[dict[str, str], set[str]]:
-    """The loose uniforms (name -> type) and the uniform blocks a generated shader declares."""
-    loose = {name: type_name for type_name, name in _UNIFORM_LINE.findall(source_text)}
-    blocks = set(_BLOCK_LINE.findall(source_text))
-    return loose, blocks
+    """The uniforms a generated shader declares (name -> type), loose or as block members, and its blocks."""
+    text = _COMMENT.sub("", source_text)
+    names = {name: type_name for type_name, name in _UNIFORM_LINE.findall(text)}
+    blocks = set()
+    for block, body in _BLOCK.findall(text):
+        blocks.add(block)
+        if block not in ("LightBlock", "MaterialBlock"):   # their members are the lights and material, not uniforms
+            names.update({name: type_name for type_name, name in _MEMBER.findall(body)})
+    return names, blocks
 
 
 def _builtin_entries(p: Pass, stages: dict[str, dict[str, str]], pixels: tuple[int, int], light_count: int) -> list:

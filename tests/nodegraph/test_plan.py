@@ -130,6 +130,14 @@ def test_every_examples_plan_matches_the_schema(name, tmp_path):
     assert plan["format"] == PLAN_FORMAT == 2
 
 
+def test_the_schema_ships_in_the_package():
+    import fnmatch
+    import tomllib
+
+    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["nodegraph"]
+    assert any(fnmatch.fnmatch("plan.schema.json", pattern) for pattern in patterns)
+
+
 def test_the_schema_refuses_keys_it_does_not_describe(tmp_path):
     plan = _plan_of("shadow_mapping", tmp_path)
     validator = jsonschema.Draft202012Validator(SCHEMA)
