@@ -288,9 +288,9 @@ class PlanDriver:
                 program[sampler["uniform"]].value = unit
                 material_units.append((sampler["kind"], unit))
                 unit += 1
-        for block, binding in (("LightBlock", 0), ("MaterialBlock", 1)):
-            if isinstance(program.get(block, None), moderngl.UniformBlock):
-                program[block].binding = binding
+        for block in (p["light_block"], p["material_block"]):
+            if block is not None and isinstance(program.get(block["block"], None), moderngl.UniformBlock):
+                program[block["block"]].binding = block["binding"]
         light_buffer = None
         if p["light_block"] is not None:
             light_buffer = self.ctx.buffer(reserve=64 * p["light_block"]["capacity"])
@@ -382,7 +382,7 @@ class PlanDriver:
     def draw_pass(self, rt: dict, cameras: dict, time: float, index: int) -> None:
         p, program = rt["plan"], rt["program"]
         self.apply_state(p["gl_state"])
-        rt["fbo"].use()                     # viewport, scissor, colour and depth masks
+        rt["fbo"].use()                     # viewport (the whole target), scissor, colour and depth masks
         self.clear(p)
         for name, unit in rt["units"]:
             self.textures[name][1].use(unit)
@@ -420,7 +420,7 @@ class PlanDriver:
             data = b"".join(self.pack_light(self.plan["lights"][lid], cam["view"] if view_space and cam else None)
                             for lid in block["lights"])
             rt["light_buffer"].write(data + bytes(64 * block["capacity"] - len(data)))
-            rt["light_buffer"].bind_to_uniform_block(0)
+            rt["light_buffer"].bind_to_uniform_block(block["binding"])
             put("light_count", struct.pack("i", block["count"]))
         for vao, mesh in rt["arrays"]:
             if mesh is None:                # a 2D pass: one triangle over the viewport
@@ -431,7 +431,8 @@ class PlanDriver:
                 vao.render(moderngl.TRIANGLES, vertices=3)
                 continue
             material = mesh["material"]
-            material["buffer"].bind_to_uniform_block(1)
+            if p["material_block"] is not None:
+                material["buffer"].bind_to_uniform_block(p["material_block"]["binding"])
             for kind, unit in rt["material_units"]:
                 material["textures"].get(kind, self.white).use(unit)
             model = mesh["matrix"]
