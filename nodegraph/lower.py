@@ -2,7 +2,10 @@
 
 Each live pass becomes a :class:`codegen.ir.Pass` holding, by value, every
 texture, uniform, varying and function it uses; cameras, lights and scenes
-go into the effect's tables. Every IR element records the node it came from
+go into the effect's tables. What a node becomes is its type's to say,
+through the ``lower`` hook (``nodes.hooks``), given this module's
+:class:`_Lowering` as its context; passes and their outputs are put
+together here. Every IR element records the node it came from
 (``origin``). Output values are composed into GLSL by ``nodes.compose``.
 Paths (images, models) are resolved against the graph file's folder and may
 not leave it unless ``settings["allow_outside_paths"]`` is true.
@@ -15,23 +18,20 @@ no GUI and no GLSL generation here.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
-from codegen.errors import CodegenError, Diagnostic, GraphFormatError, PassgraphError, PinTypeError
-from codegen.functions import identifiers, parse_function
+from codegen.errors import CodegenError, Diagnostic, GraphFormatError, PinTypeError
+from codegen.functions import identifiers
 from codegen.ir import (
-    Blend, CameraSpec, Clear, Effect, FunctionSpec, InputSpec, LightSpec, ModelSpec, OutputSpec, Pass,
-    RenderState, SceneSpec, Stencil, TextureSpec, UniformSource, UniformSpec, VaryingSpec,
+    Blend, CameraSpec, Clear, Effect, FunctionSpec, InputSpec, LightSpec, OutputSpec, Pass, RenderState, SceneSpec,
+    Stencil, TextureSpec, UniformSource, UniformSpec, VaryingSpec,
 )
 from nodegraph.document import Document
-from nodes import glsl_types
-from nodes.compose import GeneratedNames, compose_output, glsl_name, graph_symbols
+from nodes.compose import GeneratedNames, compose_output, graph_symbols
 from nodes.glsl_types import CHANNEL_TYPES
 from nodes.registry import get_type
-from nodes.scene import CAMERA_VALUE_PINS, LIGHT_VALUE_PINS, Light
-from nodes.textures import parse_size
-from nodes.values import Varying
 
 
 def _fail(doc: Document, cls, message: str, node: str | None, pin: str | None = None):
@@ -39,7 +39,24 @@ def _fail(doc: Document, cls, message: str, node: str | None, pin: str | None = 
     return cls(message, [Diagnostic(message, node=node, node_type=node_type, pin=pin)])
 
 
+@dataclass
+class _PassParts:
+    """What one pass declares, gathered from its pins and from its outputs' values."""
+
+    # by node id; implicit uniforms by their source pin, a key no node id can equal
+    uniforms: dict[str | tuple[str, str], UniformSpec] = field(default_factory=dict)
+    varyings: dict[str, VaryingSpec] = field(default_factory=dict)
+    functions: dict[str, FunctionSpec] = field(default_factory=dict)
+    inputs: list[str] = field(default_factory=list)        # texture node ids
+
+
+#: What the nodes a composition uses must lower to, by the list that names them.
+_USED_AS = {"function": FunctionSpec, "uniform": UniformSpec, "varying": VaryingSpec}
+
+
 class _Lowering:
+    """The lowering of one document; the :class:`nodes.hooks.LoweringContext` of the ``lower`` hooks."""
+
     def __init__(self, doc: Document, schedule):
         self.doc = doc
         self.schedule = schedule
@@ -48,13 +65,13 @@ class _Lowering:
         for link in doc.links:
             self.into.setdefault((link.dst, link.dst_pin), []).append(link)
             self.out_of.setdefault((link.src, link.src_pin), []).append(link)
-        self.params: dict[str, dict] = {}
+        self._params: dict[str, dict] = {}
+        self.ir: dict[str, object] = {}                 # node id -> what its lower() hook gave
         self.textures: dict[str, TextureSpec] = {}      # node id -> spec
         self.texture_names: dict[str, str] = {}         # GLSL name -> node id
         self.cameras: dict[str, CameraSpec] = {}
         self.lights: dict[str, LightSpec] = {}
         self.scenes: dict[str, SceneSpec] = {}
-        self.functions: dict[str, FunctionSpec] = {}
         # One table for the whole effect: an implicit uniform keeps its name in
         # every pass, and no made-up name meets a symbol of any pass.
         self.names = GeneratedNames(graph_symbols(doc))
@@ -62,19 +79,19 @@ class _Lowering:
         self.allow_outside = settings.get("allow_outside_paths") is True
         self.base = (doc.path.parent if doc.path is not None else Path.cwd()).resolve()
 
-    # ---- small helpers -------------------------------------------------------
+    # ---- what the hooks may ask (nodes.hooks.LoweringContext) ------------------------
     def fail(self, cls, message: str, node: str | None, pin: str | None = None):
         return _fail(self.doc, cls, message, node, pin)
 
-    def p(self, node_id: str) -> dict:
-        if node_id not in self.params:
+    def node(self, node_id: str):
+        return self.doc.nodes[node_id]
+
+    def params(self, node_id: str) -> dict:
+        if node_id not in self._params:
             node = self.doc.nodes[node_id]
             # Read only, so no copies: defaults overlaid with the node's own values.
-            self.params[node_id] = get_type(node.type, node=node_id).params_view(node.params)
-        return self.params[node_id]
-
-    def type_of(self, node_id: str) -> str:
-        return self.doc.nodes[node_id].type
+            self._params[node_id] = get_type(node.type, node=node_id).params_view(node.params)
+        return self._params[node_id]
 
     def linked(self, node_id: str, pin: str) -> list:
         return self.into.get((node_id, pin), [])
@@ -101,150 +118,87 @@ class _Lowering:
                             f"keep it inside, or set settings 'allow_outside_paths' to true", node_id)
         return str(path)
 
-    # ---- textures ------------------------------------------------------------
-    def texture(self, node_id: str) -> TextureSpec:
-        if node_id in self.textures:
-            return self.textures[node_id]
-        t = self.type_of(node_id)
-        p = self.p(node_id)
-        name = glsl_name(self.doc.nodes[node_id])
-        if t == "texture":
-            try:
-                size = parse_size(p["size"])
-            except ValueError as exc:
-                raise self.fail(GraphFormatError, f"texture '{node_id}': {exc}", node_id) from None
-            spec = TextureSpec(name=name, kind=p["kind"], format=p["format"], size=size, samples=int(p["samples"]),
-                               semantic=p["semantic"] or "", filter=p["filter"], wrap=p["wrap"],
-                               mipmaps=bool(p["mipmaps"]), keep=bool(p["keep"]), origin=node_id)
-        elif t == "image":
-            if not isinstance(p["path"], str) or not p["path"].strip():
-                raise self.fail(GraphFormatError, f"image node '{node_id}' has no path", node_id)
-            spec = TextureSpec(name=name, kind="color", format="rgba8", filter=p["filter"], wrap=p["wrap"],
-                               mipmaps=bool(p["mipmaps"]), image=self.resolve_path(node_id, p["path"], "image path"),
-                               srgb=bool(p["srgb"]), origin=node_id)
-        else:
-            raise self.fail(PinTypeError, f"node '{node_id}' ({t}) is not a texture", node_id)
-        other = self.texture_names.get(name)
-        if other is not None and other != node_id:
-            raise self.fail(CodegenError, f"textures '{other}' and '{node_id}' both have the GLSL name '{name}'", node_id)
-        self.texture_names[name] = node_id
-        self.textures[node_id] = spec
+    def lowered(self, node_id: str):
+        """What node ``node_id`` becomes in the IR, made once by its type's ``lower`` hook.
+
+        Textures, cameras, lights and scenes are entered in the effect's
+        tables on the way (a texture refused when another has its GLSL name).
+        """
+        found = self.ir.get(node_id)
+        if found is not None:
+            return found
+        node = self.doc.nodes[node_id]
+        ntype = get_type(node.type, node=node_id)
+        if not ntype.has_hook("lower"):
+            raise self.fail(CodegenError, f"node '{node_id}' ({node.type}) has no place in the pass IR: "
+                                          f"its type defines no lower() hook", node_id)
+        spec = ntype.lower(node, self)
+        self._enter(node_id, ntype.role, spec)
+        self.ir[node_id] = spec
         return spec
 
-    # ---- scene, lights, cameras ------------------------------------------------
-    def light(self, node_id: str) -> LightSpec:
-        if node_id not in self.lights:
-            p = self.p(node_id)
-            self.lights[node_id] = LightSpec(
-                id=node_id, kind=p["kind"], position=_vec3(p["position"]),
-                direction=Light.direction_of(self.doc.nodes[node_id].params),
-                intensity=_vec3(p["intensity"]), attenuation=_vec3(p["attenuation"]),
-                cutoff_deg=float(p["cutoff_deg"]), exponent=float(p["exponent"]), enabled=bool(p["enabled"]))
-        return self.lights[node_id]
+    # ---- the effect's tables -------------------------------------------------------------
+    def _enter(self, node_id: str, role: str, spec) -> None:
+        if role == "texture":
+            other = self.texture_names.get(spec.name)
+            if other is not None and other != node_id:
+                raise self.fail(CodegenError, f"textures '{other}' and '{node_id}' both have the GLSL name "
+                                              f"'{spec.name}'", node_id)
+            self.texture_names[spec.name] = node_id
+            self.textures[node_id] = spec
+        elif role == "camera":
+            self.cameras[node_id] = spec
+        elif role == "light":
+            self.lights[node_id] = spec
+        elif role == "scene":
+            self.scenes[node_id] = spec
+
+    def _of_role(self, node_id: str, role: str, what: str):
+        """The IR of ``node_id``, refused (naming its type) when the node is not a ``role`` node."""
+        node = self.doc.nodes[node_id]
+        if get_type(node.type, node=node_id).role != role:
+            raise self.fail(PinTypeError, f"node '{node_id}' ({node.type}) is not a {what}", node_id)
+        return self.lowered(node_id)
+
+    def texture(self, node_id: str) -> TextureSpec:
+        return self._of_role(node_id, "texture", "texture")
 
     def camera(self, node_id: str) -> CameraSpec:
-        if node_id in self.cameras:
-            return self.cameras[node_id]
-        if self.type_of(node_id) != "camera":
-            raise self.fail(PinTypeError, f"node '{node_id}' ({self.type_of(node_id)}) is not a camera", node_id)
-        p = self.p(node_id)
-        fields = dict(id=node_id, mode=p["mode"], position=_vec3(p["position"]), target=_vec3(p["target"]),
-                      up=_vec3(p["up"]), projection=p["projection"],
-                      fov_deg=float(p["fov_deg"]) if p["fov_deg"] is not None else None, near=float(p["near"]),
-                      far=float(p["far"]), ortho_size=p["ortho_size"])
-        if p["mode"] == "light":
-            link = self.one_linked(node_id, "light", required=True)
-            light = self.light(link.src)
-            fields["light"] = light.id
-            fields["position"] = light.position
-            fields["target"] = tuple(a + b for a, b in zip(light.position, light.direction, strict=True))
-            if abs(light.direction[1]) > 0.999:  # looking straight up or down: 'up' must not be parallel
-                fields["up"] = (0.0, 0.0, -1.0)
-            if light.kind == "directional":
-                fields["projection"] = "orthographic"
-            elif p["fov_deg"] is None:
-                # A spot's camera covers its cone (the thesis: 2 x cutoff); a point light looks 90 degrees.
-                fields["fov_deg"] = 2.0 * light.cutoff_deg if light.kind == "spot" else 90.0
-        elif p["fov_deg"] is None:
-            fields["fov_deg"] = 60.0
-        self.cameras[node_id] = CameraSpec(**fields)
-        return self.cameras[node_id]
+        return self._of_role(node_id, "camera", "camera")
 
     def scene(self, node_id: str) -> SceneSpec:
-        if node_id in self.scenes:
-            return self.scenes[node_id]
-        if self.type_of(node_id) != "scene":
-            raise self.fail(PinTypeError, f"node '{node_id}' ({self.type_of(node_id)}) is not a scene", node_id)
-        models = []
-        for i, m in enumerate(self.p(node_id)["models"]):
-            source = m["source"]
-            if not source.startswith("builtin:"):
-                source = self.resolve_path(node_id, source, f"model {i} source")
-            scale = m.get("scale", (1.0, 1.0, 1.0))
-            if isinstance(scale, (int, float)):
-                scale = (scale, scale, scale)
-            models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
-                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale)))
-        light_ids = []
-        for link in self.linked(node_id, "lights"):
-            light_ids.append(self.light(link.src).id)
-        self.scenes[node_id] = SceneSpec(id=node_id, models=tuple(models), lights=tuple(light_ids))
-        return self.scenes[node_id]
+        return self._of_role(node_id, "scene", "scene")
 
-    # ---- values -------------------------------------------------------------------
-    def function(self, node_id: str) -> FunctionSpec:
-        if node_id not in self.functions:
-            p = self.p(node_id)
-            try:
-                self.functions[node_id] = parse_function(p["code"], node_id, p["stage"], int(p["priority"]))
-            except PassgraphError as exc:
-                raise self.fail(type(exc), exc.message, node_id) from None
-        return self.functions[node_id]
-
-    def uniform(self, node_id: str, stage: str | None = None) -> UniformSpec:
-        p = self.p(node_id)
-        base, size = glsl_types.parse_type(p["type"])
-        value = None
-        if p["value"] is not None:
-            try:
-                value = glsl_types.flatten(p["type"], p["value"])
-            except ValueError as exc:
-                raise self.fail(GraphFormatError, f"uniform '{node_id}': {exc}", node_id) from None
-        source = None
-        link = self.one_linked(node_id, "value")
-        if link is not None:
-            st = self.type_of(link.src)
-            pins = CAMERA_VALUE_PINS if st == "camera" else LIGHT_VALUE_PINS if st == "light" else {}
-            if link.src_pin not in pins:
-                raise self.fail(PinTypeError, f"pin 'value' of node '{node_id}' takes a camera or light value pin, "
-                                              f"got '{link.src_ref}' of a {st} node", node_id, "value")
-            if pins[link.src_pin] != p["type"]:
-                raise self.fail(PinTypeError, f"pin 'value' of node '{node_id}' expects {p['type']}, "
-                                              f"got {pins[link.src_pin]} from '{link.src_ref}'", node_id, "value")
-            if st == "camera":
-                self.camera(link.src)
-            else:
-                self.light(link.src)
-            source = UniformSource(link.src, link.src_pin)
-        rng = p["ui_range"]
-        return UniformSpec(name=glsl_name(self.doc.nodes[node_id]), type=base, stage=stage or p["stage"], array=size,
-                           value=value, source=source, ui_range=tuple(float(v) for v in rng) if rng else None,
-                           origin=node_id)
-
-    def varying(self, node_id: str) -> VaryingSpec:
-        p = self.p(node_id)
-        name = glsl_name(self.doc.nodes[node_id])
-        problems = Varying.check_code(p, name)
-        if problems:
-            raise self.fail(CodegenError, f"varying '{node_id}': {problems[0]}", node_id)
-        return VaryingSpec(name=name, type=p["type"], vertex_code=p["vertex"], fragment_code=p["fragment"] or "",
-                           flat=bool(p["flat"]), origin=node_id)
+    def _used_as(self, node_id: str, what: str):
+        """The IR of a node a pass declares as a ``what`` (function, uniform, varying), of the class that needs."""
+        spec = self.lowered(node_id)
+        if not isinstance(spec, _USED_AS[what]):
+            raise self.fail(CodegenError, f"node '{node_id}' ({self.doc.nodes[node_id].type}) is used as a {what}, "
+                                          f"but its lower() hook gives a {type(spec).__name__}", node_id)
+        return spec
 
     # ---- passes ---------------------------------------------------------------------
     def lower_pass(self, pass_id: str) -> Pass:
-        t = self.type_of(pass_id)
-        p = self.p(pass_id)
-        kind = "3d" if t == "pass3d" else "2d"
+        p = self.params(pass_id)
+        kind = get_type(self.doc.nodes[pass_id].type, node=pass_id).pass_kind
+        camera, scene = self._view(pass_id, kind)
+        parts = _PassParts()
+        self._gather_pins(pass_id, parts)
+        outputs = tuple(self._lower_output(out_id, parts) for out_id in self.schedule.outputs.get(pass_id, []))
+        depth = self._depth_target(pass_id) if kind == "3d" else None
+        state = self.render_state(kind, p)
+        inputs = self._input_specs(parts, outputs)
+        after = tuple(k.src for k in self.linked(pass_id, "after"))
+        attributes = tuple(p["attributes"]) if kind == "3d" else ()
+        return Pass(
+            name=pass_id, kind=kind, semantics=p["semantics"], state=state, camera=camera, scene=scene,
+            lights=int(p["lights"]), materials=bool(p.get("materials", False)) if kind == "3d" else False,
+            attributes=attributes, space=p["space"], inputs=inputs, outputs=outputs, depth=depth,
+            uniforms=tuple(parts.uniforms.values()), varyings=tuple(parts.varyings.values()),
+            functions=tuple(parts.functions.values()), mergeable=bool(p["mergeable"]), after=after, origin=pass_id)
+
+    def _view(self, pass_id: str, kind: str) -> tuple[CameraSpec | None, SceneSpec | None]:
+        """The camera and scene linked into the pass (both required for a 3D pass)."""
         camera = scene = None
         cam_link = self.one_linked(pass_id, "camera", required=kind == "3d")
         if cam_link is not None:
@@ -252,100 +206,96 @@ class _Lowering:
         scene_link = self.one_linked(pass_id, "scene", required=kind == "3d")
         if scene_link is not None:
             scene = self.scene(scene_link.src)
+        return camera, scene
 
-        # by node id; implicit ones by their source pin, a key no node id can equal
-        uniforms: dict[str | tuple[str, str], UniformSpec] = {}
-        varyings: dict[str, VaryingSpec] = {}
-        functions: dict[str, FunctionSpec] = {}
-        inputs: list[str] = []                      # texture node ids
-
-        def add_uniform(uid: str, frag_use: bool) -> None:
-            spec = uniforms.get(uid) or self.uniform(uid)
-            if frag_use and spec.stage == "vertex":
-                # used by a fragment output too: one instance shared by both stages
-                spec = UniformSpec(**{**spec.__dict__, "stage": "both"})
-            uniforms[uid] = spec
-
+    def _gather_pins(self, pass_id: str, parts: _PassParts) -> None:
+        """What the pass's own uniforms, functions, varyings and textures pins bring."""
         for link in self.linked(pass_id, "uniforms"):
-            add_uniform(link.src, False)
+            self._add_uniform(parts, link.src, False)
         for link in self.linked(pass_id, "functions"):
-            functions[link.src] = self.function(link.src)
+            parts.functions[link.src] = self._used_as(link.src, "function")
         for link in self.linked(pass_id, "varyings"):
-            varyings[link.src] = self.varying(link.src)
+            parts.varyings[link.src] = self._used_as(link.src, "varying")
         for link in self.linked(pass_id, "textures"):
-            if link.src not in inputs:
-                inputs.append(link.src)
-                self.texture(link.src)
+            self._add_input(parts, link.src)
 
-        outputs = []
-        for out_id in self.schedule.outputs.get(pass_id, []):
-            target_link = self.one_linked_from(out_id, "target")
-            target = self.texture(target_link.dst)
-            if target.is_depth:
-                raise self.fail(PinTypeError, f"output '{out_id}' writes depth texture '{target_link.dst}': colour outputs "
-                                              f"need a colour texture (link a pass3d's 'depth' pin for depth)", out_id, "target")
-            op = self.p(out_id)
-            value_linked = bool(self.linked(out_id, "value"))
-            code = op["code"] if isinstance(op["code"], str) else ""
-            if value_linked and code.strip():
-                raise self.fail(GraphFormatError, f"output '{out_id}' has both code and a linked value; "
-                                                  f"use one of them", out_id, "value")
-            if value_linked:
-                comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels], self.into,
-                                      self.names)
-                code = comp.code
-                for fid in comp.functions:
-                    functions[fid] = self.function(fid)
-                for uid in comp.uniforms:
-                    add_uniform(uid, True)
-                for vid in comp.varyings:
-                    varyings.setdefault(vid, self.varying(vid))
-                for tid in comp.textures:
-                    self.texture(tid)
-                    if tid not in inputs:
-                        inputs.append(tid)
-                for iu in comp.implicit_uniforms:
-                    if self.type_of(iu.node) == "camera":
-                        self.camera(iu.node)
-                    else:
-                        self.light(iu.node)
-                    uniforms.setdefault((iu.node, iu.pin), UniformSpec(
-                        name=iu.name, type=iu.type, stage="fragment", source=UniformSource(iu.node, iu.pin),
-                        origin=iu.node))
-            elif not code.strip():
-                raise self.fail(GraphFormatError, f"output '{out_id}' has no code and no value linked: give it "
-                                                  f"statements ending in '{target.name} = ...;' or link a value",
-                                out_id, "value")
-            elif target.name not in identifiers(code):
-                raise self.fail(CodegenError, f"the code of output '{out_id}' never writes '{target.name}', the texture "
-                                              f"it targets (end it with '{target.name} = ...;')", out_id)
-            blend = None
-            if op["blend"] is not None:
-                blend = Blend(**{**{"src": "one", "dst": "one", "op": "add"}, **op["blend"]})
-            outputs.append(OutputSpec(texture=target, code=code, blend=blend,
-                                      color_mask=tuple(bool(v) for v in op["color_mask"]),
-                                      priority=int(op["priority"]), origin=out_id))
+    def _add_uniform(self, parts: _PassParts, uid: str, frag_use: bool) -> None:
+        spec = parts.uniforms.get(uid) or self._used_as(uid, "uniform")
+        if frag_use and spec.stage == "vertex":
+            # used by a fragment output too: one instance shared by both stages
+            spec = UniformSpec(**{**spec.__dict__, "stage": "both"})
+        parts.uniforms[uid] = spec
 
-        depth = None
-        if kind == "3d":
-            depth_link = self.one_linked_from(pass_id, "depth", required=False)
-            if depth_link is not None:
-                depth = self.texture(depth_link.dst)
-                if not depth.is_depth:
-                    raise self.fail(PinTypeError, f"pin 'depth' of pass '{pass_id}' writes '{depth_link.dst}', a "
-                                                  f"{depth.format} texture: expected a depth format", pass_id, "depth")
+    def _add_input(self, parts: _PassParts, tid: str) -> None:
+        self.texture(tid)
+        if tid not in parts.inputs:
+            parts.inputs.append(tid)
 
-        state = self.render_state(kind, p)
-        input_specs = tuple(InputSpec(texture=self.textures[tid], stage=self.sampler_stage(
-            self.textures[tid].name, functions.values(), varyings.values(), outputs), origin=tid) for tid in inputs)
-        after = tuple(k.src for k in self.linked(pass_id, "after"))
-        attributes = tuple(p["attributes"]) if kind == "3d" else ()
-        return Pass(
-            name=pass_id, kind=kind, semantics=p["semantics"], state=state, camera=camera, scene=scene,
-            lights=int(p["lights"]), materials=bool(p.get("materials", False)) if kind == "3d" else False,
-            attributes=attributes, space=p["space"], inputs=input_specs, outputs=tuple(outputs), depth=depth,
-            uniforms=tuple(uniforms.values()), varyings=tuple(varyings.values()),
-            functions=tuple(functions.values()), mergeable=bool(p["mergeable"]), after=after, origin=pass_id)
+    def _lower_output(self, out_id: str, parts: _PassParts) -> OutputSpec:
+        target_link = self.one_linked_from(out_id, "target")
+        target = self.texture(target_link.dst)
+        if target.is_depth:
+            raise self.fail(PinTypeError, f"output '{out_id}' writes depth texture '{target_link.dst}': colour outputs "
+                                          f"need a colour texture (link a pass3d's 'depth' pin for depth)", out_id, "target")
+        op = self.params(out_id)
+        code = self._output_code(out_id, op, target, parts)
+        blend = None
+        if op["blend"] is not None:
+            blend = Blend(**{**{"src": "one", "dst": "one", "op": "add"}, **op["blend"]})
+        return OutputSpec(texture=target, code=code, blend=blend, color_mask=tuple(bool(v) for v in op["color_mask"]),
+                          priority=int(op["priority"]), origin=out_id)
+
+    def _output_code(self, out_id: str, op: dict, target: TextureSpec, parts: _PassParts) -> str:
+        """An output's statements: its own ``code``, or those composed from the value linked into it."""
+        value_linked = bool(self.linked(out_id, "value"))
+        code = op["code"] if isinstance(op["code"], str) else ""
+        if value_linked and code.strip():
+            raise self.fail(GraphFormatError, f"output '{out_id}' has both code and a linked value; "
+                                              f"use one of them", out_id, "value")
+        if value_linked:
+            return self._composed(out_id, target, parts)
+        if not code.strip():
+            raise self.fail(GraphFormatError, f"output '{out_id}' has no code and no value linked: give it "
+                                              f"statements ending in '{target.name} = ...;' or link a value",
+                            out_id, "value")
+        if target.name not in identifiers(code):
+            raise self.fail(CodegenError, f"the code of output '{out_id}' never writes '{target.name}', the texture "
+                                          f"it targets (end it with '{target.name} = ...;')", out_id)
+        return code
+
+    def _composed(self, out_id: str, target: TextureSpec, parts: _PassParts) -> str:
+        """The code composed from an output's value; what it uses joins the pass."""
+        comp = compose_output(self.doc, out_id, target.name, CHANNEL_TYPES[target.channels], self.into, self.names)
+        for fid in comp.functions:
+            parts.functions[fid] = self._used_as(fid, "function")
+        for uid in comp.uniforms:
+            self._add_uniform(parts, uid, True)
+        for vid in comp.varyings:
+            parts.varyings.setdefault(vid, self._used_as(vid, "varying"))
+        for tid in comp.textures:
+            self._add_input(parts, tid)
+        for iu in comp.implicit_uniforms:
+            self.lowered(iu.node)  # the camera or light goes into the effect's tables
+            parts.uniforms.setdefault((iu.node, iu.pin), UniformSpec(
+                name=iu.name, type=iu.type, stage="fragment", source=UniformSource(iu.node, iu.pin), origin=iu.node))
+        return comp.code
+
+    def _depth_target(self, pass_id: str) -> TextureSpec | None:
+        """The depth texture a 3D pass writes through its ``depth`` pin, or None."""
+        depth_link = self.one_linked_from(pass_id, "depth", required=False)
+        if depth_link is None:
+            return None
+        depth = self.texture(depth_link.dst)
+        if not depth.is_depth:
+            raise self.fail(PinTypeError, f"pin 'depth' of pass '{pass_id}' writes '{depth_link.dst}', a "
+                                          f"{depth.format} texture: expected a depth format", pass_id, "depth")
+        return depth
+
+    def _input_specs(self, parts: _PassParts, outputs) -> tuple[InputSpec, ...]:
+        """The textures the pass samples, each with the stage(s) whose code names its sampler."""
+        return tuple(InputSpec(texture=self.textures[tid], stage=self.sampler_stage(
+            self.textures[tid].name, parts.functions.values(), parts.varyings.values(), outputs), origin=tid)
+            for tid in parts.inputs)
 
     def one_linked_from(self, node_id: str, pin: str, required: bool = True):
         links = self.out_of.get((node_id, pin), [])
@@ -418,10 +368,6 @@ class _Lowering:
             scenes=dict(sorted(self.scenes.items())), lifetimes=lifetimes, culled=tuple(self.schedule.culled),
             size=(int(size[0]), int(size[1])), glsl=str(self.doc.settings.get("glsl", "330")),
             description=self.doc.description)
-
-
-def _vec3(v) -> tuple[float, float, float]:
-    return (float(v[0]), float(v[1]), float(v[2]))
 
 
 def _scissor(v):

@@ -1,8 +1,11 @@
 """Value-link composition: turn the value links into an output's ``value`` pin into GLSL.
 
-A ``function`` whose ``result`` is linked into an output's ``value`` is
-called there. Its linked parameters become nested calls (other functions),
-uniform names, literals (constants), varying names, texture names (for
+Each node's type says what GLSL its value pins stand for, through its
+``value_expression`` hook (``nodes.hooks``); this module follows the links,
+converts between types and keeps the record. With the built-in types: a
+``function`` whose ``result`` is linked into an output's ``value`` is called
+there; its linked parameters become nested calls (other functions), uniform
+names, literals (constants), varying names, texture names (for
 ``sampler2D`` parameters) or implicit uniforms (a camera's or light's value
 pins, updated by the renderer each frame); unlinked parameters take the
 function node's ``defaults``. A function reached more than once is computed
@@ -28,11 +31,9 @@ import re
 from dataclasses import dataclass, field
 
 from codegen import names as reserved
-from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError
-from codegen.functions import identifiers
+from codegen.errors import GraphCycleError, GraphFormatError, PinTypeError
 from nodes import glsl_types
 from nodes.registry import get_type
-from nodes.scene import CAMERA_VALUE_PINS, LIGHT_VALUE_PINS
 
 
 @dataclass(frozen=True)
@@ -139,36 +140,26 @@ class GeneratedNames:
 def graph_symbols(graph) -> set[str]:
     """Every GLSL name the nodes of ``graph`` may declare or refer to in some pass.
 
-    The names of uniform, varying (with its ``vs_``, ``tout_`` and ``tin_``
-    forms), texture and image nodes, the names of function nodes' functions,
-    and the identifiers in function nodes' default expressions (they are
-    pasted into calls). :class:`GeneratedNames` keeps its names clear of them.
+    What each node's type says through its ``glsl_symbols`` hook: the names
+    of uniform, varying (with its ``vs_``, ``tout_`` and ``tin_`` forms),
+    texture and image nodes, the names of function nodes' functions, and the
+    identifiers in function nodes' default expressions (they are pasted into
+    calls). Nodes of unknown types are left to the checks.
+    :class:`GeneratedNames` keeps its names clear of them.
     """
     found: set[str] = set()
     for node in graph.nodes.values():
-        t = node.type
-        if t in ("uniform", "texture", "image"):
-            found.add(glsl_name(node))
-        elif t == "varying":
-            name = glsl_name(node)
-            found.update((name, f"vs_{name}", f"tout_{name}", f"tin_{name}"))
-        elif t == "function":
-            ftype = get_type(t, node=node.id)
-            spec = ftype.signature(node.params)  # only the name: the parse the checks made serves
-            if spec is not None:
-                found.add(spec.name)
-            defaults = ftype.param_value(node.params, "defaults")
-            if isinstance(defaults, dict):
-                for value in defaults.values():
-                    if isinstance(value, str):
-                        found.update(identifiers(value))
+        ntype = _type_or_none(node)
+        if ntype is not None:
+            found.update(ntype.glsl_symbols(node))
     return found
 
 
-def glsl_name(node) -> str:
-    """A node's GLSL identifier: its ``name`` param, or its id."""
-    name = node.params.get("name") if isinstance(node.params, dict) else None
-    return name or node.id
+def _type_or_none(node):
+    try:
+        return get_type(node.type, node=node.id)
+    except GraphFormatError:
+        return None
 
 
 def links_into(graph) -> dict[tuple[str, str], list]:
@@ -180,24 +171,59 @@ def links_into(graph) -> dict[tuple[str, str], list]:
 
 
 class _Composer:
+    """The composition of one output; the :class:`nodes.hooks.ValueContext` of the value hooks."""
+
     def __init__(self, graph, output_id: str, into=None, names: GeneratedNames | None = None):
         self.graph = graph
         self.output_id = output_id
         self.into = into if into is not None else links_into(graph)
         self.names = names if names is not None else GeneratedNames(graph_symbols(graph))
-        self.uses: dict[str, int] = {}
+        self.counts: dict[str, int] = {}     # node id -> how often the expression reaches it
         self.result = Composition(code="", value_type="")
-        self.temps: dict[str, str] = {}      # function node id -> temporary name
-        self.specs: dict = {}                # function node id -> parsed FunctionSpec
+        self.temps: dict[str, str] = {}      # node id -> temporary name
         self.lines: list[str] = []
 
-    # ---- helpers ---------------------------------------------------------
+    # ---- what the hooks may ask (nodes.hooks.ValueContext) -------------------------
     def node(self, node_id: str):
         try:
             return self.graph.nodes[node_id]
         except KeyError:
             raise GraphFormatError(f"link names missing node '{node_id}'", node=node_id) from None
 
+    def input(self, node_id: str, pin: str, want: str | None) -> str | None:
+        link = self.link_into(node_id, pin)
+        return None if link is None else self.expr(link, want)[0]
+
+    def uses(self, node_id: str) -> int:
+        return self.counts.get(node_id, 0)
+
+    def temporary_of(self, node_id: str) -> str | None:
+        return self.temps.get(node_id)
+
+    def temporary(self, node_id: str, decl_type: str, code: str) -> str:
+        temp = self.names.temporary(self.output_id, node_id)
+        self.lines.append(f"{decl_type} {temp} = {code};")
+        self.temps[node_id] = temp
+        return temp
+
+    def use_function(self, node_id: str) -> None:
+        self._add(self.result.functions, node_id)
+
+    def use_uniform(self, node_id: str) -> None:
+        self._add(self.result.uniforms, node_id)
+
+    def use_varying(self, node_id: str) -> None:
+        self._add(self.result.varyings, node_id)
+
+    def use_texture(self, node_id: str) -> None:
+        self._add(self.result.textures, node_id)
+
+    def implicit_uniform(self, node_id: str, pin: str, glsl_type: str) -> str:
+        u = ImplicitUniform(self.names.implicit_uniform(node_id, pin), glsl_type, node_id, pin)
+        self._add(self.result.implicit_uniforms, u)
+        return u.name
+
+    # ---- helpers ---------------------------------------------------------
     def link_into(self, node_id: str, pin: str):
         links = self.into.get((node_id, pin), [])
         if len(links) > 1:
@@ -206,45 +232,27 @@ class _Composer:
                                    node=node_id, pin=pin)
         return links[0] if links else None
 
-    def signature(self, node_id: str):
-        spec = self.specs.get(node_id)
-        if spec is None:
-            spec = self.specs[node_id] = self._signature(node_id)
-        return spec
-
-    def _signature(self, node_id: str):
-        node = self.node(node_id)
-        ftype = get_type(node.type, node=node_id)
-        spec = ftype.signature(node.params, node_id)
-        if spec is None:
-            raise CodegenError(f"function node '{node_id}' has code that is not one GLSL function", node=node_id)
-        stage = ftype.param_value(node.params, "stage")
-        if stage == "vertex":
-            raise CodegenError(f"function '{spec.name}' of node '{node_id}' is called in output '{self.output_id}', "
-                               f"a fragment-stage value, but its stage is 'vertex' (expected fragment or both)",
-                               node=node_id)
-        return spec
-
     @staticmethod
     def _add(lst: list, item) -> None:
         if item not in lst:
             lst.append(item)
 
-    # ---- stage 1: types and use counts -------------------------------------
+    # ---- stage 1: use counts and cycles ---------------------------------------
     def count(self, link, stack: list[str]) -> None:
         src = self.node(link.src)
-        if src.type != "function":
-            return
+        ntype = _type_or_none(src)
+        if ntype is None:
+            return  # stage 2 names the unknown type
         if link.src in stack:
             cycle = stack[stack.index(link.src):] + [link.src]
             raise GraphCycleError("value links form a cycle: " + " -> ".join(cycle), cycle)
-        self.uses[link.src] = self.uses.get(link.src, 0) + 1
-        if self.uses[link.src] > 1:
-            return  # its arguments were counted on the first visit
-        spec = self.signature(link.src)
+        self.counts[link.src] = self.counts.get(link.src, 0) + 1
+        pins = ntype.value_inputs(src, link.src_pin, self)
+        if not pins:
+            return
         stack.append(link.src)  # the path from the output down to here, for the cycle message
-        for p in spec.params:
-            inner = self.link_into(link.src, p.name)
+        for pin in pins:
+            inner = self.link_into(link.src, pin)
             if inner is not None:
                 self.count(inner, stack)
         stack.pop()
@@ -267,78 +275,11 @@ class _Composer:
         return glsl_types.convert(code, have, want), want
 
     def source(self, src, pin: str, link) -> tuple[str, str]:
-        t = src.type
-        if t == "function":
-            if pin != "result":
-                raise GraphFormatError(f"node '{src.id}' (function) has no output pin '{pin}' (output pins: result)",
-                                       node=src.id, pin=pin)
-            return self.call(src.id)
-        ntype = get_type(t, node=src.id)
-        params = {k: ntype.param_value(src.params, k) for k in ("type", "value")}
-        if t == "uniform" and pin == "value":
-            self._add(self.result.uniforms, src.id)
-            return glsl_name(src), params["type"]
-        if t == "constant" and pin == "value":
-            try:
-                return glsl_types.literal(params["type"], params["value"]), params["type"]
-            except ValueError as exc:
-                raise GraphFormatError(f"constant node '{src.id}': {exc}", node=src.id) from None
-        if t == "varying" and pin == "varying":
-            self._add(self.result.varyings, src.id)
-            return glsl_name(src), params["type"]
-        if (t == "camera" and pin in CAMERA_VALUE_PINS) or (t == "light" and pin in LIGHT_VALUE_PINS):
-            vtype = (CAMERA_VALUE_PINS if t == "camera" else LIGHT_VALUE_PINS)[pin]
-            u = ImplicitUniform(self.names.implicit_uniform(src.id, pin), vtype, src.id, pin)
-            self._add(self.result.implicit_uniforms, u)
-            return u.name, vtype
-        if t in ("texture", "image") and pin == "read":
-            self._add(self.result.textures, src.id)
-            return glsl_name(src), "texture"
-        raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects a GLSL value, "
-                           f"got '{src.id}.{pin}' of a {t} node", node=link.dst, pin=link.dst_pin)
-
-    def call(self, fn_id: str) -> tuple[str, str]:
-        spec = self.signature(fn_id)
-        rtype = glsl_types.strip_precision(spec.return_type)
-        if fn_id in self.temps:
-            return self.temps[fn_id], rtype
-        if rtype == "void":
-            raise PinTypeError(f"function '{spec.name}' of node '{fn_id}' returns void: its result is not a value",
-                               node=fn_id, pin="result")
-        node = self.node(fn_id)
-        defaults = get_type("function").param_value(node.params, "defaults") or {}
-        args = []
-        for p in spec.params:
-            if p.qualifier in ("out", "inout"):
-                raise CodegenError(f"parameter '{p.name}' of function '{spec.name}' (node '{fn_id}') is '{p.qualifier}': "
-                                   f"a function called through value links takes only input parameters",
-                                   node=fn_id, pin=p.name)
-            link = self.link_into(fn_id, p.name)
-            if link is not None:
-                code, _ = self.expr(link, glsl_types.strip_precision(p.type))
-            elif p.name in defaults:
-                code = self.default(fn_id, p, defaults[p.name])
-            else:
-                raise GraphFormatError(f"pin '{p.name}' of node '{fn_id}' ({p.type} parameter of {spec.name}()) "
-                                       f"is not linked and has no default", node=fn_id, pin=p.name)
-            args.append(code)
-        self._add(self.result.functions, fn_id)
-        call = f"{spec.name}({', '.join(args)})"
-        if self.uses.get(fn_id, 0) > 1:
-            temp = self.names.temporary(self.output_id, fn_id)
-            self.lines.append(f"{spec.return_type} {temp} = {call};")
-            self.temps[fn_id] = temp
-            return temp, rtype
-        return call, rtype
-
-    @staticmethod
-    def default(fn_id: str, p, value) -> str:
-        if isinstance(value, str):
-            return value  # a GLSL expression, e.g. "texcoord"
-        try:
-            return glsl_types.literal(p.type, value)
-        except ValueError as exc:
-            raise GraphFormatError(f"default of pin '{p.name}' of node '{fn_id}': {exc}", node=fn_id, pin=p.name) from None
+        found = get_type(src.type, node=src.id).value_expression(src, pin, self)
+        if found is None:
+            raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects a GLSL value, "
+                               f"got '{src.id}.{pin}' of a {src.type} node", node=link.dst, pin=link.dst_pin)
+        return found
 
 
 def compose_output(graph, output_id: str, target_name: str, target_type: str, into=None,

@@ -70,6 +70,7 @@ class Pass3D(NodeType):
     type_name = "pass3d"
     category = "passes"
     role = "pass"
+    pass_kind = "3d"
     doc = "Draws the scene through a camera into its outputs and depth target."
     params = (
         ParamSpec("semantics", "enum", "surface", choices=SEMANTICS, doc="pre-pass, surface pass or post-processing"),
@@ -138,6 +139,7 @@ class Pass2D(NodeType):
     type_name = "pass2d"
     category = "passes"
     role = "pass"
+    pass_kind = "2d"
     doc = "Processes images: draws a full-screen triangle into its outputs."
     params = (
         ParamSpec("semantics", "enum", "post", choices=SEMANTICS, doc="pre-pass, surface pass or post-processing"),

@@ -69,6 +69,11 @@ class NodeType:
     # What the node is to the scheduler and the lowering: "pass", "texture",
     # "output", "screen", "value", "scene", "camera", "light" or "macro".
     role: str = ""
+    #: A pass type's kind in the IR: "2d" or "3d".
+    pass_kind: str = ""
+    #: Value pins the renderer sets each frame (a camera's matrices), with their GLSL types;
+    #: a ``uniform`` node may take its value from one of them. Never changed.
+    frame_value_pins: dict[str, str] = {}
     version: int = 1
     aliases: tuple[str, ...] = ()
     doc: str = ""
@@ -154,6 +159,111 @@ class NodeType:
         format, a value that fits a GLSL type).
         """
         return []
+
+    # ---- hooks: what a node of this type contributes to the generated program ----------------
+    # The contexts they are given are described in nodes.hooks; a type overrides the hooks its
+    # role needs (missing_hooks says which) and leaves the others alone.
+
+    @classmethod
+    def value_expression(cls, node, pin: str, ctx) -> tuple[str, str] | None:
+        """Hook: the GLSL expression that output pin ``pin`` of ``node`` stands for, and its type.
+
+        Called by the composer (``nodes.compose``) for every value link it
+        follows; ``ctx`` is a :class:`nodes.hooks.ValueContext`, through which
+        the hook reads what is linked into its own inputs
+        (``ctx.input(node.id, "x", "float")``) and says what the pass must
+        declare (``ctx.use_uniform(node.id)``). The type is a GLSL value type,
+        or ``"texture"`` for a texture a ``sampler2D`` parameter samples.
+
+        Returns
+        -------
+        (str, str) or None
+            E.g. ``("(sin(time) * 2.0)", "float")``; None when ``pin`` is not
+            a value pin of this type (a camera's ``camera`` pin).
+
+        Raises
+        ------
+        PassgraphError
+            The node cannot give a value (a subclass naming the node).
+        """
+        return None
+
+    @classmethod
+    def value_inputs(cls, node, pin: str, ctx) -> tuple[str, ...]:
+        """Hook: the input pins of ``node`` whose values :meth:`value_expression` of ``pin`` reads.
+
+        The composer follows them before writing any code, to count how often
+        each node is reached (a value used twice goes into a temporary) and to
+        find cycles. ``ctx`` is the same :class:`nodes.hooks.ValueContext`;
+        ``ctx.uses(node.id)`` already counts this visit.
+        """
+        return ()
+
+    @classmethod
+    def glsl_symbols(cls, node) -> tuple[str, ...]:
+        """Hook: the GLSL names ``node`` declares or pastes into code, in any pass.
+
+        Names the generator makes up (implicit uniforms, temporaries) keep
+        clear of them (``nodes.compose.graph_symbols``). None by default.
+        """
+        return ()
+
+    @classmethod
+    def lower(cls, node, ctx):
+        """Hook: the pass-IR element ``node`` becomes (``codegen.ir``), e.g. a ``TextureSpec``.
+
+        Called once per node by ``nodegraph.lower``, with a
+        :class:`nodes.hooks.LoweringContext` for the node's parameters, its
+        links, the IR of the nodes it depends on and the errors it raises.
+        Textures, cameras, lights and scenes go into the effect's tables;
+        functions, uniforms and varyings into the passes that use them.
+        """
+        raise NotImplementedError(f"node type '{cls.type_name}' defines no lower() hook")
+
+    @classmethod
+    def has_hook(cls, name: str) -> bool:
+        """Whether this type defines hook ``name`` itself (or a base other than NodeType does)."""
+        return getattr(cls, name).__func__ is not getattr(NodeType, name).__func__
+
+
+#: The hooks each role needs, beyond what every type has (pins, parameters, checks).
+REQUIRED_HOOKS: dict[str, tuple[str, ...]] = {
+    "value": ("value_expression",),
+    "texture": ("value_expression", "lower"),
+    "camera": ("lower",),
+    "light": ("lower",),
+    "scene": ("lower",),
+}
+
+
+def missing_hooks(cls: type[NodeType]) -> list[str]:
+    """What a type lacks for its role, one phrase each; empty when nothing is missing.
+
+    A type of role ``"value"`` needs a :meth:`NodeType.value_expression`, the
+    roles whose nodes become IR elements need :meth:`NodeType.lower`, and a
+    pass type a ``pass_kind`` of ``"2d"`` or ``"3d"``.
+
+    Example
+    -------
+    >>> class Half(NodeType):
+    ...     type_name, category, role = "half", "values", "value"
+    >>> missing_hooks(Half)
+    ['a value_expression() hook (what GLSL its value pins stand for)']
+    """
+    found = _MISSING_HOOKS.get(cls)
+    if found is None:
+        found = [_HOOK_PURPOSE[name] for name in REQUIRED_HOOKS.get(cls.role, ()) if not cls.has_hook(name)]
+        if cls.role == "pass" and cls.pass_kind not in ("2d", "3d"):
+            found.append(f"a pass_kind of '2d' or '3d' (it has {cls.pass_kind!r})")
+        _MISSING_HOOKS[cls] = found
+    return list(found)
+
+
+_HOOK_PURPOSE = {
+    "value_expression": "a value_expression() hook (what GLSL its value pins stand for)",
+    "lower": "a lower() hook (what it becomes in the pass IR)",
+}
+_MISSING_HOOKS: dict[type, list[str]] = {}
 
 
 def _copied(value):

@@ -2,13 +2,17 @@
 
 Lights and cameras also have value pins (a camera's matrices and position, a
 light's position and direction) that feed uniforms, which the renderer
-updates every frame. No OpenGL, no file loading and no GUI here.
+updates every frame. Each type lowers itself to its IR table entry
+(``codegen.ir.SceneSpec``, ``LightSpec``, ``CameraSpec``). No OpenGL, no
+file loading and no GUI here: a model's path is only resolved against the
+graph's folder through the lowering context.
 """
 
 from __future__ import annotations
 
 import math
 
+from codegen.ir import CameraSpec, LightSpec, ModelSpec, SceneSpec
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 LIGHT_KINDS = ("directional", "point", "spot")
@@ -26,6 +30,18 @@ def _vec(value, n: int) -> bool:
 
 def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _vec3(v) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _frame_value(cls: type[NodeType], node, pin: str, ctx) -> tuple[str, str] | None:
+    """A camera's or light's value pin in code: a uniform the renderer fills each frame."""
+    vtype = cls.frame_value_pins.get(pin)
+    if vtype is None:
+        return None
+    return ctx.implicit_uniform(node.id, pin, vtype), vtype
 
 
 @register
@@ -66,6 +82,21 @@ class Scene(NodeType):
                 problems.append(f"models[{i}].scale must be a number or [x, y, z], got {m['scale']!r}")
         return problems
 
+    @classmethod
+    def lower(cls, node, ctx) -> SceneSpec:
+        models = []
+        for i, m in enumerate(ctx.params(node.id)["models"]):
+            source = m["source"]
+            if not source.startswith("builtin:"):
+                source = ctx.resolve_path(node.id, source, f"model {i} source")
+            scale = m.get("scale", (1.0, 1.0, 1.0))
+            if isinstance(scale, (int, float)):
+                scale = (scale, scale, scale)
+            models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
+                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale)))
+        lights = tuple(ctx.lowered(link.src).id for link in ctx.linked(node.id, "lights"))
+        return SceneSpec(id=node.id, models=tuple(models), lights=lights)
+
 
 @register
 class Light(NodeType):
@@ -91,6 +122,7 @@ class Light(NodeType):
         PinSpec("position", "vec3", multi=True),
         PinSpec("direction", "vec3", multi=True),
     )
+    frame_value_pins = LIGHT_VALUE_PINS
 
     @classmethod
     def direction_of(cls, params: dict) -> tuple[float, float, float]:
@@ -127,6 +159,18 @@ class Light(NodeType):
                 problems.append(f"{key} must be a number, got {params.get(key)!r}")
         return problems
 
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        return _frame_value(cls, node, pin, ctx)
+
+    @classmethod
+    def lower(cls, node, ctx) -> LightSpec:
+        p = ctx.params(node.id)
+        return LightSpec(id=node.id, kind=p["kind"], position=_vec3(p["position"]),
+                         direction=cls.direction_of(node.params), intensity=_vec3(p["intensity"]),
+                         attenuation=_vec3(p["attenuation"]), cutoff_deg=float(p["cutoff_deg"]),
+                         exponent=float(p["exponent"]), enabled=bool(p["enabled"]))
+
 
 @register
 class Camera(NodeType):
@@ -152,6 +196,7 @@ class Camera(NodeType):
         PinSpec("camera", "camera", multi=True),
         *(PinSpec(name, t, multi=True) for name, t in CAMERA_VALUE_PINS.items()),
     )
+    frame_value_pins = CAMERA_VALUE_PINS
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
@@ -175,3 +220,34 @@ class Camera(NodeType):
         if params.get("mode") != "light" and not problems and params["position"] == params["target"]:
             problems.append("target equals position: the camera has no direction")
         return problems
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        return _frame_value(cls, node, pin, ctx)
+
+    @classmethod
+    def lower(cls, node, ctx) -> CameraSpec:
+        p = ctx.params(node.id)
+        fields = dict(id=node.id, mode=p["mode"], position=_vec3(p["position"]), target=_vec3(p["target"]),
+                      up=_vec3(p["up"]), projection=p["projection"],
+                      fov_deg=float(p["fov_deg"]) if p["fov_deg"] is not None else None, near=float(p["near"]),
+                      far=float(p["far"]), ortho_size=p["ortho_size"])
+        if p["mode"] == "light":
+            fields.update(cls._following(ctx.lowered(ctx.one_linked(node.id, "light", required=True).src), p))
+        elif p["fov_deg"] is None:
+            fields["fov_deg"] = 60.0
+        return CameraSpec(**fields)
+
+    @staticmethod
+    def _following(light: LightSpec, p: dict) -> dict:
+        """The fields of a light camera that come from its light: where it stands, looks and how wide."""
+        fields = {"light": light.id, "position": light.position,
+                  "target": tuple(a + b for a, b in zip(light.position, light.direction, strict=True))}
+        if abs(light.direction[1]) > 0.999:  # looking straight up or down: 'up' must not be parallel
+            fields["up"] = (0.0, 0.0, -1.0)
+        if light.kind == "directional":
+            fields["projection"] = "orthographic"
+        elif p["fov_deg"] is None:
+            # A spot's camera covers its cone (the thesis: 2 x cutoff); a point light looks 90 degrees.
+            fields["fov_deg"] = 2.0 * light.cutoff_deg if light.kind == "spot" else 90.0
+        return fields

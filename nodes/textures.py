@@ -2,14 +2,17 @@
 
 Also the parsing of the ``size`` parameter shared by every node that makes a
 texture. No OpenGL, no file access and no GUI here: an image path is only
-checked for shape; ``nodegraph.lower`` resolves it against the graph's folder.
+checked for shape, and resolved against the graph's folder by the lowering
+context (``nodes.hooks.LoweringContext.resolve_path``).
 """
 
 from __future__ import annotations
 
 import re
 
-from codegen.ir import TEXTURE_FORMATS, Size
+from codegen.errors import GraphFormatError
+from codegen.ir import TEXTURE_FORMATS, Size, TextureSpec
+from nodes.hooks import glsl_name
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 KINDS = ("color", "depth", "depth_stencil")
@@ -59,8 +62,23 @@ def _check_name(params: dict) -> list[str]:
     return []
 
 
+class _Sampled(NodeType):
+    """What every texture node type shares: its ``read`` pin feeds ``sampler2D`` parameters by name."""
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        if pin != "read":
+            return None
+        ctx.use_texture(node.id)
+        return glsl_name(node), "texture"
+
+    @classmethod
+    def glsl_symbols(cls, node):
+        return (glsl_name(node),)
+
+
 @register
-class Texture(NodeType):
+class Texture(_Sampled):
     """A render target: written by passes (through outputs or a depth pin), read by others."""
 
     type_name = "texture"
@@ -98,9 +116,20 @@ class Texture(NodeType):
             problems.append(str(exc))
         return problems
 
+    @classmethod
+    def lower(cls, node, ctx) -> TextureSpec:
+        p = ctx.params(node.id)
+        try:
+            size = parse_size(p["size"])
+        except ValueError as exc:
+            raise ctx.fail(GraphFormatError, f"texture '{node.id}': {exc}", node.id) from None
+        return TextureSpec(name=glsl_name(node), kind=p["kind"], format=p["format"], size=size,
+                           samples=int(p["samples"]), semantic=p["semantic"] or "", filter=p["filter"],
+                           wrap=p["wrap"], mipmaps=bool(p["mipmaps"]), keep=bool(p["keep"]), origin=node.id)
+
 
 @register
-class Image(NodeType):
+class Image(_Sampled):
     """A texture loaded from an image file (PNG, JPEG ...), relative to the graph file."""
 
     type_name = "image"
@@ -124,3 +153,12 @@ class Image(NodeType):
         if not isinstance(path, str) or not path.strip():
             problems.append(f"path must name an image file, got {path!r}")
         return problems
+
+    @classmethod
+    def lower(cls, node, ctx) -> TextureSpec:
+        p = ctx.params(node.id)
+        if not isinstance(p["path"], str) or not p["path"].strip():
+            raise ctx.fail(GraphFormatError, f"image node '{node.id}' has no path", node.id)
+        return TextureSpec(name=glsl_name(node), kind="color", format="rgba8", filter=p["filter"], wrap=p["wrap"],
+                           mipmaps=bool(p["mipmaps"]), image=ctx.resolve_path(node.id, p["path"], "image path"),
+                           srgb=bool(p["srgb"]), origin=node.id)

@@ -1,10 +1,11 @@
 """Value node types: ``uniform``, ``constant``, ``varying`` and ``function``.
 
 Their output pins carry GLSL-typed values; value links between them compose
-code (``nodes.compose``). A ``function`` node has one input pin per GLSL
-parameter, read from its code by ``codegen.functions.parse_function`` (the
-one GLSL function parser of the project; none is written here). No OpenGL
-and no GUI here.
+code (``nodes.compose``), each type saying through its hooks what GLSL its
+pins stand for and what it becomes in the pass IR (``nodes.hooks``). A
+``function`` node has one input pin per GLSL parameter, read from its code
+by ``codegen.functions.parse_function`` (the one GLSL function parser of the
+project; none is written here). No OpenGL and no GUI here.
 """
 
 from __future__ import annotations
@@ -12,11 +13,12 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 
-from codegen.errors import PassgraphError
-from codegen.functions import parse_function
-from codegen.ir import STAGES, FunctionSpec
+from codegen.errors import CodegenError, GraphFormatError, PassgraphError, PinTypeError
+from codegen.functions import identifiers, parse_function
+from codegen.ir import STAGES, FunctionSpec, UniformSource, UniformSpec, VaryingSpec
 from nodes import glsl_types
-from nodes.registry import NodeType, ParamSpec, PinSpec, register
+from nodes.hooks import glsl_name
+from nodes.registry import NodeType, ParamSpec, PinSpec, get_type, register
 
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -109,6 +111,49 @@ class Uniform(NodeType):
             problems.append(f"ui_range must be [min, max] with min < max, got {rng!r}")
         return problems
 
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        if pin != "value":
+            return None
+        ctx.use_uniform(node.id)
+        return glsl_name(node), cls.param_value(node.params, "type")
+
+    @classmethod
+    def glsl_symbols(cls, node):
+        return (glsl_name(node),)
+
+    @classmethod
+    def lower(cls, node, ctx) -> UniformSpec:
+        p = ctx.params(node.id)
+        base, size = glsl_types.parse_type(p["type"])
+        value = None
+        if p["value"] is not None:
+            try:
+                value = glsl_types.flatten(p["type"], p["value"])
+            except ValueError as exc:
+                raise ctx.fail(GraphFormatError, f"uniform '{node.id}': {exc}", node.id) from None
+        rng = p["ui_range"]
+        return UniformSpec(name=glsl_name(node), type=base, stage=p["stage"], array=size, value=value,
+                           source=cls._source(node, p["type"], ctx),
+                           ui_range=tuple(float(v) for v in rng) if rng else None, origin=node.id)
+
+    @classmethod
+    def _source(cls, node, glsl_type: str, ctx) -> UniformSource | None:
+        """The camera or light pin feeding the uniform each frame, or None for a static value."""
+        link = ctx.one_linked(node.id, "value")
+        if link is None:
+            return None
+        src_type = ctx.node(link.src).type
+        pins = get_type(src_type, node=link.src).frame_value_pins
+        if link.src_pin not in pins:
+            raise ctx.fail(PinTypeError, f"pin 'value' of node '{node.id}' takes a camera or light value pin, "
+                                         f"got '{link.src_ref}' of a {src_type} node", node.id, "value")
+        if pins[link.src_pin] != glsl_type:
+            raise ctx.fail(PinTypeError, f"pin 'value' of node '{node.id}' expects {glsl_type}, "
+                                         f"got {pins[link.src_pin]} from '{link.src_ref}'", node.id, "value")
+        ctx.lowered(link.src)  # the camera or light goes into the effect's tables
+        return UniformSource(link.src, link.src_pin)
+
 
 @register
 class Constant(NodeType):
@@ -137,6 +182,16 @@ class Constant(NodeType):
                 problems.append(f"value does not fit type {params['type']}: {why}")
         return problems
 
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        if pin != "value":
+            return None
+        vtype = cls.param_value(node.params, "type")
+        try:
+            return glsl_types.literal(vtype, cls.param_value(node.params, "value")), vtype
+        except ValueError as exc:
+            raise GraphFormatError(f"constant node '{node.id}': {exc}", node=node.id) from None
+
 
 @register
 class Varying(NodeType):
@@ -162,6 +217,28 @@ class Varying(NodeType):
     @classmethod
     def check(cls, params: dict) -> list[str]:
         return cls.check_code(params, params.get("name"))
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        if pin != "varying":
+            return None
+        ctx.use_varying(node.id)
+        return glsl_name(node), cls.param_value(node.params, "type")
+
+    @classmethod
+    def glsl_symbols(cls, node):
+        name = glsl_name(node)
+        return (name, f"vs_{name}", f"tout_{name}", f"tin_{name}")
+
+    @classmethod
+    def lower(cls, node, ctx) -> VaryingSpec:
+        p = ctx.params(node.id)
+        name = glsl_name(node)
+        problems = cls.check_code(p, name)
+        if problems:
+            raise ctx.fail(CodegenError, f"varying '{node.id}': {problems[0]}", node.id)
+        return VaryingSpec(name=name, type=p["type"], vertex_code=p["vertex"], fragment_code=p["fragment"] or "",
+                           flat=bool(p["flat"]), origin=node.id)
 
     @classmethod
     def check_code(cls, params: dict, name: str | None) -> list[str]:
@@ -273,3 +350,92 @@ class Function(NodeType):
                 if why:
                     problems.append(f"default of '{key}' does not fit {p.type}: {why}")
         return problems
+
+    # ---- hooks ------------------------------------------------------------------
+    @classmethod
+    def value_inputs(cls, node, pin, ctx):
+        if ctx.uses(node.id) > 1:
+            return ()  # its arguments were counted on the first visit: it is computed once
+        return tuple(p.name for p in cls._called(node, ctx).params)
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        """A call of the function with its linked or default arguments; a temporary when reached twice.
+
+        ``vec3 mixc(vec3 a, vec3 b, float t)`` with ``a`` linked from a
+        ``noise`` function, ``b`` from uniform ``tint_color`` and ``t``
+        defaulting to 0.5 is ``mixc(noise(uv), tint_color, 0.5)``.
+        """
+        if pin != "result":
+            raise GraphFormatError(f"node '{node.id}' (function) has no output pin '{pin}' (output pins: result)",
+                                   node=node.id, pin=pin)
+        spec = cls._called(node, ctx)
+        rtype = glsl_types.strip_precision(spec.return_type)
+        temp = ctx.temporary_of(node.id)
+        if temp is not None:
+            return temp, rtype
+        if rtype == "void":
+            raise PinTypeError(f"function '{spec.name}' of node '{node.id}' returns void: its result is not a value",
+                               node=node.id, pin="result")
+        defaults = cls.param_value(node.params, "defaults") or {}
+        args = []
+        for p in spec.params:
+            if p.qualifier in ("out", "inout"):
+                raise CodegenError(f"parameter '{p.name}' of function '{spec.name}' (node '{node.id}') is "
+                                   f"'{p.qualifier}': a function called through value links takes only input "
+                                   f"parameters", node=node.id, pin=p.name)
+            code = ctx.input(node.id, p.name, glsl_types.strip_precision(p.type))
+            if code is None:
+                if p.name not in defaults:
+                    raise GraphFormatError(f"pin '{p.name}' of node '{node.id}' ({p.type} parameter of {spec.name}()) "
+                                           f"is not linked and has no default", node=node.id, pin=p.name)
+                code = _default_argument(node.id, p, defaults[p.name])
+            args.append(code)
+        ctx.use_function(node.id)
+        call = f"{spec.name}({', '.join(args)})"
+        if ctx.uses(node.id) > 1:
+            return ctx.temporary(node.id, spec.return_type, call), rtype
+        return call, rtype
+
+    @classmethod
+    def _called(cls, node, ctx) -> FunctionSpec:
+        """The function's signature, refused when it cannot be called in the output being composed."""
+        spec = cls.signature(node.params, node.id)
+        if spec is None:
+            raise CodegenError(f"function node '{node.id}' has code that is not one GLSL function", node=node.id)
+        if cls.param_value(node.params, "stage") == "vertex":
+            raise CodegenError(f"function '{spec.name}' of node '{node.id}' is called in output '{ctx.output_id}', "
+                               f"a fragment-stage value, but its stage is 'vertex' (expected fragment or both)",
+                               node=node.id)
+        return spec
+
+    @classmethod
+    def glsl_symbols(cls, node):
+        found = []
+        spec = cls.signature(node.params)  # only the name: the parse the checks made serves
+        if spec is not None:
+            found.append(spec.name)
+        defaults = cls.param_value(node.params, "defaults")
+        if isinstance(defaults, dict):
+            for value in defaults.values():
+                if isinstance(value, str):
+                    found.extend(identifiers(value))  # pasted into calls
+        return tuple(found)
+
+    @classmethod
+    def lower(cls, node, ctx) -> FunctionSpec:
+        p = ctx.params(node.id)
+        try:
+            return parse_function(p["code"], node.id, p["stage"], int(p["priority"]))
+        except PassgraphError as exc:
+            raise ctx.fail(type(exc), exc.message, node.id) from None
+
+
+def _default_argument(fn_id: str, p, value) -> str:
+    """The argument of an unlinked parameter: a GLSL expression as written, or a literal of a number or list."""
+    if isinstance(value, str):
+        return value  # a GLSL expression, e.g. "texcoord"
+    try:
+        return glsl_types.literal(p.type, value)
+    except ValueError as exc:
+        raise GraphFormatError(f"default of pin '{p.name}' of node '{fn_id}': {exc}", node=fn_id, pin=p.name) from None
