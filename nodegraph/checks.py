@@ -141,10 +141,23 @@ def unknown_type_message(type_name: str) -> str:
     return f"unknown node type '{type_name}' (known types: {', '.join(known)})"
 
 
+def hook_message(cls: type[NodeType], missing) -> str:
+    """Why nodes of a type that lacks a hook its role needs cannot be compiled.
+
+    Example
+    -------
+    >>> hook_message(Half, ["a value_expression() hook (what GLSL its value pins stand for)"])  # doctest: +SKIP
+    "node type 'half' (role 'value') has no value_expression() hook (what GLSL its value pins stand for), so its nodes cannot be compiled"
+    """
+    lacking = " and ".join(m.removeprefix("a ") for m in missing)
+    return f"node type '{cls.type_name}' (role '{cls.role}') has no {lacking}, so its nodes cannot be compiled"
+
+
 def check_params(node: Node) -> list[Diagnostic]:
     """Problems with one node's type and parameters.
 
-    Unknown parameter names, values of the wrong kind or out of range, then
+    A type that lacks a hook its role needs (``nodes.registry.missing_hooks``),
+    unknown parameter names, values of the wrong kind or out of range, then
     (when those are fine) the type's own :meth:`NodeType.check`.
     """
     return _check_params(node, node_type_of(node))
@@ -157,6 +170,10 @@ def _check_params(node: Node, cls: type[NodeType] | None) -> list[Diagnostic]:
     def diag(message):
         return Diagnostic(message, node=node.id, node_type=node.type)
 
+    missing = registry.missing_hooks(cls)
+    if missing:
+        # refused here, with the reason, rather than failing later inside composition or lowering
+        return [diag(hook_message(cls, missing))]
     found = []
     specs = _param_specs(cls)
     for key, value in node.params.items():

@@ -236,7 +236,7 @@ REQUIRED_HOOKS: dict[str, tuple[str, ...]] = {
 }
 
 
-def missing_hooks(cls: type[NodeType]) -> list[str]:
+def missing_hooks(cls: type[NodeType]) -> tuple[str, ...]:
     """What a type lacks for its role, one phrase each; empty when nothing is missing.
 
     A type of role ``"value"`` needs a :meth:`NodeType.value_expression`, the
@@ -248,22 +248,22 @@ def missing_hooks(cls: type[NodeType]) -> list[str]:
     >>> class Half(NodeType):
     ...     type_name, category, role = "half", "values", "value"
     >>> missing_hooks(Half)
-    ['a value_expression() hook (what GLSL its value pins stand for)']
+    ('a value_expression() hook (what GLSL its value pins stand for)',)
     """
     found = _MISSING_HOOKS.get(cls)
     if found is None:
         found = [_HOOK_PURPOSE[name] for name in REQUIRED_HOOKS.get(cls.role, ()) if not cls.has_hook(name)]
         if cls.role == "pass" and cls.pass_kind not in ("2d", "3d"):
             found.append(f"a pass_kind of '2d' or '3d' (it has {cls.pass_kind!r})")
-        _MISSING_HOOKS[cls] = found
-    return list(found)
+        found = _MISSING_HOOKS[cls] = tuple(found)
+    return found
 
 
 _HOOK_PURPOSE = {
     "value_expression": "a value_expression() hook (what GLSL its value pins stand for)",
     "lower": "a lower() hook (what it becomes in the pass IR)",
 }
-_MISSING_HOOKS: dict[type, list[str]] = {}
+_MISSING_HOOKS: dict[type, tuple[str, ...]] = {}   # class -> what it lacks, worked out once
 
 
 def _copied(value):
