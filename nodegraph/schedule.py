@@ -32,7 +32,7 @@ import networkx as nx
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
 from nodegraph.checks import node_type_of
-from nodegraph.document import Document, Node
+from nodegraph.document import Document
 
 #: tie-break of the topological sort, before the node id
 SEMANTICS_ORDER = {"pre": 0, "surface": 1, "post": 2}
@@ -84,11 +84,6 @@ class Schedule:
     outputs: dict[str, list[str]] = field(default_factory=dict)
 
 
-def node_role(node: Node) -> str | None:
-    """The ``role`` of a node's type, or None for an unknown type or one without a role."""
-    return getattr(node_type_of(node), "role", None)
-
-
 def _types_and_roles(doc: Document) -> tuple[dict, dict[str, str | None]]:
     types = {nid: node_type_of(n) for nid, n in doc.nodes.items()}
     return types, {nid: getattr(cls, "role", None) for nid, cls in types.items()}
@@ -97,6 +92,35 @@ def _types_and_roles(doc: Document) -> tuple[dict, dict[str, str | None]]:
 def _add_unique(items: list, value) -> None:
     if value not in items:
         items.append(value)
+
+
+@dataclass
+class _Indexed:
+    """A document as every step of :func:`schedule` reads it: nodes by role, parameters, links by end."""
+
+    doc: Document
+    roles: dict[str, str | None]
+    params: dict[str, dict]        # pass, output and texture nodes only
+    pass_ids: list[str]
+    texture_ids: list[str]
+    screen_ids: list[str]
+    into: dict[str, list]
+    out_of: dict[str, list]
+
+    def diag(self, message: str, node: str, pin: str | None = None) -> Diagnostic:
+        doc = self.doc
+        return Diagnostic(message, node=node, node_type=doc.nodes[node].type if node in doc.nodes else None, pin=pin)
+
+
+@dataclass
+class _Access:
+    """What each pass writes and reads, and how."""
+
+    writes: dict[str, list[str]]
+    reads: dict[str, list[str]]
+    outputs: dict[str, list[str]]
+    # (pass, texture) -> True when every write of that pass into it blends
+    blends: dict[tuple[str, str], bool]
 
 
 def schedule(doc: Document) -> Schedule:
@@ -131,6 +155,27 @@ def schedule(doc: Document) -> Schedule:
     >>> s.passes, s.culled, s.lifetimes["shadow_map"]          # doctest: +SKIP
     (['shadow_pass', 'surface'], [], (0, 1))
     """
+    g = _indexed(doc)
+    access = _reads_and_writes(g)
+    after = _after_edges(g)
+    graph, shown = _dependency_graph(g, access, after)
+    _refuse_self_reads(g, access)
+    unblended = _without_blend_edges(graph)
+    _refuse_cycles(g, unblended)
+    kept = _shown_or_kept(g, shown)
+    sinks = [*shown, *kept]
+    live = _live_passes(g, graph, sinks)
+    culled = sorted(p for p in g.pass_ids if p not in live)
+    writers, readers = _writers_and_readers(g, access)
+    order_graph = _order_graph(g, access, writers, readers, unblended, after)
+    passes = _run_order(g, order_graph, live)
+    return Schedule(passes=passes, culled=culled, lifetimes=_lifetimes(passes, g.texture_ids, writers, readers, sinks),
+                    reads=access.reads, writes=access.writes, graph=graph, screen=shown[0] if shown else None,
+                    kept=kept, outputs=access.outputs)
+
+
+def _indexed(doc: Document) -> _Indexed:
+    """The document (macros expanded, on a copy, when it has any) indexed for the steps of :func:`schedule`."""
     types, roles = _types_and_roles(doc)
     if "macro" in roles.values():
         from nodegraph.expand import expand_macros  # only graphs with macros need it
@@ -141,145 +186,183 @@ def schedule(doc: Document) -> Schedule:
     # they are only read, so views rather than copies.
     params = {nid: types[nid].params_view(n.params) for nid, n in doc.nodes.items()
               if roles[nid] in ("pass", "output", "texture")}
-    pass_ids = [nid for nid, r in roles.items() if r == "pass"]
-    texture_ids = [nid for nid, r in roles.items() if r == "texture"]
-    screen_ids = [nid for nid, r in roles.items() if r == "screen"]
-
-    def diag(message, node, pin=None):
-        return Diagnostic(message, node=node, node_type=doc.nodes[node].type if node in doc.nodes else None, pin=pin)
-
     into: dict[str, list] = {nid: [] for nid in doc.nodes}
     out_of: dict[str, list] = {nid: [] for nid in doc.nodes}
     for link in doc.links:
         if link.src in doc.nodes and link.dst in doc.nodes:
             out_of[link.src].append(link)
             into[link.dst].append(link)
+    return _Indexed(doc=doc, roles=roles, params=params,
+                    pass_ids=[nid for nid, r in roles.items() if r == "pass"],
+                    texture_ids=[nid for nid, r in roles.items() if r == "texture"],
+                    screen_ids=[nid for nid, r in roles.items() if r == "screen"], into=into, out_of=out_of)
 
-    # ---- what each pass writes and reads -----------------------------------
-    writes: dict[str, list[str]] = {p: [] for p in pass_ids}
-    reads: dict[str, list[str]] = {p: [] for p in pass_ids}
-    outputs: dict[str, list[str]] = {p: [] for p in pass_ids}
-    # (pass, texture) -> True when every write of that pass into it blends
-    blends: dict[tuple[str, str], bool] = {}
-    for p in pass_ids:
-        for link in out_of[p]:
+
+def _reads_and_writes(g: _Indexed) -> _Access:
+    """What each pass writes (through its outputs or its depth pin) and reads."""
+    roles, params = g.roles, g.params
+    access = _Access(writes={p: [] for p in g.pass_ids}, reads={p: [] for p in g.pass_ids},
+                     outputs={p: [] for p in g.pass_ids}, blends={})
+    for p in g.pass_ids:
+        writes, blends = access.writes[p], access.blends
+        for link in g.out_of[p]:
             if link.src_pin == "outputs" and roles[link.dst] == "output":
-                _add_unique(outputs[p], link.dst)
+                _add_unique(access.outputs[p], link.dst)
                 blending = params[link.dst].get("blend") not in _NO_BLEND
-                for target in out_of[link.dst]:
+                for target in g.out_of[link.dst]:
                     if target.src_pin == "target" and roles[target.dst] == "texture":
-                        _add_unique(writes[p], target.dst)
+                        _add_unique(writes, target.dst)
                         key = (p, target.dst)
                         blends[key] = blends.get(key, True) and blending
             elif link.src_pin == "depth" and roles[link.dst] == "texture":
-                _add_unique(writes[p], link.dst)
+                _add_unique(writes, link.dst)
                 blends[(p, link.dst)] = False
+        _find_reads(g, p, access.outputs[p], access.reads[p])
+    return access
 
-        # Everything upstream of the pass's own inputs and of its outputs'
-        # inputs, through value nodes, belongs to the pass.
-        seen: set[str] = set()
-        frontier = deque(k for k in into[p] if k.dst_pin != "after")
-        for o in outputs[p]:
-            frontier.extend(k for k in into[o] if k.dst_pin != "pass")
-        while frontier:
-            link = frontier.popleft()
-            role = roles[link.src]
-            if role == "texture":
-                _add_unique(reads[p], link.src)
-            elif role == "value" and link.src not in seen:
-                seen.add(link.src)
-                frontier.extend(into[link.src])
 
-    after = [(k.src, k.dst) for k in doc.links
-             if k.src_pin == "done" and k.dst_pin == "after"
-             and roles.get(k.src) == "pass" and roles.get(k.dst) == "pass"]
+def _find_reads(g: _Indexed, p: str, outputs: list[str], reads: list[str]) -> None:
+    """Everything upstream of the pass's own inputs and of its outputs' inputs, through value nodes,
+    belongs to the pass: add the textures found there to ``reads``."""
+    seen: set[str] = set()
+    frontier = deque(k for k in g.into[p] if k.dst_pin != "after")
+    for o in outputs:
+        frontier.extend(k for k in g.into[o] if k.dst_pin != "pass")
+    while frontier:
+        link = frontier.popleft()
+        role = g.roles[link.src]
+        if role == "texture":
+            _add_unique(reads, link.src)
+        elif role == "value" and link.src not in seen:
+            seen.add(link.src)
+            frontier.extend(g.into[link.src])
 
-    # ---- the dependency graph ----------------------------------------------
+
+def _after_edges(g: _Indexed) -> list[tuple[str, str]]:
+    """The ``a.done -> b.after`` links between passes, as ``(a, b)``."""
+    roles = g.roles
+    return [(k.src, k.dst) for k in g.doc.links
+            if k.src_pin == "done" and k.dst_pin == "after"
+            and roles.get(k.src) == "pass" and roles.get(k.dst) == "pass"]
+
+
+def _dependency_graph(g: _Indexed, access: _Access, after) -> tuple[nx.DiGraph, list[str]]:
+    """The graph of passes, textures and the screen (see :class:`Schedule`), and the textures shown."""
     graph = nx.DiGraph()
-    for nid in (*pass_ids, *texture_ids, *screen_ids):
-        graph.add_node(nid, role=roles[nid], type=doc.nodes[nid].type)
-    for p in pass_ids:
-        for t in writes[p]:
-            graph.add_edge(p, t, kind="blend" if blends[(p, t)] else "write")
-        for t in reads[p]:
+    for nid in (*g.pass_ids, *g.texture_ids, *g.screen_ids):
+        graph.add_node(nid, role=g.roles[nid], type=g.doc.nodes[nid].type)
+    for p in g.pass_ids:
+        for t in access.writes[p]:
+            graph.add_edge(p, t, kind="blend" if access.blends[(p, t)] else "write")
+        for t in access.reads[p]:
             graph.add_edge(t, p, kind="read")
     for a, b in after:
         graph.add_edge(a, b, kind="after")
     shown: list[str] = []
-    for s in screen_ids:
-        for link in into[s]:
-            if link.dst_pin == "image" and roles[link.src] == "texture":
+    for s in g.screen_ids:
+        for link in g.into[s]:
+            if link.dst_pin == "image" and g.roles[link.src] == "texture":
                 graph.add_edge(link.src, s, kind="show")
                 _add_unique(shown, link.src)
+    return graph, shown
 
-    # ---- errors: self reads, cycles ------------------------------------------
-    self_rw = [(p, t) for p in pass_ids for t in writes[p] if t in reads[p]]
+
+def _refuse_self_reads(g: _Indexed, access: _Access) -> None:
+    self_rw = [(p, t) for p in g.pass_ids for t in access.writes[p] if t in access.reads[p]]
     if self_rw:
-        found = [diag(f"pass '{p}' reads and writes texture '{t}': a pass cannot sample its own target; "
-                      f"render into another texture and read that one", p) for p, t in self_rw]
+        found = [g.diag(f"pass '{p}' reads and writes texture '{t}': a pass cannot sample its own target; "
+                        f"render into another texture and read that one", p) for p, t in self_rw]
         p, t = self_rw[0]
         raise GraphCycleError(found[0].message if len(found) == 1 else f"{len(found)} passes read their own targets",
                               [p, t], found)
-    # A pass blending onto a texture makes a new version of it: passes that
-    # read the texture and lead to that pass read the version before it (a
-    # glow reads the frame, is blurred, and is added back onto the frame).
-    # So a loop through a blending write is no cycle, and only the graph
-    # without those edges has to be acyclic.
+
+
+def _without_blend_edges(graph: nx.DiGraph) -> nx.DiGraph:
+    """The dependency graph without its blending writes: the graph that has to be acyclic.
+
+    A pass blending onto a texture makes a new version of it: passes that
+    read the texture and lead to that pass read the version before it (a
+    glow reads the frame, is blurred, and is added back onto the frame). So
+    a loop through a blending write is no cycle.
+    """
     blend_edges = [(u, v) for u, v, kind in graph.edges(data="kind") if kind == "blend"]
-    if blend_edges:
-        unblended = nx.DiGraph(graph)
-        unblended.remove_edges_from(blend_edges)
-    else:
-        unblended = graph  # only read from here on
+    if not blend_edges:
+        return graph  # only read from here on
+    unblended = nx.DiGraph(graph)
+    unblended.remove_edges_from(blend_edges)
+    return unblended
+
+
+def _refuse_cycles(g: _Indexed, unblended: nx.DiGraph) -> None:
     # Asking whether the graph is acyclic is much cheaper than searching it for a
     # cycle, so the search runs only to print the cycle there is.
     edges = None if nx.is_directed_acyclic_graph(unblended) else nx.find_cycle(unblended)
     if edges:
         cycle = [u for u, _ in edges]
         # Start at the first pass by id so the same cycle always prints the same way.
-        start = min(range(len(cycle)), key=lambda i: (roles[cycle[i]] != "pass", cycle[i]))
+        start = min(range(len(cycle)), key=lambda i: (g.roles[cycle[i]] != "pass", cycle[i]))
         cycle = cycle[start:] + cycle[:start]
         text = "cycle: " + " -> ".join([*cycle, cycle[0]])
-        raise GraphCycleError(text, cycle, [diag(text, cycle[0])])
+        raise GraphCycleError(text, cycle, [g.diag(text, cycle[0])])
 
-    # ---- what is shown or kept ---------------------------------------------
+
+def _shown_or_kept(g: _Indexed, shown: list[str]) -> list[str]:
+    """The kept textures, sorted, once one screen shows something or something is kept."""
+    screen_ids = g.screen_ids
     if len(screen_ids) > 1:
         names = ", ".join(f"'{s}'" for s in sorted(screen_ids))
         raise GraphFormatError(f"the graph has {len(screen_ids)} 'screen' nodes ({names}): only one image can be shown",
-                               [diag(f"one of {len(screen_ids)} 'screen' nodes; only one image can be shown", s)
+                               [g.diag(f"one of {len(screen_ids)} 'screen' nodes; only one image can be shown", s)
                                 for s in sorted(screen_ids)])
-    kept = sorted(t for t in texture_ids if params[t].get("keep") is True)
+    kept = sorted(t for t in g.texture_ids if g.params[t].get("keep") is True)
     if not screen_ids and not kept:
         raise GraphFormatError("the graph has no 'screen' node: nothing is shown")
     if screen_ids and not shown and not kept:
         s = screen_ids[0]
         message = "the screen shows nothing: link a texture's 'read' pin to its 'image' pin"
-        raise GraphFormatError(message, [diag(message, s, "image")])
-    sinks = [*shown, *kept]
+        raise GraphFormatError(message, [g.diag(message, s, "image")])
+    return kept
+
+
+def _live_passes(g: _Indexed, graph: nx.DiGraph, sinks: list[str]) -> set[str]:
+    """The passes something shown or kept depends on."""
     live: set[str] = set()
     for sink in sinks:
-        live.update(n for n in nx.ancestors(graph, sink) if roles[n] == "pass")
-    culled = sorted(p for p in pass_ids if p not in live)
+        live.update(n for n in nx.ancestors(graph, sink) if g.roles[n] == "pass")
+    return live
 
-    # ---- passes ordered among themselves -----------------------------------
+
+def _writers_and_readers(g: _Indexed, access: _Access) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
+    """Texture id -> the passes writing it, and -> the passes reading it, in pass order."""
     writers: dict[str, list[str]] = {}
     readers: dict[str, list[str]] = {}
-    for p in pass_ids:
-        for t in writes[p]:
+    for p in g.pass_ids:
+        for t in access.writes[p]:
             writers.setdefault(t, []).append(p)
-        for t in reads[p]:
+        for t in access.reads[p]:
             readers.setdefault(t, []).append(p)
+    return writers, readers
+
+
+def _order_graph(g: _Indexed, access: _Access, writers, readers, unblended: nx.DiGraph, after) -> nx.DiGraph:
+    """Passes ordered among themselves: writers before readers, ``after`` links, then blending writers."""
     order_graph = nx.DiGraph()
-    order_graph.add_nodes_from(pass_ids)
+    order_graph.add_nodes_from(g.pass_ids)
     for t, ws in writers.items():
         for w in ws:
-            if blends[(w, t)]:
+            if access.blends[(w, t)]:
                 feeding = nx.ancestors(unblended, w)
                 order_graph.add_edges_from((r, w) if r in feeding else (w, r) for r in readers.get(t, ()))
             else:
                 order_graph.add_edges_from((w, r) for r in readers.get(t, ()))
     order_graph.add_edges_from(after)
+    order_graph.add_edges_from(_writer_order(g, access, writers, order_graph))
+    return order_graph
 
+
+def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph) -> list[tuple[str, str]]:
+    """The order between two passes writing one texture that nothing else orders: the one that replaces
+    it first, the one that blends onto it after. Refused when neither blends."""
     problems = []
     implicit = []
     for t, ps in writers.items():
@@ -287,9 +370,9 @@ def schedule(doc: Document) -> Schedule:
             for b in ps[i + 1:]:
                 if nx.has_path(order_graph, a, b) or nx.has_path(order_graph, b, a):
                     continue
-                blend_a, blend_b = blends[(a, t)], blends[(b, t)]
+                blend_a, blend_b = access.blends[(a, t)], access.blends[(b, t)]
                 if not blend_a and not blend_b:
-                    problems.append(diag(
+                    problems.append(g.diag(
                         f"texture '{t}' is written by passes '{a}' and '{b}' with no order between them: "
                         f"link '{a}.done' to '{b}.after' (or the reverse), or let one of them blend into it", t))
                 elif blend_a != blend_b:
@@ -298,19 +381,27 @@ def schedule(doc: Document) -> Schedule:
     if problems:
         raise GraphFormatError(problems[0].message if len(problems) == 1
                                else f"{len(problems)} textures have unordered writers", problems)
-    order_graph.add_edges_from(implicit)
+    return implicit
 
+
+def _run_order(g: _Indexed, order_graph: nx.DiGraph, live: set[str]) -> list[str]:
+    """The live passes in the order they run: by dependencies, then semantics, then id."""
+    pass_ids = g.pass_ids
     # a view filters every step of the sort; with nothing culled the graph itself does
     live_graph = order_graph if len(live) == len(pass_ids) else order_graph.subgraph(p for p in pass_ids if p in live)
-    semantics = {p: SEMANTICS_ORDER.get(params[p].get("semantics"), SEMANTICS_ORDER["surface"]) for p in pass_ids}
+    semantics = {p: SEMANTICS_ORDER.get(g.params[p].get("semantics"), SEMANTICS_ORDER["surface"]) for p in pass_ids}
     try:
-        passes = list(nx.lexicographical_topological_sort(live_graph, key=lambda p: (semantics[p], p)))
+        return list(nx.lexicographical_topological_sort(live_graph, key=lambda p: (semantics[p], p)))
     except nx.NetworkXUnfeasible:  # only the implicit blend order can add a cycle here
         cycle = [u for u, _ in nx.find_cycle(live_graph)]
         text = "cycle: " + " -> ".join([*cycle, cycle[0]]) + " (through the order of blending writers)"
-        raise GraphCycleError(text, cycle, [diag(text, cycle[0])]) from None
+        raise GraphCycleError(text, cycle, [g.diag(text, cycle[0])]) from None
 
-    # ---- lifetimes -----------------------------------------------------------
+
+def _lifetimes(passes: list[str], texture_ids: list[str], writers: dict[str, list[str]],
+               readers: dict[str, list[str]], sinks: list[str]) -> dict[str, tuple[int, int]]:
+    """Rendered texture id -> (index of its first live writer, index of its last live reader);
+    a texture shown or kept lives to the end of the frame."""
     index = {p: i for i, p in enumerate(passes)}
     lifetimes: dict[str, tuple[int, int]] = {}
     for t in texture_ids:
@@ -320,6 +411,4 @@ def schedule(doc: Document) -> Schedule:
         used = [index[p] for p in readers.get(t, ()) if p in index]
         last = len(passes) - 1 if t in sinks else max(used + written)
         lifetimes[t] = (min(written), last)
-
-    return Schedule(passes=passes, culled=culled, lifetimes=lifetimes, reads=reads, writes=writes, graph=graph,
-                    screen=shown[0] if shown else None, kept=kept, outputs=outputs)
+    return lifetimes
