@@ -30,6 +30,10 @@ class Diagnostic:
         The pin involved, when there is one.
     line : int or None
         1-based line inside the node's own code, when the problem is in code.
+    owner : str or None
+        Id of the node of the user's document the problem belongs to: ``node``
+        itself, or the macro node that ``node`` was expanded from; filled in
+        by the graph layer, None when not known.
     """
 
     message: str
@@ -38,6 +42,7 @@ class Diagnostic:
     node_type: str | None = None
     pin: str | None = None
     line: int | None = None
+    owner: str | None = None
 
     def format(self, file: str | None = None) -> str:
         """Return the one-line form ``FILE: node 'ID' (TYPE): error: MESSAGE``."""

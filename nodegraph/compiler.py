@@ -5,7 +5,10 @@ vocabulary (``nodegraph.checks``), expand macros on a copy
 (``nodegraph.expand``), schedule (``nodegraph.schedule``), lower to the IR
 (``nodegraph.lower``), validate and generate GLSL (``codegen``). Bad input
 ends in a :class:`codegen.errors.PassgraphError` whose diagnostics name the
-node and its type; warnings come back in the result.
+node and its type, and the node of the user's document it belongs to
+(``Diagnostic.owner``: the macro node, for a node of a macro's expansion);
+warnings come back in the result, which also answers that question for any
+node id (:meth:`CompileResult.document_node`).
 
 Headless: no OpenGL and no GUI here (the command line and the editor call
 this; the renderer takes the result).
@@ -25,7 +28,7 @@ from codegen.linemap import PassSource
 from codegen.validate import validate_effect
 from nodegraph.checks import check_document, raise_for
 from nodegraph.document import Document
-from nodegraph.expand import expand_macros
+from nodegraph.expand import ExpandedDocument, expand_document
 from nodegraph.fileformat import load
 from nodegraph.lower import lower
 from nodegraph.schedule import Schedule, schedule
@@ -49,6 +52,9 @@ class CompileResult:
         The document that was lowered: a copy with macros expanded.
     target : str
         The GLSL target the sources were written for.
+    expansion : ExpandedDocument or None
+        ``document`` with the origin of every node that macro expansion
+        made (see :attr:`origins` and :meth:`document_node`).
     """
 
     effect: Effect
@@ -57,27 +63,57 @@ class CompileResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     document: Document | None = None
     target: str = "330"
+    expansion: ExpandedDocument | None = None
+
+    @property
+    def origins(self) -> dict[str, str]:
+        """Each node macro expansion made -> the macro node of the compiled document it came from."""
+        return self.expansion.origins if self.expansion is not None else {}
+
+    def document_node(self, node_id: str | None) -> str | None:
+        """The id of the compiled document's node that node ``node_id`` (of any IR element, line or diagnostic) belongs to.
+
+        A node of the compiled document answers for itself; a node made by
+        expanding a macro belongs to that macro node (``blur_h_fn`` to
+        ``blur``), whatever its id; an id neither knows gives None.
+
+        Example
+        -------
+        >>> result = compile_file("examples/blur.json")                        # doctest: +SKIP
+        >>> result.document_node("blur_h_fn"), result.document_node("surface")  # doctest: +SKIP
+        ('blur', 'surface')
+        """
+        if self.expansion is None:
+            return node_id
+        return self.expansion.document_node(node_id)
 
 
-def _with_types(diags, *docs: Document) -> list[Diagnostic]:
+def _attributed(diags, doc: Document, expansion: ExpandedDocument | None) -> list[Diagnostic]:
+    """The diagnostics with the node's type and the node of ``doc`` it belongs to (``owner``) filled in."""
+    docs = (expansion.document, doc) if expansion is not None else (doc,)
     out = []
     for d in diags:
         if d.node is not None and not d.node_type:
-            for doc in docs:
-                if doc is not None and d.node in doc.nodes:
-                    d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
+            for known in docs:
+                if d.node in known.nodes:
+                    d = dataclasses.replace(d, node_type=known.nodes[d.node].type)
                     break
+        if d.node is not None and d.owner is None:
+            owner = expansion.document_node(d.node) if expansion is not None else (
+                d.node if d.node in doc.nodes else None)
+            if owner is not None:
+                d = dataclasses.replace(d, owner=owner)
         out.append(d)
     return out
 
 
-def _touched(doc: Document, expanded: Document) -> set[str]:
+def _touched(doc: Document, expansion: ExpandedDocument) -> set[str]:
     """Ids of the expanded document's nodes that expansion made (a macro's id may live on, as
     another type), or whose links it changed."""
+    expanded = expansion.document
     changed = set(doc.links).symmetric_difference(expanded.links)
     ends = {nid for link in changed for nid in (link.src, link.dst)}
-    return {nid for nid, node in expanded.nodes.items()
-            if nid in ends or nid not in doc.nodes or doc.nodes[nid].type != node.type}
+    return {nid for nid in expanded.nodes if nid in ends or nid in expansion.origins}
 
 
 def compile_document(doc: Document, target: str | None = None) -> CompileResult:
@@ -99,7 +135,8 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     ------
     PassgraphError
         A subclass (``GraphFormatError``, ``PinTypeError``, ``GraphCycleError``,
-        ``CodegenError``) whose diagnostics name each offending node and its type.
+        ``CodegenError``) whose diagnostics name each offending node, its type
+        and the node of ``doc`` it belongs to (``owner``).
 
     Example
     -------
@@ -107,17 +144,18 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     >>> [s.name for s in result.sources]                                  # doctest: +SKIP
     ['shadow_pass', 'surface']
     """
-    expanded = None
+    expansion = None
     try:
         found = check_document(doc)
         raise_for(found)
         warnings = [d for d in found if d.severity != "error"]
-        expanded = expand_macros(doc)
+        expansion = expand_document(doc)
+        expanded = expansion.document
         if set(expanded.nodes) != set(doc.nodes):
             # The expansion's own links are checked too: a macro wired to an
             # unfitting texture shows up here, on the inner node. Only what the
             # expansion touched: the rest was checked just above.
-            inner = check_document(expanded, only=_touched(doc, expanded))
+            inner = check_document(expanded, only=_touched(doc, expansion))
             raise_for(inner)
             seen = {(d.node, d.message) for d in warnings}
             warnings += [d for d in inner if d.severity != "error" and (d.node, d.message) not in seen]
@@ -128,13 +166,14 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         target = effect.glsl if target is None else target
         sources = generate_effect(effect, target, diagnostics=found)  # validated once, just above
     except PassgraphError as exc:
-        exc.diagnostics = _with_types(exc.diagnostics, expanded, doc)
+        exc.diagnostics = _attributed(exc.diagnostics, doc, expansion)
         raise
     for pid in sched.culled:
         warnings.append(Diagnostic(f"pass '{pid}' is culled: nothing shown or kept depends on it",
                                    node=pid, severity="warning"))
     return CompileResult(effect=effect, sources=sources, schedule=sched,
-                         diagnostics=_with_types(warnings, expanded, doc), document=expanded, target=target)
+                         diagnostics=_attributed(warnings, doc, expansion), document=expanded, target=target,
+                         expansion=expansion)
 
 
 def compile_file(path, target: str | None = None) -> CompileResult:

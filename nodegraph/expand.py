@@ -4,12 +4,17 @@ Works on a copy of the document, so the user's graph (and the editor showing
 it) never changes; everything after this step (scheduling, lowering) sees
 primitive nodes only. Macros may expand into other macros; expansion repeats
 until none is left, with a bound so a macro that expands into itself is an
-error rather than a hang. No OpenGL, no GUI and no code generation here.
+error rather than a hang. Every node an expansion makes is recorded with the
+node of the user's document it stands for (:attr:`ExpandedDocument.origins`),
+so a problem found on an inner node can be shown on its macro whatever the
+inner node's id. No OpenGL, no GUI and no code generation here.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
+from dataclasses import dataclass
 
 import nodes  # noqa: F401  (registers the node types)
 from codegen.errors import Diagnostic, GraphFormatError
@@ -57,8 +62,60 @@ def _is_macro(node: Node) -> bool:
         return False  # unknown types are reported by the checks, not here
 
 
+@dataclass
+class ExpandedDocument:
+    """A document with its macros expanded, and which node of the user's document each new node stands for.
+
+    Attributes
+    ----------
+    document : Document
+        The expanded copy: primitive nodes only.
+    origins : dict of str to str
+        Every node of ``document`` that expansion made -> the id of the macro
+        node of the user's document it was expanded from (for a macro made
+        by another macro's expansion, the outermost one). A macro's id may
+        live on as one of its inner nodes (a blur's result texture): that
+        node is here too, pointing at itself.
+    document_ids : frozenset of str
+        The ids of the user's document's nodes, macros included.
+    """
+
+    document: Document
+    origins: dict[str, str]
+    document_ids: frozenset[str]
+
+    def document_node(self, node_id: str | None) -> str | None:
+        """The id of the user's document's node that node ``node_id`` belongs to.
+
+        ``node_id`` itself for a node of the user's document, the macro node
+        for a node an expansion made, None for an id neither has (or None).
+
+        Example
+        -------
+        >>> expanded = expand_document(doc)                  # doctest: +SKIP
+        >>> expanded.document_node("soft_h_fn"), expanded.document_node("screen")   # doctest: +SKIP
+        ('soft', 'screen')
+        """
+        if node_id is None:
+            return None
+        owner = self.origins.get(node_id)
+        if owner is not None:
+            return owner
+        return node_id if node_id in self.document_ids else None
+
+
 def expand_macros(doc: Document) -> Document:
-    """A copy of ``doc`` with every macro node replaced by primitive nodes.
+    """A copy of ``doc`` with every macro node replaced by primitive nodes: :func:`expand_document`'s document.
+
+    For what only the expanded graph is needed for (scheduling a graph
+    with macros); the compiler, which attributes problems, takes the whole
+    record.
+    """
+    return expand_document(doc).document
+
+
+def expand_document(doc: Document) -> ExpandedDocument:
+    """A copy of ``doc`` with every macro node replaced by primitive nodes, and where each new node came from.
 
     Links into a macro's input pins are moved to the inner pins of its
     ``input_map``; links from its output pins now leave from the inner pin of
@@ -71,8 +128,9 @@ def expand_macros(doc: Document) -> Document:
 
     Returns
     -------
-    Document
-        The expanded copy; a copy even when ``doc`` has no macros.
+    ExpandedDocument
+        The expanded copy (a copy even when ``doc`` has no macros) and the
+        origin of every node expansion made.
 
     Raises
     ------
@@ -80,27 +138,33 @@ def expand_macros(doc: Document) -> Document:
         A macro node's parameters are wrong (the graph layer's checks of
         each parameter, then the type's own), an expansion creates a node id that already exists, names an inner
         pin of a node it did not create, leaves a linked macro pin unmapped,
-        or macros keep expanding past ``MAX_DEPTH`` rounds.
+        or macros keep expanding past ``MAX_DEPTH`` rounds. Its diagnostics
+        carry the ``owner``, the node of ``doc`` they belong to.
     """
     out = copy_document(doc)
+    origins: dict[str, str] = {}
     for depth in range(MAX_DEPTH + 1):
         macros = [n for n in out.nodes.values() if _is_macro(n)]
         if not macros:
-            return out
+            return ExpandedDocument(out, origins, frozenset(doc.nodes))
         if depth == MAX_DEPTH:
             ids = ", ".join(sorted(n.id for n in macros))
-            raise GraphFormatError(f"macros still expanding after {MAX_DEPTH} rounds (left: {ids}); "
-                                   f"does a macro expand into itself?", node=macros[0].id)
+            message = (f"macros still expanding after {MAX_DEPTH} rounds (left: {ids}); "
+                       f"does a macro expand into itself?")
+            first = macros[0].id
+            raise GraphFormatError(message, [Diagnostic(message, node=first, owner=origins.get(first, first))])
         for node in sorted(macros, key=lambda n: n.id):
-            _expand_one(out, node)
-    return out  # pragma: no cover - the loop always returns or raises
+            _expand_one(out, node, origins)
+    return ExpandedDocument(out, origins, frozenset(doc.nodes))  # pragma: no cover - the loop always returns or raises
 
 
-def _expand_one(doc: Document, node: Node) -> None:
+def _expand_one(doc: Document, node: Node, origins: dict[str, str]) -> None:
+    # The user's document's node this macro stands for: itself, or the macro whose expansion made it.
+    owner = origins.pop(node.id, node.id)
     # The same checks as the document's (ParamSpec kinds and limits, then the
     # type's own), because a macro made by another macro's expansion was never
     # in the checked document, and a type's check() assumes the generic ones passed.
-    problems = [d for d in check_params(node) if d.severity == "error"]
+    problems = [dataclasses.replace(d, owner=owner) for d in check_params(node) if d.severity == "error"]
     if problems:
         raise GraphFormatError(f"node '{node.id}' ({node.type}): {problems[0].message}", problems)
     mtype = get_type(node.type, node=node.id)
@@ -109,7 +173,7 @@ def _expand_one(doc: Document, node: Node) -> None:
 
     def fail(message: str) -> GraphFormatError:
         return GraphFormatError(f"macro node '{node.id}' ({node.type}): {message}",
-                                [Diagnostic(message, node=node.id, node_type=node.type)])
+                                [Diagnostic(message, node=node.id, node_type=node.type, owner=owner)])
 
     outer_in = [k for k in doc.links if k.dst == node.id]
     outer_out = [k for k in doc.links if k.src == node.id]
@@ -120,6 +184,7 @@ def _expand_one(doc: Document, node: Node) -> None:
             raise fail(f"its expansion creates node '{nid}', but the graph already has a node with that id; "
                        f"rename one of them")
         doc.nodes[nid] = Node(nid, spec["type"], copy.deepcopy(spec.get("params", {})), tuple(node.pos))
+        origins[nid] = owner
 
     def inner(ref: str) -> tuple[str, str]:
         nid, pin = ref.split(".")

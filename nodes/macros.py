@@ -38,7 +38,10 @@ class Expansion:
     ``input_map`` sends each of the macro's input pins to the inner input
     pins its links are moved to; ``output_map`` sends each output pin to the
     inner output pin its links now leave from. New ids should start with the
-    macro's id so that diagnostics still point at it.
+    macro's id, which keeps them apart from the ids of other nodes and
+    readable in generated code; which macro a node came from is recorded by
+    the expansion itself (``nodegraph.expand.ExpandedDocument.origins``),
+    never read back from its id.
     """
 
     nodes: dict[str, dict] = field(default_factory=dict)

@@ -239,3 +239,38 @@ def test_an_implicit_uniform_is_declared_even_when_a_node_id_equals_its_name(gls
                                                                               ("cam_position", "cam")]
     assert _uniform_lines(result.sources[0].fragment.text) == ["uniform vec3 tint;", "uniform vec3 cam_position;"]
     _checked(result)
+
+
+# ---- which node of the document a node belongs to -------------------------------------------------
+
+
+def test_the_result_says_which_document_node_each_node_belongs_to():
+    result = compile_file(EXAMPLES / "blur.json")
+    inner = {"blur", "blur_h", "blur_h_fn", "blur_h_out", "blur_tmp", "blur_v", "blur_v_fn", "blur_v_out"}
+    assert result.origins == dict.fromkeys(inner, "blur")
+    assert [result.document_node(n) for n in ("blur_v_fn", "blur", "surface", "nowhere")] == [
+        "blur", "blur", "surface", None]
+    # every IR element's origin is answered, the inner passes' by their macro
+    assert {p.name: result.document_node(p.origin) for p in result.effect.passes} == {
+        "surface": "surface", "blur_h": "blur", "blur_v": "blur"}
+
+
+def test_warnings_on_inner_nodes_are_owned_by_their_macro():
+    doc = build({**POST_NODES, "soft": ("blur", {})}, [*POST_LINKS, ("result.read", "soft.image")])
+    result = compile_document(doc)
+    culled = [(d.node, d.owner) for d in result.diagnostics if "is culled" in d.message]
+    assert culled == [("soft_h", "soft"), ("soft_v", "soft")]
+
+
+def test_errors_on_inner_nodes_name_them_and_are_owned_by_their_macro():
+    # 'z_post' reads the blur of what it writes itself; the cycle is printed from the first pass by id
+    doc = build({"z_post": ("pass2d", {}), "out": ("output", {"code": "result = texture(soft, texcoord);"}),
+                 "result": ("texture", {}), "screen": ("screen", {}), "soft": ("blur", {})},
+                [("z_post.outputs", "out.pass"), ("out.target", "result.write"), ("result.read", "screen.image"),
+                 ("result.read", "soft.image"), ("soft.read", "z_post.textures")])
+    with pytest.raises(GraphCycleError) as info:
+        compile_document(doc)
+    (problem,) = info.value.diagnostics
+    assert problem.format() == ("node 'soft_h' (pass2d): error: cycle: soft_h -> soft_tmp -> soft_v -> soft -> z_post "
+                                "-> result -> soft_h")
+    assert problem.owner == "soft"

@@ -6,9 +6,10 @@ import pytest
 
 from codegen.errors import GraphFormatError
 from nodegraph.document import Document, Link, Node
-from nodegraph.expand import expand_macros
-from nodes.macros import Blur, gaussian_weights
-from nodes.registry import get_type
+from nodegraph.expand import expand_document, expand_macros
+from nodes.macros import Blur, Expansion, MacroType, gaussian_weights
+from nodes.registry import ParamSpec, PinSpec, get_type
+from registered_types import registered
 
 
 def test_gaussian_weights_sum_to_one_and_fall_off():
@@ -100,3 +101,60 @@ def test_expand_macros_runs_the_generic_param_checks_on_a_macro_node():
                                '"both", "horizontal", "vertical", got "diagonal"')
     assert info.value.diagnostics[0].node == "soft"
     assert info.value.diagnostics[0].node_type == "blur"
+
+
+# ---- which macro each node came from ------------------------------------------------------------
+
+
+def test_expansion_records_the_macro_node_each_node_it_makes_stands_for():
+    expanded = expand_document(make_doc())
+    made = {"soft", "soft_h", "soft_h_fn", "soft_h_out", "soft_tmp", "soft_v", "soft_v_fn", "soft_v_out"}
+    assert expanded.origins == dict.fromkeys(made, "soft")   # 'soft' lives on as the blurred texture
+    assert set(expanded.document.nodes) == made | {"src", "screen"}
+    assert expanded.document_ids == {"src", "soft", "screen"}
+    assert [expanded.document_node(n) for n in ("soft_v_fn", "soft", "src", "nowhere", None)] == [
+        "soft", "soft", "src", None, None]
+
+
+class Wrapped(MacroType):
+    """A macro whose inner ids share nothing with its own: one blur macro called 'inner'."""
+
+    type_name = "wrapped_blur"
+    category = "effects"
+    params = (ParamSpec("radius", "int", 2, doc="no limits here: the inner blur checks its own"),)
+    input_pins = (PinSpec("image", "texture", optional=False),)
+    output_pins = (PinSpec("read", "texture", multi=True),)
+
+    @classmethod
+    def expand(cls, node_id, params):
+        exp = Expansion()
+        exp.nodes["inner"] = {"type": "blur", "params": {"radius": params["radius"]}}
+        exp.input_map["image"] = ["inner.image"]
+        exp.output_map["read"] = "inner.read"
+        return exp
+
+
+def _wrapped_doc(radius: int) -> Document:
+    doc = Document("wrapped")
+    for n in (Node("src", "texture"), Node("soft", "wrapped_blur", {"radius": radius}), Node("screen", "screen")):
+        doc.add_node(n)
+    doc.add_link(Link.parse("src.read", "soft.image"))
+    doc.add_link(Link.parse("soft.read", "screen.image"))
+    return doc
+
+
+def test_nodes_of_a_macro_made_by_a_macro_belong_to_the_outer_one_whatever_their_ids():
+    with registered(Wrapped):
+        expanded = expand_document(_wrapped_doc(2))
+    assert "soft" not in expanded.document.nodes
+    assert expanded.origins == dict.fromkeys(
+        ("inner", "inner_h", "inner_h_fn", "inner_h_out", "inner_tmp", "inner_v", "inner_v_fn", "inner_v_out"), "soft")
+    assert expanded.document_node("inner_v_fn") == "soft"
+
+
+def test_a_problem_of_a_macro_made_by_a_macro_names_it_and_is_owned_by_the_outer_one():
+    with registered(Wrapped), pytest.raises(GraphFormatError) as info:
+        expand_macros(_wrapped_doc(40))
+    (problem,) = info.value.diagnostics
+    assert str(info.value) == "node 'inner' (blur): parameter 'radius' expects a whole number from 1 to 32, got 40"
+    assert (problem.node, problem.node_type, problem.owner) == ("inner", "blur", "soft")

@@ -2,7 +2,8 @@
 
 ``pulse`` (``sin(time * frequency)``, the frequency a uniform it declares)
 and ``double_it`` (twice the value linked into it) are registered only for
-the tests of this file, and taken out of the registry again after each.
+the tests of this file (``registered_types.registered``), and taken out of
+the registry again after each.
 """
 
 from __future__ import annotations
@@ -15,11 +16,11 @@ from nodegraph.builder import Graph
 from nodegraph.checks import check_document
 from nodegraph.compiler import compile_document
 from nodegraph.document import Node
-from nodes import registry
 from nodes.compose import compose_output, graph_symbols
 from nodes.glsl_types import float_literal
 from nodes.hooks import glsl_name
-from nodes.registry import NodeType, ParamSpec, PinSpec, all_types, missing_hooks, register
+from nodes.registry import NodeType, ParamSpec, PinSpec, missing_hooks
+from registered_types import registered
 
 
 class Pulse(NodeType):
@@ -76,22 +77,6 @@ class Unfinished(NodeType):
     output_pins = (PinSpec("value", "float", multi=True),)
 
 
-@pytest.fixture
-def extra_types():
-    """Register the types of this file for one test, then take them out of the registry again."""
-    added = []
-
-    def add(*classes):
-        for cls in classes:
-            register(cls)
-            added.append(cls.type_name)
-
-    yield add
-    for name in added:
-        del registry._TYPES[name]  # no public way out: built-in types never leave
-    assert not set(added) & set(all_types())
-
-
 def _post(name: str) -> Graph:
     """A 2D pass whose output's value is linked by the test, shown on the screen."""
     g = Graph(name)
@@ -116,64 +101,64 @@ def _pulsing() -> Graph:
     return g
 
 
-def test_a_value_node_type_defined_in_one_file_compiles_into_the_generated_glsl(extra_types, glslang):
+def test_a_value_node_type_defined_in_one_file_compiles_into_the_generated_glsl(glslang):
     from codegen.glslang import check_pass
 
-    extra_types(Pulse, DoubleIt)
-    result = _pulsing().compile()
-    (post,) = result.effect.passes
-    assert post.outputs[0].code == "color = tint((2.0 * sin(time * wave_hz)));"
-    assert [(u.name, u.value, u.origin) for u in post.uniforms] == [("wave_hz", (3.0,), "wave")]
-    fragment = result.sources[0].fragment.text
-    assert "uniform float wave_hz;" in fragment
-    assert "    color = tint((2.0 * sin(time * wave_hz)));" in fragment
-    assert [d for d in check_pass(result.sources[0], result.target) if d.severity == "error"] == []
+    with registered(Pulse, DoubleIt):
+        result = _pulsing().compile()
+        (post,) = result.effect.passes
+        assert post.outputs[0].code == "color = tint((2.0 * sin(time * wave_hz)));"
+        assert [(u.name, u.value, u.origin) for u in post.uniforms] == [("wave_hz", (3.0,), "wave")]
+        fragment = result.sources[0].fragment.text
+        assert "uniform float wave_hz;" in fragment
+        assert "    color = tint((2.0 * sin(time * wave_hz)));" in fragment
+        assert [d for d in check_pass(result.sources[0], result.target) if d.severity == "error"] == []
 
 
-def test_a_new_value_node_declares_its_symbols_through_its_hook(extra_types):
-    extra_types(Pulse, DoubleIt)
-    assert graph_symbols(_pulsing().document) == {"wave_hz", "color", "tint"}
+def test_a_new_value_node_declares_its_symbols_through_its_hook():
+    with registered(Pulse, DoubleIt):
+        assert graph_symbols(_pulsing().document) == {"wave_hz", "color", "tint"}
 
 
-def test_a_value_reached_twice_through_a_new_node_is_computed_once_under_a_free_name(extra_types):
-    extra_types(Pulse, DoubleIt)
-    g = _post("Twice")
-    g.node("shade", "function", code="float shade(vec2 uv) { return uv.x; }", defaults={"uv": "texcoord"})
-    g.node("twice", "double_it")
-    g.node("wave", "pulse", name="out_shade")  # the first choice of the temporary's name
-    g.node("sum3", "function", code="float sum3(float a, float b, float c) { return a + b + c; }")
-    g.link("shade.result", "twice.x")
-    g.link("twice.value", "sum3.a")
-    g.link("shade.result", "sum3.b")
-    g.link("wave.value", "sum3.c")
-    g.link("sum3.result", "out.value")
-    comp = compose_output(g.document, "out", "color", "vec4")
-    assert comp.code == ("float out_shade_2 = shade(texcoord);\n"
-                         "color = vec4(sum3((2.0 * out_shade_2), out_shade_2, sin(time * out_shade)));")
-    assert (comp.functions, comp.uniforms) == (["shade", "sum3"], ["wave"])
+def test_a_value_reached_twice_through_a_new_node_is_computed_once_under_a_free_name():
+    with registered(Pulse, DoubleIt):
+        g = _post("Twice")
+        g.node("shade", "function", code="float shade(vec2 uv) { return uv.x; }", defaults={"uv": "texcoord"})
+        g.node("twice", "double_it")
+        g.node("wave", "pulse", name="out_shade")  # the first choice of the temporary's name
+        g.node("sum3", "function", code="float sum3(float a, float b, float c) { return a + b + c; }")
+        g.link("shade.result", "twice.x")
+        g.link("twice.value", "sum3.a")
+        g.link("shade.result", "sum3.b")
+        g.link("wave.value", "sum3.c")
+        g.link("sum3.result", "out.value")
+        comp = compose_output(g.document, "out", "color", "vec4")
+        assert comp.code == ("float out_shade_2 = shade(texcoord);\n"
+                             "color = vec4(sum3((2.0 * out_shade_2), out_shade_2, sin(time * out_shade)));")
+        assert (comp.functions, comp.uniforms) == (["shade", "sum3"], ["wave"])
 
 
 UNFINISHED = ("node type 'unfinished' (role 'value') has no value_expression() hook (what GLSL its value pins "
               "stand for), so its nodes cannot be compiled")
 
 
-def test_a_value_type_without_its_hook_is_refused_by_the_checks_naming_node_and_type(extra_types):
-    extra_types(Pulse, DoubleIt, Unfinished)
-    doc = _pulsing().document
-    doc.add_node(Node("half", "unfinished", {}))
-    (problem,) = check_document(doc)
-    assert (problem.node, problem.node_type, problem.message) == ("half", "unfinished", UNFINISHED)
-    with pytest.raises(GraphFormatError) as info:
-        compile_document(doc)
-    assert [d.format() for d in info.value.diagnostics] == [f"node 'half' (unfinished): error: {UNFINISHED}"]
-    assert missing_hooks(Unfinished) == ("a value_expression() hook (what GLSL its value pins stand for)",)
-    assert missing_hooks(Pulse) == missing_hooks(DoubleIt) == ()
+def test_a_value_type_without_its_hook_is_refused_by_the_checks_naming_node_and_type():
+    with registered(Pulse, DoubleIt, Unfinished):
+        doc = _pulsing().document
+        doc.add_node(Node("half", "unfinished", {}))
+        (problem,) = check_document(doc)
+        assert (problem.node, problem.node_type, problem.message) == ("half", "unfinished", UNFINISHED)
+        with pytest.raises(GraphFormatError) as info:
+            compile_document(doc)
+        assert [d.format() for d in info.value.diagnostics] == [f"node 'half' (unfinished): error: {UNFINISHED}"]
+        assert missing_hooks(Unfinished) == ("a value_expression() hook (what GLSL its value pins stand for)",)
+        assert missing_hooks(Pulse) == missing_hooks(DoubleIt) == ()
 
 
-def test_the_builder_refuses_a_node_of_a_type_without_its_hook_where_it_is_added(extra_types):
-    extra_types(Unfinished)
-    g = _post("Unfinished")
-    with pytest.raises(GraphFormatError) as info:
-        g.node("half", "unfinished")
-    assert info.value.diagnostics[0].message == UNFINISHED
-    assert "half" not in g.document.nodes
+def test_the_builder_refuses_a_node_of_a_type_without_its_hook_where_it_is_added():
+    with registered(Unfinished):
+        g = _post("Unfinished")
+        with pytest.raises(GraphFormatError) as info:
+            g.node("half", "unfinished")
+        assert info.value.diagnostics[0].message == UNFINISHED
+        assert "half" not in g.document.nodes
