@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import GraphFormatError
+from codegen.errors import CodegenError, GraphFormatError
 from codegen.ir import UniformSpec
 from nodegraph.builder import Graph
 from nodegraph.checks import check_document
@@ -66,6 +66,20 @@ class DoubleIt(NodeType):
     @classmethod
     def value_expression(cls, node, pin, ctx):
         return f"({float_literal(2.0)} * {ctx.input(node.id, 'x', 'float')})", "float"
+
+
+class Undeclared(NodeType):
+    """A value that needs a uniform in the pass but gives no IR for it: no lower() hook."""
+
+    type_name = "undeclared"
+    category = "values"
+    role = "value"
+    output_pins = (PinSpec("value", "float", multi=True),)
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        ctx.use_uniform(node.id)
+        return node.id, "float"
 
 
 class Unfinished(NodeType):
@@ -162,3 +176,17 @@ def test_the_builder_refuses_a_node_of_a_type_without_its_hook_where_it_is_added
             g.node("half", "unfinished")
         assert info.value.diagnostics[0].message == UNFINISHED
         assert "half" not in g.document.nodes
+
+
+def test_a_value_whose_type_gives_no_ir_for_what_it_uses_is_refused_naming_node_and_type():
+    with registered(Undeclared):
+        g = _post("Undeclared")
+        g.node("k", "undeclared")
+        g.node("tint", "function", code="vec4 tint(float t) { return vec4(t); }")
+        g.link("k.value", "tint.t")
+        g.link("tint.result", "out.value")
+        with pytest.raises(CodegenError) as info:
+            g.compile()
+    assert [d.format() for d in info.value.diagnostics] == [
+        "node 'k' (undeclared): error: node 'k' (undeclared) has no place in the pass IR: "
+        "its type defines no lower() hook"]
