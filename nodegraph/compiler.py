@@ -88,16 +88,22 @@ class CompileResult:
         return self.expansion.document_node(node_id)
 
 
-def _attributed(diags, doc: Document, expansion: ExpandedDocument | None) -> list[Diagnostic]:
-    """The diagnostics with the node's type and the node of ``doc`` it belongs to (``owner``) filled in."""
-    docs = (expansion.document, doc) if expansion is not None else (doc,)
+def _with_types(diags, *docs: Document) -> list[Diagnostic]:
     out = []
     for d in diags:
         if d.node is not None and not d.node_type:
-            for known in docs:
-                if d.node in known.nodes:
-                    d = dataclasses.replace(d, node_type=known.nodes[d.node].type)
+            for doc in docs:
+                if doc is not None and d.node in doc.nodes:
+                    d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
                     break
+        out.append(d)
+    return out
+
+
+def _with_owners(diags, doc: Document, expansion: ExpandedDocument | None) -> list[Diagnostic]:
+    """The diagnostics, each naming a node given the node of ``doc`` it belongs to (``owner``) where known."""
+    out = []
+    for d in diags:
         if d.node is not None and d.owner is None:
             owner = expansion.document_node(d.node) if expansion is not None else (
                 d.node if d.node in doc.nodes else None)
@@ -144,7 +150,7 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     >>> [s.name for s in result.sources]                                  # doctest: +SKIP
     ['shadow_pass', 'surface']
     """
-    expansion = None
+    expansion = expanded = None
     try:
         found = check_document(doc)
         raise_for(found)
@@ -166,14 +172,14 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
         target = effect.glsl if target is None else target
         sources = generate_effect(effect, target, diagnostics=found)  # validated once, just above
     except PassgraphError as exc:
-        exc.diagnostics = _attributed(exc.diagnostics, doc, expansion)
+        exc.diagnostics = _with_owners(_with_types(exc.diagnostics, expanded, doc), doc, expansion)
         raise
     for pid in sched.culled:
         warnings.append(Diagnostic(f"pass '{pid}' is culled: nothing shown or kept depends on it",
                                    node=pid, severity="warning"))
     return CompileResult(effect=effect, sources=sources, schedule=sched,
-                         diagnostics=_attributed(warnings, doc, expansion), document=expanded, target=target,
-                         expansion=expansion)
+                         diagnostics=_with_owners(_with_types(warnings, expanded, doc), doc, expansion),
+                         document=expanded, target=target, expansion=expansion)
 
 
 def compile_file(path, target: str | None = None) -> CompileResult:
