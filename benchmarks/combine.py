@@ -63,6 +63,7 @@ from codegen.ir import (
     VaryingSpec,
 )
 from codegen.library import EffectLibrary, PassCache
+from codegen.targets import DEFAULT_TARGET
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -203,7 +204,7 @@ class GLBuild:
 class _Builder:
     """The library's build hook: GLSL for the new passes, then the GL hook; keeps the split."""
 
-    def __init__(self, target: str = "330", gl_build: Callable | None = None):
+    def __init__(self, target: str = DEFAULT_TARGET, gl_build: Callable | None = None):
         self.target = target
         self.gl_build = gl_build
         # the renderer names the effect in every shader's header; generate the same text

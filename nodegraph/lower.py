@@ -24,19 +24,19 @@ from pathlib import Path
 import nodes  # noqa: F401  (registers the node types)
 from codegen.errors import CodegenError, Diagnostic, GraphFormatError, PinTypeError
 from codegen.functions import identifiers
+from codegen.glsl_types import CHANNEL_TYPES
 from codegen.ir import (
     Blend, CameraSpec, Clear, Effect, FunctionSpec, InputSpec, LightSpec, OutputSpec, Pass, RenderState, SceneSpec,
     Stencil, TextureSpec, UniformSource, UniformSpec, VaryingSpec,
 )
-from nodegraph.document import Document
+from codegen.targets import DEFAULT_TARGET
+from nodegraph.document import Document, with_node_types
 from nodes.compose import GeneratedNames, compose_output, graph_symbols
-from nodes.glsl_types import CHANNEL_TYPES
 from nodes.registry import get_type
 
 
 def _fail(doc: Document, cls, message: str, node: str | None, pin: str | None = None):
-    node_type = doc.nodes[node].type if node in doc.nodes else None
-    return cls(message, [Diagnostic(message, node=node, node_type=node_type, pin=pin)])
+    return cls(message, with_node_types([Diagnostic(message, node=node, pin=pin)], doc))
 
 
 @dataclass
@@ -366,7 +366,7 @@ class _Lowering:
             name=self.doc.name, passes=passes, textures=textures, screen=screen,
             cameras=dict(sorted(self.cameras.items())), lights=dict(sorted(self.lights.items())),
             scenes=dict(sorted(self.scenes.items())), lifetimes=lifetimes, culled=tuple(self.schedule.culled),
-            size=(int(size[0]), int(size[1])), glsl=str(self.doc.settings.get("glsl", "330")),
+            size=(int(size[0]), int(size[1])), glsl=str(self.doc.settings.get("glsl", DEFAULT_TARGET)),
             description=self.doc.description)
 
 

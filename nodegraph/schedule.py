@@ -31,11 +31,12 @@ import networkx as nx
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
+from codegen.ir import SEMANTICS
 from nodegraph.checks import node_type_of
-from nodegraph.document import Document
+from nodegraph.document import Document, with_node_types
 
 #: tie-break of the topological sort, before the node id
-SEMANTICS_ORDER = {"pre": 0, "surface": 1, "post": 2}
+SEMANTICS_ORDER = {name: rank for rank, name in enumerate(SEMANTICS)}
 
 _NO_BLEND = (None, False, "", "none", "off", "replace")
 
@@ -108,8 +109,7 @@ class _Indexed:
     out_of: dict[str, list]
 
     def diag(self, message: str, node: str, pin: str | None = None) -> Diagnostic:
-        doc = self.doc
-        return Diagnostic(message, node=node, node_type=doc.nodes[node].type if node in doc.nodes else None, pin=pin)
+        return with_node_types([Diagnostic(message, node=node, pin=pin)], self.doc)[0]
 
 
 @dataclass

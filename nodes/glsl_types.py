@@ -18,9 +18,6 @@ from functools import lru_cache
 
 from codegen.errors import ParamValueError
 from codegen.glsl_types import VALUE_TYPES
-# Not used here: nodegraph.lower still imports CHANNEL_TYPES from this module;
-# once it imports codegen.glsl_types instead, this line goes.
-from codegen.glsl_types import CHANNEL_TYPES  # noqa: F401
 from codegen.names import IDENTIFIER_PATTERN
 
 _ARRAY = re.compile(rf"({IDENTIFIER_PATTERN})\s*\[\s*(\d+)\s*\]\Z")
