@@ -15,6 +15,7 @@ imports no OpenGL.
 from __future__ import annotations
 
 import re
+from collections import Counter
 from functools import lru_cache
 
 from codegen.errors import CodegenError, Diagnostic
@@ -42,6 +43,10 @@ _PARAM = re.compile(
     r"(?:\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)(?P<narr>" + _ARRAY + r"))?\s*\Z"
 )
 
+# a line comment runs to the newline (kept); a block comment to its '*/', or to the end when unclosed
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.DOTALL)
+_NOT_NEWLINE = re.compile(r"[^\n]")
+
 
 def strip_comments(code: str) -> str:
     """Return ``code`` with every comment replaced by spaces, newlines kept.
@@ -56,24 +61,16 @@ def strip_comments(code: str) -> str:
     """
     if "/" not in code:
         return code  # no comment can start: the common case, asked for every snippet
-    out = []
-    i, n = 0, len(code)
-    while i < n:
-        if code.startswith("//", i):
-            end = code.find("\n", i)
-            end = n if end < 0 else end
-            out.append(" " * (end - i))
-            i = end
-        elif code.startswith("/*", i):
-            end = code.find("*/", i + 2)
-            end = n if end < 0 else end + 2
-            out.append(_NOT_NEWLINE.sub(" ", code[i:end]))
-            i = end
-        else:
-            nxt = min((j for j in (code.find("//", i), code.find("/*", i)) if j >= 0), default=n)
-            out.append(code[i:nxt])
-            i = nxt
-    return "".join(out)
+    # One left-to-right scan: each match is the next comment, whichever kind
+    # starts first. Looking for each kind separately from every position
+    # rescans the rest of the code for the kind that is absent, which made a
+    # long run of line comments quadratic.
+    return _COMMENT.sub(_blank, code)
+
+
+def _blank(m: re.Match) -> str:
+    text = m.group()
+    return _NOT_NEWLINE.sub(" ", text) if "\n" in text else " " * len(text)
 
 
 @lru_cache(maxsize=4096)
@@ -124,11 +121,10 @@ _SPACES = re.compile(r"\s+")
 _ARRAY_TAIL = re.compile(r"\[.*")
 _BEFORE_OPEN = re.compile(r"\s*\[\s*")
 _BEFORE_CLOSE = re.compile(r"\s*\]")
-_NOT_NEWLINE = re.compile(r"[^\n]")
 
 
-def _normalise_array(text: str) -> str:
-    return _SPACES.sub("", text) if text else text
+def _normalise_array(text: str | None) -> str:
+    return _SPACES.sub("", text) if text else ""
 
 
 def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
@@ -136,13 +132,16 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
     if body in ("", "void"):
         return ()
     params = []
+    append = params.append
+    # One regex match per parameter and nothing else that grows with the list:
+    # a signature of a hundred thousand parameters reads in linear time.
     for index, chunk in enumerate(body.split(","), start=1):
         m = _PARAM.match(chunk)
         if m is None:
             raise _error(
                 f"{where}: cannot read parameter {index} '{' '.join(chunk.split())}': "
                 f"expected '[const] [in|out|inout] TYPE NAME'", origin or None, line)
-        quals_text, type_name, tarr, name, narr = m.group("quals", "type", "tarr", "name", "narr")
+        quals_text, type_name, tarr, name, narr = m.groups()
         if name is None:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no name; "
@@ -150,17 +149,20 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
         if type_name in _NOT_PARAM_TYPES:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no type", origin or None, line)
-        full_type = type_name + (_normalise_array(tarr) if tarr else "") + (_normalise_array(narr) if narr else "")
-        qualifier = ""
+        if tarr or narr:
+            type_name += _normalise_array(tarr) + _normalise_array(narr)
         if quals_text:
             quals = quals_text.split()
-            full_type = " ".join([q for q in quals if q in _PRECISIONS] + [full_type])
-            qualifier = " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")
-        params.append(Param(full_type, name, qualifier))
-    if len(params) > 1:
-        names = [p.name for p in params]
+            type_name = " ".join([q for q in quals if q in _PRECISIONS] + [type_name])
+            append(Param(type_name, name, " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")))
+        else:
+            append(Param(type_name, name))
+    names = [p.name for p in params]
+    if len(set(names)) != len(names):
+        # counted once, not per parameter: names.count(name) for each one was quadratic
+        counts = Counter(names)
         for name in names:
-            if names.count(name) > 1:
+            if counts[name] > 1:
                 raise _error(f"{where}: two parameters are named '{name}'", origin or None, line)
     return tuple(params)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from codegen.errors import CodegenError
@@ -141,3 +143,51 @@ def test_identifiers_skip_comments_members_and_literal_suffixes():
     assert "diffuse" not in used      # a member, not a use of a global
     assert "frame" not in used        # inside a comment
     assert "u" not in used and "x1Fu" not in used and "e5" not in used
+
+
+def test_strip_comments_blanks_an_unclosed_block_comment_to_the_end():
+    assert strip_comments("a; /* b\nc") == "a;     \n "
+    assert strip_comments("a /*/ b */ c // d */") == "a          c        "
+
+
+# Reading must stay linear in the size of the code: a quadratic step turns these
+# inputs into minutes. The bound is on this process's CPU time, so other work on
+# the machine does not count; a linear reader needs a fraction of it.
+_LINEAR_BOUND_S = 2.0
+
+
+def _cpu_seconds(fn) -> tuple[float, object]:
+    start = time.process_time()
+    result = fn()
+    return time.process_time() - start, result
+
+
+def test_a_megabyte_of_line_comments_is_read_in_linear_time():
+    code = "// a comment line, one of many, no code in it\n" * 22_000 + "float f() { return 1.0; }"
+    assert len(code) > 1_000_000
+    seconds, spec = _cpu_seconds(lambda: (parse_function(code, "big_fn"), identifiers(code)))
+    assert spec[0].name == "f" and spec[1] == {"float", "f", "return"}
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_megabyte_of_block_comments_is_read_in_linear_time():
+    code = "/* a block comment */\n" * 46_000 + "float f() { return 1.0; }"
+    seconds, spec = _cpu_seconds(lambda: parse_function(code, "big_fn"))
+    assert spec.name == "f"
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_hundred_thousand_parameters_are_read_in_linear_time():
+    code = "float f(" + ", ".join(f"float p{i}" for i in range(100_000)) + ") { return p0; }"
+    seconds, spec = _cpu_seconds(lambda: parse_function(code, "wide_fn"))
+    assert len(spec.params) == 100_000
+    assert spec.params[-1] == Param("float", "p99999")
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_duplicate_among_a_hundred_thousand_parameters_is_found_in_linear_time():
+    names = [f"p{i}" for i in range(100_000)] + ["p7"]
+    code = "float f(" + ", ".join(f"float {n}" for n in names) + ") { return p0; }"
+    seconds, err = _cpu_seconds(lambda: _error(code))
+    assert "two parameters are named 'p7'" in err.message
+    assert seconds < _LINEAR_BOUND_S
