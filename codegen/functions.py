@@ -4,12 +4,16 @@ The node layer gives every ``function`` node's code to :func:`parse_function`
 to learn its name, return type and parameters (one input pin per parameter);
 the validator and the generator use it to check varyings' ``tout_``/``tin_``
 functions, and :func:`identifiers` to find which built-in names a snippet uses
-(whole words, comments ignored).
+(whole words, comments ignored). :func:`foreign_character` is the one rule for
+which characters GLSL code may hold; the graph checks apply it to every piece
+of code in a graph.
 
 This is a small scanner, not a GLSL compiler: it understands comments,
 qualifiers, arrays and signatures over several lines, and checks that the code
-is exactly one function with balanced braces. It never runs a compiler and
-imports no OpenGL.
+is exactly one function with balanced braces. Every step is linear in the
+length of the code (a megabyte of comments or a hundred thousand parameters
+reads in a fraction of a second). It never runs a compiler and imports no
+OpenGL.
 """
 
 from __future__ import annotations
@@ -46,6 +50,8 @@ _PARAM = re.compile(
 # a line comment runs to the newline (kept); a block comment to its '*/', or to the end when unclosed
 _COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.DOTALL)
 _NOT_NEWLINE = re.compile(r"[^\n]")
+# what GLSL code may hold: printable ASCII, tab, line feed, vertical tab, form feed, carriage return
+_FOREIGN = re.compile(r"[^\t\n\v\f\r -~]")
 
 
 def strip_comments(code: str) -> str:
@@ -85,6 +91,40 @@ def identifiers(code: str) -> frozenset[str]:
     # members after a dot ('material.diffuse', 'v . x') match as wholes and are
     # dropped; only the third alternative captures a word that is used.
     return frozenset(_WORDS.findall(strip_comments(code))) - _NO_WORD
+
+
+def foreign_character(code: str) -> tuple[int, str] | None:
+    """The first character GLSL code may not hold, as ``(line, message)``, or None.
+
+    GLSL code holds printable ASCII, tabs and line breaks only, in comments as
+    well: GLSL 3.30 and 4.10 (and so the default target) define the source
+    character set as a subset of ASCII, later versions allow other
+    characters only inside comments, and drivers differ in what they do with
+    the bytes of one anywhere. One rule for every target keeps a graph that
+    passes ``validate`` compiling on every driver.
+
+    Returns
+    -------
+    (int, str) or None
+        The 1-based line of the character in ``code`` and the message naming
+        it, its code point and the rule.
+
+    Examples
+    --------
+    >>> foreign_character("float f() {\\n  return 1.0; // café\\n}")
+    (2, "character 'é' (U+00E9) is not allowed in GLSL code: only ASCII, comments included")
+    >>> foreign_character("float f() { return 1.0; }") is None
+    True
+    """
+    m = _FOREIGN.search(code)
+    if m is None:
+        return None
+    ch = m.group()
+    # A control character or a lone surrogate is shown by its code point only:
+    # printed as itself it is invisible or cannot be written to a terminal.
+    shown = f"'{ch}' " if ch.isprintable() and not 0xD800 <= ord(ch) <= 0xDFFF else ""
+    return (code.count("\n", 0, m.start()) + 1,
+            f"character {shown}(U+{ord(ch):04X}) is not allowed in GLSL code: only ASCII, comments included")
 
 
 def _error(message: str, node: str | None, line: int | None = None) -> CodegenError:

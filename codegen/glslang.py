@@ -49,7 +49,8 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
     -------
     list of Diagnostic
         Empty when the shader is accepted; otherwise errors and warnings
-        mapped to nodes (:func:`codegen.linemap.map_log`).
+        mapped to nodes (:func:`codegen.linemap.map_log`), or one error when
+        the validator does not finish within ``timeout``.
 
     Raises
     ------
@@ -72,16 +73,31 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
         raise ValueError(f"unknown shader stage {source.stage!r}: expected 'vertex' or 'fragment'")
     with tempfile.TemporaryDirectory(prefix="passgraph-glslang-") as folder:
         name = f"shader.{_SUFFIX[source.stage]}"
-        Path(folder, name).write_text(source.text, encoding="utf-8")
+        # A character UTF-8 cannot encode (a lone surrogate) becomes '?': the
+        # validator then reports it in place instead of the write failing.
+        Path(folder, name).write_bytes(source.text.encode("utf-8", errors="replace"))
         # run inside the folder with a relative name, so the log never holds a path
-        done = subprocess.run([exe, name], cwd=folder, capture_output=True, text=True, timeout=timeout)
-    log = done.stdout + done.stderr
+        try:
+            done = subprocess.run([exe, name], cwd=folder, capture_output=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return [Diagnostic(f"{source.stage} shader: {EXECUTABLE} did not finish within {timeout:g} s")]
+    log = _decoded(done.stdout) + _decoded(done.stderr)
     found = map_log(log, source)
     if done.returncode != 0 and not any(d.severity == "error" for d in found):
         # the validator failed without a message we can read: keep its words
         found.append(Diagnostic(f"{source.stage} shader: {EXECUTABLE} failed (exit {done.returncode}): "
                                 f"{' '.join(log.split())[:300]}"))
     return found
+
+
+def _decoded(output: bytes) -> str:
+    """The validator's output as text, whatever bytes it holds.
+
+    It quotes the shader's bytes in its messages, and it tokenises bytes, not
+    characters: a quoted non-ASCII character may be cut in the middle of its
+    UTF-8 sequence. Undecodable bytes become U+FFFD instead of an exception.
+    """
+    return output.decode("utf-8", errors="replace").replace("\r\n", "\n").replace("\r", "\n")
 
 
 def check_pass(source: PassSource, target: str) -> list[Diagnostic]:

@@ -22,6 +22,7 @@ from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
+from codegen.functions import foreign_character
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
 from nodes.registry import NodeType, ParamSpec
@@ -71,7 +72,10 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind == "bool":
         return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
     if kind in ("str", "glsl", "path"):
-        return None if isinstance(value, str) else f"expects {_expected(spec)}, got {_shown(value)}"
+        if not isinstance(value, str):
+            return f"expects {_expected(spec)}, got {_shown(value)}"
+        foreign = foreign_character(value) if kind == "glsl" else None
+        return None if foreign is None else f"line {foreign[0]}: {foreign[1]}"
     if kind == "enum":
         if value in spec.choices:
             return None

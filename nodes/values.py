@@ -13,7 +13,7 @@ import re
 from functools import lru_cache
 
 from codegen.errors import PassgraphError
-from codegen.functions import parse_function
+from codegen.functions import foreign_character, parse_function
 from codegen.ir import STAGES, FunctionSpec
 from nodes import glsl_types
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
@@ -264,8 +264,11 @@ class Function(NodeType):
                 problems.append(f"defaults names '{key}', which is not a parameter of {spec.name}() "
                                 f"(parameters: {', '.join(names) or 'none'})")
             elif isinstance(val, str):
+                foreign = foreign_character(val)
                 if not val.strip():
                     problems.append(f"default of '{key}' is an empty expression")
+                elif foreign is not None:
+                    problems.append(f"default of '{key}': {foreign[1]}")
             elif p.type == "sampler2D":
                 problems.append(f"default of sampler parameter '{key}' must be a texture name, got {val!r}")
             else:

@@ -7,7 +7,7 @@ import time
 import pytest
 
 from codegen.errors import CodegenError
-from codegen.functions import identifiers, parse_function, signature_line, strip_comments
+from codegen.functions import foreign_character, identifiers, parse_function, signature_line, strip_comments
 from codegen.ir import Param
 
 
@@ -191,3 +191,17 @@ def test_a_duplicate_among_a_hundred_thousand_parameters_is_found_in_linear_time
     seconds, err = _cpu_seconds(lambda: _error(code))
     assert "two parameters are named 'p7'" in err.message
     assert seconds < _LINEAR_BOUND_S
+
+
+def test_foreign_character_finds_the_first_non_ascii_character_and_its_line():
+    assert foreign_character("float f()\n{\n\treturn 1.0; // ok\r\n}\f\v") is None
+    assert foreign_character("// ok\n// caf\u00e9 \U0001F600\n") == (
+        2, "character '\u00e9' (U+00E9) is not allowed in GLSL code: only ASCII, comments included")
+    assert foreign_character("a\nb\nc\x00")[0] == 3
+
+
+def test_foreign_character_names_an_unprintable_character_by_its_code_point_only():
+    for ch, point in (("\x00", "U+0000"), ("\x7f", "U+007F"), ("\udc80", "U+DC80"), ("\u200b", "U+200B")):
+        line, message = foreign_character(f"float f() {{ return 1.0; }}{ch}")
+        assert message.startswith(f"character ({point}) is not allowed")
+        assert ch not in message  # shown by its code point only: nothing invisible or unwritable

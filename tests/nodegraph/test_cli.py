@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 import types
@@ -429,3 +430,57 @@ def test_validate_without_glslang_says_the_shaders_were_not_compiled(tmp_path, c
     assert status == 0
     assert "glslangValidator not found, so the generated GLSL is not compiled" in err
     assert out.strip() == f"{path}: ok (1 pass)"
+
+
+# ---- characters of GLSL code ------------------------------------------------
+
+_SHADE = "vec4 shade(vec2 uv, vec3 tint) {\n    return vec4(uv * tint.xy, tint.z, 1.0);\n}"
+_REFUSED = "is not allowed in GLSL code: only ASCII, comments included"
+
+
+def _validate_in_a_subprocess(path: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8"}
+    return subprocess.run([sys.executable, "-m", "nodegraph.cli", "validate", path], capture_output=True,
+                          encoding="utf-8", cwd=ROOT, timeout=120, env=env)
+
+
+@pytest.mark.parametrize("code, line, shown", [
+    (_SHADE.replace("{\n", "{\n    float caf\u00e9 = 1.0;\n", 1), 2, "'\u00e9' (U+00E9)"),
+    ("// shades with caf\u00e9 au lait\n" + _SHADE, 1, "'\u00e9' (U+00E9)"),
+    (_SHADE.replace("1.0);", "1.0); // \U0001F600"), 2, "'\U0001F600' (U+1F600)"),
+    (_SHADE.replace("1.0);", "1.0);\x07"), 2, "(U+0007)"),
+], ids=["in code", "in a comment", "emoji", "control character"])
+def test_validate_refuses_a_non_ascii_character_in_function_code_naming_node_and_line(tmp_path, glslang, code,
+                                                                                        line, shown):
+    data = copy.deepcopy(BASE)
+    data["nodes"]["shade"]["params"]["code"] = code
+    path = _write(tmp_path, data)
+    proc = _validate_in_a_subprocess(path)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [
+        f"{path}: node 'shade' (function): error: parameter 'code' line {line}: character {shown} {_REFUSED}"]
+    assert proc.stdout == ""
+
+
+def test_validate_refuses_a_lone_surrogate_in_function_code_without_a_traceback(tmp_path, glslang):
+    # "\udc80" in the JSON text is a lone surrogate: a character UTF-8 cannot write
+    text = json.dumps(_variant(lambda d: d["nodes"]["shade"]["params"].update(code=_SHADE + " // \udc80")))
+    assert "\\udc80" in text
+    proc = _validate_in_a_subprocess(_write(tmp_path, text))
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.splitlines()) == 1 and "U+DC80" in proc.stderr
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d["nodes"]["out"].update(params={"code": "final = vec4(1.0); // \u00b0"}),
+     "node 'out' (output): error: parameter 'code' line 1: character '\u00b0' (U+00B0) "),
+    (lambda d: d["nodes"]["shade"]["params"]["defaults"].update(uv="texcoord * \u00bd"),
+     "node 'shade' (function): error: default of 'uv': character '\u00bd' (U+00BD) "),
+], ids=["output code", "function default"])
+def test_every_piece_of_glsl_in_a_graph_is_held_to_ascii(tmp_path, capsys, edit, where):
+    path = _write(tmp_path, _variant(edit))
+    status, out, err = _run(capsys, "validate", "--no-glslang", path)
+    assert status == 1
+    assert err.splitlines() == [f"{path}: {where}{_REFUSED}"]
