@@ -25,6 +25,7 @@ from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinType
 from codegen.functions import foreign_character
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
+from nodes.glsl_types import float32_problem
 from nodes.registry import NodeType, ParamSpec
 from nodes.textures import parse_size
 
@@ -51,8 +52,9 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     """Why ``value`` does not fit parameter ``spec``, or None when it does.
 
     Checks the JSON shape for the spec's ``kind``, ``choices`` and
-    ``minimum``/``maximum``; what only the node type knows (a value that
-    fits a GLSL type, say) is left to ``NodeType.check``.
+    ``minimum``/``maximum``, that float values fit a 32-bit float and that
+    GLSL code holds only the characters GLSL allows; what only the node type
+    knows (a value that fits a GLSL type, say) is left to ``NodeType.check``.
 
     Example
     -------
@@ -68,7 +70,7 @@ def param_problem(spec: ParamSpec, value) -> str | None:
             return f"expects {_expected(spec)}, got {_shown(value)}"
         if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
             return f"expects {_expected(spec)}, got {_shown(value)}"
-        return None
+        return None if whole else float32_problem(value)
     if kind == "bool":
         return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
     if kind in ("str", "glsl", "path"):
@@ -85,7 +87,7 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind in _VECTOR_SIZES:
         n = _VECTOR_SIZES[kind]
         if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
-            return None
+            return float32_problem(value)
         return f"expects {_expected(spec)}, got {_shown(value)}"
     if kind == "size":
         try:

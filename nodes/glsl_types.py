@@ -29,6 +29,13 @@ _ARRAY = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*(\d+)\s*\]\Z")
 # Output channel count -> GLSL type of the output variable (docs/generated-glsl.md)
 CHANNEL_TYPES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 
+# What the GPU holds: every float a graph gives (a parameter, a uniform, a
+# literal) becomes a 32-bit float, every int a 32-bit integer. A JSON number
+# beyond these cannot be uploaded or written as a literal that means it.
+FLOAT32_MAX = 3.4028234663852886e38     # the largest finite 32-bit float, (2 - 2**-23) * 2**127
+INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
+UINT32_MAX = 2**32 - 1
+
 
 PRECISIONS = ("lowp", "mediump", "highp", "precise")
 
@@ -159,10 +166,50 @@ def _scalar(base: str, kind: str, v):
         v = int(v)
         if kind == "uint" and v < 0:
             raise ValueError(f"a {base} component must not be negative, got {v!r}")
+        low, high = (0, UINT32_MAX) if kind == "uint" else (INT32_MIN, INT32_MAX)
+        if not low <= v <= high:
+            bits = "unsigned" if kind == "uint" else "signed"
+            raise ValueError(f"a {base} component {shown_number(v)} does not fit a 32-bit {bits} integer "
+                             f"({low} to {high})")
         return v
-    if not math.isfinite(v):
+    if isinstance(v, float) and not math.isfinite(v):
         raise ValueError(f"a {base} component must be finite, got {v!r}")
+    if abs(v) > FLOAT32_MAX:   # compared as is: an int too large for a float has no float to check
+        raise ValueError(f"a {base} component {shown_number(v)} does not fit a 32-bit float (max 3.4e38)")
     return float(v)
+
+
+def shown_number(v) -> str:
+    """A number as a message shows it: ``1e+39``, ``-7``; an int too large for a float by its magnitude."""
+    if isinstance(v, int) and not isinstance(v, bool):
+        if abs(v) < 10**16:
+            return str(v)
+        # math.log10 takes any int; float(v) fails beyond the float range
+        return f"about {'-' if v < 0 else ''}1e+{int(math.log10(abs(v)))}"
+    return f"{v:g}"
+
+
+def float32_problem(value) -> str | None:
+    """Why a number, or a list of numbers, does not fit 32-bit floats, or None.
+
+    Only magnitudes above :data:`FLOAT32_MAX` are refused: a tiny value
+    rounds to zero on the GPU, which is its nearest 32-bit float. Other
+    values (booleans, strings, NaN) are left to the checks of their shape.
+
+    Examples
+    --------
+    >>> float32_problem([0.0, 1e39, 2.0])
+    'component 1e+39 does not fit a 32-bit float (max 3.4e38)'
+    >>> float32_problem(-1e39)
+    'value -1e+39 does not fit a 32-bit float (max 3.4e38)'
+    >>> float32_problem([1.0, 1e-50]) is None
+    True
+    """
+    items, what = (value, "component") if isinstance(value, (list, tuple)) else ((value,), "value")
+    for v in items:
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) > FLOAT32_MAX:
+            return f"{what} {shown_number(v)} does not fit a 32-bit float (max 3.4e38)"
+    return None
 
 
 def float_literal(x: float) -> str:

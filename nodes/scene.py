@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from nodes.glsl_types import float32_problem
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 LIGHT_KINDS = ("directional", "point", "spot")
@@ -64,6 +65,10 @@ class Scene(NodeType):
                     problems.append(f"models[{i}].{key} must be [x, y, z], got {m[key]!r}")
             if "scale" in m and not (_vec(m["scale"], 3) or _number(m["scale"])):
                 problems.append(f"models[{i}].scale must be a number or [x, y, z], got {m['scale']!r}")
+            for key in ("translate", "rotate_deg", "scale"):
+                too_big = float32_problem(m[key]) if key in m else None
+                if too_big:
+                    problems.append(f"models[{i}].{key} {too_big}")
         return problems
 
 

@@ -484,3 +484,52 @@ def test_every_piece_of_glsl_in_a_graph_is_held_to_ascii(tmp_path, capsys, edit,
     status, out, err = _run(capsys, "validate", "--no-glslang", path)
     assert status == 1
     assert err.splitlines() == [f"{path}: {where}{_REFUSED}"]
+
+
+# ---- values the GPU cannot hold ---------------------------------------------
+
+def _shadow_with(edit) -> dict:
+    data = json.loads(SHADOW.read_text())
+    edit(data)
+    return data
+
+
+def _uniform_value(value, type_name="float"):
+    def edit(data):
+        data["nodes"]["k"] = {"type": "uniform", "params": {"type": type_name, "value": value}}
+        data["links"].append({"from": "k.value", "to": "surface.uniforms"})
+    return edit
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d["nodes"]["light"]["params"].update(position=[0, 1e39, 0]),
+     "node 'light' (light): error: parameter 'position' component 1e+39 does not fit a 32-bit float (max 3.4e38)"),
+    (lambda d: d["nodes"]["viewer"]["params"].update(far=1e39),
+     "node 'viewer' (camera): error: parameter 'far' value 1e+39 does not fit a 32-bit float (max 3.4e38)"),
+    (_uniform_value(-4e38),
+     "node 'k' (uniform): error: value does not fit type float: a float component -4e+38 does not fit a 32-bit float "
+     "(max 3.4e38)"),
+    (_uniform_value(2**31, "int"),
+     "node 'k' (uniform): error: value does not fit type int: a int component 2147483648 does not fit a 32-bit signed "
+     "integer (-2147483648 to 2147483647)"),
+    (lambda d: d["nodes"]["scene"]["params"]["models"][0].update(translate=[0, 0, 5e38]),
+     "node 'scene' (scene): error: models[0].translate component 5e+38 does not fit a 32-bit float (max 3.4e38)"),
+], ids=["light position", "camera far", "float uniform", "int uniform", "model translate"])
+def test_a_value_beyond_32_bits_is_refused_by_validate_and_before_render(fake_render, tmp_path, capsys, edit, where):
+    path = _write(tmp_path, _shadow_with(edit))
+    status, _, err = _run(capsys, "validate", "--no-glslang", path)
+    assert status == 1
+    assert err.splitlines() == [f"{path}: {where}"]
+    status, _, err = _run(capsys, "render", path, "-o", str(tmp_path / "x.png"))
+    assert status == 1 and err.splitlines() == [f"{path}: {where}"]
+    assert fake_render == []
+
+
+def test_render_of_a_light_at_1e39_ends_in_one_diagnostic_not_a_traceback(tmp_path):
+    path = _write(tmp_path, _shadow_with(lambda d: d["nodes"]["light"]["params"].update(position=[1e39, 0, 0])))
+    proc = subprocess.run([sys.executable, "-m", "nodegraph.cli", "render", path, "-o", str(tmp_path / "x.png")],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [f"{path}: node 'light' (light): error: parameter 'position' component 1e+39 "
+                                        f"does not fit a 32-bit float (max 3.4e38)"]
+    assert not (tmp_path / "x.png").exists()

@@ -49,3 +49,22 @@ def test_only_splat_and_alpha_convert_implicitly():
     assert g.convert("c", "vec3", "vec4") == "vec4(c, 1.0)"
     with pytest.raises(ValueError, match="no implicit conversion from vec4 to vec3"):
         g.convert("c", "vec4", "vec3")
+
+
+def test_float32_problem_refuses_magnitudes_beyond_the_largest_32_bit_float():
+    assert g.float32_problem([0.0, 1e39, 2.0]) == "component 1e+39 does not fit a 32-bit float (max 3.4e38)"
+    assert g.float32_problem(-1e39) == "value -1e+39 does not fit a 32-bit float (max 3.4e38)"
+    assert g.float32_problem(10**400) == "value about 1e+400 does not fit a 32-bit float (max 3.4e38)"
+    assert g.float32_problem([g.FLOAT32_MAX, -g.FLOAT32_MAX, 1e-60, True, "x"]) is None
+    assert g.FLOAT32_MAX == float.fromhex("0x1.fffffep+127")
+
+
+def test_values_of_a_glsl_type_must_fit_its_32_bit_scalars():
+    assert g.value_problem("vec3", [0, 1e39, 0]) == "a vec3 component 1e+39 does not fit a 32-bit float (max 3.4e38)"
+    assert g.value_problem("float", 10**400) == "a float component about 1e+400 does not fit a 32-bit float (max 3.4e38)"
+    assert g.value_problem("int", 2**31) == ("a int component 2147483648 does not fit a 32-bit signed integer "
+                                             "(-2147483648 to 2147483647)")
+    assert g.value_problem("uvec2", [0, 2**32]) == ("a uvec2 component 4294967296 does not fit a 32-bit unsigned "
+                                                   "integer (0 to 4294967295)")
+    assert g.value_problem("ivec2", [-(2**31), 2**31 - 1]) is None
+    assert g.value_problem("uint", 2**32 - 1) is None

@@ -8,6 +8,7 @@ import struct
 import numpy as np
 import pytest
 
+from codegen.errors import RenderError
 from codegen.ir import LightSpec
 from renderer.camera import look_at
 from renderer.lights import LIGHT_SIZE, pack_light, pack_lights
@@ -78,3 +79,24 @@ def test_cutoff_is_cosine_of_half_angle():
     data = pack_light(LightSpec(id="s", kind="spot", cutoff_deg=30.0))
     assert _fields(data)["spot_cutoff"] == pytest.approx(math.cos(math.radians(30.0)), abs=1e-7)
     assert np.isfinite(_fields(data)["spot_cutoff"])
+
+
+def test_a_light_beyond_the_32_bit_float_range_is_a_render_error_naming_it():
+    with pytest.raises(RenderError) as info:
+        pack_light(LightSpec(id="far", position=(0.0, 1e39, 0.0)))
+    assert info.value.message == "light 'far': position component 1e+39 does not fit a 32-bit float (max 3.4e38)"
+    assert info.value.diagnostics[0].node == "far"
+    with pytest.raises(RenderError, match="exponent value about 1e\\+400 does not fit"):
+        pack_light(LightSpec(id="sharp", kind="spot", exponent=10**400))
+
+
+def test_the_largest_32_bit_float_packs_as_itself():
+    top = float(np.finfo(np.float32).max)
+    assert _fields(pack_light(LightSpec(id="edge", position=(top, -top, 0.0))))["position"] == (top, -top, 0.0)
+
+
+def test_a_view_space_position_beyond_the_range_is_held_at_the_largest_float():
+    top = float(np.finfo(np.float32).max)
+    view = np.eye(4)
+    view[0, 3] = top  # moves a light already at the top of the range past it
+    assert _fields(pack_light(LightSpec(id="edge", position=(top, 0.0, 0.0)), view))["position"][0] == top
