@@ -15,7 +15,10 @@ the effect has no lifetimes), it is not the screen texture or kept, nothing
 reads it before its first writer in a frame, and its first writer clears
 all of it — so a shared texture never shows a previous owner's pixels, and
 the image is the same with and without aliasing. :meth:`Targets.memory_report`
-gives the bytes with and without.
+gives the bytes with and without; :mod:`codegen.memory` says which textures
+are allocated and their bytes, from the IR alone. Every size is checked
+against the OpenGL's limits (:func:`max_texture_size`) before the first
+texture is allocated.
 
 Depth formats moderngl cannot create (16-bit, 32-bit float, depth-stencil)
 are made as moderngl depth textures and then re-specified with the right
@@ -32,6 +35,7 @@ import moderngl
 
 from codegen.errors import RenderError
 from codegen.ir import Effect, Pass, TextureSpec
+from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_depth_spec, texture_bytes
 from renderer import gl as G
 from renderer.materials import load_image, set_sampling, upload_texture
 
@@ -42,7 +46,6 @@ _DEPTH_FORMATS = {  # format -> (internal format, pixel format, pixel type)
     "depth32f": (G.DEPTH_COMPONENT32F, G.DEPTH_COMPONENT, G.FLOAT),
     "depth24_stencil8": (G.DEPTH24_STENCIL8, G.DEPTH_STENCIL, G.UNSIGNED_INT_24_8),
 }
-PRIVATE_DEPTH = "__depth_{index}"
 # A GPU target's key starts with its shape (format, size, samples, filter, wrap,
 # mipmaps): a texture of that shape can be reused by another allocation.
 _SHAPE_KEY = 6
@@ -53,31 +56,6 @@ def _color_dtype(fmt: str) -> str:
         if fmt.endswith(suffix):
             return _DTYPES[suffix]
     raise RenderError(f"texture format '{fmt}' is not a colour format")
-
-
-def _levels(size: tuple[int, int], mipmaps: bool) -> list[tuple[int, int]]:
-    w, h = size
-    levels = [(w, h)]
-    while mipmaps and (w > 1 or h > 1):
-        w, h = max(1, w // 2), max(1, h // 2)
-        levels.append((w, h))
-    return levels
-
-
-def texture_bytes(spec: TextureSpec, size: tuple[int, int]) -> int:
-    """GPU bytes of a rendered texture at ``size``: all mip levels, every sample, and its resolve copy.
-
-    Examples
-    --------
-    >>> texture_bytes(TextureSpec("t", format="rgba8"), (4, 4))
-    64
-    >>> texture_bytes(TextureSpec("t", format="rgba8", samples=4), (4, 4))
-    320
-    """
-    texels = sum(w * h for w, h in _levels(size, spec.mipmaps))
-    main = texels * spec.bytes_per_texel * max(1, spec.samples)
-    resolve = texels * spec.bytes_per_texel if spec.samples else 0
-    return main + resolve
 
 
 @dataclass
@@ -112,6 +90,35 @@ def _respecify_depth(ctx, tex: moderngl.Texture, fmt: str, size, samples: int) -
         gl.glBindTexture(G.TEXTURE_2D, 0)
 
 
+def max_texture_size(ctx) -> int:
+    """The largest side, in pixels, of a texture this OpenGL can create and draw into.
+
+    The smallest of ``GL_MAX_TEXTURE_SIZE``, ``GL_MAX_RENDERBUFFER_SIZE`` and
+    ``GL_MAX_VIEWPORT_DIMS``: a render target is a texture, attached to a
+    framebuffer and drawn through a viewport of its size.
+    """
+    info = ctx.info
+    found = [info.get("GL_MAX_TEXTURE_SIZE"), info.get("GL_MAX_RENDERBUFFER_SIZE"),
+             *(info.get("GL_MAX_VIEWPORT_DIMS") or ())]
+    return min(int(v) for v in found if v)
+
+
+def check_size(ctx, spec: TextureSpec, size: tuple[int, int]) -> None:
+    """Refuse a texture larger than :func:`max_texture_size` before anything is allocated.
+
+    Raises
+    ------
+    RenderError
+        Naming the texture, its size and the OpenGL's limit. (A driver given
+        such a size fails with a bare GL error, or tries and runs out of memory.)
+    """
+    limit = max_texture_size(ctx)
+    if not (1 <= size[0] <= limit and 1 <= size[1] <= limit):
+        raise RenderError(f"texture '{spec.name}' is {size[0]}x{size[1]} pixels; this OpenGL allows at most "
+                          f"{limit} pixels a side (GL_MAX_TEXTURE_SIZE, GL_MAX_RENDERBUFFER_SIZE, "
+                          f"GL_MAX_VIEWPORT_DIMS)", node=spec.origin or spec.name)
+
+
 def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int | None = None):
     """Create the moderngl texture(s) for a rendered texture.
 
@@ -124,12 +131,14 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
     Raises
     ------
     RenderError
-        A format the driver refuses, or more samples than it supports.
+        A format the driver refuses, a size above :func:`max_texture_size`,
+        or more samples than it supports.
     """
     samples = spec.samples if samples is None else samples
     if samples > ctx.max_samples:
         raise RenderError(f"texture '{spec.name}' asks for {samples} samples; this OpenGL supports at most "
                           f"{ctx.max_samples}", node=spec.origin or spec.name)
+    check_size(ctx, spec, size)
 
     def make(n: int) -> moderngl.Texture:
         if spec.is_depth:
@@ -291,20 +300,6 @@ def _first_writer_clears(p: Pass, name: str) -> bool:
     return False
 
 
-def pass_needs_private_depth(p: Pass) -> bool:
-    """A 3D pass that tests or writes depth but has no depth target gets one of its own."""
-    return p.kind == "3d" and p.depth is None and (p.state.depth_test or p.state.depth_write)
-
-
-def private_depth_spec(p: Pass, index: int) -> TextureSpec:
-    """The private depth buffer of pass ``index``: depth24 (with stencil when the pass uses it)."""
-    # It must match the colour targets' sample count or the framebuffer is incomplete.
-    samples = max((o.texture.samples for o in p.outputs), default=p.state.samples)
-    fmt = "depth24_stencil8" if p.state.stencil is not None else "depth24"
-    return TextureSpec(name=PRIVATE_DEPTH.format(index=index), kind="depth_stencil" if p.state.stencil else "depth",
-                       format=fmt, size=p.viewport, samples=samples, filter="nearest", origin=p.origin or p.name)
-
-
 def plan_aliases(items: list[tuple[str, tuple, int, int]]) -> dict[str, int]:
     """Give each ``(name, key, first, last)`` a slot; equal keys with disjoint intervals share one.
 
@@ -390,6 +385,8 @@ class Targets:
             if not aliasable:
                 key = key + (name,)       # a key of its own: never shared
             items.append((name, key, first, last, size, spec))
+        for _, _, _, _, size, spec in items:
+            check_size(self.ctx, spec, size)   # all of them before the first allocation
         plan = plan_aliases([(n, k, f, l) for n, k, f, l, _, _ in items])
         # Reuse GPU textures from the previous allocation where the shape matches.
         old = {}

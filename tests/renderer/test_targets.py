@@ -10,6 +10,7 @@ from renderer_helpers import FRAGMENT_MRT, program, quad, rgba
 
 from codegen.errors import RenderError
 from codegen.ir import Blend, Clear, Effect, OutputSpec, Pass, RenderState, Size, TextureSpec
+from codegen.memory import texture_bytes
 from renderer import gl as G
 from renderer.state import StateCache
 from renderer.targets import (
@@ -17,10 +18,10 @@ from renderer.targets import (
     Targets,
     create_texture,
     make_framebuffer,
+    max_texture_size,
     plan_aliases,
     release_framebuffer,
     resolve,
-    texture_bytes,
 )
 
 gl_mark = pytest.mark.gl
@@ -52,12 +53,6 @@ def test_depth_formats_have_their_internal_format_and_no_compare_mode(ctx, fmt, 
         assert mode.value == 0    # GL_NONE: shaders read depth through a plain sampler2D
     finally:
         tex.release()
-
-
-def test_texture_bytes_counts_mips_samples_and_resolve():
-    assert texture_bytes(TextureSpec("a", format="rgba16f"), (8, 8)) == 8 * 8 * 8
-    assert texture_bytes(TextureSpec("a", format="r8", mipmaps=True), (4, 4)) == 16 + 4 + 1
-    assert texture_bytes(TextureSpec("a", format="depth32f", samples=4), (2, 2)) == 2 * 2 * 4 * 4 + 2 * 2 * 4
 
 
 def test_plan_aliases_shares_only_disjoint_equal_keys():
@@ -219,3 +214,34 @@ def test_blend_output_prevents_clearing_rule_documented():
     # An output that blends keeps its target's colour: the aliasing rule treats it as not clearing.
     o = OutputSpec(TextureSpec("t"), "t = vec4(1.0);", blend=Blend())
     assert o.blend is not None
+
+
+@gl_mark
+def test_the_largest_texture_side_is_the_smallest_of_the_gl_limits(ctx):
+    info = ctx.info
+    expected = min(info["GL_MAX_TEXTURE_SIZE"], info["GL_MAX_RENDERBUFFER_SIZE"], *info["GL_MAX_VIEWPORT_DIMS"])
+    assert max_texture_size(ctx) == expected >= 1024   # OpenGL 3.3 promises at least 1024
+
+
+@gl_mark
+def test_a_texture_over_the_gl_limit_is_refused_before_anything_is_allocated(ctx, monkeypatch):
+    limit = max_texture_size(ctx)
+    small = TextureSpec("small", size=Size(4, 4))
+    huge = TextureSpec("huge", size=Size(limit + 1, 4), origin="huge_node")
+    passes = (Pass("p1", kind="2d", outputs=(OutputSpec(small, "small = vec4(1.0);"),)),
+              Pass("p2", kind="2d", outputs=(OutputSpec(huge, "huge = vec4(1.0);"),)))
+    made = []
+    monkeypatch.setattr("renderer.targets.create_texture", lambda *args, **kw: made.append(args) or None)
+    with pytest.raises(RenderError) as info:
+        Targets(ctx, Effect("e", passes=passes, textures={"small": small, "huge": huge}), (4, 4))
+    assert info.value.message == (f"texture 'huge' is {limit + 1}x4 pixels; this OpenGL allows at most {limit} "
+                                  f"pixels a side (GL_MAX_TEXTURE_SIZE, GL_MAX_RENDERBUFFER_SIZE, GL_MAX_VIEWPORT_DIMS)")
+    assert info.value.diagnostics[0].node == "huge_node"
+    assert made == []       # not even the small texture: nothing is half allocated
+
+
+@gl_mark
+def test_create_texture_refuses_a_size_over_the_gl_limit(ctx):
+    limit = max_texture_size(ctx)
+    with pytest.raises(RenderError, match=f"texture 'wide' is 4x{limit * 2} pixels; this OpenGL allows at most"):
+        create_texture(ctx, TextureSpec("wide"), (4, limit * 2))
