@@ -24,7 +24,7 @@ from pathlib import Path
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
 from codegen.ir import Size
-from nodegraph import fileformat
+from nodegraph import fileformat, limits
 from nodegraph.document import Document
 from nodegraph.examples import example_path
 
@@ -308,11 +308,14 @@ def cmd_render(args) -> int:
         return status
     if _report(graph, result.diagnostics, doc):
         return 1
+    size = args.size or tuple(result.effect.size)
+    # compile checked the graph's own size; --size may ask for more
+    if _report(graph, limits.effect_problems(result.effect, size, doc.settings), doc):
+        return 1
     try:
         import renderer  # moderngl: only this command and demo need it
 
         output.parent.mkdir(parents=True, exist_ok=True)
-        size = args.size or tuple(result.effect.size)
         # returns the timings table that renderer.format_profile prints
         timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
                                       profile=args.profile, base_dir=Path(graph).resolve().parent)
@@ -380,7 +383,7 @@ def cmd_combine(args) -> int:
     with problems stops the command with status 1, and so do graphs written
     for different GLSL targets when ``--glsl`` does not choose one.
     """
-    effects, paths = [], []
+    effects, paths, settings = [], [], None
     for path in args.graphs:
         doc, result, status = _load_and_compile(path, args.glsl)
         if result is None:
@@ -393,6 +396,8 @@ def cmd_combine(args) -> int:
             return 1
         effects.append(result.effect)
         paths.append(path)
+        if settings is None:
+            settings = doc.settings   # the first graph's, like the size rendered at
     label = " + ".join(paths)
     target = args.glsl or effects[0].glsl
 
@@ -416,12 +421,15 @@ def cmd_combine(args) -> int:
             written = _write_outputs(Path(args.output), sources, plan)
             print(f"wrote {len(written)} files to {args.output}")
         if args.render:
+            size = args.size or tuple(effect.size)
+            if _report(label, limits.effect_problems(effect, size, settings)):
+                return 1
             import renderer  # moderngl: only when an image is asked for
 
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
             renderer.render_png(dataclasses.replace(effect, glsl=target), out,
-                                size=args.size or tuple(effect.size), frames=1, time=0.0, profile=False,
+                                size=size, frames=1, time=0.0, profile=False,
                                 base_dir=Path(paths[0]).resolve().parent)
             print(f"wrote {out}")
     except PassgraphError as exc:
@@ -469,8 +477,9 @@ def _size_arg(text: str) -> tuple[int, int]:
         size = (int(w), int(h))
     except ValueError:
         raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, like 800x600, got {text!r}") from None
-    if min(size) < 1 or max(size) > 16384:
-        raise argparse.ArgumentTypeError(f"size must be from 1x1 to 16384x16384, got {text!r}")
+    if min(size) < 1 or max(size) > limits.MAX_TEXTURE_SIZE:
+        raise argparse.ArgumentTypeError(f"size must be from 1x1 to {limits.MAX_TEXTURE_SIZE}x"
+                                         f"{limits.MAX_TEXTURE_SIZE}, got {text!r}")
     return size
 
 

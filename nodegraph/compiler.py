@@ -1,9 +1,11 @@
 """The compile driver: a graph document in, the pass IR and GLSL for every live pass out.
 
-The road, each step in its own module: check the document against the node
+The road, each step in its own module: check the document against the
+limits (``nodegraph.limits``) and the node
 vocabulary (``nodegraph.checks``), expand macros on a copy
 (``nodegraph.expand``), schedule (``nodegraph.schedule``), lower to the IR
-(``nodegraph.lower``), validate and generate GLSL (``codegen``). Bad input
+(``nodegraph.lower``) and check its render targets' sizes and memory against
+the limits, validate and generate GLSL (``codegen``). Bad input
 ends in a :class:`codegen.errors.PassgraphError` whose diagnostics name the
 node and its type; warnings come back in the result.
 
@@ -23,6 +25,7 @@ from codegen.glsl import generate_effect
 from codegen.ir import Effect
 from codegen.linemap import PassSource
 from codegen.validate import validate_effect
+from nodegraph import limits
 from nodegraph.checks import check_document, raise_for
 from nodegraph.document import Document
 from nodegraph.expand import expand_macros
@@ -109,6 +112,7 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     """
     expanded = None
     try:
+        raise_for(limits.document_problems(doc))   # first: a graph past a limit costs no more than reading it
         found = check_document(doc)
         raise_for(found)
         warnings = [d for d in found if d.severity != "error"]
@@ -123,6 +127,7 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
             warnings += [d for d in inner if d.severity != "error" and (d.node, d.message) not in seen]
         sched = schedule(expanded)
         effect = lower(expanded, sched)
+        raise_for(limits.effect_problems(effect, settings=doc.settings))
         found = validate_effect(effect)
         warnings += [d for d in found if d.severity != "error"]
         target = effect.glsl if target is None else target

@@ -52,7 +52,7 @@ SCHEMA_PATH = Path(__file__).with_name("schema.json")
 TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
 NODE_KEYS = ("type", "pos", "params")
 LINK_KEYS = ("from", "to")
-SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths")
+SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths", "memory_budget_mb")
 
 # Containers of scalars are written on one line when this short, so that
 # positions, sizes and links diff as one line each.
@@ -235,6 +235,11 @@ def _read_settings(settings, bad) -> dict:
                 out[key] = value
             else:
                 bad(f"settings 'allow_outside_paths' must be true or false, got {json.dumps(value)}")
+        elif key == "memory_budget_mb":
+            if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
+                out[key] = value
+            else:
+                bad(f"settings 'memory_budget_mb' must be a whole number of MiB, at least 1, got {json.dumps(value)}")
     return out
 
 

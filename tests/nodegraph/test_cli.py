@@ -533,3 +533,36 @@ def test_render_of_a_light_at_1e39_ends_in_one_diagnostic_not_a_traceback(tmp_pa
     assert proc.stderr.splitlines() == [f"{path}: node 'light' (light): error: parameter 'position' component 1e+39 "
                                         f"does not fit a 32-bit float (max 3.4e38)"]
     assert not (tmp_path / "x.png").exists()
+
+
+# ---- limits ---------------------------------------------------------------------
+
+_OVER_BUDGET = ("error: the render targets need 2052.0 MiB at viewport 16384x16384, more than the memory budget of "
+                "2048 MiB (largest: the depth buffer of pass 'surface' 1024.0 MiB, 'color_buffer' 1024.0 MiB, "
+                "'shadow_map' 4.0 MiB); lower the sizes or raise settings 'memory_budget_mb'")
+
+
+def test_render_at_a_size_over_the_memory_budget_is_refused_before_rendering(fake_render, tmp_path, capsys):
+    status, _, err = _run(capsys, "render", str(SHADOW), "-o", str(tmp_path / "x.png"), "--size", "16384x16384")
+    assert status == 1
+    assert err.splitlines() == [f"{SHADOW}: {_OVER_BUDGET}"]
+    assert fake_render == []
+    graph = _write(tmp_path, _shadow_with(lambda d: d["settings"].update(memory_budget_mb=4096)))
+    status, _, err = _run(capsys, "render", graph, "-o", str(tmp_path / "x.png"), "--size", "16384x16384")
+    assert (status, err) == (0, "")
+    assert fake_render[0]["size"] == (16384, 16384)
+
+
+def test_combine_render_at_a_size_over_the_memory_budget_is_refused_before_rendering(fake_render, tmp_path, capsys):
+    status, out, err = _run(capsys, "combine", str(SHADOW), str(BLUR), "--render", str(tmp_path / "x.png"),
+                            "--size", "16384x16384")
+    assert status == 1
+    assert err.splitlines()[0].startswith(f"{SHADOW} + {BLUR}: error: the render targets need ")
+    assert "more than the memory budget of 2048 MiB" in err
+    assert fake_render == []
+
+
+def test_render_size_above_the_largest_texture_side_is_a_usage_error(capsys):
+    status = cli.main(["render", str(SHADOW), "--size", "16385x16"])
+    assert status == 2
+    assert "size must be from 1x1 to 16384x16384, got '16385x16'" in capsys.readouterr().err

@@ -229,7 +229,7 @@ def test_unknown_keys_are_errors_at_every_level():
     messages = [d.message for d in _error(text).diagnostics]
     assert messages == [
         "unknown top-level key 'extra' (known keys: passgraph, name, description, settings, nodes, links)",
-        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths)",
+        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths, memory_budget_mb)",
         "unknown node key 'colour' (known keys: type, pos, params)",
         "link 0: unknown link key 'label' (known keys: from, to)",
     ]
