@@ -4,17 +4,22 @@ The node layer gives every ``function`` node's code to :func:`parse_function`
 to learn its name, return type and parameters (one input pin per parameter);
 the validator and the generator use it to check varyings' ``tout_``/``tin_``
 functions, and :func:`identifiers` to find which built-in names a snippet uses
-(whole words, comments ignored).
+(whole words, comments ignored). :func:`foreign_character` is the one rule for
+which characters GLSL code may hold; the graph checks apply it to every piece
+of code in a graph.
 
 This is a small scanner, not a GLSL compiler: it understands comments,
 qualifiers, arrays and signatures over several lines, and checks that the code
-is exactly one function with balanced braces. It never runs a compiler and
-imports no OpenGL.
+is exactly one function with balanced braces. Every step is linear in the
+length of the code (a megabyte of comments or a hundred thousand parameters
+reads in a fraction of a second). It never runs a compiler and imports no
+OpenGL.
 """
 
 from __future__ import annotations
 
 import re
+from collections import Counter
 from functools import lru_cache
 
 from codegen.errors import CodegenError, Diagnostic
@@ -41,6 +46,12 @@ _PARAM = re.compile(
     r"(?:\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)(?P<narr>" + _ARRAY + r"))?\s*\Z"
 )
 
+# a line comment runs to the newline (kept); a block comment to its '*/', or to the end when unclosed
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.DOTALL)
+_NOT_NEWLINE = re.compile(r"[^\n]")
+# what GLSL code may hold: printable ASCII, tab, line feed, vertical tab, form feed, carriage return
+_FOREIGN = re.compile(r"[^\t\n\v\f\r -~]")
+
 
 def strip_comments(code: str) -> str:
     """Return ``code`` with every comment replaced by spaces, newlines kept.
@@ -55,24 +66,16 @@ def strip_comments(code: str) -> str:
     """
     if "/" not in code:
         return code  # no comment can start: the common case, asked for every snippet
-    out = []
-    i, n = 0, len(code)
-    while i < n:
-        if code.startswith("//", i):
-            end = code.find("\n", i)
-            end = n if end < 0 else end
-            out.append(" " * (end - i))
-            i = end
-        elif code.startswith("/*", i):
-            end = code.find("*/", i + 2)
-            end = n if end < 0 else end + 2
-            out.append(_NOT_NEWLINE.sub(" ", code[i:end]))
-            i = end
-        else:
-            nxt = min((j for j in (code.find("//", i), code.find("/*", i)) if j >= 0), default=n)
-            out.append(code[i:nxt])
-            i = nxt
-    return "".join(out)
+    # One left-to-right scan: each match is the next comment, whichever kind
+    # starts first. Looking for each kind separately from every position
+    # rescans the rest of the code for the kind that is absent, which made a
+    # long run of line comments quadratic.
+    return _COMMENT.sub(_blank, code)
+
+
+def _blank(m: re.Match) -> str:
+    text = m.group()
+    return _NOT_NEWLINE.sub(" ", text) if "\n" in text else " " * len(text)
 
 
 @lru_cache(maxsize=4096)
@@ -87,6 +90,40 @@ def identifiers(code: str) -> frozenset[str]:
     # members after a dot ('material.diffuse', 'v . x') match as wholes and are
     # dropped; only the third alternative captures a word that is used.
     return frozenset(_WORDS.findall(strip_comments(code))) - _NO_WORD
+
+
+def foreign_character(code: str) -> tuple[int, str] | None:
+    """The first character GLSL code may not hold, as ``(line, message)``, or None.
+
+    GLSL code holds printable ASCII, tabs and line breaks only, in comments as
+    well: GLSL 3.30 and 4.10 (and so the default target) define the source
+    character set as a subset of ASCII, later versions allow other
+    characters only inside comments, and drivers differ in what they do with
+    the bytes of one anywhere. One rule for every target keeps a graph that
+    passes ``validate`` compiling on every driver.
+
+    Returns
+    -------
+    (int, str) or None
+        The 1-based line of the character in ``code`` and the message naming
+        it, its code point and the rule.
+
+    Examples
+    --------
+    >>> foreign_character("float f() {\\n  return 1.0; // café\\n}")
+    (2, "character 'é' (U+00E9) is not allowed in GLSL code: only ASCII, comments included")
+    >>> foreign_character("float f() { return 1.0; }") is None
+    True
+    """
+    m = _FOREIGN.search(code)
+    if m is None:
+        return None
+    ch = m.group()
+    # A control character or a lone surrogate is shown by its code point only:
+    # printed as itself it is invisible or cannot be written to a terminal.
+    shown = f"'{ch}' " if ch.isprintable() and not 0xD800 <= ord(ch) <= 0xDFFF else ""
+    return (code.count("\n", 0, m.start()) + 1,
+            f"character {shown}(U+{ord(ch):04X}) is not allowed in GLSL code: only ASCII, comments included")
 
 
 def _error(message: str, node: str | None, line: int | None = None) -> CodegenError:
@@ -123,11 +160,10 @@ _SPACES = re.compile(r"\s+")
 _ARRAY_TAIL = re.compile(r"\[.*")
 _BEFORE_OPEN = re.compile(r"\s*\[\s*")
 _BEFORE_CLOSE = re.compile(r"\s*\]")
-_NOT_NEWLINE = re.compile(r"[^\n]")
 
 
-def _normalise_array(text: str) -> str:
-    return _SPACES.sub("", text) if text else text
+def _normalise_array(text: str | None) -> str:
+    return _SPACES.sub("", text) if text else ""
 
 
 def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
@@ -135,13 +171,16 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
     if body in ("", "void"):
         return ()
     params = []
+    append = params.append
+    # One regex match per parameter and nothing else that grows with the list:
+    # a signature of a hundred thousand parameters reads in linear time.
     for index, chunk in enumerate(body.split(","), start=1):
         m = _PARAM.match(chunk)
         if m is None:
             raise _error(
                 f"{where}: cannot read parameter {index} '{' '.join(chunk.split())}': "
                 f"expected '[const] [in|out|inout] TYPE NAME'", origin or None, line)
-        quals_text, type_name, tarr, name, narr = m.group("quals", "type", "tarr", "name", "narr")
+        quals_text, type_name, tarr, name, narr = m.groups()
         if name is None:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no name; "
@@ -149,17 +188,20 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
         if type_name in _NOT_PARAM_TYPES:
             raise _error(
                 f"{where}: parameter {index} ('{' '.join(chunk.split())}') has no type", origin or None, line)
-        full_type = type_name + (_normalise_array(tarr) if tarr else "") + (_normalise_array(narr) if narr else "")
-        qualifier = ""
+        if tarr or narr:
+            type_name += _normalise_array(tarr) + _normalise_array(narr)
         if quals_text:
             quals = quals_text.split()
-            full_type = " ".join([q for q in quals if q in _PRECISIONS] + [full_type])
-            qualifier = " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")
-        params.append(Param(full_type, name, qualifier))
-    if len(params) > 1:
-        names = [p.name for p in params]
+            type_name = " ".join([q for q in quals if q in _PRECISIONS] + [type_name])
+            append(Param(type_name, name, " ".join(q for q in quals if q in _PARAM_QUALIFIERS or q == "precise")))
+        else:
+            append(Param(type_name, name))
+    names = [p.name for p in params]
+    if len(set(names)) != len(names):
+        # counted once, not per parameter: names.count(name) for each one was quadratic
+        counts = Counter(names)
         for name in names:
-            if names.count(name) > 1:
+            if counts[name] > 1:
                 raise _error(f"{where}: two parameters are named '{name}'", origin or None, line)
     return tuple(params)
 

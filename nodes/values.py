@@ -13,7 +13,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 from codegen.errors import CodegenError, GraphFormatError, ParamValueError, PassgraphError, PinTypeError
-from codegen.functions import identifiers, parse_function
+from codegen.functions import foreign_character, identifiers, parse_function
 from codegen.ir import STAGES, FunctionSpec, UniformSource, UniformSpec, VaryingSpec
 from nodes import glsl_types
 from nodes.hooks import glsl_name
@@ -332,8 +332,11 @@ class Function(NodeType):
                 problems.append(f"defaults names '{key}', which is not a parameter of {spec.name}() "
                                 f"(parameters: {', '.join(names) or 'none'})")
             elif isinstance(val, str):
+                foreign = foreign_character(val)
                 if not val.strip():
                     problems.append(f"default of '{key}' is an empty expression")
+                elif foreign is not None:
+                    problems.append(f"default of '{key}': {foreign[1]}")
             elif p.type == "sampler2D":
                 problems.append(f"default of sampler parameter '{key}' must be a texture name, got {val!r}")
             else:
