@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from codegen.paths import ANYWHERE, PathPolicy
+
 STAGES = ("vertex", "fragment", "both")
 SEMANTICS = ("pre", "surface", "post")
 ATTRIBUTES = ("position", "normal", "tangent", "texcoord", "color")
@@ -330,12 +332,18 @@ class CameraSpec:
 
 @dataclass(frozen=True)
 class ModelSpec:
-    """One model of a scene: a file path (absolute) or ``builtin:NAME``."""
+    """One model of a scene: a file path (absolute) or ``builtin:NAME``.
+
+    ``paths`` is where the files the model names (its MTL and textures,
+    glTF buffers and images) may lie: the graph's policy for a graph's
+    model, anywhere for an effect built by hand.
+    """
 
     source: str
     translate: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rotate_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    paths: PathPolicy = ANYWHERE
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,10 @@ Each live pass becomes a :class:`codegen.ir.Pass` holding, by value, every
 texture, uniform, varying and function it uses; cameras, lights and scenes
 go into the effect's tables. Every IR element records the node it came from
 (``origin``). Output values are composed into GLSL by ``nodes.compose``.
-Paths (images, models) are resolved against the graph file's folder and may
-not leave it unless ``settings["allow_outside_paths"]`` is true.
+Paths (images, models) are resolved against the graph file's folder through
+the graph's ``codegen.paths.PathPolicy``: they may not leave it unless
+``settings["allow_outside_paths"]`` is true, and each model carries the policy
+for the files it names itself.
 
 Input: a document after ``nodegraph.expand`` (no macros) and its
 ``nodegraph.schedule.Schedule``. The document is never changed. No OpenGL,
@@ -14,7 +16,6 @@ no GUI and no GLSL generation here.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
@@ -24,6 +25,7 @@ from codegen.ir import (
     Blend, CameraSpec, Clear, Effect, FunctionSpec, InputSpec, LightSpec, ModelSpec, OutputSpec, Pass,
     RenderState, SceneSpec, Stencil, TextureSpec, UniformSource, UniformSpec, VaryingSpec,
 )
+from codegen.paths import ANYWHERE, BUILTIN_PREFIX, PathPolicy, PathRefused, builtin_problem, shown
 from nodegraph.document import Document
 from nodes import glsl_types
 from nodes.compose import GeneratedNames, compose_output, glsl_name, graph_symbols
@@ -59,8 +61,8 @@ class _Lowering:
         # every pass, and no made-up name meets a symbol of any pass.
         self.names = GeneratedNames(graph_symbols(doc))
         settings = doc.settings or {}
-        self.allow_outside = settings.get("allow_outside_paths") is True
         self.base = (doc.path.parent if doc.path is not None else Path.cwd()).resolve()
+        self.paths = PathPolicy.for_graph(self.base, settings.get("allow_outside_paths") is True)
 
     # ---- small helpers -------------------------------------------------------
     def fail(self, cls, message: str, node: str | None, pin: str | None = None):
@@ -92,14 +94,23 @@ class _Lowering:
         return links[0]
 
     def resolve_path(self, node_id: str, value: str, what: str) -> str:
-        """Absolute path of ``value``, relative to the graph's folder, refused outside it."""
-        raw = Path(os.path.expanduser(value))
-        path = (raw if raw.is_absolute() else self.base / raw).resolve()
-        if not self.allow_outside and not path.is_relative_to(self.base):
-            raise self.fail(GraphFormatError,
-                            f"{what} '{value}' of node '{node_id}' leaves the graph's folder ({self.base}); "
-                            f"keep it inside, or set settings 'allow_outside_paths' to true", node_id)
-        return str(path)
+        """Absolute path of ``value``, relative to the graph's folder, refused by the graph's path policy
+        (outside the folder, a URL, a NUL character)."""
+        try:
+            return str(self.paths.resolve(value, self.base))
+        except PathRefused as exc:
+            raise self.fail(GraphFormatError, exc.describe(f"{what} '{shown(value)}' of node '{node_id}'"),
+                            node_id) from None
+
+    def model_source(self, node_id: str, source: str, what: str) -> tuple[str, PathPolicy]:
+        """A model's source for the IR (a built-in's name or an absolute path) and the policy for the files
+        the model names; an unknown built-in is refused."""
+        if source.startswith(BUILTIN_PREFIX):
+            problem = builtin_problem(source)
+            if problem is not None:
+                raise self.fail(GraphFormatError, f"{what} '{shown(source)}' of node '{node_id}' {problem}", node_id)
+            return source, ANYWHERE
+        return self.resolve_path(node_id, source, what), self.paths
 
     # ---- textures ------------------------------------------------------------
     def texture(self, node_id: str) -> TextureSpec:
@@ -177,14 +188,12 @@ class _Lowering:
             raise self.fail(PinTypeError, f"node '{node_id}' ({self.type_of(node_id)}) is not a scene", node_id)
         models = []
         for i, m in enumerate(self.p(node_id)["models"]):
-            source = m["source"]
-            if not source.startswith("builtin:"):
-                source = self.resolve_path(node_id, source, f"model {i} source")
+            source, paths = self.model_source(node_id, m["source"], f"model {i} source")
             scale = m.get("scale", (1.0, 1.0, 1.0))
             if isinstance(scale, (int, float)):
                 scale = (scale, scale, scale)
             models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
-                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale)))
+                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale), paths=paths))
         light_ids = []
         for link in self.linked(node_id, "lights"):
             light_ids.append(self.light(link.src).id)

@@ -13,7 +13,15 @@ sphere, a cube, a torus, a cylinder and a cone, laid out for the tutorial
 light at (10, 10, 10) and the viewer at (0, 1.5, 5)) and the primitives
 ``builtin:plane``, ``cube``, ``sphere``, ``torus``, ``cylinder``, ``cone``,
 ``capsule`` (each about one unit across, centred at the origin; the plane is
-the XZ square at y = 0).
+the XZ square at y = 0); their names are ``codegen.paths.BUILTIN_MODELS``.
+
+Every file a model reaches is opened through the model's
+:class:`codegen.paths.PathPolicy` (``ModelSpec.paths``): the model file
+itself, and through a trimesh resolver of our own every file it names (an
+OBJ's MTL library and texture maps, glTF buffers and images, a PLY's
+texture). A name the policy refuses ends the load with a
+:class:`~codegen.errors.RenderError` naming the model and the name; nothing
+here joins a folder and a name any other way.
 
 No GUI here. Only :class:`GpuScene` touches OpenGL.
 """
@@ -30,11 +38,12 @@ import numpy as np
 
 from codegen.errors import RenderError
 from codegen.ir import ModelSpec, SceneSpec
+from codegen.paths import (
+    ANYWHERE, BUILTIN_MODELS, BUILTIN_PREFIX, PathPolicy, PathRefused, file_problem, shown,
+)
 from renderer.materials import DEFAULT_MATERIAL, GpuMaterial, Material, TextureLayer
 
 MODEL_SUFFIXES = {".obj": "obj", ".gltf": "gltf", ".glb": "glb", ".ply": "ply", ".stl": "stl", ".off": "off"}
-PRIMITIVES = ("plane", "cube", "sphere", "torus", "cylinder", "cone", "capsule")
-BUILTINS = ("default",) + PRIMITIVES
 
 # Interleaved vertex layout: (attribute name, float count).
 LAYOUT = (("position", 3), ("normal", 3), ("texcoord", 2), ("color", 4))
@@ -336,14 +345,14 @@ def make_capsule(radius: float = 0.25, height: float = 1.0, rings: int = 12, seg
 
 
 def make_primitive(name: str, material=None) -> MeshData:
-    """A built-in primitive by name (one of ``PRIMITIVES``)."""
+    """A built-in primitive by name (one of ``codegen.paths.PRIMITIVE_MODELS``)."""
     makers = {"plane": lambda: make_plane(1.0, 8, material), "cube": lambda: make_cube(1.0, material),
               "sphere": lambda: make_sphere(0.5, material=material),
               "torus": lambda: make_torus(material=material), "cylinder": lambda: make_cylinder(material=material),
               "cone": lambda: make_cone(material=material), "capsule": lambda: make_capsule(material=material)}
     if name not in makers:
         raise RenderError(f"built-in model 'builtin:{name}' does not exist; expected one of "
-                          f"{', '.join('builtin:' + n for n in BUILTINS)}")
+                          f"{', '.join(BUILTIN_PREFIX + n for n in BUILTIN_MODELS)}")
     mesh = makers[name]()
     mesh.name = name
     return mesh
@@ -444,8 +453,83 @@ _MTL_MAPS = {"map_ka": "ambient", "map_ks": "specular", "map_ke": "emissive", "m
              "map_d": "alpha", "map_bump": "normal", "bump": "normal", "norm": "normal", "disp": "height",
              "map_disp": "height"}
 
+# Options a texture statement of an MTL file may put before its file name,
+# with how many values each takes (least, most): the MTL specification's list.
+_MTL_MAP_OPTIONS = {"-blendu": (1, 1), "-blendv": (1, 1), "-bm": (1, 1), "-boost": (1, 1), "-cc": (1, 1),
+                    "-clamp": (1, 1), "-imfchan": (1, 1), "-mm": (2, 2), "-o": (1, 3), "-s": (1, 3),
+                    "-t": (1, 3), "-texres": (1, 1), "-type": (1, 1)}
 
-def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def mtl_map_file(arguments: str) -> str:
+    """The file name of an MTL texture statement's arguments, past its options.
+
+    Examples
+    --------
+    >>> mtl_map_file("-bm 0.5 -s 2 2 maps/bump.png")
+    'maps/bump.png'
+    >>> mtl_map_file("brick wall.png")
+    'brick wall.png'
+    """
+    words = arguments.split()
+    i = 0
+    while i < len(words) and words[i].lower() in _MTL_MAP_OPTIONS:
+        least, most = _MTL_MAP_OPTIONS[words[i].lower()]
+        i += 1
+        taken = 0
+        while i < len(words) and taken < most and (taken < least or _is_number(words[i])):
+            i += 1
+            taken += 1
+    return " ".join(words[i:])
+
+
+class _ModelFiles:
+    """The files one model names, each through the model's path policy; trimesh's resolver for the model.
+
+    trimesh asks a resolver for every file a model file names (``get``):
+    an OBJ's ``mtllib``, the ``map_Kd`` of its MTL (options included), glTF
+    buffers and images by URI (``data:`` URIs it decodes itself), a PLY's
+    texture. Names are taken from the model's folder. trimesh swallows some
+    errors of a resolver (a missing MTL or texture is skipped), so each
+    refusal is also kept in ``refused`` and the load ends with the first.
+    """
+
+    def __init__(self, model: Path, paths: PathPolicy):
+        self.folder = model.parent
+        self.paths = paths
+        self.file_name = model.name        # trimesh names unnamed geometry after it
+        root = paths.root
+        self.model_name = model.relative_to(root) if root is not None and model.is_relative_to(root) else model
+        self.refused: list[str] = []
+
+    def path(self, name: str) -> Path:
+        """The file ``name`` leads to; refused (and noted) when the policy says no."""
+        try:
+            return self.paths.resolve(name.strip(), self.folder)
+        except PathRefused as exc:
+            self.refused.append(exc.describe(f"model '{self.model_name}' refers to '{shown(name.strip())}', which"))
+            raise
+
+    def get(self, name: str) -> bytes:
+        """The bytes of the file ``name``; FileNotFoundError when it is missing (trimesh then skips it)."""
+        if name.lstrip().startswith("-"):       # map_Kd reaches here with its options
+            name = mtl_map_file(name) or name
+        path = self.path(name)
+        if not path.is_file():
+            raise FileNotFoundError(2, "no such file", str(path))
+        return path.read_bytes()
+
+    __getitem__ = get
+
+
+def _material_from_trimesh(visual, files: _ModelFiles, name: str) -> Material:
     import trimesh
 
     mat = getattr(visual, "material", None)
@@ -481,9 +565,11 @@ def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
     for key, kind in _MTL_MAPS.items():
         value = extra.get(key)
         if value and kind not in out.textures:
-            # Options such as "-bm 1.0" come before the file name, which is last.
-            path = folder / str(value[-1] if isinstance(value, (list, tuple)) else value)
-            if path.is_file():
+            # trimesh keeps the statement's words, options (such as "-bm 1.0") first.
+            words = value if isinstance(value, (list, tuple)) else [value]
+            file = mtl_map_file(" ".join(str(w) for w in words))
+            path = files.path(file) if file else None
+            if path is not None and path.is_file():
                 out.textures[kind] = [TextureLayer(path=str(path))]
     if "d" in extra:
         try:
@@ -494,7 +580,7 @@ def _material_from_trimesh(visual, folder: Path, name: str) -> Material:
     return out
 
 
-def _mesh_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: str) -> MeshData | None:
+def _mesh_from_trimesh(geometry, transform: np.ndarray, files: _ModelFiles, name: str) -> MeshData | None:
     import trimesh
 
     if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
@@ -511,7 +597,7 @@ def _mesh_from_trimesh(geometry, transform: np.ndarray, folder: Path, name: str)
     if isinstance(visual, trimesh.visual.TextureVisuals):
         if visual.uv is not None and len(visual.uv) == len(positions):
             texcoords = np.asarray(visual.uv, dtype=np.float32)[:, :2]
-        material = _material_from_trimesh(visual, folder, name)
+        material = _material_from_trimesh(visual, files, name)
     elif isinstance(visual, trimesh.visual.ColorVisuals):
         if visual.kind == "vertex":
             colors = np.asarray(visual.vertex_colors, dtype=np.float32) / 255.0
@@ -552,37 +638,63 @@ def _quiet_trimesh():
         logger.setLevel(level)
 
 
-def load_model_file(path: str | Path) -> list[MeshData]:
+def load_model_file(path: str | Path, paths: PathPolicy = ANYWHERE, folder: str | Path | None = None
+                    ) -> list[MeshData]:
     """Read a model file (OBJ with MTL and textures, glTF/GLB, PLY, STL, OFF) into meshes.
+
+    Parameters
+    ----------
+    path : path
+        The model file.
+    paths : PathPolicy
+        Where the model file and every file it names may lie (default: anywhere).
+    folder : path, optional
+        What a relative ``path`` is relative to (default: the working folder).
 
     Raises
     ------
     RenderError
         The file is missing, has an unknown suffix, or cannot be parsed; the
-        message names the file.
+        message names the file. Or the policy refuses the file or a file it
+        names; the message names the model and the name it wrote.
     """
     import trimesh
 
-    path = Path(path)
-    if not path.is_file():
-        raise RenderError(f"model file '{path}' does not exist")
-    kind = MODEL_SUFFIXES.get(path.suffix.lower())
+    try:
+        real = paths.resolve(str(path), Path.cwd() if folder is None else folder)
+    except PathRefused as exc:
+        raise RenderError(exc.describe(f"model file '{shown(str(path))}'")) from None
+    problem = file_problem(real)
+    if problem is not None:
+        raise RenderError(f"model file '{real}' {problem}")
+    suffix = Path(path).suffix       # the name given tells the format, not a link's target
+    kind = MODEL_SUFFIXES.get(suffix.lower())
     if kind is None:
-        raise RenderError(f"model file '{path}' has suffix '{path.suffix}'; expected one of "
+        raise RenderError(f"model file '{real}' has suffix '{suffix}'; expected one of "
                           f"{', '.join(sorted(MODEL_SUFFIXES))}")
+    path = real
+    files = _ModelFiles(real, paths)
     with _quiet_trimesh():
         try:
-            loaded = trimesh.load(str(path), force="scene", process=False)
+            # trimesh opens the file the policy let through (resolved: no link to
+            # follow) and every file it names through ``files``.
+            loaded = trimesh.load(str(path), file_type=kind, resolver=files, force="scene", process=False)
         except Exception as exc:  # trimesh's parsers raise many unrelated types on bad input
+            if files.refused:     # a refused glTF buffer ends the load inside trimesh
+                raise RenderError(files.refused[0]) from None
             raise RenderError(f"model file '{path}' cannot be read as {kind.upper()}: {exc}") from None
+        if files.refused:         # trimesh skipped a refused MTL or image; the user must hear of it
+            raise RenderError(files.refused[0])
         meshes = []
-        for node in loaded.graph.nodes_geometry:
-            transform, geom_name = loaded.graph[node]
-            geometry = loaded.geometry.get(geom_name)
-            mesh = _mesh_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), path.parent,
-                                        str(geom_name))
-            if mesh is not None:
-                meshes.append(mesh)
+        try:
+            for node in loaded.graph.nodes_geometry:
+                transform, geom_name = loaded.graph[node]
+                geometry = loaded.geometry.get(geom_name)
+                mesh = _mesh_from_trimesh(geometry, np.asarray(transform, dtype=np.float64), files, str(geom_name))
+                if mesh is not None:
+                    meshes.append(mesh)
+        except PathRefused:       # a texture map of the MTL that trimesh left to us
+            raise RenderError(files.refused[0]) from None
     if not meshes:
         raise RenderError(f"model file '{path}' holds no triangles")
     return meshes
@@ -616,29 +728,26 @@ class Scene:
         return lo, hi
 
 
-def resolve_source(source: str, base_dir: str | Path | None) -> str:
-    """A model source as given (``builtin:NAME`` or absolute) or made absolute against ``base_dir``."""
-    if source.startswith("builtin:") or base_dir is None or Path(source).is_absolute():
-        return source
-    return str(Path(base_dir) / source)
-
-
 def load_model(spec: ModelSpec, base_dir: str | Path | None = None) -> list[SceneMesh]:
     """The meshes of one model, each with the model's translate/rotate/scale matrix.
+
+    A file source (absolute, or relative to ``base_dir``) is read through
+    the model's path policy (``spec.paths``).
 
     Raises
     ------
     RenderError
-        An unknown built-in or a file that cannot be read.
+        An unknown built-in, a file that cannot be read, or a file the
+        policy refuses.
     """
     matrix = model_matrix(spec.translate, spec.rotate_deg, spec.scale)
-    source = resolve_source(spec.source, base_dir)
-    if source.startswith("builtin:"):
-        name = source[len("builtin:"):]
+    source = spec.source
+    if source.startswith(BUILTIN_PREFIX):
+        name = source[len(BUILTIN_PREFIX):]
         if name == "default":
             return [SceneMesh(mesh, matrix @ m) for mesh, m in default_scene_meshes()]
         return [SceneMesh(make_primitive(name), matrix)]
-    return [SceneMesh(mesh, matrix) for mesh in load_model_file(source)]
+    return [SceneMesh(mesh, matrix) for mesh in load_model_file(source, spec.paths, base_dir)]
 
 
 def load_scene(spec: SceneSpec, base_dir: str | Path | None = None) -> Scene:

@@ -10,10 +10,9 @@ from PIL import Image
 
 from codegen.errors import RenderError
 from codegen.ir import CameraSpec, LightSpec, ModelSpec, SceneSpec
+from codegen.paths import BUILTIN_MODELS, PRIMITIVE_MODELS
 from renderer.camera import Camera, light_camera
 from renderer.scene import (
-    BUILTINS,
-    PRIMITIVES,
     GpuScene,
     compute_tangents,
     default_scene_meshes,
@@ -156,7 +155,7 @@ def test_unknown_builtin_lists_the_known_ones():
         load_model(ModelSpec("builtin:teapot"))
 
 
-@pytest.mark.parametrize("name", PRIMITIVES)
+@pytest.mark.parametrize("name", PRIMITIVE_MODELS)
 def test_primitives_have_unit_normals_and_counter_clockwise_faces(name):
     m = make_primitive(name)
     assert np.allclose(np.linalg.norm(m.normals, axis=1), 1.0, atol=1e-5)
@@ -214,7 +213,7 @@ def test_scene_with_no_models_is_the_default_scene():
     assert len(scene.meshes) == 6
     lo, hi = scene.bounds()
     assert lo[0] == pytest.approx(-6.0) and hi[0] == pytest.approx(6.0)
-    assert "default" in BUILTINS
+    assert "default" in BUILTIN_MODELS
 
 
 @pytest.mark.gl
