@@ -23,7 +23,8 @@ from pathlib import Path
 
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
-from codegen.ir import Size
+from codegen.ir import Effect, ModelSpec, Size
+from codegen.paths import BUILTIN_PREFIX, PathPolicy, file_problem
 from nodegraph import fileformat
 from nodegraph.document import Document
 from nodegraph.examples import example_path
@@ -248,11 +249,28 @@ def _shader_problems(result) -> list[Diagnostic]:
     return found
 
 
+def _file_problems(effect: Effect) -> list[Diagnostic]:
+    """The image and model files of ``effect`` that a render could not open: missing, or folders."""
+    found = []
+    for tex in effect.textures.values():
+        problem = file_problem(tex.image) if tex.image is not None else None
+        if problem is not None:
+            found.append(Diagnostic(f"image path '{tex.image}' of node '{tex.origin}' {problem}", node=tex.origin))
+    for scene in effect.scenes.values():
+        for i, model in enumerate(scene.models):
+            problem = None if model.source.startswith(BUILTIN_PREFIX) else file_problem(model.source)
+            if problem is not None:
+                found.append(Diagnostic(f"model {i} source '{model.source}' of node '{scene.id}' {problem}",
+                                        node=scene.id))
+    return found
+
+
 def cmd_validate(args) -> int:
     """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation.
 
-    The generated shaders are also compiled by glslangValidator when it is
-    installed, so GLSL mistakes inside function code are found with no OpenGL.
+    The files the graph names must be there (no folders), and the generated
+    shaders are also compiled by glslangValidator when it is installed, so
+    GLSL mistakes inside function code are found with no OpenGL.
     """
     status = 0
     compile_shaders = not args.no_glslang and glslang.available()
@@ -264,7 +282,7 @@ def cmd_validate(args) -> int:
         if result is None:
             status = max(status, failed)
             continue
-        diagnostics = list(result.diagnostics)
+        diagnostics = list(result.diagnostics) + _file_problems(result.effect)
         if compile_shaders:
             diagnostics += _shader_problems(result)
         if _report(path, diagnostics, doc):
@@ -277,18 +295,32 @@ def cmd_validate(args) -> int:
     return status
 
 
-def _apply_scene(doc: Document, scene_file: str) -> None:
-    """Show ``scene_file`` instead of the models of every scene node (on this copy only)."""
-    source = str(Path(scene_file).resolve())
-    if not Path(source).is_file():
+def _drop_models(doc: Document, scene_file: str) -> None:
+    """Empty the models of every scene node (on this copy only): ``--scene`` puts ``scene_file`` there."""
+    if not Path(scene_file).is_file():
         raise FileNotFoundError(2, "no such file", scene_file)
     for node in doc.nodes.values():
         if node.type == "scene":
-            node.params["models"] = [{"source": source}]
-    # The user named this file on the command line, so it may lie outside the
-    # graph's folder. The setting is graph-wide, so for this run (and this
-    # in-memory copy only) the graph's images may leave its folder as well.
-    doc.settings["allow_outside_paths"] = True
+            node.params["models"] = []
+
+
+def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool) -> Effect:
+    """``effect`` with every scene showing ``scene_file`` alone.
+
+    The user named this one file on the command line, so it may lie outside
+    the graph's folder; the files it names may lie in its own folder (or
+    anywhere, when the graph allows outside paths). The graph's own paths
+    keep the graph's policy.
+    """
+    path = Path(scene_file).resolve()
+    paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
+                       remedy="keep the files it names in that folder")
+    model = ModelSpec(str(path), paths=paths)
+    scenes = {sid: dataclasses.replace(scene, models=(model,)) for sid, scene in effect.scenes.items()}
+    passes = tuple(p if p.scene is None else
+                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=(model,)))
+                   for p in effect.passes)
+    return dataclasses.replace(effect, scenes=scenes, passes=passes)
 
 
 def _graph_or_default(graph: str | None) -> str:
@@ -302,19 +334,22 @@ def cmd_render(args) -> int:
     except PassgraphError as exc:
         return _report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
-    adjust = (lambda doc: _apply_scene(doc, args.scene)) if args.scene else None
+    adjust = (lambda doc: _drop_models(doc, args.scene)) if args.scene else None
     doc, result, status = _load_and_compile(graph, None, adjust)
     if result is None:
         return status
     if _report(graph, result.diagnostics, doc):
         return 1
+    effect = result.effect
+    if args.scene:
+        effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True)
     try:
         import renderer  # moderngl: only this command and demo need it
 
         output.parent.mkdir(parents=True, exist_ok=True)
-        size = args.size or tuple(result.effect.size)
+        size = args.size or tuple(effect.size)
         # returns the timings table that renderer.format_profile prints
-        timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
+        timings = renderer.render_png(effect, output, size=size, frames=args.frames, time=args.time,
                                       profile=args.profile, base_dir=Path(graph).resolve().parent)
     except PassgraphError as exc:
         return _report(graph, exc.diagnostics, doc)
