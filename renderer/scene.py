@@ -521,6 +521,8 @@ class _ModelFiles:
         """The bytes of the file ``name``; FileNotFoundError when it is missing (trimesh then skips it)."""
         if name.lstrip().startswith("-"):       # map_Kd reaches here with its options
             name = mtl_map_file(name) or name
+        if not name.strip():                    # nothing named: nothing to refuse, and nothing to read
+            raise FileNotFoundError(2, "no file named", name)
         path = self.path(name)
         if not path.is_file():
             raise FileNotFoundError(2, "no such file", str(path))

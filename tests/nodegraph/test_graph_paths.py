@@ -47,7 +47,8 @@ def _image_graph(folder: Path, image: str) -> Path:
     """A 2D pass showing the image file ``image`` (node 'pic')."""
     data = {
         "passgraph": 1,
-        "nodes": {"post": {"type": "pass2d"}, "out": {"type": "output", "params": {"code": "result = texture(pic, texcoord);"}},
+        "nodes": {"post": {"type": "pass2d"},
+                  "out": {"type": "output", "params": {"code": "result = texture(pic, texcoord);"}},
                   "result": {"type": "texture"}, "screen": {"type": "screen"},
                   "pic": {"type": "image", "params": {"path": image}}},
         "links": [{"from": "post.outputs", "to": "out.pass"}, {"from": "out.target", "to": "result.write"},
