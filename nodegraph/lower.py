@@ -7,8 +7,10 @@ through the ``lower`` hook (``nodes.hooks``), given this module's
 :class:`_Lowering` as its context; passes and their outputs are put
 together here. Every IR element records the node it came from
 (``origin``). Output values are composed into GLSL by ``nodes.compose``.
-Paths (images, models) are resolved against the graph file's folder and may
-not leave it unless ``settings["allow_outside_paths"]`` is true.
+Paths (images, models) are resolved against the graph file's folder through
+the graph's ``codegen.paths.PathPolicy``: they may not leave it unless
+``settings["allow_outside_paths"]`` is true, and each model carries the policy
+for the files it names itself.
 
 Input: a document after ``nodegraph.expand`` (no macros) and its
 ``nodegraph.schedule.Schedule``. The document is never changed. No OpenGL,
@@ -17,7 +19,6 @@ no GUI and no GLSL generation here.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from codegen.ir import (
     Blend, CameraSpec, Clear, Effect, FunctionSpec, InputSpec, LightSpec, OutputSpec, Pass, RenderState, SceneSpec,
     Stencil, TextureSpec, UniformSource, UniformSpec, VaryingSpec,
 )
+from codegen.paths import ANYWHERE, BUILTIN_PREFIX, PathPolicy, PathRefused, builtin_problem, shown
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.document import Document, with_node_types
 from nodes.compose import GeneratedNames, compose_output, graph_symbols
@@ -76,8 +78,8 @@ class _Lowering:
         # every pass, and no made-up name meets a symbol of any pass.
         self.names = GeneratedNames(graph_symbols(doc))
         settings = doc.settings or {}
-        self.allow_outside = settings.get("allow_outside_paths") is True
         self.base = (doc.path.parent if doc.path is not None else Path.cwd()).resolve()
+        self.paths = PathPolicy.for_graph(self.base, settings.get("allow_outside_paths") is True)
 
     # ---- what the hooks may ask (nodes.hooks.LoweringContext) ------------------------
     def fail(self, cls, message: str, node: str | None, pin: str | None = None):
@@ -109,14 +111,23 @@ class _Lowering:
         return links[0]
 
     def resolve_path(self, node_id: str, value: str, what: str) -> str:
-        """Absolute path of ``value``, relative to the graph's folder, refused outside it."""
-        raw = Path(os.path.expanduser(value))
-        path = (raw if raw.is_absolute() else self.base / raw).resolve()
-        if not self.allow_outside and not path.is_relative_to(self.base):
-            raise self.fail(GraphFormatError,
-                            f"{what} '{value}' of node '{node_id}' leaves the graph's folder ({self.base}); "
-                            f"keep it inside, or set settings 'allow_outside_paths' to true", node_id)
-        return str(path)
+        """Absolute path of ``value``, relative to the graph's folder, refused by the graph's path policy
+        (outside the folder, a URL, a NUL character)."""
+        try:
+            return str(self.paths.resolve(value, self.base))
+        except PathRefused as exc:
+            raise self.fail(GraphFormatError, exc.describe(f"{what} '{shown(value)}' of node '{node_id}'"),
+                            node_id) from None
+
+    def model_source(self, node_id: str, source: str, what: str) -> tuple[str, PathPolicy]:
+        """A model's source for the IR (a built-in's name or an absolute path) and the policy for the files
+        the model names; an unknown built-in is refused."""
+        if source.startswith(BUILTIN_PREFIX):
+            problem = builtin_problem(source)
+            if problem is not None:
+                raise self.fail(GraphFormatError, f"{what} '{shown(source)}' of node '{node_id}' {problem}", node_id)
+            return source, ANYWHERE
+        return self.resolve_path(node_id, source, what), self.paths
 
     def lowered(self, node_id: str):
         """What node ``node_id`` becomes in the IR, made once by its type's ``lower`` hook.

@@ -107,5 +107,9 @@ class LoweringContext(Protocol):
     def resolve_path(self, node_id: str, value: str, what: str) -> str:
         """The absolute path of a file the node names, refused when it leaves the graph's folder."""
 
+    def model_source(self, node_id: str, source: str, what: str):
+        """A model's source for the IR (a built-in's name or an absolute path) and the
+        ``codegen.paths.PathPolicy`` for the files the model names; an unknown built-in is refused."""
+
     def fail(self, cls, message: str, node: str | None, pin: str | None = None):
         """An exception of class ``cls`` (a PassgraphError) whose diagnostic names the node and its type; raise it."""

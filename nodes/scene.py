@@ -91,14 +91,13 @@ class Scene(NodeType):
     def lower(cls, node, ctx) -> SceneSpec:
         models = []
         for i, m in enumerate(ctx.params(node.id)["models"]):
-            source = m["source"]
-            if not source.startswith("builtin:"):
-                source = ctx.resolve_path(node.id, source, f"model {i} source")
+            source, paths = ctx.model_source(node.id, m["source"], f"model {i} source")
             scale = m.get("scale", (1.0, 1.0, 1.0))
             if isinstance(scale, (int, float)):
                 scale = (scale, scale, scale)
             models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
-                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale)))
+                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale),
+                                    paths=paths))
         lights = tuple(ctx.lowered(link.src).id for link in ctx.linked(node.id, "lights"))
         return SceneSpec(id=node.id, models=tuple(models), lights=lights)
 
