@@ -443,10 +443,6 @@ class Canvas:
         x0, y0, w, h = self.screen_rect()
         return x0 <= x < x0 + w and y0 <= y < y0 + h
 
-    def is_hovered(self) -> bool:
-        """Whether the mouse is over the canvas."""
-        return dpg.is_item_hovered(self.window)
-
 
 def window_screen_pos(item) -> tuple[float, float]:
     """Screen position of a (child) window.

@@ -387,7 +387,3 @@ class PreviewPanel:
         if text != self._status_text:
             self._status_text = text
             dpg.set_value(self.status, text)
-
-    def dragging(self) -> bool:
-        """True while a mouse drag that began on the image is orbiting or panning."""
-        return self._drag is not None
