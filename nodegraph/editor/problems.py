@@ -1,6 +1,7 @@
-"""The problems panel: the current graph's diagnostics, one a line.
+"""The problems panel: the current graph's diagnostics, one a line, and the node each belongs to.
 
-Clicking a problem asks the editor to select the node it names. The panel
+Clicking a problem asks the editor to select the node it names
+(:func:`owner_node` maps a macro's inner nodes to the macro). The panel
 only shows what it is given (``set``); it neither checks nor compiles.
 """
 
@@ -9,9 +10,25 @@ from __future__ import annotations
 import dearpygui.dearpygui as dpg
 
 from codegen.errors import Diagnostic
+from nodegraph.document import Document
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING
 
 MAX_ROWS = 300  # a graph with thousands of problems still draws fast; the count says the rest
+
+
+def owner_node(doc: Document, node_id: str | None) -> str | None:
+    """The document node a diagnostic's node id belongs to.
+
+    Diagnostics from a macro's expansion name inner nodes (``blur_h`` for
+    the macro ``blur``); they belong to the macro node in the document.
+    """
+    if node_id is None or node_id in doc.nodes:
+        return node_id
+    best = None
+    for nid in doc.nodes:
+        if node_id.startswith(nid + "_") and (best is None or len(nid) > len(best)):
+            best = nid
+    return best
 
 
 def describe(d: Diagnostic) -> str:

@@ -49,18 +49,18 @@ def editor(gui_editor, tmp_path):
     from nodegraph.editor.files import Recovery, RecentFiles
 
     ed = gui_editor
-    ed.config = tmp_path / "config"
-    ed.recent = RecentFiles(ed.config / "recent.json")
-    ed.recovery = Recovery(ed.config)
-    ed._fill_recent_menu()
+    ed.session.config = tmp_path / "config"
+    ed.session.recent = RecentFiles(ed.session.config / "recent.json")
+    ed.session.recovery = Recovery(ed.session.config)
+    ed.show_recent(ed.session.recent.items())
     if ed.files.asking:
         ed.files.answer("Cancel")
     ed.files.close_dialog()
     ed.set_document(Document())
-    ed.example = False
-    ed.clipboard_data = None
-    ed.last_refusal = None
-    ed.quit_requested = False
+    ed.session.example = False
+    ed.actions.clipboard_data = None
+    ed.messages.last_refusal = None
+    ed.session.quit_requested = False
     dpg.set_clipboard_text("")
     ed.palette._on_search(ed.palette.search, "")
     dpg.set_value(ed.palette.search, "")

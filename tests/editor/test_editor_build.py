@@ -14,7 +14,7 @@ dpg = pytest.importorskip("dearpygui.dearpygui")
 @pytest.fixture()
 def shadow(editor):
     ed = editor
-    assert ed.open_path(ed_example("shadow_mapping"), remember=False)
+    assert ed.session.open_path(ed_example("shadow_mapping"), remember=False)
     assert ed.wait_for_build()
     assert [d for d in ed.diagnostics if d.severity == "error"] == []
     return ed
@@ -83,7 +83,7 @@ def test_glsl_panel_shows_each_pass_and_the_log(shadow):
 @pytest.mark.gl
 def test_broken_glsl_body_is_reported_by_the_driver_on_its_node_and_line(rendering):
     ed = rendering
-    assert ed.open_path(ed_example("shadow_mapping"), remember=False)
+    assert ed.session.open_path(ed_example("shadow_mapping"), remember=False)
     assert ed.wait_for_build(60)
     for _ in range(200):  # the first frame arrives after the build result
         ed.step()
@@ -155,7 +155,7 @@ def test_dragging_on_the_preview_orbits_the_camera(rendering):
     if shutil.which("xdotool") is None:
         pytest.skip("xdotool is not installed")
     ed = rendering
-    assert ed.open_path(ed_example("shadow_mapping"), remember=False)
+    assert ed.session.open_path(ed_example("shadow_mapping"), remember=False)
     assert ed.wait_for_build(60)
     for _ in range(300):
         ed.step()

@@ -19,7 +19,7 @@ def add(ed, node_id, type_name, pos=(0, 0), params=None):
     """Put a node into the document the way a paste would (one undo step)."""
     from nodegraph.commands import AddNode
 
-    ed.execute(AddNode(Node(node_id, type_name, params or {}, pos)))
+    ed.actions.execute(AddNode(Node(node_id, type_name, params or {}, pos)))
     ed.step()
     return node_id
 
@@ -40,9 +40,9 @@ def test_palette_double_click_adds_a_node_at_the_view_centre_and_undo_removes_it
     rx, ry = dpg.get_item_rect_min(ed.canvas.node_items["texture"])
     assert abs(rx - (x + w / 2 - 70)) <= 1 and abs(ry - (y + h / 2 - 40)) <= 1
     assert len(ed.stack) == 1  # placing it is part of adding it
-    ed.shortcut(dpg.mvKey_Z, ctrl=True)
+    ed.shortcuts.press(dpg.mvKey_Z, ctrl=True)
     assert ed.doc.nodes == {} and ed.canvas.node_items == {}
-    ed.shortcut(dpg.mvKey_Y, ctrl=True)
+    ed.shortcuts.press(dpg.mvKey_Y, ctrl=True)
     ed.step()
     assert "texture" in ed.canvas.node_items
     assert tuple(dpg.get_item_pos(ed.canvas.node_items["texture"])) == tuple(round(v) for v in ed.doc.nodes["texture"].pos)
@@ -76,9 +76,9 @@ def test_link_callback_links_pins_and_undo_redo_follow(editor):
     ed.canvas._on_link(ed.canvas.editor, (pin(ed, "tex", "out", "read"), pin(ed, "screen", "in", "image")))
     link = Link.parse("tex.read", "screen.image")
     assert ed.doc.links == [link] and link in ed.canvas.link_items
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.links == [] and ed.canvas.link_items == {}
-    ed.redo()
+    ed.actions.redo()
     assert link in ed.canvas.link_items
 
 
@@ -97,9 +97,9 @@ def test_link_of_unfitting_pins_is_refused_with_a_visible_reason(editor):
     ed.canvas._on_link(ed.canvas.editor, (pin(ed, "light", "out", "position"), pin(ed, "screen", "in", "image")))
     assert ed.doc.links == []
     assert ed.canvas.link_items == {}
-    assert "image" in ed.last_refusal and "vec3" in ed.last_refusal
+    assert "image" in ed.messages.last_refusal and "vec3" in ed.messages.last_refusal
     assert dpg.get_value(ed.hint).startswith("refused:")
-    assert "refused" in ed.log_text()
+    assert "refused" in ed.messages.log_text()
     assert len(ed.stack) == 2  # the two nodes; no link step
 
 
@@ -111,7 +111,7 @@ def test_second_link_into_a_one_link_pin_replaces_the_first_in_one_step(editor):
     ed.canvas._on_link(ed.canvas.editor, (pin(ed, "a", "out", "read"), pin(ed, "screen", "in", "image")))
     ed.canvas._on_link(ed.canvas.editor, (pin(ed, "b", "out", "read"), pin(ed, "screen", "in", "image")))
     assert ed.doc.links == [Link.parse("b.read", "screen.image")]
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.links == [Link.parse("a.read", "screen.image")]
 
 
@@ -123,7 +123,7 @@ def test_delink_callback_removes_the_link_and_undo_puts_it_back(editor):
     item = ed.canvas.link_items[Link.parse("tex.read", "screen.image")]
     ed.canvas._on_delink(ed.canvas.editor, item)
     assert ed.doc.links == [] and not dpg.does_item_exist(item)
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.links == [Link.parse("tex.read", "screen.image")]
 
 
@@ -136,10 +136,10 @@ def test_delete_key_deletes_the_selection_with_its_links_and_undo_restores(edito
     before = ed.doc.snapshot()
     # a multi-selection as Dear PyGui reports it (box select needs a real mouse: see test_real_input)
     monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: ["tex", "light"])
-    assert ed.shortcut(dpg.mvKey_Delete) == "delete"
+    assert ed.shortcuts.press(dpg.mvKey_Delete) == "delete"
     assert set(ed.doc.nodes) == {"screen"} and ed.doc.links == []
     assert set(ed.canvas.node_items) == {"screen"}
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.snapshot() == before
     assert set(ed.canvas.node_items) == {"tex", "screen", "light"}
     assert Link.parse("tex.read", "screen.image") in ed.canvas.link_items
@@ -150,7 +150,7 @@ def test_delete_menu_acts_on_the_node_a_problem_selected(editor):
     add(ed, "tex", "texture")
     ed.focus_node("tex")
     assert ed.inspector.node_id == "tex"
-    ed.delete_selection()
+    ed.actions.delete_selection()
     assert ed.doc.nodes == {}
     assert ed.inspector.showing == "graph"
 
@@ -165,10 +165,10 @@ def test_drag_is_recorded_as_a_move_on_mouse_release(editor):
     ed._on_mouse_release(ed.handlers, 0)
     assert ed.doc.nodes["tex"].pos == (110.0, 70.0)
     assert ed.stack.undo_label == "move 2 nodes"
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.nodes["tex"].pos == (10.0, 20.0)
     assert tuple(dpg.get_item_pos(item)) == (10, 20)
-    ed.redo()
+    ed.actions.redo()
     assert tuple(dpg.get_item_pos(item)) == (110, 70)
 
 
@@ -186,11 +186,11 @@ def test_inspector_edits_params_with_typed_widgets_and_undo_updates_them(editor)
     assert dpg.get_item_type(samples).endswith("mvInputInt")
     dpg.get_item_callback(samples)(samples, 4, None)
     assert ed.doc.nodes["tex"].params["samples"] == 4
-    ed.undo()
+    ed.actions.undo()
     ed.step(2)
     assert "samples" not in ed.doc.nodes["tex"].params
     assert dpg.get_value(ed.inspector.widgets["samples"]) == 0
-    ed.undo()
+    ed.actions.undo()
     ed.step(2)
     assert dpg.get_value(ed.inspector.widgets["format"]) == "rgba8"
 
@@ -224,7 +224,7 @@ def test_inspector_widgets_cover_vectors_colours_sizes_and_glsl(editor):
 
 def test_typing_in_a_code_field_is_one_undo_step(editor):
     ed = editor
-    ed.add_node("function", (0, 0))
+    ed.actions.add_node("function", (0, 0))
     ed.focus_node("function")
     code = ed.inspector.widgets["code"]
     start = ed.doc.nodes["function"].params["code"]
@@ -233,7 +233,7 @@ def test_typing_in_a_code_field_is_one_undo_step(editor):
     for i in range(1, 8):
         cb(code, start + "\n" + "/" * i, None)
     assert len(ed.stack) == 2  # adding the node, then the typing
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.nodes["function"].params["code"] == start
 
 
@@ -246,7 +246,7 @@ def test_rename_in_the_inspector_keeps_links(editor):
     ed.inspector._on_rename(None, "color")
     assert set(ed.doc.nodes) == {"color", "screen"}
     assert Link.parse("color.read", "screen.image") in ed.canvas.link_items
-    ed.undo()
+    ed.actions.undo()
     assert Link.parse("tex.read", "screen.image") in ed.canvas.link_items
 
 
@@ -256,24 +256,24 @@ def test_copy_paste_cut_and_duplicate_with_shortcuts(editor, monkeypatch):
     add(ed, "screen", "screen", (300, 0))
     ed.request_link(Link.parse("tex.read", "screen.image"))
     monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: ["tex", "screen"])
-    assert ed.shortcut(dpg.mvKey_C, ctrl=True) == "copy"
-    ed.shortcut(dpg.mvKey_V, ctrl=True)
+    assert ed.shortcuts.press(dpg.mvKey_C, ctrl=True) == "copy"
+    ed.shortcuts.press(dpg.mvKey_V, ctrl=True)
     assert set(ed.doc.nodes) == {"tex", "screen", "tex_2", "screen_2"}
     assert Link.parse("tex_2.read", "screen_2.image") in ed.doc.links
     assert ed.doc.nodes["tex_2"].params == {"format": "r32f"}
-    ed.undo()
+    ed.actions.undo()
     assert set(ed.doc.nodes) == {"tex", "screen"}
-    ed.shortcut(dpg.mvKey_D, ctrl=True)
+    ed.shortcuts.press(dpg.mvKey_D, ctrl=True)
     assert set(ed.doc.nodes) == {"tex", "screen", "tex_2", "screen_2"}
     assert ed.doc.nodes["tex_2"].pos == (40.0, 40.0)
-    ed.undo()
-    ed.shortcut(dpg.mvKey_X, ctrl=True)
+    ed.actions.undo()
+    ed.shortcuts.press(dpg.mvKey_X, ctrl=True)
     assert ed.doc.nodes == {}
     monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: [])
-    ed.shortcut(dpg.mvKey_V, ctrl=True)
+    ed.shortcuts.press(dpg.mvKey_V, ctrl=True)
     assert set(ed.doc.nodes) == {"tex", "screen"}  # the ids are free again
     for _ in range(2):
-        ed.undo()
+        ed.actions.undo()
     assert set(ed.doc.nodes) == {"tex", "screen"} and ed.doc.links == [Link.parse("tex.read", "screen.image")]
 
 
@@ -284,9 +284,9 @@ def test_shortcuts_do_nothing_while_a_text_field_is_edited(editor, monkeypatch):
     # is_item_active is what Dear PyGui reports for the field being typed in
     active = ed.inspector.widgets["semantic"]
     monkeypatch.setattr(dpg, "is_item_active", lambda item: item == active)
-    assert ed.text_field_active()
-    assert ed.shortcut(dpg.mvKey_Delete) is None
-    assert ed.shortcut(dpg.mvKey_Z, ctrl=True) is None
+    assert ed.shortcuts.text_field_active()
+    assert ed.shortcuts.press(dpg.mvKey_Delete) is None
+    assert ed.shortcuts.press(dpg.mvKey_Z, ctrl=True) is None
     assert "tex" in ed.doc.nodes and len(ed.stack) == 1
 
 
@@ -302,8 +302,8 @@ def test_an_exception_in_a_callback_is_logged_and_the_document_is_unchanged(edit
         def do(self, doc):
             raise RuntimeError("boom in a command")
 
-    ed.guard(lambda: ed.execute(Macro("two", [AddNode(Node("screen", "screen")), Broken()])))()
-    assert "internal error: RuntimeError: boom in a command" in ed.log_text()
+    ed.guard(lambda: ed.actions.execute(Macro("two", [AddNode(Node("screen", "screen")), Broken()])))()
+    assert "internal error: RuntimeError: boom in a command" in ed.messages.log_text()
     assert "internal error" in dpg.get_value(ed.status)
     assert ed.doc.snapshot() == before and len(ed.stack) == 1
 
@@ -311,11 +311,11 @@ def test_an_exception_in_a_callback_is_logged_and_the_document_is_unchanged(edit
         raise KeyError("boom in paste")
 
     monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: ["tex"])
-    ed.copy()
+    ed.actions.copy()
     monkeypatch.setattr(clipboard, "paste_command", broken_paste)
-    ed.guard(ed._on_key)(ed.handlers, dpg.mvKey_V)  # as the key handler calls it (no Ctrl held: nothing)
-    ed.guard(lambda: ed.paste())()
-    assert "KeyError" in ed.log_text()
+    ed.guard(ed.shortcuts.on_key)(ed.handlers, dpg.mvKey_V)  # as the key handler calls it (no Ctrl held: nothing)
+    ed.guard(lambda: ed.placement.paste())()
+    assert "KeyError" in ed.messages.log_text()
     assert ed.doc.snapshot() == before
     ed.step(2)  # and the editor keeps running
 
@@ -332,12 +332,12 @@ def test_a_failing_view_is_redrawn_and_the_edit_stands(editor, monkeypatch):
         return real(node, before)
 
     monkeypatch.setattr(ed.canvas, "_build_node", fail_once)
-    ed.guard(lambda: ed.add_node("texture", (0, 0)))()
-    assert "boom while drawing" in ed.log_text()
+    ed.guard(lambda: ed.actions.add_node("texture", (0, 0)))()
+    assert "boom while drawing" in ed.messages.log_text()
     assert "texture" in ed.doc.nodes and len(ed.stack) == 1
     ed.step(2)
     assert "texture" in ed.canvas.node_items  # redrawn from the document
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.nodes == {} and ed.canvas.node_items == {}
 
 
@@ -348,10 +348,10 @@ def test_a_view_that_keeps_failing_is_reported_and_the_editor_keeps_running(edit
         raise RuntimeError("boom every time")
 
     monkeypatch.setattr(ed.canvas, "_build_node", always_fail)
-    ed.guard(lambda: ed.add_node("texture", (0, 0)))()
-    reported = ed.errors_logged
+    ed.guard(lambda: ed.actions.add_node("texture", (0, 0)))()
+    reported = ed.messages.errors_logged
     ed.step(3)  # the redraw from the document fails as well: reported once, not raised out of the frame
-    assert ed.errors_logged == reported + 1
+    assert ed.messages.errors_logged == reported + 1
     assert "texture" in ed.doc.nodes and len(ed.stack) == 1
 
 
@@ -424,9 +424,9 @@ def test_reset_button_returns_a_param_to_its_default(editor):
     assert "format" not in ed.doc.nodes["tex"].params
     ed.step(2)
     assert ed.inspector.resets == {} and dpg.get_value(ed.inspector.widgets["format"]) == "rgba8"
-    ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=False)
+    ed.shortcuts.press(dpg.mvKey_Z, ctrl=True, shift=False)
     assert ed.doc.nodes["tex"].params["format"] == "r32f"
-    ed.shortcut(dpg.mvKey_Z, ctrl=True, shift=True)  # Ctrl+Shift+Z redoes
+    ed.shortcuts.press(dpg.mvKey_Z, ctrl=True, shift=True)  # Ctrl+Shift+Z redoes
     assert "format" not in ed.doc.nodes["tex"].params
 
 
@@ -436,12 +436,12 @@ def test_arrange_lays_nodes_out_in_link_order_as_one_step(editor):
     add(ed, "tex", "texture", (0, 0))
     ed.request_link(Link.parse("tex.read", "screen.image"))
     ed.step(2)
-    ed.shortcut(dpg.mvKey_L, ctrl=True)
+    ed.shortcuts.press(dpg.mvKey_L, ctrl=True)
     tx, ty = ed.doc.nodes["tex"].pos
     sx, sy = ed.doc.nodes["screen"].pos
     width = dpg.get_item_rect_size(ed.canvas.node_items["tex"])[0]
     assert sx >= tx + width and sy == ty
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.nodes["tex"].pos == (0.0, 0.0) and ed.doc.nodes["screen"].pos == (0.0, 0.0)
 
 
@@ -451,10 +451,10 @@ def test_arrow_keys_nudge_the_selection_and_a_run_of_nudges_is_one_step(editor, 
     add(ed, "screen", "screen", (300, 100))
     monkeypatch.setattr(ed.canvas, "selected_nodes", lambda: ["tex", "screen"])
     for _ in range(3):
-        assert ed.shortcut(dpg.mvKey_Right) == "nudge"
-    ed.shortcut(dpg.mvKey_Down, shift=True)
+        assert ed.shortcuts.press(dpg.mvKey_Right) == "nudge"
+    ed.shortcuts.press(dpg.mvKey_Down, shift=True)
     assert ed.doc.nodes["tex"].pos == (130.0, 150.0) and ed.doc.nodes["screen"].pos == (330.0, 150.0)
     ed.step()
     assert tuple(dpg.get_item_pos(ed.canvas.node_items["tex"])) == (130, 150)
-    ed.undo()
+    ed.actions.undo()
     assert ed.doc.nodes["tex"].pos == (100.0, 100.0)

@@ -102,21 +102,21 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
     moved = ed.doc.nodes["texture"].pos
     assert data["nodes"]["texture"]["pos"] == [moved[0], moved[1]]
     assert data["nodes"]["texture"]["type"] == "texture"
-    assert "*" not in ed.title() and ed.title().startswith("scene.json")
+    assert "*" not in ed.session.title() and ed.session.title().startswith("scene.json")
 
 
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
 def test_closing_the_window_asks_about_unsaved_changes(editor):
     ed = editor
     d = Driver(ed)
-    ed.add_node("screen", (10, 10))
+    ed.actions.add_node("screen", (10, 10))
     send_close_request(d.wid)
     ed.step(4)
-    assert ed.files.asking == "Unsaved changes" and not ed.quit_requested
+    assert ed.files.asking == "Unsaved changes" and not ed.session.quit_requested
     assert dpg.is_dearpygui_running()
     ed.files.answer("Cancel")
-    assert not ed.quit_requested and "screen" in ed.doc.nodes
+    assert not ed.session.quit_requested and "screen" in ed.doc.nodes
     ed.stack.mark_clean()
     send_close_request(d.wid)
     ed.step(4)
-    assert ed.quit_requested and ed.files.asking is None
+    assert ed.session.quit_requested and ed.files.asking is None
