@@ -24,6 +24,7 @@ and never compiles or renders on the UI thread (the preview worker does).
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -35,6 +36,7 @@ from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
 from nodegraph.editor.dialogs import FileDialogs
+from nodegraph.editor.display import display_problem
 from nodegraph.editor.files import config_dir
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
@@ -462,8 +464,13 @@ def run(path=None) -> int:
     Returns
     -------
     int
-        The exit status: 0.
+        The exit status: 0, or 1 when there is no display to open the window on.
     """
+    problem = display_problem()
+    if problem is not None:
+        print(f"passgraph edit: error: {problem}; the editor needs an X display "
+              f"(use `passgraph render` or `passgraph compile` without one)", file=sys.stderr)
+        return 1
     dpg.create_context()
     dpg.configure_app(manual_callback_management=True)
     dpg.create_viewport(title="passgraph", width=1560, height=940, disable_close=True,

@@ -1,0 +1,52 @@
+"""Whether an X display is there for the editor's window.
+
+Dear PyGui draws through GLFW on X11 and, with no display to open, ends the
+process in a C assertion when its viewport is made. :func:`display_problem`
+asks first, so that ``passgraph edit`` can say so and exit. No Dear PyGui
+here: the answer must come before it is asked to open anything.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+
+
+def display_problem(environ=None) -> str | None:
+    """Why no window can open here, or None when an X display is there.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment to read ``DISPLAY`` from (default ``os.environ``).
+
+    Returns
+    -------
+    str or None
+        For example ``"no display (DISPLAY is not set)"``.
+
+    Notes
+    -----
+    With ``DISPLAY`` set, Xlib is asked to open it (and closes it at
+    once); without Xlib on the system the display is assumed to work.
+    """
+    environ = os.environ if environ is None else environ
+    display = environ.get("DISPLAY")
+    if not display:
+        return "no display (DISPLAY is not set)"
+    name = ctypes.util.find_library("X11")
+    if name is None:
+        return None  # cannot ask the X server: let Dear PyGui try
+    try:
+        xlib = ctypes.CDLL(name)
+    except OSError:
+        return None
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    handle = xlib.XOpenDisplay(display.encode())
+    if not handle:
+        return f"cannot open the display {display!r} (DISPLAY is set, but no X server there accepts a connection)"
+    xlib.XCloseDisplay(handle)
+    return None
