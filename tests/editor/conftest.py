@@ -1,7 +1,9 @@
 """Fixtures for the editor tests: one Dear PyGui window with an Editor for the whole session.
 
 Callbacks run on the test's thread (manual callback management), so a test
-drives the editor frame by frame with ``editor.step()``.
+drives the editor frame by frame with ``editor.step()``. Dear PyGui is
+imported by these fixtures only: the tests of the edit actions, the session
+and the files run without it.
 
 One context serves every test: creating a second Dear PyGui context in a
 process crashed now and then here (a window-focus event reaching GLFW's
@@ -15,8 +17,6 @@ import subprocess
 
 import pytest
 
-dpg = pytest.importorskip("dearpygui.dearpygui")
-
 VIEWPORT = (1400, 900)
 TITLE_PREFIX = "passgraph"
 
@@ -24,6 +24,7 @@ TITLE_PREFIX = "passgraph"
 @pytest.fixture(scope="session")
 def gui_editor(xvfb, tmp_path_factory):
     """The session's editor window (no live preview: tests that need one swap a worker in)."""
+    dpg = pytest.importorskip("dearpygui.dearpygui")
     from nodegraph.editor.app import Editor
 
     # the pointer outside the window while it opens: no stray enter/focus events
@@ -45,6 +46,8 @@ def gui_editor(xvfb, tmp_path_factory):
 @pytest.fixture()
 def editor(gui_editor, tmp_path):
     """The editor on a fresh, untitled document, with this test's own settings folder."""
+    import dearpygui.dearpygui as dpg
+
     from nodegraph.document import Document
     from nodegraph.editor.files import Recovery, RecentFiles
 
