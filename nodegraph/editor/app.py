@@ -32,6 +32,7 @@ import dearpygui.dearpygui as dpg
 
 import nodes  # noqa: F401  (registers the node types)
 from codegen.errors import Diagnostic
+from nodegraph.commands import UndoStack
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
@@ -64,7 +65,10 @@ class Editor:
     Build it inside a Dear PyGui context (``run`` does that); call
     :meth:`step` once per frame. ``actions`` edits the document (``doc``,
     with its undo ``stack``), ``session`` keeps it on disk, ``shortcuts``
-    runs the keys and ``files`` asks the questions.
+    runs the keys, ``placement`` puts new nodes under the mouse, ``files``
+    asks the questions and ``messages`` tells the user. The panels call the
+    window's own methods (``drop_type``, ``set_param``, ``refuse`` ...),
+    which hand on to those.
 
     Parameters
     ----------
@@ -131,7 +135,7 @@ class Editor:
         return self.actions.doc
 
     @property
-    def stack(self):
+    def stack(self) -> UndoStack:
         """The document's undo stack."""
         return self.actions.stack
 
