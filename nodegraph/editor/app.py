@@ -296,7 +296,6 @@ class Editor:
 
     def focus_node(self, node_id: str) -> None:
         """Select ``node_id`` for the inspector and outline it (a problem was clicked)."""
-        node_id = owner_node(self.doc, node_id)
         if node_id not in self.doc.nodes:
             return
         self.canvas.clear_selection()
@@ -360,7 +359,7 @@ class Editor:
 
     def problems_for(self, node_id: str) -> list[Diagnostic]:
         """The diagnostics that belong to node ``node_id`` (inner nodes of a macro count for it)."""
-        return [d for d in self.diagnostics if owner_node(self.doc, d.node) == node_id]
+        return [d for d in self.diagnostics if owner_node(self.doc, d) == node_id]
 
     def _on_mouse_release(self, sender, app_data=None, user_data=None) -> None:
         self.actions.record_moves()  # a drag on the canvas ended
@@ -435,7 +434,7 @@ class Editor:
         self.problems.set(self.diagnostics)
         errors: dict[str, str] = {}
         for d in self.diagnostics:
-            owner = owner_node(self.doc, d.node)
+            owner = owner_node(self.doc, d)
             if d.severity == "error" and owner is not None and owner not in errors:
                 errors[owner] = d.message
         self.canvas.set_errors(errors)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import threading
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -218,12 +218,13 @@ class PreviewWorker:
                 log.append(f"  {d.format()}")
         if effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
-            self._build_renderer(effect, res, log, base_dir, sources)
+            self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None))
         res.log = "\n".join(log)
         res.seconds = time.perf_counter() - t0
         return res
 
-    def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None, sources=None) -> None:
+    def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None, sources=None,
+                        document_node=None) -> None:
         # the compiler's own sources go to the renderer: the GLSL panel shows exactly what runs
         kw = {"sources": list(sources)} if sources else {}
         self._render_ok = False
@@ -252,8 +253,13 @@ class PreviewWorker:
             res.rendered = True
             self.status = "ok"
         except PassgraphError as exc:
-            # a driver's compile error names the node and the line in that node's code
-            res.diagnostics = res.diagnostics + list(exc.diagnostics)
+            # a driver's compile error names the node and the line in that node's code; the
+            # compile result knows which document node (a macro, say) that node belongs to
+            found = list(exc.diagnostics)
+            if document_node is not None:
+                found = [d if d.owner is not None or d.node is None else replace(d, owner=document_node(d.node))
+                         for d in found]
+            res.diagnostics = res.diagnostics + found
             log.extend(f"  {line}" for line in phases)
             log.append("building programs ... FAILED")
             log.extend(f"  {d.format()}" for d in exc.diagnostics)

@@ -1,7 +1,7 @@
 """The problems panel: the current graph's diagnostics, one a line, and the node each belongs to.
 
 Clicking a problem asks the editor to select the node it names
-(:func:`owner_node` maps a macro's inner nodes to the macro). The panel
+(:func:`owner_node`: a macro's inner nodes belong to the macro). The panel
 only shows what it is given (``set``); it neither checks nor compiles.
 """
 
@@ -16,19 +16,17 @@ from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING
 MAX_ROWS = 300  # a graph with thousands of problems still draws fast; the count says the rest
 
 
-def owner_node(doc: Document, node_id: str | None) -> str | None:
-    """The document node a diagnostic's node id belongs to.
+def owner_node(doc: Document, d: Diagnostic) -> str | None:
+    """The document node diagnostic ``d`` belongs to, or None when it belongs to none.
 
-    Diagnostics from a macro's expansion name inner nodes (``blur_h`` for
-    the macro ``blur``); they belong to the macro node in the document.
+    Its ``owner`` when the document has it (the compiler fills it in: a
+    macro's inner node belongs to the macro, whatever the inner node's id),
+    else the node it names when that node is in the document.
     """
-    if node_id is None or node_id in doc.nodes:
-        return node_id
-    best = None
-    for nid in doc.nodes:
-        if node_id.startswith(nid + "_") and (best is None or len(nid) > len(best)):
-            best = nid
-    return best
+    for node_id in (d.owner, d.node):
+        if node_id is not None and node_id in doc.nodes:
+            return node_id
+    return None
 
 
 def describe(d: Diagnostic) -> str:
@@ -77,9 +75,9 @@ class ProblemsPanel:
 
     def click(self, index: int) -> None:
         """What clicking row ``index`` does: select the problem's node."""
-        d = self.diagnostics[index]
-        if d.node:
-            self.ed.focus_node(d.node)
+        owner = owner_node(self.ed.doc, self.diagnostics[index])
+        if owner is not None:
+            self.ed.focus_node(owner)
 
     def _on_click(self, sender, app_data, user_data=None) -> None:
         dpg.set_value(sender, False)  # rows act as buttons, not as a lasting selection

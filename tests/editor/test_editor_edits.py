@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import pytest
 
+from codegen.errors import Diagnostic
 from nodegraph.document import Link, Node
 
 pytestmark = pytest.mark.gui
@@ -458,3 +459,21 @@ def test_arrow_keys_nudge_the_selection_and_a_run_of_nudges_is_one_step(editor, 
     assert tuple(dpg.get_item_pos(ed.canvas.node_items["tex"])) == (130, 150)
     ed.actions.undo()
     assert ed.doc.nodes["tex"].pos == (100.0, 100.0)
+
+
+def test_a_problem_of_a_macros_inner_node_selects_the_macro_by_its_recorded_owner(editor):
+    from nodegraph.editor.problems import owner_node
+
+    ed = editor
+    add(ed, "blur", "blur")
+    add(ed, "blur_h", "texture")  # shares the macro's id prefix: a guess by prefix would pick either
+    inner = Diagnostic("bad radius", node="blur_h_fn", owner="blur")
+    unknown = Diagnostic("stale", node="blur_v_fn")  # no owner: nothing in the document claims it
+    assert owner_node(ed.doc, inner) == "blur"
+    assert owner_node(ed.doc, unknown) is None
+    assert owner_node(ed.doc, Diagnostic("own", node="blur_h")) == "blur_h"
+    ed.problems.set([inner, unknown])
+    ed.problems.click(0)
+    assert ed.inspector.node_id == "blur"
+    ed.diagnostics = [inner, unknown]
+    assert ed.problems_for("blur") == [inner] and ed.problems_for("blur_h") == []
