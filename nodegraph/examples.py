@@ -1,4 +1,13 @@
-"""Where the bundled example graphs are: the top-level ``examples/`` folder.
+"""Where the bundled example graphs are, in a checkout and in an installed package.
+
+The graphs and their assets have one home, the repository's top-level
+``examples/`` (``examples/NAME.json``, ``examples/assets/``). A wheel carries
+that folder as ``nodegraph/bundled_examples/``: pyproject.toml maps the data
+package ``nodegraph.bundled_examples`` onto ``examples/``, so the files are
+neither copied nor linked in the repository. :func:`examples_dir` looks for the
+installed folder first (it exists only in an installed package) and then for
+the checkout's ``examples/`` beside the package (a checkout, or an editable
+install, which runs the checkout's files).
 
 Used by the command line (``passgraph render`` with no graph, ``passgraph
 demo``) and the editor's examples menu. It only finds files; it never loads,
@@ -13,18 +22,30 @@ from codegen.errors import PassgraphError
 
 _HERE = Path(__file__).resolve().parent
 
+#: Where a wheel puts the examples (pyproject.toml's package-dir mapping).
+INSTALLED_DIR = _HERE / "bundled_examples"
+#: The examples of a checkout: the repository's top level, beside this package.
+CHECKOUT_DIR = _HERE.parent / "examples"
+
 
 def examples_dir() -> Path:
     """The folder holding the example graphs.
 
-    The repository's top-level ``examples/`` (an editable install or a
-    checkout), else ``nodegraph/examples/`` where an installed package keeps
-    them.
+    ``nodegraph/bundled_examples/`` in an installed package, else the
+    checkout's top-level ``examples/``. The installed folder is tried first
+    because beside an installed package is ``site-packages``, where a folder
+    called ``examples`` would belong to some other distribution.
+
+    Returns
+    -------
+    Path
+        The first of the two that is a folder; the checkout's when neither is,
+        so that a message naming it points where examples are expected.
     """
-    for folder in (_HERE.parent / "examples", _HERE / "examples"):
+    for folder in (INSTALLED_DIR, CHECKOUT_DIR):
         if folder.is_dir():
             return folder
-    return _HERE.parent / "examples"
+    return CHECKOUT_DIR
 
 
 def list_examples() -> list[str]:
