@@ -445,11 +445,29 @@ def _seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expects a time in seconds, got {text!r}") from None
 
 
+def _version() -> str:
+    """``passgraph X.Y.Z``: the installed distribution's version, else the checkout's pyproject.toml's."""
+    from importlib import metadata
+
+    try:
+        return f"passgraph {metadata.version('passgraph')}"
+    except metadata.PackageNotFoundError:  # run from a checkout that was never installed
+        pass
+    import tomllib
+
+    try:
+        with open(Path(__file__).resolve().parents[1] / "pyproject.toml", "rb") as fh:
+            return f"passgraph {tomllib.load(fh)['project']['version']}"
+    except (OSError, tomllib.TOMLDecodeError, KeyError):
+        return "passgraph (version unknown: not installed)"
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of ``passgraph`` (exposed for the docs and tests)."""
     parser = argparse.ArgumentParser(
         prog="passgraph",
         description="Multi-pass rendering effects as node graphs: compile them to GLSL, check, render, combine, edit.")
+    parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = sub.add_parser("compile", help="GLSL per pass + plan.json (no OpenGL needed)",
