@@ -137,8 +137,11 @@ def _run(fresh_venv: Path, cwd: Path, *argv: str) -> subprocess.CompletedProcess
     return proc
 
 
-def _installed_examples(fresh_venv: Path, cwd: Path) -> Path:
-    proc = _run(fresh_venv, cwd, "python", "-c", "from nodegraph.examples import examples_dir; print(examples_dir())")
+@pytest.fixture(scope="module")
+def installed_examples(fresh_venv, tmp_path_factory) -> Path:
+    """The examples folder of the installed package, as its ``examples_dir()`` says."""
+    proc = _run(fresh_venv, tmp_path_factory.mktemp("ask"), "python", "-c",
+                "from nodegraph.examples import examples_dir; print(examples_dir())")
     assert proc.returncode == 0, proc.stderr
     return Path(proc.stdout.strip())
 
@@ -187,9 +190,9 @@ def test_version_prints_the_distributions_version(fresh_venv, elsewhere):
         assert (proc.returncode, proc.stdout, proc.stderr) == (0, f"passgraph {VERSION}\n", ""), argv
 
 
-def test_python_m_nodegraph_runs_the_command_line(fresh_venv, elsewhere):
+def test_python_m_nodegraph_runs_the_command_line(fresh_venv, installed_examples, elsewhere):
     proc = _run(fresh_venv, elsewhere, "python", "-m", "nodegraph", "validate", "--no-glslang",
-                str(_installed_examples(fresh_venv, elsewhere) / "blur.json"))
+                str(installed_examples / "blur.json"))
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.endswith("blur.json: ok (3 passes)\n")
 
@@ -206,8 +209,8 @@ def test_render_with_no_graph_draws_the_default_example_from_another_folder(fres
 
 
 @pytest.mark.gl
-def test_render_finds_an_installed_examples_model_and_texture_assets(fresh_venv, elsewhere):
-    phong = _installed_examples(fresh_venv, elsewhere) / "phong.json"
+def test_render_finds_an_installed_examples_model_and_texture_assets(fresh_venv, installed_examples, elsewhere):
+    phong = installed_examples / "phong.json"
     assert "assets/brick_cube.obj" in phong.read_text(encoding="utf-8")
     proc = _run(fresh_venv, elsewhere, "passgraph", "render", str(phong), "-o", "phong.png", "--size", "64x48")
     assert proc.returncode == 0, proc.stderr
@@ -215,11 +218,11 @@ def test_render_finds_an_installed_examples_model_and_texture_assets(fresh_venv,
         assert (im.format, im.size) == ("PNG", (64, 48))
 
 
-def test_compile_writes_the_shaders_and_plan_of_an_installed_example(fresh_venv, elsewhere):
+def test_compile_writes_the_shaders_and_plan_of_an_installed_example(fresh_venv, installed_examples, elsewhere):
     from nodegraph.compiler import compile_file
 
     proc = _run(fresh_venv, elsewhere, "passgraph", "compile",
-                str(_installed_examples(fresh_venv, elsewhere) / "shadow_mapping.json"), "-o", "out/")
+                str(installed_examples / "shadow_mapping.json"), "-o", "out/")
     assert proc.returncode == 0, proc.stderr
     out = elsewhere / "out"
     assert json.loads((out / "plan.json").read_text(encoding="utf-8"))["passes"]
@@ -231,8 +234,8 @@ def test_compile_writes_the_shaders_and_plan_of_an_installed_example(fresh_venv,
         assert (out / f"{s.name}.frag").read_text(encoding="utf-8") == s.fragment.text
 
 
-def test_validate_accepts_an_installed_example(fresh_venv, elsewhere):
-    path = _installed_examples(fresh_venv, elsewhere) / "deferred.json"
+def test_validate_accepts_an_installed_example(fresh_venv, installed_examples, elsewhere):
+    path = installed_examples / "deferred.json"
     proc = _run(fresh_venv, elsewhere, "passgraph", "validate", str(path))
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith(f"{path}: ok (")
