@@ -4,9 +4,9 @@ A graph names files directly (an image node's ``path``, a scene's model
 sources) and through the files those name (a model's MTL library and its
 texture maps, glTF buffers and images, a PLY's texture). Every such name goes
 through one :class:`PathPolicy`: the lowering (``nodegraph.lower``) for the
-graph's own names, the scene loader (``renderer.scene``) for the names inside
-model files. A policy refuses, with a reason that completes a sentence about
-the name:
+graph's own names, the model-file loader (``renderer.model_files``) for the
+names inside model files. A policy refuses, with a reason that completes a
+sentence about the name:
 
 - a name that can be no file here: empty, holding a NUL character, or a URL
   (``http://``, ``file:``, ``data:`` …): files are named by their paths;

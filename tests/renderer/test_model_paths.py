@@ -15,7 +15,8 @@ from PIL import Image
 from codegen.errors import RenderError
 from codegen.ir import ModelSpec, SceneSpec
 from codegen.paths import PathPolicy, shown
-from renderer.scene import load_model_file, load_scene, mtl_map_file
+from renderer.model_files import load_model_file, mtl_map_file
+from renderer.scene import load_scene
 
 OBJ = """\
 mtllib {mtllib}

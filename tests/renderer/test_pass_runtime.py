@@ -106,7 +106,7 @@ def test_multisampled_target_is_resolved_and_smooths_edges(run):
 
 
 def test_obj_material_texture_reaches_get_diffuse(run, tmp_path):
-    from test_scene import _write_obj
+    from test_model_files import _write_obj
 
     _write_obj(tmp_path)          # a 2x2 quad at y = 0, Kd (0.8, 0.4, 0.2), map_Kd of (200, 10, 10)
     cam = CameraSpec("above", mode="static", position=(0, 5, 0.001), target=(0, 0, 0),
