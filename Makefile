@@ -5,7 +5,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-APT_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools xvfb xdotool x11-utils
+APT_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools spirv-tools xvfb xdotool x11-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: demo test bench gallery system venv clean

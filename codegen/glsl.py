@@ -7,6 +7,13 @@ call each other; built-in uniforms are declared only in the stages whose code
 uses them; every line records the node it came from (:class:`LineOrigin`), so
 a compiler error can be shown on the node and the line of its own code.
 
+What differs between targets comes from the target's record
+(:class:`codegen.targets.GlslTarget`), never from its name. The generator
+also decides the program's binding table (:class:`codegen.bindings.Bindings`:
+texture units, block bindings, attribute and output locations), writes it
+into the GLSL where the target takes explicit layouts and returns it with
+the sources either way, so a renderer binds by it instead of choosing.
+
 The same pass always gives the same bytes: everything is emitted in the order
 of the IR's tuples or of fixed tables, never of a set or a clock.
 
@@ -19,6 +26,7 @@ import textwrap
 from functools import lru_cache
 
 from codegen import glsl_types, names
+from codegen.bindings import PASS_UNIFORMS, Bindings
 from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
@@ -26,7 +34,7 @@ from codegen.linemap import LineOrigin, PassSource, ShaderSource
 from codegen.targets import DEFAULT_TARGET, GlslTarget, get_target
 from codegen.validate import errors_of, validate_effect, validate_pass
 
-__all__ = ["LineOrigin", "ShaderSource", "PassSource", "generate_pass", "generate_effect"]
+__all__ = ["LineOrigin", "ShaderSource", "PassSource", "Bindings", "generate_pass", "generate_effect"]
 
 _BUILTIN_NOTES = {
     "model_matrix": "model -> world",
@@ -75,13 +83,15 @@ struct Light {
     float linear_attenuation;    // 56
     float quadratic_attenuation; // 60: 64 bytes in all
 };
-layout(std140) uniform LightBlock {
+{LAYOUT}uniform LightBlock {
     Light lights[{N}];
-};
-uniform int light_count;         // lights actually filled, <= {N}"""
+};"""
+# where uniforms may stand alone, light_count follows the block; elsewhere it is a member of PassUniforms
+_LIGHT_COUNT_LINE = "uniform int light_count;         // lights actually filled, <= {N}"
+_LIGHT_COUNT_NOTE = "lights actually filled, <= {N}"
 
 _MATERIAL_BLOCK = """\
-layout(std140) uniform MaterialBlock {
+{LAYOUT}uniform MaterialBlock {
     vec3 ambient;  float alpha;               // offsets 0, 12
     vec3 diffuse;  float shininess;           // 16, 28
     vec3 specular; float shininess_strength;  // 32, 44
@@ -187,6 +197,13 @@ def _unique(items):
     return seen
 
 
+def _locations(type_name: str) -> int:
+    """Interface locations one value of a varying type takes: a matrix one per column, anything else one."""
+    if type_name.startswith("mat"):
+        return int(type_name[3])
+    return 1
+
+
 class _PassGenerator:
     def __init__(self, p: Pass, target: GlslTarget, effect_name: str) -> None:
         self.p = p
@@ -197,6 +214,68 @@ class _PassGenerator:
         self.varyings: list[VaryingSpec] = _unique(p.varyings)
         self.functions: list[FunctionSpec] = _unique(p.functions)
         self.effect_note = f" of effect '{_comment_text(effect_name)}'" if effect_name else ""
+        # Analyse before emitting: which names each stage uses decides what is declared,
+        # and the binding table must be known before the first declaration is written.
+        self.main_vertex = self.vertex_main()
+        self.vertex_texts = self.user_code("vertex") + [self.main_vertex]
+        self.accessors = self.accessors_used()
+        self.main_head = self.fragment_main()
+        self.fragment_texts = (self.user_code("fragment") + [self.accessor_code(a) for a in self.accessors]
+                               + [self.main_head])
+        fragment_used = set().union(*(identifiers(t) for t in self.fragment_texts))
+        self.material_samplers = [s for s in names.MATERIAL_SAMPLERS if s in fragment_used] if p.materials else []
+        self.interface = self.interface_values()
+        self.bindings = self.binding_table()
+
+    # ---- analysis --------------------------------------------------------------------------------
+
+    def interface_values(self) -> list[tuple[str, str, VaryingSpec | None]]:
+        """(type, name, varying) of every interpolated value, in declaration order; the fragment global is
+        the name, the vertex output and fragment input ``vs_`` + name."""
+        values = [(names.ATTRIBUTE_TYPES[a], a, None) for a in self.attrs]
+        if self.p.kind == "2d":
+            values.append(("vec2", "texcoord", None))
+        values += [(v.type, v.name, v) for v in self.varyings]
+        return values
+
+    def sampled_inputs(self, stage: str | None = None):
+        """The pass's inputs, one per texture, in order (only those read in ``stage`` when it is given)."""
+        inputs = []
+        for i in self.p.inputs:
+            if (stage is None or i.stage in (stage, "both")) and all(i.texture.name != j.texture.name for j in inputs):
+                inputs.append(i)
+        return inputs
+
+    def block_members(self) -> list[str]:
+        """The members of PassUniforms where uniforms cannot stand alone: built-ins either stage uses,
+        ``light_count``, then the pass's uniforms; the same block in both stages, so one buffer serves them."""
+        if self.target.loose_uniforms:
+            return []
+        used = set(self.builtins_used(self.vertex_texts)) | set(self.builtins_used(self.fragment_texts))
+        members = [b for b in names.BUILTIN_UNIFORMS if b in used]
+        if self.p.lights > 0:
+            members.append("light_count")
+        return members + [u.name for u in self.uniforms]
+
+    def binding_table(self) -> Bindings:
+        """Units, bindings and locations, each in declaration order (see docs/generated-glsl.md)."""
+        p = self.p
+        members = self.block_members()
+        blocks = [name for name, present in ((PASS_UNIFORMS, bool(members)), ("LightBlock", p.lights > 0),
+                                              ("MaterialBlock", p.materials)) if present]
+        samplers = [i.texture.name for i in self.sampled_inputs()] + self.material_samplers
+        # descriptors of one Vulkan set share one numbering: the blocks first, then the samplers
+        first_sampler = len(blocks) if self.target.descriptor_set is not None else 0
+        attributes = {"position": 0} if p.kind == "3d" else {}
+        attributes.update((a, ATTRIBUTES.index(a)) for a in self.attrs)
+        return Bindings(
+            samplers={name: first_sampler + k for k, name in enumerate(samplers)},
+            blocks={name: k for k, name in enumerate(blocks)},
+            attributes=dict(sorted(attributes.items(), key=lambda item: item[1])),
+            outputs={o.texture.name: k for k, o in enumerate(p.outputs)},
+            block_members={PASS_UNIFORMS: tuple(members)} if members else {},
+            descriptor_set=self.target.descriptor_set,
+        )
 
     # ---- shared pieces -------------------------------------------------------------------------
 
@@ -208,6 +287,22 @@ class _PassGenerator:
         effect = self.effect_note
         w.line(f"// {w.stage} shader of {p.kind.upper()} pass '{p.name}'{node}{effect}")
         w.line("// generated by passgraph from the effect's graph: edit the graph, not this file")
+        if w.stage == "vertex":
+            for text in self.target.vertex_defines:
+                w.line(text)
+
+    def binding_layout(self, number: int | None, block: bool = False) -> str:
+        """The ``layout(...)`` that starts a sampler's or block's declaration on this target ("" for none)."""
+        qualifiers = ["std140"] if block else []
+        if self.target.explicit_bindings and number is not None:
+            if self.target.descriptor_set is not None:
+                qualifiers.append(f"set = {self.target.descriptor_set}")
+            qualifiers.append(f"binding = {number}")
+        return f"layout({', '.join(qualifiers)}) " if qualifiers else ""
+
+    def location_layout(self, location: int) -> str:
+        """``layout(location = N) `` where the target writes interface locations, else ""."""
+        return f"layout(location = {location}) " if self.target.explicit_locations else ""
 
     def stage_functions(self, stage: str) -> list[FunctionSpec]:
         return [f for f in self.functions if f.stage in (stage, "both")]
@@ -226,32 +321,51 @@ class _PassGenerator:
         used = frozenset().union(*(identifiers(t) for t in texts))
         return [name for name in names.BUILTIN_UNIFORMS if name in used]
 
-    def uniforms_section(self, w: _Writer, stage: str, texts: list[str]) -> None:
-        builtins = self.builtins_used(texts)
-        user = [u for u in self.uniforms if u.stage in (stage, "both")]
-        if not builtins and not user:
-            return
-        w.section("uniforms")
-        lines = []
+    def uniform_rows(self, builtins: list[str], user) -> list[tuple[str, str, LineOrigin | None]]:
+        """Declarations (without ``uniform``) of built-in and user uniforms, with their notes and origins."""
+        rows = []
         for b in builtins:
             note = _BUILTIN_NOTES[b]
             if b == "normal_matrix" and self.p.space == "view":
                 note = "inverse transpose of mv_matrix"
-            lines.append((f"uniform {names.BUILTIN_UNIFORMS[b]} {b};", note, None))
+            rows.append((f"{names.BUILTIN_UNIFORMS[b]} {b};", note, None))
         for u in user:
             node = _node(u.origin, self.p)
             array = f"[{u.array}]" if u.array else ""
             note = f"node {node}" if node else ""
             if u.source:
                 note += f"{', ' if note else ''}set from {u.source.node}.{u.source.pin}"
-            lines.append((f"uniform {u.type} {u.name}{array};", note, _at(node)))
-        _aligned(w, lines)
+            rows.append((f"{u.type} {u.name}{array};", note, _at(node)))
+        return rows
+
+    def uniforms_section(self, w: _Writer, stage: str, texts: list[str]) -> None:
+        if not self.target.loose_uniforms:
+            self.uniform_block_section(w)
+            return
+        builtins = self.builtins_used(texts)
+        user = [u for u in self.uniforms if u.stage in (stage, "both")]
+        if not builtins and not user:
+            return
+        w.section("uniforms")
+        _aligned(w, [(f"uniform {decl}", note, origin) for decl, note, origin in self.uniform_rows(builtins, user)])
+
+    def uniform_block_section(self, w: _Writer) -> None:
+        """PassUniforms: every uniform of the pass in one std140 block, written alike in both stages."""
+        members = self.bindings.block_members.get(PASS_UNIFORMS, ())
+        if not members:
+            return
+        w.section("uniforms")
+        w.line(f"{self.binding_layout(self.bindings.blocks[PASS_UNIFORMS], block=True)}uniform {PASS_UNIFORMS} {{")
+        builtins = [m for m in members if m in names.BUILTIN_UNIFORMS]
+        rows = self.uniform_rows(builtins, [])
+        if "light_count" in members:
+            rows.append(("int light_count;", _LIGHT_COUNT_NOTE.replace("{N}", str(self.p.lights)), None))
+        rows += self.uniform_rows([], self.uniforms)
+        _aligned(w, [(f"    {decl}", note, origin) for decl, note, origin in rows])
+        w.line("};")
 
     def samplers_section(self, w: _Writer, stage: str) -> None:
-        inputs = []
-        for i in self.p.inputs:
-            if i.stage in (stage, "both") and all(i.texture.name != j.texture.name for j in inputs):
-                inputs.append(i)
+        inputs = self.sampled_inputs(stage)
         if not inputs:
             return
         w.section("input textures")
@@ -260,12 +374,18 @@ class _PassGenerator:
             t = i.texture
             node = _node(i.origin or t.origin, self.p)
             what = "depth" if t.is_depth else t.format
-            rows.append((f"uniform sampler2D {t.name};", what + (f", node {node}" if node else ""), _at(node)))
+            layout = self.binding_layout(self.bindings.samplers[t.name])
+            rows.append((f"{layout}uniform sampler2D {t.name};", what + (f", node {node}" if node else ""),
+                         _at(node)))
         _aligned(w, rows)
 
     def lights_section(self, w: _Writer) -> None:
+        n = str(self.p.lights)
         w.section(f"lights ({self.p.lights})")
-        w.block(_LIGHTS_BLOCK.replace("{N}", str(self.p.lights)))
+        layout = self.binding_layout(self.bindings.blocks["LightBlock"], block=True)
+        w.block(_LIGHTS_BLOCK.replace("{N}", n).replace("{LAYOUT}", layout))
+        if self.target.loose_uniforms:
+            w.line(_LIGHT_COUNT_LINE.replace("{N}", n))
 
     def functions_section(self, w: _Writer, fns: list[FunctionSpec], accessors: list[str] | None = None) -> None:
         if fns:
@@ -285,28 +405,30 @@ class _PassGenerator:
                 w.line(f"// function '{f.name}'" + (f" (node {node})" if node else ""), _at(node))
                 w.code(f.code, node)
 
+    def interface_rows(self, direction: str) -> list[tuple[str, str, LineOrigin | None]]:
+        """The ``out`` (vertex) or ``in`` (fragment) declarations of every interpolated value, located alike."""
+        rows, location = [], 0
+        for type_name, name, v in self.interface:
+            rows.append(self.interface_row(direction, type_name, f"vs_{name}", v, location))
+            location += _locations(type_name)
+        return rows
+
     # ---- vertex stage ----------------------------------------------------------------------------
 
     def vertex(self) -> ShaderSource:
         p = self.p
         w = _Writer("vertex")
         self.header(w)
-        main = self.vertex_main()
+        main = self.main_vertex
         fns = self.stage_functions("vertex")
-        texts = self.user_code("vertex") + [main]
+        texts = self.vertex_texts
         if p.kind == "3d":
             w.section("vertex inputs")
-            w.line("in vec3 position;")
-            for a in self.attrs:
-                if a != "position":
-                    w.line(f"in {names.ATTRIBUTE_TYPES[a]} {a};")
-        outs = [(names.ATTRIBUTE_TYPES[a], f"vs_{a}", None) for a in self.attrs]
-        if p.kind == "2d":
-            outs.append(("vec2", "vs_texcoord", None))
-        outs += [(v.type, f"vs_{v.name}", v) for v in self.varyings]
-        if outs:
+            for a, location in self.bindings.attributes.items():
+                w.line(f"{self.location_layout(location)}in {names.ATTRIBUTE_TYPES[a]} {a};")
+        if self.interface:
             w.section("interpolated outputs")
-            _aligned(w, [self.interface_row("out", type_name, name, v) for type_name, name, v in outs])
+            _aligned(w, self.interface_rows("out"))
         self.uniforms_section(w, "vertex", texts)
         used = set().union(*(identifiers(t) for t in self.user_code("vertex")))
         if p.lights > 0 and used & {"lights", "light_count"}:
@@ -328,14 +450,15 @@ class _PassGenerator:
             w.origins[len(w.origins) - len(self.varyings) - 1 + k] = _at(_node(v.origin, p))
         return w.result()
 
-    def interface_row(self, direction: str, type_name: str, name: str, v: VaryingSpec | None):
+    def interface_row(self, direction: str, type_name: str, name: str, v: VaryingSpec | None, location: int):
         """An ``in``/``out`` declaration as an aligned row: (text, comment, origin)."""
+        layout = self.location_layout(location)
         if v is None:
-            return (f"{direction} {type_name} {name};", "", None)
+            return (f"{layout}{direction} {type_name} {name};", "", None)
         node = _node(v.origin, self.p)
         flat = "flat " if v.flat else ""
         note = f"varying '{v.name}'" + (f", node {node}" if node else "")
-        return (f"{flat}{direction} {type_name} {name};", note, _at(node))
+        return (f"{layout}{flat}{direction} {type_name} {name};", note, _at(node))
 
     def vertex_main(self) -> str:
         p = self.p
@@ -422,19 +545,14 @@ class _PassGenerator:
         w = _Writer("fragment")
         self.header(w)
         fns = self.stage_functions("fragment")
-        accessors = self.accessors_used()
-        accessor_texts = [self.accessor_code(a) for a in accessors]
-        main_head = self.fragment_main()
-        texts = self.user_code("fragment") + accessor_texts + [main_head]
-        ins = [(names.ATTRIBUTE_TYPES[a], a, None) for a in self.attrs]
-        if p.kind == "2d":
-            ins.append(("vec2", "texcoord", None))
-        ins += [(v.type, v.name, v) for v in self.varyings]
-        if ins:
+        accessors = self.accessors
+        main_head = self.main_head
+        texts = self.fragment_texts
+        if self.interface:
             w.section("interpolated inputs")
-            _aligned(w, [self.interface_row("in", type_name, f"vs_{name}", v) for type_name, name, v in ins])
+            _aligned(w, self.interface_rows("in"))
             w.section("interpolated values, set at the top of main")
-            for type_name, name, v in ins:
+            for type_name, name, v in self.interface:
                 node = _node(v.origin, p) if v is not None else None
                 w.line(f"{type_name} {name} = {_zero(type_name)};", _at(node))
         self.uniforms_section(w, "fragment", texts)
@@ -442,11 +560,10 @@ class _PassGenerator:
             self.lights_section(w)
         if p.materials:
             w.section("material")
-            w.block(_MATERIAL_BLOCK)
-            used = set().union(*(identifiers(t) for t in texts))
-            for s in names.MATERIAL_SAMPLERS:
-                if s in used:
-                    w.line(f"uniform sampler2D {s};")
+            w.block(_MATERIAL_BLOCK.replace("{LAYOUT}",
+                                            self.binding_layout(self.bindings.blocks["MaterialBlock"], block=True)))
+            for s in self.material_samplers:
+                w.line(f"{self.binding_layout(self.bindings.samplers[s])}uniform sampler2D {s};")
         self.samplers_section(w, "fragment")
         if p.outputs:
             w.section("outputs")
@@ -514,7 +631,8 @@ def generate_pass(p: Pass, target: str = DEFAULT_TARGET, effect_name: str = "",
     -------
     PassSource
         Both shaders with a line map: ``source.fragment.origin_of(n)`` is
-        the node (and line of its code) behind line ``n``.
+        the node (and line of its code) behind line ``n``; and the binding
+        table, ``source.bindings`` (units, block bindings, locations).
 
     Raises
     ------
@@ -546,7 +664,7 @@ def generate_pass(p: Pass, target: str = DEFAULT_TARGET, effect_name: str = "",
 
 def _generate(p: Pass, target: GlslTarget, effect_name: str) -> PassSource:
     gen = _PassGenerator(p, target, effect_name)
-    return PassSource(p.name, gen.vertex(), gen.fragment())
+    return PassSource(p.name, gen.vertex(), gen.fragment(), gen.bindings)
 
 
 def _summary(where: str, problems) -> str:

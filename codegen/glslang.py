@@ -1,14 +1,17 @@
-"""Checking generated shaders with glslangValidator, the Khronos reference compiler.
+"""Checking generated shaders with glslangValidator, the Khronos reference compiler, and writing SPIR-V.
 
 ``glslangValidator`` is an external program (Debian package
-``glslang-tools``); this module runs it on one shader and maps its log through
-the shader's line map, so each error names the node and the line of its code.
-It is how a graph is checked for every target on a machine with no OpenGL:
-this module never imports OpenGL.
+``glslang-tools``); this module runs it on one shader, with the options the
+target's record names (``-V``, SPIR-V for Vulkan, for the ``vulkan`` target),
+and maps its log through the shader's line map, so each error names the node
+and the line of its code. It is how a graph is checked for every target on a
+machine with no OpenGL, and how ``passgraph compile --spirv`` writes ``.spv``
+files: this module never imports OpenGL.
 """
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import tempfile
@@ -20,6 +23,8 @@ from codegen.targets import get_target
 
 EXECUTABLE = "glslangValidator"
 _SUFFIX = {"vertex": "vert", "fragment": "frag"}
+_COMPILE_FAILED = re.compile(r"^ERROR: \d+ compilation errors?\.", re.MULTILINE)
+_LINK_STEP = re.compile(r"^ERROR: Linking \w+ stage:.*$", re.MULTILINE)
 
 
 class GlslangNotFound(ShaderCompileError):
@@ -33,6 +38,12 @@ def available() -> bool:
 
 def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diagnostic]:
     """Compile one generated shader with glslangValidator and return its problems.
+
+    The validator runs with the options of the target's record
+    (:attr:`codegen.targets.GlslTarget.glslang_options`): ``-V`` for
+    ``vulkan``, which compiles to SPIR-V and so checks Vulkan's rules (every
+    uniform in a block, locations and bindings on everything); the module it
+    writes is thrown away (:func:`write_spirv` keeps it).
 
     Parameters
     ----------
@@ -60,7 +71,47 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
     ValueError
         When the source was not generated for ``target`` (a caller's mistake).
     """
-    version = get_target(target).version_line
+    return _run(source, target, timeout, None)
+
+
+def write_spirv(source: ShaderSource, target: str, path, timeout: float = 30.0) -> list[Diagnostic]:
+    """Compile one generated shader to SPIR-V with ``glslangValidator -V`` and write it to ``path``.
+
+    Parameters
+    ----------
+    source : ShaderSource
+        The shader, generated for ``target``.
+    target : str
+        A target glslangValidator compiles to SPIR-V (its record's
+        :attr:`~codegen.targets.GlslTarget.spirv`; ``"vulkan"``).
+    path : path
+        The ``.spv`` file to write; written only when the shader compiles.
+    timeout : float
+        Seconds before the validator is given up on.
+
+    Returns
+    -------
+    list of Diagnostic
+        As :func:`check`: empty when the shader compiled and ``path`` was written.
+
+    Raises
+    ------
+    GlslangNotFound
+        When glslangValidator is not installed.
+    ValueError
+        When ``target`` is not compiled to SPIR-V, or the source was not generated for it.
+    OSError
+        When ``path`` cannot be written.
+    """
+    if not get_target(target).spirv:
+        raise ValueError(f"target {target!r} is not compiled to SPIR-V; generate for a SPIR-V target (vulkan)")
+    return _run(source, target, timeout, Path(path))
+
+
+def _run(source: ShaderSource, target: str, timeout: float, output: Path | None) -> list[Diagnostic]:
+    """Run glslangValidator on ``source`` with the target's options; copy its SPIR-V to ``output`` if given."""
+    glsl_target = get_target(target)
+    version = glsl_target.version_line
     first = source.text.split("\n", 1)[0].strip()
     if first != version:
         raise ValueError(f"the {source.stage} shader starts with {first!r}, not {version!r} of target {target!r}")
@@ -73,9 +124,18 @@ def check(source: ShaderSource, target: str, timeout: float = 30.0) -> list[Diag
     with tempfile.TemporaryDirectory(prefix="passgraph-glslang-") as folder:
         name = f"shader.{_SUFFIX[source.stage]}"
         Path(folder, name).write_text(source.text, encoding="utf-8")
+        # SPIR-V targets write a module even when only checked: into this folder, under a name of ours
+        spv = ["-o", "shader.spv"] if glsl_target.spirv else []
         # run inside the folder with a relative name, so the log never holds a path
-        done = subprocess.run([exe, name], cwd=folder, capture_output=True, text=True, timeout=timeout)
+        done = subprocess.run([exe, *glsl_target.glslang_options, *spv, name], cwd=folder, capture_output=True,
+                              text=True, timeout=timeout)
+        if output is not None and done.returncode == 0:
+            output.write_bytes(Path(folder, "shader.spv").read_bytes())
     log = done.stdout + done.stderr
+    if _COMPILE_FAILED.search(log):
+        # -V links the one stage after compiling it; a stage that did not compile then has no
+        # entry point, which repeats the real error without a line
+        log = _LINK_STEP.sub("", log)
     found = map_log(log, source)
     if done.returncode != 0 and not any(d.severity == "error" for d in found):
         # the validator failed without a message we can read: keep its words

@@ -16,8 +16,9 @@ OpenGL.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from codegen.bindings import Bindings
 from codegen.errors import Diagnostic
 from codegen.names import IDENTIFIER_PATTERN
 
@@ -63,11 +64,17 @@ class ShaderSource:
 
 @dataclass(frozen=True)
 class PassSource:
-    """The two shaders of one pass."""
+    """The two shaders of one pass and the binding table the generator gave them.
+
+    ``bindings`` holds the texture units, block bindings and locations of
+    the program (:class:`codegen.bindings.Bindings`); a source made by hand
+    has an empty table.
+    """
 
     name: str
     vertex: ShaderSource
     fragment: ShaderSource
+    bindings: Bindings = field(default_factory=Bindings)
 
     def stage(self, stage: str) -> ShaderSource:
         """The shader of ``stage`` (``"vertex"`` or ``"fragment"``)."""

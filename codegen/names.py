@@ -151,6 +151,7 @@ PROJECT_NAMES: dict[str, str] = {
     "light_count": "built-in uniform",
     "MaterialBlock": "material uniform block",
     "material": "material block",
+    "PassUniforms": "uniform block of the pass's uniforms (vulkan)",
     **{name: "material texture" for name in MATERIAL_SAMPLERS},
     **{name: "material accessor" for name in MATERIAL_ACCESSORS},
 }

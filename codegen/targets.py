@@ -1,13 +1,18 @@
 """The GLSL targets the generator writes for: one record per target, in a fixed order.
 
-A target is a GLSL dialect and version: what the first lines of every
-generated shader say (``#version`` and, for GLSL ES, the default precisions)
-and whether it is the embedded dialect. The generator writes these lines,
-the glslangValidator check compares a shader's first line with them, and the
-file format, the editor and the command line offer the names in this order.
-Adding a target is adding one :class:`GlslTarget` to :data:`TARGETS` (and
-checking that every example still passes glslangValidator for it: the tests
-run over :data:`TARGETS`).
+A target is a GLSL dialect and version and everything the generator writes
+differently for it: the first lines of every shader (``#version`` and, for
+GLSL ES, the default precisions), whether vertex inputs and interpolated
+values carry ``layout(location = N)``, whether samplers and uniform blocks
+carry their binding (``layout(binding = N)``, or ``layout(set = S, binding =
+N)`` for Vulkan), whether uniforms may stand outside a block, the built-in
+names the vertex stage renames, how glslangValidator checks it and which
+target the OpenGL renderer draws in its place when OpenGL cannot compile it.
+The generator reads these fields and never a target's name; the
+glslangValidator check, the file format, the editor and the command line
+offer the names in this order. Adding a target is adding one
+:class:`GlslTarget` to :data:`TARGETS` (and checking that every example
+still passes glslangValidator for it: the tests run over :data:`TARGETS`).
 
 Data only: no OpenGL, no GUI, no imports from other layers.
 """
@@ -35,28 +40,72 @@ class GlslTarget:
         line, in both stages (GLSL ES has no default float precision in the
         fragment stage).
     es : bool
-        True for GLSL ES (OpenGL ES and WebGL 2), False for desktop core GLSL.
+        True for GLSL ES (OpenGL ES and WebGL 2), False for desktop GLSL.
+    explicit_locations : bool
+        Write ``layout(location = N)`` on every vertex input and every
+        interpolated output and input (the same N in both stages). Fragment
+        outputs carry their location on every target.
+    explicit_bindings : bool
+        Write the binding of every sampler (its texture unit) and uniform
+        block (its binding point) into the GLSL, ``layout(binding = N)``.
+    descriptor_set : int or None
+        For Vulkan GLSL: the descriptor set every sampler and block is in,
+        written as ``layout(set = S, binding = N)``; samplers and blocks then
+        share one numbering, as descriptors of one set do. None for OpenGL,
+        where texture units and block binding points are separate.
+    loose_uniforms : bool
+        Uniforms may stand outside a block (``uniform mat4 mvp_matrix;``).
+        When False they are gathered into one std140 block named
+        ``PassUniforms`` with no instance name, so code names them as before.
+    vertex_defines : tuple of str
+        Preprocessor lines the vertex stage starts with (after its header
+        comment), giving OpenGL's built-in names their meaning on this
+        target (Vulkan GLSL calls ``gl_VertexID`` ``gl_VertexIndex``).
+    glslang_options : tuple of str
+        Options glslangValidator checks this target's shaders with:
+        ``("-V",)`` compiles them to SPIR-V for Vulkan, which is stricter.
+    drawn_as : str or None
+        The target the OpenGL renderer generates and draws instead, for a
+        target OpenGL cannot compile (Vulkan GLSL); None when the renderer
+        draws this target's own shaders.
     """
 
     name: str
     version_line: str
     precision_lines: tuple[str, ...] = ()
     es: bool = False
+    explicit_locations: bool = False
+    explicit_bindings: bool = False
+    descriptor_set: int | None = None
+    loose_uniforms: bool = True
+    vertex_defines: tuple[str, ...] = ()
+    glslang_options: tuple[str, ...] = ()
+    drawn_as: str | None = None
 
     @property
     def header_lines(self) -> tuple[str, ...]:
         """The lines every shader for this target starts with: the version line, then the precisions."""
         return (self.version_line, *self.precision_lines)
 
+    @property
+    def spirv(self) -> bool:
+        """True when glslangValidator compiles this target to SPIR-V (``-V``), so ``.spv`` files can be written."""
+        return "-V" in self.glslang_options
+
+
+_ES_PRECISIONS = ("precision highp float;", "precision highp int;", "precision highp sampler2D;")
 
 #: Every target, in the order the file format, the editor and the command line list them.
 TARGETS: tuple[GlslTarget, ...] = (
     GlslTarget("330", "#version 330 core"),
     GlslTarget("410", "#version 410 core"),
-    GlslTarget("420", "#version 420 core"),
-    GlslTarget("450", "#version 450 core"),
-    GlslTarget("300es", "#version 300 es",
-               ("precision highp float;", "precision highp int;", "precision highp sampler2D;"), es=True),
+    GlslTarget("420", "#version 420 core", explicit_locations=True, explicit_bindings=True),
+    GlslTarget("450", "#version 450 core", explicit_locations=True, explicit_bindings=True),
+    GlslTarget("300es", "#version 300 es", _ES_PRECISIONS, es=True),
+    GlslTarget("vulkan", "#version 450", explicit_locations=True, explicit_bindings=True, descriptor_set=0,
+               loose_uniforms=False,
+               vertex_defines=("#define gl_VertexID gl_VertexIndex", "#define gl_InstanceID gl_InstanceIndex"),
+               glslang_options=("-V",), drawn_as="450"),
 )
 
 #: The target of a graph that names none (a new document, an effect built in code).
@@ -66,7 +115,7 @@ _BY_NAME = {t.name: t for t in TARGETS}
 
 
 def target_names() -> tuple[str, ...]:
-    """The names of :data:`TARGETS`, in order: ``("330", "410", "420", "450", "300es")``."""
+    """The names of :data:`TARGETS`, in order: ``("330", "410", "420", "450", "300es", "vulkan")``."""
     return tuple(_BY_NAME)
 
 
@@ -85,7 +134,7 @@ def get_target(name: str) -> GlslTarget:
     >>> get_target("460")
     Traceback (most recent call last):
     ...
-    codegen.errors.CodegenError: unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es
+    codegen.errors.CodegenError: unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan
     """
     try:
         return _BY_NAME[name]

@@ -276,7 +276,7 @@ def test_every_user_snippet_has_a_comment_naming_its_node():
 def test_unknown_target_is_an_error():
     with pytest.raises(CodegenError) as info:
         generate_pass(blur_pass(), "460")
-    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es"
+    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan"
 
 
 def test_generate_effect_uses_the_effect_target_and_pass_order():
@@ -446,7 +446,7 @@ def test_glslang_check_refuses_an_unknown_target_as_the_generator_does():
     out = generate_pass(blur_pass(), "330")
     with pytest.raises(CodegenError) as info:
         glslang_tool.check(out.vertex, "460")
-    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es"
+    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan"
 
 
 def test_glslang_check_accepts_a_good_shader_and_is_available(glslang):

@@ -121,7 +121,7 @@ def test_node_refs_give_pin_references_and_remove_drops_links():
 
 
 def test_an_unknown_glsl_target_is_refused():
-    with pytest.raises(GraphFormatError, match="GLSL target must be one of 330, 410, 420, 450, 300es"):
+    with pytest.raises(GraphFormatError, match="GLSL target must be one of 330, 410, 420, 450, 300es, vulkan"):
         Graph("x", glsl="460")
 
 

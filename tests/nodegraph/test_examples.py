@@ -8,6 +8,7 @@ GLSL to this module.
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -47,13 +48,29 @@ def test_every_example_compiles_and_glslang_accepts_every_shader(path, target, g
         frag.write_text(src.fragment.text)
         first = target.version_line
         assert src.vertex.text.startswith(first) and src.fragment.text.startswith(first)
-        # -l links the two stages, so an out/in mismatch between them fails too
-        run = subprocess.run([glslang, "-l", str(vert), str(frag)], capture_output=True, text=True)
+        # -l links the two stages, so an out/in mismatch between them fails too; the target's own
+        # options (-V for Vulkan) make glslang check its rules and write SPIR-V into tmp_path
+        run = subprocess.run([glslang, *target.glslang_options, "-l", str(vert), str(frag)], capture_output=True,
+                             text=True, cwd=tmp_path)
         if run.returncode != 0:
             # only on failure: each stage again through codegen.glslang, whose
             # problems name the node and the line of its code
             mapped = "\n".join(d.format() for d in glslang_check.check_pass(src, target.name))
             pytest.fail(f"{path.name} pass {src.name} ({target.name}):\n{run.stdout}{run.stderr}{mapped}")
+        if target.spirv:
+            modules = [tmp_path / "vert.spv", tmp_path / "frag.spv"]
+            assert all(m.stat().st_size > 0 for m in modules)
+            _spirv_val(modules, f"{path.name} pass {src.name}")
+
+
+def _spirv_val(modules, what: str) -> None:
+    """spirv-val (Debian's spirv-tools) on SPIR-V modules, when it is installed."""
+    exe = shutil.which("spirv-val")
+    if exe is None:
+        return  # glslang's own -V compile above stands; spirv-val adds the Khronos validator's rules
+    for module in modules:
+        run = subprocess.run([exe, "--target-env", "vulkan1.0", str(module)], capture_output=True, text=True)
+        assert run.returncode == 0, f"{what}: spirv-val rejects {module.name}:\n{run.stdout}{run.stderr}"
 
 
 @pytest.mark.gl

@@ -262,7 +262,7 @@ def test_json_types_of_fields_are_checked():
     assert [d.message for d in err.diagnostics] == [
         "'name' must be a string, got the number 3",
         "settings 'size' must be [width, height] in whole pixels above 0, got [0, 10]",
-        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\"",
+        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, vulkan, got \"460\"",
         "'pos' must be [x, y], got [1]",
         "'params' must be an object, got a list",
     ]
