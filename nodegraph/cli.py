@@ -306,7 +306,8 @@ def cmd_render(args) -> int:
         size = args.size or tuple(result.effect.size)
         # returns the timings table that renderer.format_profile prints
         timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
-                                      profile=args.profile, base_dir=Path(graph).resolve().parent)
+                                      profile=args.profile, base_dir=Path(graph).resolve().parent,
+                                      sources=result.sources)
     except PassgraphError as exc:
         return _report(graph, exc.diagnostics, doc)
     except OSError as exc:

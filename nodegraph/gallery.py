@@ -106,10 +106,10 @@ def render_gallery(names=None, out_dir: Path = GALLERY_DIR, size=DEFAULT_SIZE, l
             try:
                 doc = load(path)
                 row["title"], row["summary"] = doc.name, summary(doc.description)
-                effect = compile_document(doc).effect
-                r = EffectRenderer(ctx, effect, size=size, base_dir=path.parent)
+                compiled = compile_document(doc)
+                r = EffectRenderer(ctx, compiled.effect, size=size, base_dir=path.parent)
                 try:
-                    r.build()
+                    r.build(sources=compiled.sources)
                     r.frame(0.0)
                     row["image"] = r.save_png(out_dir / f"{name}.png")
                 finally:

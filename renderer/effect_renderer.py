@@ -1,12 +1,17 @@
 """EffectRenderer: runs an effect's passes with moderngl, frame after frame.
 
-Building an effect: generate each pass's GLSL (``codegen.glsl.generate_pass``),
-take its program from the :class:`~renderer.programs.ProgramCache`, allocate
+Building an effect: take each pass's GLSL as the compile generated it (the
+``sources`` of :meth:`EffectRenderer.build`; only a caller that has none
+leaves the renderer to generate it, ``codegen.glsl.generate_pass``), take its
+program from the :class:`~renderer.programs.ProgramCache`, allocate
 the textures (:class:`~renderer.targets.Targets`, aliasing transient ones),
 load the scenes (:class:`~renderer.scene_cache.SceneCache`), and make each
 pass's framebuffer, texture units, uniform buffers and vertex arrays
-(:func:`renderer.pass_runtime.make_pass`). A phase log reports each step,
-one line per pass and phase.
+(:func:`renderer.pass_runtime.make_pass`), bound by the binding table that
+came with each source. A phase log reports each step, one line per pass and
+phase. An effect whose target OpenGL cannot compile (``vulkan``) is drawn
+from the GLSL of the target its record names instead
+(:attr:`codegen.targets.GlslTarget.drawn_as`, ``450``), generated here.
 
 Drawing a frame: resolve the cameras for it (:mod:`renderer.frame_cameras`)
 and draw every pass in order (:func:`renderer.pass_runtime.run_pass`).
@@ -32,6 +37,7 @@ from codegen.errors import CodegenError, PassgraphError, RenderError
 from codegen.glsl import generate_pass
 from codegen.ir import CameraSpec, Effect
 from codegen.linemap import PassSource
+from codegen.targets import get_target
 from renderer import gl as G
 from renderer.camera import Camera, FreeFlyController, OrbitController
 from renderer.context import check_thread
@@ -132,8 +138,10 @@ class EffectRenderer:
         sources : list of PassSource, optional
             The GLSL of every pass, in pass order, already generated (and so
             validated) by :func:`codegen.glsl.generate_pass` for this effect's
-            target; the renderer then generates nothing. By default each pass
-            is generated here.
+            target, with their binding tables; the renderer then generates
+            nothing. By default each pass is generated here. For a target
+            OpenGL cannot compile the sources are checked and set aside, and
+            the passes are generated for the target that draws in its place.
 
         Raises
         ------
@@ -374,12 +382,18 @@ class EffectRenderer:
         self._note_outer_framebuffer()
         old_keys = {rt.spec.name: rt.key for rt in self._passes}
         given = self._check_sources(effect, sources) if sources is not None else [None] * len(effect.passes)
+        target = get_target(effect.glsl)
+        drawn = target.name
+        if target.drawn_as is not None:
+            # OpenGL cannot compile this target's GLSL: draw the one its record names in its place
+            drawn = target.drawn_as
+            given = [None] * len(effect.passes)
         # 1. Generate and compile: nothing the current effect uses is touched.
         generated = []
         for p, source in zip(effect.passes, given):
             if source is None:
                 try:
-                    source = generate_pass(p, effect.glsl, effect.name)
+                    source = generate_pass(p, drawn, effect.name)
                 except CodegenError:
                     phase(log, p.name, "processing definitions", "FAILED")
                     raise

@@ -19,7 +19,7 @@ from renderer.timing import timings_table
 
 
 def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: float = 0.0, profile: bool = False,
-               base_dir=None) -> dict:
+               base_dir=None, sources=None) -> dict:
     """Render an effect headless and save its screen texture as a PNG (the command line's ``render``).
 
     Frame ``k`` (from 0) is drawn at ``time + k/60`` seconds; the image is
@@ -40,6 +40,9 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
         finish it; see :mod:`renderer.timing`).
     base_dir : path, optional
         Folder for relative model and image paths.
+    sources : list of PassSource, optional
+        The passes' GLSL as the compile generated it, in pass order
+        (:meth:`EffectRenderer.build`); by default the renderer generates it.
 
     Returns
     -------
@@ -62,7 +65,7 @@ def render_png(effect: Effect, path, size=(800, 600), frames: int = 1, time: flo
     try:
         r = EffectRenderer(ctx, effect, size=size, base_dir=base_dir, profile=profile)
         try:
-            r.build()
+            r.build(sources=sources)
             if profile:
                 # llvmpipe compiles shaders on their first draw: time a frame after that one.
                 r.frame(time)

@@ -1,7 +1,9 @@
 """One pass at run time: its record of GL objects, how it is made, and how it draws.
 
 :func:`make_pass` turns a pass of the IR and its linked program into a
-:class:`PassRuntime`: the program's binding (:mod:`renderer.uniforms`),
+:class:`PassRuntime`: the program's binding by the generator's binding table
+(:mod:`renderer.uniforms`; the units textures are bound to and the binding
+points the light and material buffers go to are the table's),
 the vertex arrays (3D: one per mesh of the scene, grouped by material; 2D:
 one full-screen triangle), the clear rules, the render-state plan and the
 framebuffer over its targets (:func:`attach_targets`, again whenever the
@@ -129,7 +131,7 @@ def make_pass(ctx, index: int, p: Pass, source: PassSource, program: moderngl.Pr
         The pass's place in the effect.
     p : Pass
     source : PassSource
-        The pass's generated GLSL.
+        The pass's generated GLSL and its binding table, which the program is bound by.
     program : moderngl.Program
     key : str
         The program's key in the program cache.
@@ -158,7 +160,7 @@ def make_pass(ctx, index: int, p: Pass, source: PassSource, program: moderngl.Pr
     """
     size = p.viewport.resolve(viewport)
     try:
-        binding = bind_program(ctx, p, program, effect, cameras)
+        binding = bind_program(ctx, p, program, effect, cameras, source.bindings)
     except PassgraphError:
         phase(log, p.name, "processing uniforms", "FAILED")
         raise
@@ -302,7 +304,7 @@ def run_pass(rt: PassRuntime, frame: FrameContext) -> None:
             rt.light_key = key
         if "light_count" in b:
             b["light_count"].value = rt.light_total
-        binding.light_buffer.bind_to_uniform_block(0)
+        binding.light_buffer.bind_to_uniform_block(binding.light_block)
     if p.kind == "3d":
         _draw_scene(rt, cam, view_space, frame.white)
     else:
@@ -329,7 +331,8 @@ def _draw_scene(rt: PassRuntime, cam: CameraFrame, view_space: bool,
     blank = white() if binding.material_units else None
     bound: dict[int, object] = {}
     for material, items in rt.groups:
-        material.buffer.bind_to_uniform_block(1)
+        if binding.material_block is not None:
+            material.buffer.bind_to_uniform_block(binding.material_block)
         for unit, kind in binding.material_units:
             tex = material.textures.get(kind, blank)
             if bound.get(unit) is not tex:

@@ -1,11 +1,13 @@
 """Uniform and uniform-block binding: which value each uniform of a pass's program gets.
 
-When a pass is built, :func:`bind_program` looks at its linked program once:
-it gives texture units to the textures the pass samples and to the material
-maps, finds the built-in uniforms the program declares, turns static values
-into the bytes ``glUniform*v`` takes (:func:`static_uniform_bytes`), checks
-the uniforms fed by camera and light value pins, and binds the light and
-material blocks to their binding points (0 and 1). The result, a
+When a pass is built, :func:`bind_program` applies the binding table the
+generator returned with the pass's source (:class:`codegen.bindings.Bindings`)
+to its linked program: each sampler gets the texture unit the table gives it
+and each uniform block its binding point, whether or not the target wrote
+them into the GLSL, so the numbers are the generator's, never chosen here.
+It then finds the built-in uniforms the program declares, turns static
+values into the bytes ``glUniform*v`` takes (:func:`static_uniform_bytes`)
+and checks the uniforms fed by camera and light value pins. The result, a
 :class:`ProgramBinding`, is what drawing the pass writes from then on.
 
 This module writes only uniforms, texture-unit numbers and block bindings:
@@ -20,6 +22,7 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
+from codegen.bindings import Bindings
 from codegen.errors import RenderError
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import CameraSpec, Effect, LightSpec, Pass, UniformSpec
@@ -89,6 +92,8 @@ class ProgramBinding:
 
     inputs: list = field(default_factory=list)          # (unit, texture name)
     material_units: list = field(default_factory=list)  # (unit, texture kind)
+    light_block: int = 0                                # binding point of LightBlock (with light_buffer)
+    material_block: int | None = None                   # binding point of MaterialBlock; None: not read
     builtins: dict = field(default_factory=dict)        # name -> moderngl Uniform
     statics: list = field(default_factory=list)         # (Uniform, bytes)
     camera_sourced: list = field(default_factory=list)  # (Uniform, UniformSource) of camera value pins
@@ -123,12 +128,12 @@ class ProgramBinding:
 
 
 def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
-                 cameras: dict[str, CameraSpec]) -> ProgramBinding:
-    """Bind a pass's linked program: texture units, built-ins, static and node-fed uniforms, blocks.
+                 cameras: dict[str, CameraSpec], bindings: Bindings) -> ProgramBinding:
+    """Bind a pass's linked program by its binding table: texture units, blocks, built-ins, uniforms.
 
-    Texture units go to the pass's inputs first, then to the material maps;
-    the last unit stays free for moderngl's own uploads. Uniforms the driver
-    optimised away are skipped.
+    Every sampler gets the unit ``bindings.samplers`` gives it and every
+    block the binding point of ``bindings.blocks``; samplers and uniforms
+    the driver optimised away are skipped.
 
     Parameters
     ----------
@@ -140,6 +145,9 @@ def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
         The effect the pass belongs to (its lights).
     cameras : dict
         Every camera of the effect by id, the passes' own cameras included.
+    bindings : Bindings
+        The table the generator returned with the pass's source
+        (:attr:`codegen.linemap.PassSource.bindings`).
 
     Returns
     -------
@@ -148,34 +156,34 @@ def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
     Raises
     ------
     RenderError
-        More textures than the OpenGL has units for, a uniform fed by a pin
-        no camera or light of the effect has (or of another type), a light
-        of the scene that is not one of the effect's, or a block whose
+        A texture or block of the pass the table has no number for (a source
+        not made by the generator), more texture units than the OpenGL has
+        (the last unit stays free for moderngl's own uploads), a uniform fed
+        by a pin no camera or light of the effect has (or of another type), a
+        light of the scene that is not one of the effect's, or a block whose
         driver size is not the std140 size.
     """
     binding = ProgramBinding()
     node = p.origin or p.name
-    unit = 0
-    seen = set()
+    units = bindings.samplers
     for inp in p.inputs:
-        name = inp.texture.name
-        if name in seen:
-            continue
-        seen.add(name)
+        if inp.texture.name not in units:
+            raise RenderError(f"pass '{p.name}': its source gives no texture unit to '{inp.texture.name}'; "
+                              f"render the sources the generator made for it", node=node)
+    kinds = dict(zip(MATERIAL_SAMPLERS, TEXTURE_KINDS))
+    for name, unit in units.items():
         uniform = program.get(name, None)
-        if isinstance(uniform, moderngl.Uniform):
-            uniform.value = unit
+        if not isinstance(uniform, moderngl.Uniform):
+            continue          # optimised away by the driver: nothing reads that unit
+        uniform.value = unit
+        if name in kinds:
+            binding.material_units.append((unit, kinds[name]))
+        else:
             binding.inputs.append((unit, name))
-            unit += 1
-    for kind, sampler in zip(TEXTURE_KINDS, MATERIAL_SAMPLERS):
-        uniform = program.get(sampler, None)
-        if isinstance(uniform, moderngl.Uniform):
-            uniform.value = unit
-            binding.material_units.append((unit, kind))
-            unit += 1
     limit = ctx.info["GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS"] - 1
-    if unit > limit:
-        raise RenderError(f"pass '{p.name}' samples {unit} textures; this OpenGL allows {limit}", node=node)
+    needed = max(units.values(), default=-1) + 1
+    if needed > limit:
+        raise RenderError(f"pass '{p.name}' samples {needed} textures; this OpenGL allows {limit}", node=node)
     for name in _BUILTINS:
         uniform = program.get(name, None)
         if isinstance(uniform, moderngl.Uniform):
@@ -203,10 +211,14 @@ def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
             binding.camera_sourced.append((uniform, src))
         else:
             binding.light_sourced.append((uniform, _light_pin_bytes(effect.lights[src.node], src.pin)))
+    for name in ("LightBlock", "MaterialBlock"):
+        if isinstance(program.get(name, None), moderngl.UniformBlock) and name not in bindings.blocks:
+            raise RenderError(f"pass '{p.name}': its source gives no binding to {name}; render the sources "
+                              f"the generator made for it", node=node)
     if p.lights > 0:
         block = program.get("LightBlock", None)
         if isinstance(block, moderngl.UniformBlock):
-            block.binding = 0
+            binding.light_block = block.binding = bindings.blocks["LightBlock"]
             if block.size != LIGHT_SIZE * p.lights:
                 raise RenderError(f"pass '{p.name}': the driver's LightBlock is {block.size} bytes, "
                                   f"expected {LIGHT_SIZE * p.lights} (std140, {LIGHT_SIZE} per light)",
@@ -220,7 +232,7 @@ def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
             binding.light_buffer = ctx.buffer(reserve=LIGHT_SIZE * p.lights)
     block = program.get("MaterialBlock", None)
     if isinstance(block, moderngl.UniformBlock):
-        block.binding = 1
+        binding.material_block = block.binding = bindings.blocks["MaterialBlock"]
         if block.size != MATERIAL_SIZE:
             raise RenderError(f"pass '{p.name}': the driver's MaterialBlock is {block.size} bytes, "
                               f"expected {MATERIAL_SIZE}", node=node)

@@ -275,9 +275,9 @@ def test_validate_prints_every_problem_of_a_graph(tmp_path, capsys):
 def fake_render(monkeypatch):
     calls = []
 
-    def render_png(effect, path, size, frames, time, profile, base_dir):
+    def render_png(effect, path, size, frames, time, profile, base_dir, sources=None):
         calls.append(dict(effect=effect, path=Path(path), size=tuple(size), frames=frames, time=time,
-                          profile=profile, base_dir=Path(base_dir)))
+                          profile=profile, base_dir=Path(base_dir), sources=sources))
         Path(path).write_bytes(b"\x89PNG stand-in")
         rows = [{"pass": p.name, "node": p.origin, "gpu_ms": 1.25, "cpu_us": 80.0} for p in effect.passes]
         return {"passes": rows if profile else [], "path": str(path)}
@@ -295,6 +295,7 @@ def test_render_passes_the_effect_and_options_to_the_renderer(fake_render, tmp_p
     assert [p.name for p in call["effect"].passes] == ["shadow_pass", "surface"]
     assert (call["path"], call["size"], call["frames"], call["time"], call["profile"]) == (png, (320, 200), 3, 1.5, True)
     assert call["base_dir"] == SHADOW.parent
+    assert [s.name for s in call["sources"]] == ["shadow_pass", "surface"]  # the compile's GLSL, not again
     assert out.splitlines()[1].split() == ["shadow_pass", "1.250", "80.0"]  # renderer.format_profile's table
     assert out.endswith(f"wrote {png}\n")
 
