@@ -24,7 +24,7 @@ from pathlib import Path
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
 from codegen.ir import Size
-from codegen.targets import DEFAULT_TARGET, target_names
+from codegen.targets import DEFAULT_TARGET, TARGETS, get_target, target_names
 from nodegraph import fileformat
 from nodegraph.document import Document, with_node_types
 from nodegraph.examples import example_path
@@ -206,20 +206,54 @@ def _print_sources(sources, header: str) -> None:
 # ---------------------------------------------------------------------------
 # commands
 
+def _spirv_target() -> str:
+    """The target ``--spirv`` implies: the first whose record compiles to SPIR-V (``vulkan``)."""
+    return next(t.name for t in TARGETS if t.spirv)
+
+
+def _write_spirv(out_dir: Path, sources, target: str) -> tuple[list[Path], list[Diagnostic]]:
+    """``PASS.vert.spv`` and ``PASS.frag.spv`` beside the sources, by ``glslangValidator -V``."""
+    written, problems = [], []
+    for s in sources:
+        for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
+            path = out_dir / f"{s.name}.{suffix}.spv"
+            found = glslang.write_spirv(stage, target, path)
+            problems += found
+            if not any(d.severity == "error" for d in found):
+                written.append(path)
+    return written, problems
+
+
 def cmd_compile(args) -> int:
-    """``passgraph compile GRAPH [-o DIR] [--glsl T]``."""
-    doc, result, status = _load_and_compile(args.graph, args.glsl)
+    """``passgraph compile GRAPH [-o DIR] [--glsl T] [--spirv]``.
+
+    ``--spirv`` (with ``-o``) also compiles every shader to SPIR-V with
+    ``glslangValidator -V``; it implies ``--glsl vulkan`` (main() refuses it
+    with a target that is not compiled to SPIR-V).
+    """
+    spirv = getattr(args, "spirv", False)
+    if spirv and not glslang.available():
+        print(f"passgraph: error: --spirv needs {glslang.EXECUTABLE} to write SPIR-V; install Debian's "
+              f"glslang-tools", file=sys.stderr)
+        return 1
+    glsl = args.glsl or (_spirv_target() if spirv else None)
+    doc, result, status = _load_and_compile(args.graph, glsl)
     if result is None:
         return status
     status = _report(args.graph, result.diagnostics, doc)
     if status:
         return status
-    target = args.glsl or result.effect.glsl
+    target = glsl or result.effect.glsl
     plan = build_plan(result.effect, result.sources, result.schedule.culled if result.schedule else (),
                       None, target)
     if args.output:
         try:
             written = _write_outputs(Path(args.output), result.sources, plan)
+            if spirv:
+                modules, problems = _write_spirv(Path(args.output), result.sources, target)
+                written += modules
+                if _report(args.graph, problems, doc):
+                    return 1
         except OSError as exc:
             return _os_error(exc)
         culled = f", culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
@@ -459,6 +493,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("graph", metavar="GRAPH")
     p.add_argument("-o", "--output", metavar="DIR", help="folder to write the shaders and plan.json into")
     p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graph's settings.glsl)")
+    p.add_argument("--spirv", action="store_true",
+                   help=f"also write PASS.vert.spv and PASS.frag.spv with glslangValidator -V (needs -o; "
+                        f"implies --glsl {_spirv_target()})")
     p.set_defaults(func=cmd_compile)
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
@@ -501,6 +538,12 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         if args.command == "combine" and len(args.graphs) < 2:
             parser.error("combine needs at least two graphs")
+        if args.command == "compile" and args.spirv:
+            if not args.output:
+                parser.error("--spirv writes files: give the folder with -o DIR")
+            if args.glsl is not None and not get_target(args.glsl).spirv:
+                parser.error(f"--spirv needs a SPIR-V target: use --glsl {_spirv_target()} "
+                             f"(or leave --glsl out), not {args.glsl}")
     except SystemExit as exc:  # usage errors (2) and --help (0) end here, not in the caller
         return exc.code if isinstance(exc.code, int) else 2
     try:
