@@ -19,7 +19,7 @@ from pathlib import Path
 
 from codegen.errors import Diagnostic, ShaderCompileError
 from codegen.linemap import PassSource, ShaderSource, map_log
-from codegen.targets import get_target
+from codegen.targets import TARGETS, get_target
 
 EXECUTABLE = "glslangValidator"
 _SUFFIX = {"vertex": "vert", "fragment": "frag"}
@@ -104,7 +104,8 @@ def write_spirv(source: ShaderSource, target: str, path, timeout: float = 30.0) 
         When ``path`` cannot be written.
     """
     if not get_target(target).spirv:
-        raise ValueError(f"target {target!r} is not compiled to SPIR-V; generate for a SPIR-V target (vulkan)")
+        spirv = ", ".join(t.name for t in TARGETS if t.spirv)
+        raise ValueError(f"target {target!r} is not compiled to SPIR-V; generate for a SPIR-V target ({spirv})")
     return _run(source, target, timeout, Path(path))
 
 

@@ -452,3 +452,23 @@ def test_glslang_check_refuses_an_unknown_target_as_the_generator_does():
 def test_glslang_check_accepts_a_good_shader_and_is_available(glslang):
     assert glslang_tool.available() is True
     assert glslang_tool.check(generate_pass(blur_pass(), "300es").fragment, "300es") == []
+
+
+def test_vulkan_errors_map_to_the_node_without_the_link_steps_echo(glslang):
+    # -V links the stage after compiling it; the "missing entry point" that follows a failed
+    # compile repeats the error with no line, and is dropped
+    found = glslang_tool.check(generate_pass(broken_surface_pass(), "vulkan").fragment, "vulkan")
+    assert found and all(d.node == "shading_fn" and d.line == 4 for d in found)
+    assert not any("entry point" in d.message for d in found)
+
+
+def test_write_spirv_writes_a_module_only_for_a_spirv_target(glslang, tmp_path):
+    out = generate_pass(surface_pass(), "vulkan")
+    path = tmp_path / "surface.frag.spv"
+    assert glslang_tool.write_spirv(out.fragment, "vulkan", path) == []
+    assert path.read_bytes()[:4] == bytes.fromhex("03022307")   # SPIR-V's magic number, little-endian
+    broken = tmp_path / "broken.frag.spv"
+    assert glslang_tool.write_spirv(generate_pass(broken_surface_pass(), "vulkan").fragment, "vulkan", broken)
+    assert not broken.exists()
+    with pytest.raises(ValueError, match=r"target '450' is not compiled to SPIR-V; .* \(vulkan\)"):
+        glslang_tool.write_spirv(generate_pass(surface_pass(), "450").fragment, "450", tmp_path / "x.spv")
