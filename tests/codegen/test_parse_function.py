@@ -151,9 +151,11 @@ def test_strip_comments_blanks_an_unclosed_block_comment_to_the_end():
 
 
 # Reading must stay linear in the size of the code: a quadratic step turns these
-# inputs into minutes. The bound is on this process's CPU time, so other work on
-# the machine does not count; a linear reader needs a fraction of it.
-_LINEAR_BOUND_S = 2.0
+# inputs into minutes (about 55 s and 400 s before the reader was made linear).
+# The bound is on this process's CPU time, so other work on the machine counts
+# only through shared caches; a linear reader needs about a second at most, and
+# the bound leaves room for a slow, busy machine.
+_LINEAR_BOUND_S = 10.0
 
 
 def _cpu_seconds(fn) -> tuple[float, object]:
