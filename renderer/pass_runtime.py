@@ -44,6 +44,7 @@ from renderer.targets import (
     Targets,
     make_framebuffer,
     pass_needs_private_depth,
+    rebuild_mipmaps,
     release_framebuffer,
     resolve,
 )
@@ -83,7 +84,7 @@ class PassRuntime:
     groups: list = field(default_factory=list)         # (GpuMaterial, [(vao, GpuMesh)])
     vao: moderngl.VertexArray | None = None            # 2D passes
     resolves: list = field(default_factory=list)       # (src fbo, dst fbo, size, depth, stencil)
-    mipmaps: list = field(default_factory=list)
+    mipmaps: list = field(default_factory=list)        # (texture, TextureSpec) whose mip levels a draw renews
     camera: CameraSpec | None = None
 
     def release(self) -> None:
@@ -239,7 +240,7 @@ def attach_targets(ctx, rt: PassRuntime, targets: Targets, viewport: tuple[int, 
                                 ctx.framebuffer([], rt.depth.resolved), rt.depth.size, True,
                                 rt.depth.stencil))
     rt.textures = [(unit, targets.sampled(name)) for unit, name in rt.binding.inputs]
-    rt.mipmaps = [t.resolved for t, o in zip(rt.colors, p.outputs) if o.texture.mipmaps]
+    rt.mipmaps = [(t.resolved, o.texture) for t, o in zip(rt.colors, p.outputs) if o.texture.mipmaps]
 
 
 def run_pass(rt: PassRuntime, frame: FrameContext) -> None:
@@ -318,8 +319,8 @@ def run_pass(rt: PassRuntime, frame: FrameContext) -> None:
         rt.vao.render(moderngl.TRIANGLES, vertices=3)
     for src, dst, size, depth, stencil in rt.resolves:
         resolve(src, dst, size, depth, stencil)
-    for tex in rt.mipmaps:
-        tex.build_mipmaps()
+    for tex, spec in rt.mipmaps:
+        rebuild_mipmaps(tex, spec)
 
 
 def _draw_scene(rt: PassRuntime, cam: CameraFrame, view_space: bool,

@@ -119,6 +119,16 @@ def check_size(ctx, spec: TextureSpec, size: tuple[int, int]) -> None:
                           f"GL_MAX_VIEWPORT_DIMS)", node=spec.origin or spec.name)
 
 
+def rebuild_mipmaps(tex: moderngl.Texture, spec: TextureSpec) -> None:
+    """Renew the mip levels of ``tex`` from level 0 after a pass wrote it, keeping its filter.
+
+    moderngl's ``build_mipmaps`` also sets a trilinear filter, which would
+    override ``spec.filter`` ("nearest") after the first frame.
+    """
+    tex.build_mipmaps()
+    set_sampling(tex, spec.filter, True, spec.wrap)
+
+
 def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int | None = None):
     """Create the moderngl texture(s) for a rendered texture.
 
@@ -152,6 +162,11 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
         else:
             tex = ctx.texture(size, spec.channels, samples=n, dtype=_color_dtype(spec.format))
         if not n:
+            if spec.mipmaps and not spec.is_depth:
+                # Allocate every level before the texture is attached: a framebuffer made on a
+                # texture whose chain the first glGenerateMipmap only then allocates stops
+                # reaching level 0 on Mesa, so later frames would read the first one.
+                tex.build_mipmaps()
             set_sampling(tex, spec.filter, spec.mipmaps, spec.wrap)
         return tex
 

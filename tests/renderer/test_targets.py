@@ -274,3 +274,28 @@ def test_create_texture_refuses_a_size_over_the_gl_limit(ctx):
     limit = max_texture_size(ctx)
     with pytest.raises(RenderError, match=f"texture 'wide' is 4x{limit * 2} pixels; this OpenGL allows at most"):
         create_texture(ctx, TextureSpec("wide"), (4, limit * 2))
+
+
+@gl_mark
+def test_a_mipmapped_target_follows_every_frame_and_keeps_its_nearest_filter(ctx):
+    import moderngl
+
+    from renderer.effect_renderer import EffectRenderer
+
+    spec = TextureSpec("m", format="rgba8", size=Size(4, 4), filter="nearest", mipmaps=True)
+    p = Pass("fill", kind="2d", state=RenderState(cull="none", depth_test=False, depth_write=False),
+             outputs=(OutputSpec(spec, "m = vec4(time * 0.25, 0.0, 0.0, 1.0);"),))
+    r = EffectRenderer(ctx, Effect("mips", passes=(p,), screen="m", size=(4, 4)))
+    try:
+        r.build()
+        seen = []
+        for t in (0.0, 1.0, 2.0):
+            r.frame(t)
+            tex = r.texture("m")
+            base = np.frombuffer(tex.read(level=0), dtype=np.uint8).reshape(4, 4, 4)
+            top = np.frombuffer(tex.read(level=2), dtype=np.uint8).reshape(1, 1, 4)
+            seen.append((int(base[0, 0, 0]), int(top[0, 0, 0])))
+        assert seen == [(0, 0), (64, 64), (128, 128)]           # each frame reaches level 0 and the mip chain
+        assert tex.filter == (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
+    finally:
+        r.release()
