@@ -23,8 +23,10 @@ from pathlib import Path
 
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
-from codegen.targets import DEFAULT_TARGET, target_names
-from nodegraph import fileformat
+from codegen.ir import Effect, ModelSpec
+from codegen.paths import BUILTIN_PREFIX, PathPolicy, file_problem
+from codegen.targets import TARGETS, get_target, target_names
+from nodegraph import fileformat, limits
 from nodegraph.document import Document, with_node_types
 from nodegraph.examples import example_path
 
@@ -106,15 +108,44 @@ def _print_sources(sources, header: str) -> None:
 # ---------------------------------------------------------------------------
 # commands
 
+def _spirv_target() -> str:
+    """The target ``--spirv`` implies: the first whose record compiles to SPIR-V (``vulkan``)."""
+    return next(t.name for t in TARGETS if t.spirv)
+
+
+def _write_spirv(out_dir: Path, sources, target: str) -> tuple[list[Path], list[Diagnostic]]:
+    """``PASS.vert.spv`` and ``PASS.frag.spv`` beside the sources, by ``glslangValidator -V``."""
+    written, problems = [], []
+    for s in sources:
+        for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
+            path = out_dir / f"{s.name}.{suffix}.spv"
+            found = glslang.write_spirv(stage, target, path)
+            problems += found
+            if not any(d.severity == "error" for d in found):
+                written.append(path)
+    return written, problems
+
+
 def cmd_compile(args) -> int:
-    """``passgraph compile GRAPH [-o DIR] [--glsl T]``."""
-    doc, result, status = _load_and_compile(args.graph, args.glsl)
+    """``passgraph compile GRAPH [-o DIR] [--glsl T] [--spirv]``.
+
+    ``--spirv`` (with ``-o``) also compiles every shader to SPIR-V with
+    ``glslangValidator -V``; it implies ``--glsl vulkan`` (main() refuses it
+    with a target that is not compiled to SPIR-V).
+    """
+    spirv = getattr(args, "spirv", False)
+    if spirv and not glslang.available():
+        print(f"passgraph: error: --spirv needs {glslang.EXECUTABLE} to write SPIR-V; install Debian's "
+              f"glslang-tools", file=sys.stderr)
+        return 1
+    glsl = args.glsl or (_spirv_target() if spirv else None)
+    doc, result, status = _load_and_compile(args.graph, glsl)
     if result is None:
         return status
     status = _report(args.graph, result.diagnostics, doc)
     if status:
         return status
-    target = args.glsl or result.effect.glsl
+    target = glsl or result.effect.glsl
     culled_passes = list((result.schedule.culled if result.schedule else ()) or result.effect.culled)
     if args.output:
         from nodegraph.plan import build_plan  # loads the scenes (no OpenGL): only when a plan is written
@@ -122,6 +153,11 @@ def cmd_compile(args) -> int:
         try:
             plan = build_plan(result.effect, result.sources, culled_passes, None, target, directory=args.output)
             written = _write_outputs(Path(args.output), result.sources, plan)
+            if spirv:
+                modules, problems = _write_spirv(Path(args.output), result.sources, target)
+                written += modules
+                if _report(args.graph, problems, doc):
+                    return 1
         except PassgraphError as exc:
             return _report(args.graph, exc.diagnostics, doc)
         except OSError as exc:
@@ -143,11 +179,28 @@ def _shader_problems(result) -> list[Diagnostic]:
     return found
 
 
+def _file_problems(effect: Effect) -> list[Diagnostic]:
+    """The image and model files of ``effect`` that a render could not open: missing, or folders."""
+    found = []
+    for tex in effect.textures.values():
+        problem = file_problem(tex.image) if tex.image is not None else None
+        if problem is not None:
+            found.append(Diagnostic(f"image path '{tex.image}' of node '{tex.origin}' {problem}", node=tex.origin))
+    for scene in effect.scenes.values():
+        for i, model in enumerate(scene.models):
+            problem = None if model.source.startswith(BUILTIN_PREFIX) else file_problem(model.source)
+            if problem is not None:
+                found.append(Diagnostic(f"model {i} source '{model.source}' of node '{scene.id}' {problem}",
+                                        node=scene.id))
+    return found
+
+
 def cmd_validate(args) -> int:
     """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation.
 
-    The generated shaders are also compiled by glslangValidator when it is
-    installed, so GLSL mistakes inside function code are found with no OpenGL.
+    The files the graph names must be there (no folders), and the generated
+    shaders are also compiled by glslangValidator when it is installed, so
+    GLSL mistakes inside function code are found with no OpenGL.
     """
     status = 0
     compile_shaders = not args.no_glslang and glslang.available()
@@ -159,7 +212,7 @@ def cmd_validate(args) -> int:
         if result is None:
             status = max(status, failed)
             continue
-        diagnostics = list(result.diagnostics)
+        diagnostics = list(result.diagnostics) + _file_problems(result.effect)
         if compile_shaders:
             diagnostics += _shader_problems(result)
         if _report(path, diagnostics, doc):
@@ -172,18 +225,32 @@ def cmd_validate(args) -> int:
     return status
 
 
-def _apply_scene(doc: Document, scene_file: str) -> None:
-    """Show ``scene_file`` instead of the models of every scene node (on this copy only)."""
-    source = str(Path(scene_file).resolve())
-    if not Path(source).is_file():
+def _drop_models(doc: Document, scene_file: str) -> None:
+    """Empty the models of every scene node (on this copy only): ``--scene`` puts ``scene_file`` there."""
+    if not Path(scene_file).is_file():
         raise FileNotFoundError(2, "no such file", scene_file)
     for node in doc.nodes.values():
         if node.type == "scene":
-            node.params["models"] = [{"source": source}]
-    # The user named this file on the command line, so it may lie outside the
-    # graph's folder. The setting is graph-wide, so for this run (and this
-    # in-memory copy only) the graph's images may leave its folder as well.
-    doc.settings["allow_outside_paths"] = True
+            node.params["models"] = []
+
+
+def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool) -> Effect:
+    """``effect`` with every scene showing ``scene_file`` alone.
+
+    The user named this one file on the command line, so it may lie outside
+    the graph's folder; the files it names may lie in its own folder (or
+    anywhere, when the graph allows outside paths). The graph's own paths
+    keep the graph's policy.
+    """
+    path = Path(scene_file).resolve()
+    paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
+                       remedy="keep the files it names in that folder")
+    model = ModelSpec(str(path), paths=paths)
+    scenes = {sid: dataclasses.replace(scene, models=(model,)) for sid, scene in effect.scenes.items()}
+    passes = tuple(p if p.scene is None else
+                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=(model,)))
+                   for p in effect.passes)
+    return dataclasses.replace(effect, scenes=scenes, passes=passes)
 
 
 def _graph_or_default(graph: str | None) -> str:
@@ -197,20 +264,27 @@ def cmd_render(args) -> int:
     except PassgraphError as exc:
         return _report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
-    adjust = (lambda doc: _apply_scene(doc, args.scene)) if args.scene else None
+    adjust = (lambda doc: _drop_models(doc, args.scene)) if args.scene else None
     doc, result, status = _load_and_compile(graph, None, adjust)
     if result is None:
         return status
     if _report(graph, result.diagnostics, doc):
         return 1
+    effect = result.effect
+    if args.scene:
+        effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True)
+    size = args.size or tuple(effect.size)
+    # compile checked the graph's own size; --size may ask for more
+    if _report(graph, limits.effect_problems(effect, size, doc.settings), doc):
+        return 1
     try:
         import renderer  # moderngl: only this command and demo need it
 
         output.parent.mkdir(parents=True, exist_ok=True)
-        size = args.size or tuple(result.effect.size)
         # returns the timings table that renderer.format_profile prints
-        timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
-                                      profile=args.profile, base_dir=Path(graph).resolve().parent)
+        timings = renderer.render_png(effect, output, size=size, frames=args.frames, time=args.time,
+                                      profile=args.profile, base_dir=Path(graph).resolve().parent,
+                                      sources=result.sources)
     except PassgraphError as exc:
         return _report(graph, exc.diagnostics, doc)
     except OSError as exc:
@@ -237,7 +311,7 @@ def cmd_combine(args) -> int:
     with problems stops the command with status 1, and so do graphs written
     for different GLSL targets when ``--glsl`` does not choose one.
     """
-    effects, paths = [], []
+    effects, paths, settings = [], [], None
     for path in args.graphs:
         doc, result, status = _load_and_compile(path, args.glsl)
         if result is None:
@@ -250,6 +324,8 @@ def cmd_combine(args) -> int:
             return 1
         effects.append(result.effect)
         paths.append(path)
+        if settings is None:
+            settings = doc.settings   # the first graph's, like the size rendered at
     label = " + ".join(paths)
     target = args.glsl or effects[0].glsl
 
@@ -274,12 +350,15 @@ def cmd_combine(args) -> int:
             written = _write_outputs(Path(args.output), sources, plan)
             print(f"wrote {len(written)} files to {args.output}")
         if args.render:
+            size = args.size or tuple(effect.size)
+            if _report(label, limits.effect_problems(effect, size, settings)):
+                return 1
             import renderer  # moderngl: only when an image is asked for
 
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
             renderer.render_png(dataclasses.replace(effect, glsl=target), out,
-                                size=args.size or tuple(effect.size), frames=1, time=0.0, profile=False,
+                                size=size, frames=1, time=0.0, profile=False,
                                 base_dir=Path(paths[0]).resolve().parent)
             print(f"wrote {out}")
     except PassgraphError as exc:
@@ -327,8 +406,9 @@ def _size_arg(text: str) -> tuple[int, int]:
         size = (int(w), int(h))
     except ValueError:
         raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, like 800x600, got {text!r}") from None
-    if min(size) < 1 or max(size) > 16384:
-        raise argparse.ArgumentTypeError(f"size must be from 1x1 to 16384x16384, got {text!r}")
+    if min(size) < 1 or max(size) > limits.MAX_TEXTURE_SIZE:
+        raise argparse.ArgumentTypeError(f"size must be from 1x1 to {limits.MAX_TEXTURE_SIZE}x"
+                                         f"{limits.MAX_TEXTURE_SIZE}, got {text!r}")
     return size
 
 
@@ -349,11 +429,29 @@ def _seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expects a time in seconds, got {text!r}") from None
 
 
+def _version() -> str:
+    """``passgraph X.Y.Z``: the installed distribution's version, else the checkout's pyproject.toml's."""
+    from importlib import metadata
+
+    try:
+        return f"passgraph {metadata.version('passgraph')}"
+    except metadata.PackageNotFoundError:  # run from a checkout that was never installed
+        pass
+    import tomllib
+
+    try:
+        with open(Path(__file__).resolve().parents[1] / "pyproject.toml", "rb") as fh:
+            return f"passgraph {tomllib.load(fh)['project']['version']}"
+    except (OSError, tomllib.TOMLDecodeError, KeyError):
+        return "passgraph (version unknown: not installed)"
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of ``passgraph`` (exposed for the docs and tests)."""
     parser = argparse.ArgumentParser(
         prog="passgraph",
         description="Multi-pass rendering effects as node graphs: compile them to GLSL, check, render, combine, edit.")
+    parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = sub.add_parser("compile", help="GLSL per pass + plan.json (no OpenGL needed)",
@@ -362,6 +460,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("graph", metavar="GRAPH")
     p.add_argument("-o", "--output", metavar="DIR", help="folder to write the shaders and plan.json into")
     p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graph's settings.glsl)")
+    p.add_argument("--spirv", action="store_true",
+                   help=f"also write PASS.vert.spv and PASS.frag.spv with glslangValidator -V (needs -o; "
+                        f"implies --glsl {_spirv_target()})")
     p.set_defaults(func=cmd_compile)
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
@@ -404,6 +505,12 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         if args.command == "combine" and len(args.graphs) < 2:
             parser.error("combine needs at least two graphs")
+        if args.command == "compile" and args.spirv:
+            if not args.output:
+                parser.error("--spirv writes files: give the folder with -o DIR")
+            if args.glsl is not None and not get_target(args.glsl).spirv:
+                parser.error(f"--spirv needs a SPIR-V target: use --glsl {_spirv_target()} "
+                             f"(or leave --glsl out), not {args.glsl}")
     except SystemExit as exc:  # usage errors (2) and --help (0) end here, not in the caller
         return exc.code if isinstance(exc.code, int) else 2
     try:

@@ -21,8 +21,10 @@ import json
 import math
 
 from codegen.errors import ParamValueError
+from codegen.functions import foreign_character
 from codegen.ir import Size
 from codegen.names import is_identifier
+from nodes.glsl_types import float32_problem
 from nodes.registry import ParamSpec
 
 # kind -> how many numbers its list holds
@@ -82,7 +84,8 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     """Why ``value`` does not fit parameter ``spec``, or None when it does.
 
     Checks the JSON shape for the spec's ``kind``, ``choices`` and
-    ``minimum``/``maximum``. A kind this function does not know is left to
+    ``minimum``/``maximum``, that float values fit a 32-bit float and that
+    GLSL code holds only the characters GLSL allows. A kind this function does not know is left to
     the node type's ``check``, as is what only the type knows.
 
     Example
@@ -99,11 +102,14 @@ def param_problem(spec: ParamSpec, value) -> str | None:
             return f"expects {_expected(spec)}, got {shown(value)}"
         if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
             return f"expects {_expected(spec)}, got {shown(value)}"
-        return None
+        return None if whole else float32_problem(value)
     if kind == "bool":
         return None if isinstance(value, bool) else f"expects true or false, got {shown(value)}"
     if kind in ("str", "glsl", "path"):
-        return None if isinstance(value, str) else f"expects {_expected(spec)}, got {shown(value)}"
+        if not isinstance(value, str):
+            return f"expects {_expected(spec)}, got {shown(value)}"
+        foreign = foreign_character(value) if kind == "glsl" else None
+        return None if foreign is None else f"line {foreign[0]}: {foreign[1]}"
     if kind == "enum":
         if value in spec.choices:
             return None
@@ -113,7 +119,7 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind in _VECTOR_SIZES:
         n = _VECTOR_SIZES[kind]
         if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
-            return None
+            return float32_problem(value)
         return f"expects {_expected(spec)}, got {shown(value)}"
     if kind == "size":
         try:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from codegen.errors import CodegenError
-from codegen.functions import identifiers, parse_function, signature_line, strip_comments
+from codegen.functions import foreign_character, identifiers, parse_function, signature_line, strip_comments
 from codegen.ir import Param
 
 
@@ -141,3 +143,67 @@ def test_identifiers_skip_comments_members_and_literal_suffixes():
     assert "diffuse" not in used      # a member, not a use of a global
     assert "frame" not in used        # inside a comment
     assert "u" not in used and "x1Fu" not in used and "e5" not in used
+
+
+def test_strip_comments_blanks_an_unclosed_block_comment_to_the_end():
+    assert strip_comments("a; /* b\nc") == "a;     \n "
+    assert strip_comments("a /*/ b */ c // d */") == "a          c        "
+
+
+# Reading must stay linear in the size of the code: a quadratic step turns these
+# inputs into minutes (about 55 s and 400 s before the reader was made linear).
+# The bound is on this process's CPU time, so other work on the machine counts
+# only through shared caches; a linear reader needs about a second at most, and
+# the bound leaves room for a slow, busy machine.
+_LINEAR_BOUND_S = 10.0
+
+
+def _cpu_seconds(fn) -> tuple[float, object]:
+    start = time.process_time()
+    result = fn()
+    return time.process_time() - start, result
+
+
+def test_a_megabyte_of_line_comments_is_read_in_linear_time():
+    code = "// a comment line, one of many, no code in it\n" * 22_000 + "float f() { return 1.0; }"
+    assert len(code) > 1_000_000
+    seconds, spec = _cpu_seconds(lambda: (parse_function(code, "big_fn"), identifiers(code)))
+    assert spec[0].name == "f" and spec[1] == {"float", "f", "return"}
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_megabyte_of_block_comments_is_read_in_linear_time():
+    code = "/* a block comment */\n" * 46_000 + "float f() { return 1.0; }"
+    seconds, spec = _cpu_seconds(lambda: parse_function(code, "big_fn"))
+    assert spec.name == "f"
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_hundred_thousand_parameters_are_read_in_linear_time():
+    code = "float f(" + ", ".join(f"float p{i}" for i in range(100_000)) + ") { return p0; }"
+    seconds, spec = _cpu_seconds(lambda: parse_function(code, "wide_fn"))
+    assert len(spec.params) == 100_000
+    assert spec.params[-1] == Param("float", "p99999")
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_a_duplicate_among_a_hundred_thousand_parameters_is_found_in_linear_time():
+    names = [f"p{i}" for i in range(100_000)] + ["p7"]
+    code = "float f(" + ", ".join(f"float {n}" for n in names) + ") { return p0; }"
+    seconds, err = _cpu_seconds(lambda: _error(code))
+    assert "two parameters are named 'p7'" in err.message
+    assert seconds < _LINEAR_BOUND_S
+
+
+def test_foreign_character_finds_the_first_non_ascii_character_and_its_line():
+    assert foreign_character("float f()\n{\n\treturn 1.0; // ok\r\n}\f\v") is None
+    assert foreign_character("// ok\n// caf\u00e9 \U0001F600\n") == (
+        2, "character '\u00e9' (U+00E9) is not allowed in GLSL code: only ASCII, comments included")
+    assert foreign_character("a\nb\nc\x00")[0] == 3
+
+
+def test_foreign_character_names_an_unprintable_character_by_its_code_point_only():
+    for ch, point in (("\x00", "U+0000"), ("\x7f", "U+007F"), ("\udc80", "U+DC80"), ("\u200b", "U+200B")):
+        line, message = foreign_character(f"float f() {{ return 1.0; }}{ch}")
+        assert message.startswith(f"character ({point}) is not allowed")
+        assert ch not in message  # shown by its code point only: nothing invisible or unwritable

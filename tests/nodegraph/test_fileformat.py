@@ -231,7 +231,7 @@ def test_unknown_keys_are_errors_at_every_level():
     messages = [d.message for d in _error(text).diagnostics]
     assert messages == [
         "unknown top-level key 'extra' (known keys: passgraph, name, description, settings, nodes, links)",
-        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths)",
+        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths, memory_budget_mb)",
         "unknown node key 'colour' (known keys: type, pos, params)",
         "link 0: unknown link key 'label' (known keys: from, to)",
     ]
@@ -262,7 +262,7 @@ def test_json_types_of_fields_are_checked():
     assert [d.message for d in err.diagnostics] == [
         "'name' must be a string, got the number 3",
         "settings 'size' must be [width, height] in whole pixels above 0, got [0, 10]",
-        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\"",
+        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, vulkan, got \"460\"",
         "'pos' must be [x, y], got [1]",
         "'params' must be an object, got a list",
     ]
