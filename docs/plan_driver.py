@@ -188,6 +188,8 @@ class PlanDriver:
         samples = tex["samples"]
         drawn = self.new_texture(tex["format"], size, samples)
         sampled = self.new_texture(tex["format"], size, 0) if samples else drawn
+        if tex["sampling"]["mipmaps"] and tex["kind"] == "color":
+            sampled.build_mipmaps()        # every level exists before a framebuffer is made on the texture
         self.set_sampling(sampled, tex["sampling"])
         return drawn, sampled
 
@@ -275,19 +277,15 @@ class PlanDriver:
             fbo.color_mask = masks[0] if len(masks) == 1 else masks
         fbo.depth_mask = state["depth_mask"]
         fbo.scissor = tuple(state["scissor"]) if state["scissor"] else None
-        # texture units: the inputs first, then the material maps
-        units, unit = [], 0
-        for inp in p["inputs"]:
-            if isinstance(program.get(inp["uniform"], None), moderngl.Uniform) and inp["uniform"] not in dict(units):
-                program[inp["uniform"]].value = unit
-                units.append((inp["uniform"], unit))
-                unit += 1
-        material_units = []
-        for sampler in (p["material_block"] or {}).get("samplers", []):
-            if isinstance(program.get(sampler["uniform"], None), moderngl.Uniform):
-                program[sampler["uniform"]].value = unit
-                material_units.append((sampler["kind"], unit))
-                unit += 1
+        # texture units: the generator's binding table (skipping samplers the linker dropped)
+        samplers = p["bindings"]["samplers"]
+        for name, unit in samplers.items():
+            if isinstance(program.get(name, None), moderngl.Uniform):
+                program[name].value = unit
+        units = [(i["uniform"], samplers[i["uniform"]]) for i in p["inputs"]
+                 if isinstance(program.get(i["uniform"], None), moderngl.Uniform)]
+        material_units = [(s["kind"], samplers[s["uniform"]]) for s in (p["material_block"] or {}).get("samplers", [])
+                          if isinstance(program.get(s["uniform"], None), moderngl.Uniform)]
         for block in (p["light_block"], p["material_block"]):
             if block is not None and isinstance(program.get(block["block"], None), moderngl.UniformBlock):
                 program[block["block"]].binding = block["binding"]
@@ -449,8 +447,11 @@ class PlanDriver:
             self.gl.glBindFramebuffer(0x8CA9, dst.glo)
             self.gl.glBlitFramebuffer(0, 0, *size, 0, 0, *size, mask, 0x2600)
             dst.use()                       # so moderngl knows what is bound
-        for name in p["after_draw"]["mipmaps"]:
-            self.textures[name][1].build_mipmaps()
+        for o in p["outputs"]:
+            if o["name"] in p["after_draw"]["mipmaps"]:
+                tex = self.textures[o["name"]][1]
+                tex.build_mipmaps()
+                self.set_sampling(tex, o["sampling"])     # moderngl's build_mipmaps sets a trilinear filter
 
     @staticmethod
     def pack_light(light: dict, view) -> bytes:

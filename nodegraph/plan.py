@@ -36,6 +36,7 @@ import numpy as np
 from codegen.errors import RenderError
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import ATTRIBUTES, CameraSpec, Effect, LightSpec, ModelSpec, Pass, SceneSpec, Size, TextureSpec
+from codegen.memory import pass_needs_private_depth, private_depth_spec
 from codegen.names import ATTRIBUTE_TYPES, BUILTIN_UNIFORMS, MATERIAL_SAMPLERS, MATERIAL_TEXTURES
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.fileformat import format_json
@@ -43,7 +44,7 @@ from renderer.camera import Camera, light_camera
 from renderer.frame_cameras import FrameCameras, all_cameras
 from renderer.lights import LIGHT_SIZE, LIGHT_TYPES
 from renderer.materials import MATERIAL_SIZE
-from renderer.scene import model_matrix
+from renderer.mesh import model_matrix
 from renderer.scene_export import scene_arrays
 
 #: The version of the plan's layout, the value of its ``"format"`` key (a plan without one is format 1).
@@ -57,10 +58,6 @@ GL_FORMATS = {
     "depth16": "GL_DEPTH_COMPONENT16", "depth24": "GL_DEPTH_COMPONENT24",
     "depth32f": "GL_DEPTH_COMPONENT32F", "depth24_stencil8": "GL_DEPTH24_STENCIL8",
 }
-
-#: Uniform-block binding points: the renderer binds these blocks so.
-LIGHT_BINDING = 0
-MATERIAL_BINDING = 1
 
 #: The std140 layout of one ``Light`` of ``LightBlock`` (as renderer.lights packs it): (member, type, offset).
 LIGHT_LAYOUT = (
@@ -451,13 +448,12 @@ def _gl_state(p: Pass, pixels: tuple[int, int], has_depth: bool) -> dict:
     }
 
 
-def _private_depth(p: Pass) -> dict | None:
-    """The depth buffer the renderer adds to a 3D pass that tests depth with no depth target."""
-    if not (p.kind == "3d" and p.depth is None and (p.state.depth_test or p.state.depth_write)):
+def _private_depth(p: Pass, index: int) -> dict | None:
+    """The depth buffer the renderer adds to a 3D pass that tests or writes depth with no depth target."""
+    if not pass_needs_private_depth(p):
         return None
-    samples = max((o.texture.samples for o in p.outputs), default=p.state.samples)
-    fmt = "depth24_stencil8" if p.state.stencil is not None else "depth24"
-    return {"format": fmt, "gl_format": GL_FORMATS[fmt], "samples": samples}
+    spec = private_depth_spec(p, index)
+    return {"format": spec.format, "gl_format": GL_FORMATS[spec.format], "samples": spec.samples}
 
 
 def _clears(p: Pass, private: bool) -> dict:
@@ -486,7 +482,9 @@ def _pass_entry(index: int, p: Pass, source, ctx: dict) -> dict:
         stages = {"vertex": _declared(source.vertex.text), "fragment": _declared(source.fragment.text)}
     loose = {stage: stages[stage][0] for stage in stages}
     blocks = stages["vertex"][1] | stages["fragment"][1]
-    private = _private_depth(p)
+    private = _private_depth(p, index)
+    bindings = source.bindings.as_dict() if source is not None else None
+    blocks_bound = bindings["blocks"] if bindings is not None else {}
     inputs = []
     for i in p.inputs:
         entry = {**_texture(i.texture, viewport, directory, images), "stage": i.stage, "uniform": i.texture.name,
@@ -515,13 +513,13 @@ def _pass_entry(index: int, p: Pass, source, ctx: dict) -> dict:
     if p.lights > 0:
         ids = list(p.scene.lights) if p.scene is not None else list(ctx["effect"].lights)
         light_count = min(len(ids), p.lights)
-        light_block = {"block": "LightBlock", "binding": LIGHT_BINDING, "capacity": p.lights,
+        light_block = {"block": "LightBlock", "binding": blocks_bound.get("LightBlock"), "capacity": p.lights,
                        "lights": ids[:p.lights], "count": light_count, "space": p.space,
                        "declared": "LightBlock" in blocks}
     material_block = None
     if p.materials:
         declared = [s for s in MATERIAL_SAMPLERS if s in loose["vertex"] or s in loose["fragment"]]
-        material_block = {"block": "MaterialBlock", "binding": MATERIAL_BINDING,
+        material_block = {"block": "MaterialBlock", "binding": blocks_bound.get("MaterialBlock"),
                           "declared": "MaterialBlock" in blocks,
                           "samplers": [{"uniform": s, "kind": s[len("material_"):-len("_map")]} for s in declared]}
     vertex_inputs = []
@@ -565,6 +563,7 @@ def _pass_entry(index: int, p: Pass, source, ctx: dict) -> dict:
         "varyings": [{"name": v.name, "type": v.type, "flat": v.flat, "origin": v.origin} for v in p.varyings],
         "functions": [{"name": f.name, "stage": f.stage, "priority": f.priority, "origin": f.origin}
                       for f in p.functions],
+        "bindings": bindings,
         "after_draw": {"resolve": resolve,
                        "mipmaps": [o.texture.name for o in p.outputs if o.texture.mipmaps]},
         "after": list(p.after),
@@ -660,9 +659,9 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         "lights": {lid: _light_entry(light) for lid, light in effect.lights.items()},
         "scenes": scene_entries,
         "blocks": {
-            "LightBlock": {"binding": LIGHT_BINDING, "layout": "std140", "stride": LIGHT_SIZE,
+            "LightBlock": {"layout": "std140", "stride": LIGHT_SIZE,
                            "members": [{"name": n, "type": t, "offset": o} for n, t, o in LIGHT_LAYOUT]},
-            "MaterialBlock": {"binding": MATERIAL_BINDING, "layout": "std140", "size": MATERIAL_SIZE,
+            "MaterialBlock": {"layout": "std140", "size": MATERIAL_SIZE,
                               "members": [{"name": n, "type": t, "offset": o} for n, t, o in MATERIAL_LAYOUT]},
         },
     }

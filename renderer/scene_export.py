@@ -23,7 +23,8 @@ import numpy as np
 
 from codegen.ir import SceneSpec
 from renderer.materials import Material, blend_layers
-from renderer.scene import LAYOUT, TANGENT, load_scene
+from renderer.mesh import LAYOUT, TANGENT
+from renderer.scene import load_scene
 
 #: The vertex arrays of a mesh, in the renderer's interleaving order, with their float counts.
 VERTEX_ARRAYS: tuple[tuple[str, int], ...] = (*LAYOUT, TANGENT)

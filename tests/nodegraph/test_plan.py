@@ -31,7 +31,8 @@ PASSGRAPH_PACKAGES = ("codegen", "nodes", "renderer", "nodegraph")
 # Every key the driver and docs/plan.md rely on, exercised on features no example uses: a
 # depth-stencil target shared by two passes (stencil write, then stencil test), depth written
 # without testing, a scissored 2D pass blending into a colour-masked output, an image with
-# mirrored wrapping and nearest mipmaps, static vector and array uniforms, time and frame.
+# mirrored wrapping and nearest mipmaps, a rendered texture with mipmaps, static vector and array
+# uniforms, time and frame.
 FEATURES = {
     "passgraph": 1,
     "name": "Plan features",
@@ -59,10 +60,14 @@ FEATURES = {
                                               "mipmaps": True}},
         "tint": {"type": "uniform", "params": {"type": "vec3", "value": [1.0, 0.8, 0.6]}},
         "weights": {"type": "uniform", "params": {"type": "float[3]", "value": [0.2, 0.3, 0.5]}},
+        "mip_src": {"type": "pass2d"},
+        "mip_out": {"type": "output", "params": {"code": "checker = vec4(step(0.5, fract(texcoord * 8.0)), 0.5, 1.0);"}},
+        "checker": {"type": "texture", "params": {"size": [64, 64], "mipmaps": True, "filter": "nearest",
+                                                  "wrap": "repeat"}},
         "overlay": {"type": "pass2d", "params": {"scissor": [4, 4, 60, 40]}},
         "overlay_out": {"type": "output", "params": {
             "code": "final = vec4((weights[0] + weights[2] * 0.2 * sin(time * 3.0 + float(frame))) * tint"
-                    " * texture(brick, texcoord * 3.0 - 1.0).rgb, 0.0);",
+                    " * texture(brick, texcoord * 3.0 - 1.0).rgb + 0.25 * texture(checker, texcoord * 5.0).rgb, 0.0);",
             "blend": {"src": "one", "dst": "one", "op": "add"}, "color_mask": [True, True, False, True]}},
         "screen": {"type": "screen"},
     },
@@ -78,6 +83,9 @@ FEATURES = {
         {"from": "color_pass.outputs", "to": "color_out.pass"},
         {"from": "color_out.target", "to": "final.write"},
         {"from": "brick.read", "to": "overlay.textures"},
+        {"from": "mip_src.outputs", "to": "mip_out.pass"},
+        {"from": "mip_out.target", "to": "checker.write"},
+        {"from": "checker.read", "to": "overlay.textures"},
         {"from": "tint.value", "to": "overlay.uniforms"},
         {"from": "weights.value", "to": "overlay.uniforms"},
         {"from": "color_pass.done", "to": "overlay.after"},
@@ -182,11 +190,32 @@ def test_the_tutorials_passes_state_inputs_builtins_and_blocks(tmp_path):
     assert [b["name"] for b in shadow["builtins"]] == ["mvp_matrix"]
     assert surface["light_block"] == {"block": "LightBlock", "binding": 0, "capacity": 1, "lights": ["light"],
                                       "count": 1, "space": "world", "declared": True}
+    # the generator's binding table, as the renderer applies it
+    assert surface["bindings"]["samplers"] == {"shadow_map": 0, "material_diffuse_map": 1}
+    assert surface["bindings"]["blocks"] == {"LightBlock": 0, "MaterialBlock": 1}
+    assert surface["bindings"]["attributes"] == {"position": 0, "normal": 1, "texcoord": 3}
+    assert surface["bindings"]["outputs"] == {"color_buffer": 0} and surface["bindings"]["descriptor_set"] is None
+    assert shadow["bindings"]["blocks"] == {} and shadow["light_block"] is None
     assert surface["material_block"]["samplers"] == [{"uniform": "material_diffuse_map", "kind": "diffuse"}]
     assert [v["name"] for v in surface["vertex_inputs"]] == ["position", "normal", "texcoord"]
     (light_vp,) = surface["uniforms"]
     assert light_vp["source"] == {"node": "light_cam", "pin": "view_projection"}
     assert light_vp["source_kind"] == "camera" and light_vp["data"] is None
+
+
+def test_a_vulkan_plan_finds_the_builtins_inside_the_gathered_uniform_block(tmp_path, capsys):
+    out = tmp_path / "out"
+    status = cli.main(["compile", str(EXAMPLES / "deferred.json"), "-o", str(out), "--glsl", "vulkan"])
+    capsys.readouterr()
+    assert status == 0
+    plan = json.loads((out / "plan.json").read_text())
+    assert jsonschema.Draft202012Validator(SCHEMA).is_valid(plan)
+    gbuffer, lighting = plan["passes"]
+    assert gbuffer["bindings"]["descriptor_set"] == 0
+    members = gbuffer["bindings"]["block_members"]["PassUniforms"]
+    assert [b["name"] for b in gbuffer["builtins"]] == [m for m in members if m in ("model_matrix", "mvp_matrix",
+                                                                                     "normal_matrix")]
+    assert lighting["light_block"]["binding"] == lighting["bindings"]["blocks"]["LightBlock"]
 
 
 def test_2d_passes_give_their_per_pass_builtins_at_the_plan_size(tmp_path):
@@ -209,7 +238,8 @@ def test_view_space_passes_say_so_in_the_light_block_and_normal_matrix(tmp_path)
 
 def test_outputs_give_locations_formats_blends_and_masks(tmp_path, capsys):
     plan = _compile(capsys, _features_graph(tmp_path / "g"), tmp_path / "out")
-    mask, color, overlay = plan["passes"]
+    mask, color, mip, overlay = plan["passes"]
+    assert mip["after_draw"]["mipmaps"] == ["checker"]
     assert mask["depth"]["gl_format"] == "GL_DEPTH24_STENCIL8" and mask["clears"]["stencil"] == 0
     assert mask["gl_state"]["stencil"] == {"func": "always", "ref": 1, "mask": 255,
                                            "front": ["keep", "keep", "replace"], "back": ["keep", "keep", "replace"],
