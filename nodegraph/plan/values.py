@@ -1,0 +1,187 @@
+"""Plain JSON values of the plan: sizes, vectors, matrices, paths, sampler state, uniform data, texture entries.
+
+The smallest pieces of ``plan.json`` (docs/plan.md), shared by the entries
+of :mod:`nodegraph.plan.scenes` and :mod:`nodegraph.plan.passes`: IR values
+turned into JSON data, the sampler state the renderer gives a texture, the
+scalars of a static uniform in upload order, and a texture's entry with its
+size resolved at the plan's viewport.
+
+This module never imports moderngl or any GUI, and knows nothing of passes,
+scenes or cameras: it converts one value at a time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+import numpy as np
+
+from codegen.errors import RenderError
+from codegen.glsl_types import VALUE_TYPES
+from codegen.ir import Size, TextureSpec
+
+#: GL internal format of each texture format of the IR.
+GL_FORMATS = {
+    "r8": "GL_R8", "rg8": "GL_RG8", "rgb8": "GL_RGB8", "rgba8": "GL_RGBA8",
+    "r16f": "GL_R16F", "rg16f": "GL_RG16F", "rgb16f": "GL_RGB16F", "rgba16f": "GL_RGBA16F",
+    "r32f": "GL_R32F", "rg32f": "GL_RG32F", "rgb32f": "GL_RGB32F", "rgba32f": "GL_RGBA32F",
+    "depth16": "GL_DEPTH_COMPONENT16", "depth24": "GL_DEPTH_COMPONENT24",
+    "depth32f": "GL_DEPTH_COMPONENT32F", "depth24_stencil8": "GL_DEPTH24_STENCIL8",
+}
+
+_WRAPS = {"clamp": "clamp_to_edge", "repeat": "repeat", "mirror": "mirrored_repeat"}
+
+
+# ---------------------------------------------------------------------------
+# small conversions
+
+def size_value(size: Size) -> object:
+    """The format-1 size value: ``[w, h]``, ``"viewport"`` or ``{"scale": s}``."""
+    if size.width is not None:
+        return [size.width, size.height]
+    if size.scale == 1.0:
+        return "viewport"
+    return {"scale": size.scale}
+
+
+def plain(value):
+    """Dataclasses, tuples and IR sizes as JSON data."""
+    if isinstance(value, Size):
+        return size_value(value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    return value
+
+
+def rows(m) -> list:
+    """A matrix as a list of rows of floats (the mathematical layout, not GL's column-major upload)."""
+    return [[float(x) for x in row] for row in np.asarray(m, dtype=np.float64)]
+
+
+def vec(v) -> list[float]:
+    """A vector as a list of plain floats."""
+    return [float(x) for x in v]
+
+
+def relative(path: str, directory: Path) -> str:
+    """``path`` relative to ``directory``, with forward slashes (absolute when no relative path exists)."""
+    try:
+        return Path(os.path.relpath(path, directory)).as_posix()
+    except ValueError:       # another drive on Windows
+        return Path(path).as_posix()
+
+
+def sampling(filter: str, mipmaps: bool, wrap: str, depth: bool = False) -> dict:
+    """The GL sampler state the renderer gives a texture (``renderer.materials.set_sampling``).
+
+    Examples
+    --------
+    >>> sampling("linear", True, "repeat")["min_filter"]
+    'linear_mipmap_linear'
+    """
+    one = "nearest" if filter == "nearest" else "linear"
+    if mipmaps:
+        minify = "nearest_mipmap_nearest" if one == "nearest" else "linear_mipmap_linear"
+    else:
+        minify = one
+    wrap_gl = _WRAPS.get(wrap, "clamp_to_edge")
+    return {"min_filter": minify, "mag_filter": one, "wrap_s": wrap_gl, "wrap_t": wrap_gl,
+            "mipmaps": bool(mipmaps), "compare_mode": "none" if depth else None}
+
+
+def uniform_data(type_name: str, array: int, value) -> list | None:
+    """Every scalar of a static uniform value, in upload order (matrices column by column).
+
+    As the renderer does: no value is zeros; one number fills a vector or
+    is the diagonal of a square matrix. None when the value does not fit
+    the type (the renderer refuses such a uniform) or the type is not a
+    value type.
+
+    Examples
+    --------
+    >>> uniform_data("vec3", 0, (0.5,))
+    [0.5, 0.5, 0.5]
+    >>> uniform_data("mat2", 0, (2.0,))
+    [2.0, 0.0, 0.0, 2.0]
+    """
+    kind = VALUE_TYPES.get(type_name)
+    if kind is None:
+        return None
+    count = kind.components * max(1, array)
+    cast = float if kind.scalar == "float" else int
+    if value is None:
+        return [cast(0)] * count
+    values = np.asarray(value, dtype=np.float64).ravel()
+    if values.size == 1 and count > 1 and not array:
+        if kind.components in (2, 3, 4) and not type_name.startswith("mat"):
+            values = np.repeat(values, count)
+        else:
+            side = int(round(kind.components ** 0.5))
+            values = (np.identity(side) * values[0]).T.ravel()
+    if values.size != count:
+        return None
+    return [cast(x) for x in values]
+
+
+# ---------------------------------------------------------------------------
+# textures
+
+def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, image_sizes: dict) -> dict:
+    """A texture's entry: format 1's keys, then sampling, the GL format and the size in pixels.
+
+    Parameters
+    ----------
+    tex : codegen.ir.TextureSpec
+        The texture.
+    viewport : tuple of int
+        The plan's viewport size, which relative sizes are resolved at.
+    directory : pathlib.Path
+        The plan's folder: an image's path is written relative to it.
+    image_sizes : dict
+        Image file -> (width, height), filled as image files are read (each is read once).
+
+    Returns
+    -------
+    dict
+        The entry, as docs/plan.md describes it.
+
+    Raises
+    ------
+    RenderError
+        The texture's image file is missing or cannot be read.
+    """
+    entry = {"name": tex.name, "kind": tex.kind, "format": tex.format, "size": size_value(tex.size),
+             "samples": tex.samples, "semantic": tex.semantic, "image": None, "origin": tex.origin,
+             "filter": tex.filter, "wrap": tex.wrap, "mipmaps": tex.mipmaps, "srgb": tex.srgb, "keep": tex.keep,
+             "gl_format": GL_FORMATS.get(tex.format), "scale": tex.size.scale if tex.size.relative else None,
+             "pixels": list(tex.size.resolve(viewport)),
+             "sampling": sampling(tex.filter, tex.mipmaps, tex.wrap, tex.is_depth)}
+    if tex.image is not None:
+        # An image is uploaded as 8-bit RGBA at the file's own size, whatever the node said.
+        width, height = _image_size(tex, image_sizes)
+        entry.update(image=relative(tex.image, directory), format="rgba8", size=[width, height], scale=None,
+                     pixels=[width, height], samples=0, gl_format="GL_SRGB8_ALPHA8" if tex.srgb else "GL_RGBA8")
+    return entry
+
+
+def _image_size(tex: TextureSpec, known: dict) -> tuple[int, int]:
+    """The size of the texture's image file, read once and kept in ``known``."""
+    if tex.image not in known:
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(tex.image) as img:
+                known[tex.image] = img.size
+        except FileNotFoundError:
+            raise RenderError(f"image node '{tex.origin or tex.name}': image file '{tex.image}' does not exist",
+                              node=tex.origin or tex.name) from None
+        except (UnidentifiedImageError, OSError) as exc:
+            raise RenderError(f"image node '{tex.origin or tex.name}': image file '{tex.image}' cannot be read: "
+                              f"{exc}", node=tex.origin or tex.name) from None
+    return known[tex.image]
