@@ -32,6 +32,7 @@ import networkx as nx
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
 from codegen.ir import SEMANTICS
+from codegen.lifetimes import lifetimes
 from nodegraph.checks import node_type_of
 from nodegraph.document import Document, with_node_types
 
@@ -169,7 +170,10 @@ def schedule(doc: Document) -> Schedule:
     writers, readers = _writers_and_readers(g, access)
     order_graph = _order_graph(g, access, writers, readers, unblended, after)
     passes = _run_order(g, order_graph, live)
-    return Schedule(passes=passes, culled=culled, lifetimes=_lifetimes(passes, g.texture_ids, writers, readers, sinks),
+    spans = lifetimes([(access.writes[p], access.reads[p]) for p in passes], to_end=sinks)
+    # listed in the document's order of textures, as the effect's lifetimes are
+    spans = {t: spans[t] for t in g.texture_ids if t in spans}
+    return Schedule(passes=passes, culled=culled, lifetimes=spans,
                     reads=access.reads, writes=access.writes, graph=graph, screen=shown[0] if shown else None,
                     kept=kept, outputs=access.outputs)
 
@@ -396,19 +400,3 @@ def _run_order(g: _Indexed, order_graph: nx.DiGraph, live: set[str]) -> list[str
         cycle = [u for u, _ in nx.find_cycle(live_graph)]
         text = "cycle: " + " -> ".join([*cycle, cycle[0]]) + " (through the order of blending writers)"
         raise GraphCycleError(text, cycle, [g.diag(text, cycle[0])]) from None
-
-
-def _lifetimes(passes: list[str], texture_ids: list[str], writers: dict[str, list[str]],
-               readers: dict[str, list[str]], sinks: list[str]) -> dict[str, tuple[int, int]]:
-    """Rendered texture id -> (index of its first live writer, index of its last live reader);
-    a texture shown or kept lives to the end of the frame."""
-    index = {p: i for i, p in enumerate(passes)}
-    lifetimes: dict[str, tuple[int, int]] = {}
-    for t in texture_ids:
-        written = [index[p] for p in writers.get(t, []) if p in index]
-        if not written:
-            continue
-        used = [index[p] for p in readers.get(t, ()) if p in index]
-        last = len(passes) - 1 if t in sinks else max(used + written)
-        lifetimes[t] = (min(written), last)
-    return lifetimes

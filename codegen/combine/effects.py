@@ -26,6 +26,7 @@ from codegen.combine.log import MergeLogEntry
 from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
 from codegen.combine.pass_facts import pass_textures, unite_stage, written
 from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
+from codegen.lifetimes import pass_lifetimes
 from codegen.rename import Renaming
 
 # --------------------------------------------------------------------------
@@ -216,16 +217,9 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
 
 
 def _lifetimes(passes: Sequence[Pass], exclude) -> dict[str, tuple[int, int]]:
-    """(first writer, last reader) per rendered texture; a texture never read ends at its last writer."""
-    first_write: dict[str, int] = {}
-    last_use: dict[str, int] = {}
-    for k, p in enumerate(passes):
-        for name in written(p):
-            first_write.setdefault(name, k)
-            last_use[name] = k
-        for i in p.inputs:
-            last_use[i.texture.name] = k
-    return {n: (first_write[n], max(last_use[n], first_write[n])) for n in first_write if n not in exclude}
+    """The lifetimes (:func:`codegen.lifetimes.pass_lifetimes`) of the combination's transient textures:
+    ``exclude`` (images, kept textures, the screen) is left out."""
+    return {n: span for n, span in pass_lifetimes(passes).items() if n not in exclude}
 
 
 def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Effect, log: list,
