@@ -143,9 +143,12 @@ def expand_document(doc: Document) -> ExpandedDocument:
     """
     out = copy_document(doc)
     origins: dict[str, str] = {}
+    links: _Links | None = None  # made when there is a macro to expand
     for depth in range(MAX_DEPTH + 1):
         macros = [n for n in out.nodes.values() if _is_macro(n)]
         if not macros:
+            if links is not None:
+                out.links = links.alive()
             return ExpandedDocument(out, origins, frozenset(doc.nodes))
         if depth == MAX_DEPTH:
             ids = ", ".join(sorted(n.id for n in macros))
@@ -153,12 +156,58 @@ def expand_document(doc: Document) -> ExpandedDocument:
                        f"does a macro expand into itself?")
             first = macros[0].id
             raise GraphFormatError(message, [Diagnostic(message, node=first, owner=origins.get(first, first))])
+        if links is None:
+            links = _Links(out.links)
         for node in sorted(macros, key=lambda n: n.id):
-            _expand_one(out, node, origins)
+            _expand_one(out, links, node, origins)
     return ExpandedDocument(out, origins, frozenset(doc.nodes))  # pragma: no cover - the loop always returns or raises
 
 
-def _expand_one(doc: Document, node: Node, origins: dict[str, str]) -> None:
+class _Links:
+    """The links of a document being expanded, found by the nodes they join.
+
+    Rewiring a macro then costs its own links, not a scan of all of them
+    (a graph of a thousand blurs made a million link comparisons). Removed
+    links leave a hole, so :meth:`alive` gives the rest in their order, with
+    the added ones after them, as rewriting a list would.
+    """
+
+    def __init__(self, links) -> None:
+        self._slots: list[Link | None] = []
+        self._count: dict[Link, int] = {}          # equal links are one link, but a list may hold both
+        self._at: dict[str, list[int]] = {}        # node id -> slots of the links to or from it
+        for link in links:
+            self._append(link)
+
+    def _append(self, link: Link) -> None:
+        slot = len(self._slots)
+        self._slots.append(link)
+        self._count[link] = self._count.get(link, 0) + 1
+        self._at.setdefault(link.src, []).append(slot)
+        if link.dst != link.src:
+            self._at.setdefault(link.dst, []).append(slot)
+
+    def take(self, node_id: str) -> list[Link]:
+        """Remove the links to or from ``node_id`` and return them, in order."""
+        taken = []
+        for slot in self._at.pop(node_id, ()):
+            link = self._slots[slot]
+            if link is not None:  # a hole: taken with the node at its other end
+                taken.append(link)
+                self._slots[slot] = None
+                self._count[link] -= 1
+        return taken
+
+    def add(self, link: Link) -> None:
+        """Add ``link`` at the end, unless an equal link is there."""
+        if not self._count.get(link):
+            self._append(link)
+
+    def alive(self) -> list[Link]:
+        return [k for k in self._slots if k is not None]
+
+
+def _expand_one(doc: Document, links: _Links, node: Node, origins: dict[str, str]) -> None:
     # The user's document's node this macro stands for: itself, or the macro whose expansion made it.
     owner = origins.pop(node.id, node.id)
     # The same checks as the document's (ParamSpec kinds and limits, then the
@@ -175,9 +224,9 @@ def _expand_one(doc: Document, node: Node, origins: dict[str, str]) -> None:
         return GraphFormatError(f"macro node '{node.id}' ({node.type}): {message}",
                                 [Diagnostic(message, node=node.id, node_type=node.type, owner=owner)])
 
-    outer_in = [k for k in doc.links if k.dst == node.id]
-    outer_out = [k for k in doc.links if k.src == node.id]
-    doc.links = [k for k in doc.links if node.id not in (k.src, k.dst)]
+    outer = links.take(node.id)
+    outer_in = [k for k in outer if k.dst == node.id]
+    outer_out = [k for k in outer if k.src == node.id]
     del doc.nodes[node.id]
     for nid, spec in new_nodes.items():
         if nid in doc.nodes:
@@ -210,5 +259,4 @@ def _expand_one(doc: Document, node: Node, origins: dict[str, str]) -> None:
         sn, sp = inner(ref)
         added.append(Link(sn, sp, link.dst, link.dst_pin))
     for link in added:
-        if link not in doc.links:
-            doc.links.append(link)
+        links.add(link)
