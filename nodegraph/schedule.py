@@ -24,6 +24,7 @@ No OpenGL, no GUI, no code generation here, and the document is never changed.
 
 from __future__ import annotations
 
+import bisect
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -89,11 +90,6 @@ class Schedule:
 def _types_and_roles(doc: Document) -> tuple[dict, dict[str, str | None]]:
     types = {nid: node_type_of(n) for nid, n in doc.nodes.items()}
     return types, {nid: getattr(cls, "role", None) for nid, cls in types.items()}
-
-
-def _add_unique(items: list, value) -> None:
-    if value not in items:
-        items.append(value)
 
 
 @dataclass
@@ -207,27 +203,33 @@ def _reads_and_writes(g: _Indexed) -> _Access:
     roles, params = g.roles, g.params
     access = _Access(writes={p: [] for p in g.pass_ids}, reads={p: [] for p in g.pass_ids},
                      outputs={p: [] for p in g.pass_ids}, blends={})
+    blends = access.blends
     for p in g.pass_ids:
-        writes, blends = access.writes[p], access.blends
+        # dicts as ordered sets: a pass may write or read thousands of textures
+        writes: dict[str, None] = {}
+        outputs: dict[str, None] = {}
         for link in g.out_of[p]:
             if link.src_pin == "outputs" and roles[link.dst] == "output":
-                _add_unique(access.outputs[p], link.dst)
+                outputs[link.dst] = None
                 blending = params[link.dst].get("blend") not in _NO_BLEND
                 for target in g.out_of[link.dst]:
                     if target.src_pin == "target" and roles[target.dst] == "texture":
-                        _add_unique(writes, target.dst)
+                        writes[target.dst] = None
                         key = (p, target.dst)
                         blends[key] = blends.get(key, True) and blending
             elif link.src_pin == "depth" and roles[link.dst] == "texture":
-                _add_unique(writes, link.dst)
+                writes[link.dst] = None
                 blends[(p, link.dst)] = False
-        _find_reads(g, p, access.outputs[p], access.reads[p])
+        access.writes[p] = list(writes)
+        access.outputs[p] = list(outputs)
+        access.reads[p] = _find_reads(g, p, access.outputs[p])
     return access
 
 
-def _find_reads(g: _Indexed, p: str, outputs: list[str], reads: list[str]) -> None:
+def _find_reads(g: _Indexed, p: str, outputs: list[str]) -> list[str]:
     """Everything upstream of the pass's own inputs and of its outputs' inputs, through value nodes,
-    belongs to the pass: add the textures found there to ``reads``."""
+    belongs to the pass: the textures found there, in the order found."""
+    reads: dict[str, None] = {}
     seen: set[str] = set()
     frontier = deque(k for k in g.into[p] if k.dst_pin != "after")
     for o in outputs:
@@ -236,10 +238,11 @@ def _find_reads(g: _Indexed, p: str, outputs: list[str], reads: list[str]) -> No
         link = frontier.popleft()
         role = g.roles[link.src]
         if role == "texture":
-            _add_unique(reads, link.src)
+            reads[link.src] = None
         elif role == "value" and link.src not in seen:
             seen.add(link.src)
             frontier.extend(g.into[link.src])
+    return list(reads)
 
 
 def _after_edges(g: _Indexed) -> list[tuple[str, str]]:
@@ -262,17 +265,20 @@ def _dependency_graph(g: _Indexed, access: _Access, after) -> tuple[nx.DiGraph, 
             graph.add_edge(t, p, kind="read")
     for a, b in after:
         graph.add_edge(a, b, kind="after")
-    shown: list[str] = []
+    shown: dict[str, None] = {}
     for s in g.screen_ids:
         for link in g.into[s]:
             if link.dst_pin == "image" and g.roles[link.src] == "texture":
                 graph.add_edge(link.src, s, kind="show")
-                _add_unique(shown, link.src)
-    return graph, shown
+                shown[link.src] = None
+    return graph, list(shown)
 
 
 def _refuse_self_reads(g: _Indexed, access: _Access) -> None:
-    self_rw = [(p, t) for p in g.pass_ids for t in access.writes[p] if t in access.reads[p]]
+    self_rw = []
+    for p in g.pass_ids:
+        reads = set(access.reads[p])
+        self_rw += [(p, t) for t in access.writes[p] if t in reads]
     if self_rw:
         found = [g.diag(f"pass '{p}' reads and writes texture '{t}': a pass cannot sample its own target; "
                         f"render into another texture and read that one", p) for p, t in self_rw]
@@ -330,10 +336,17 @@ def _shown_or_kept(g: _Indexed, shown: list[str]) -> list[str]:
 
 def _live_passes(g: _Indexed, graph: nx.DiGraph, sinks: list[str]) -> set[str]:
     """The passes something shown or kept depends on."""
-    live: set[str] = set()
-    for sink in sinks:
-        live.update(n for n in nx.ancestors(graph, sink) if g.roles[n] == "pass")
-    return live
+    # one walk against the edges from all the sinks together, rather than one per sink
+    pred = graph.pred
+    seen = set(sinks)
+    frontier = list(seen)
+    while frontier:
+        node = frontier.pop()
+        for u in pred[node]:
+            if u not in seen:
+                seen.add(u)
+                frontier.append(u)
+    return {n for n in seen if g.roles[n] == "pass"}
 
 
 def _writers_and_readers(g: _Indexed, access: _Access) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
@@ -353,15 +366,32 @@ def _order_graph(g: _Indexed, access: _Access, writers, readers, unblended: nx.D
     order_graph = nx.DiGraph()
     order_graph.add_nodes_from(g.pass_ids)
     for t, ws in writers.items():
+        rs = readers.get(t, ())
+        feeds = _feeding(unblended, rs, [w for w in ws if access.blends[(w, t)]])
         for w in ws:
             if access.blends[(w, t)]:
-                feeding = nx.ancestors(unblended, w)
-                order_graph.add_edges_from((r, w) if r in feeding else (w, r) for r in readers.get(t, ()))
+                order_graph.add_edges_from((r, w) if feeds(r, w) else (w, r) for r in rs)
             else:
-                order_graph.add_edges_from((w, r) for r in readers.get(t, ()))
+                order_graph.add_edges_from((w, r) for r in rs)
     order_graph.add_edges_from(after)
     order_graph.add_edges_from(_writer_order(g, access, writers, order_graph))
     return order_graph
+
+
+def _feeding(unblended: nx.DiGraph, readers, blenders: list[str]):
+    """``feeds(r, w)``: whether reader ``r`` of a texture leads to ``w``, a pass blending onto it.
+
+    Each walk of the graph costs the whole graph, so it walks from whichever
+    side has fewer passes: from the readers, or back from the blending writers
+    (one light blending onto a frame read by one pass, or many lights onto it).
+    """
+    if not readers or not blenders:
+        return lambda r, w: False  # never asked: no reader, or no blending writer
+    if len(set(readers)) < len(blenders):
+        below = {r: nx.descendants(unblended, r) for r in readers}
+        return lambda r, w: w in below[r]
+    above = {w: nx.ancestors(unblended, w) for w in blenders}
+    return lambda r, w: r in above[w]
 
 
 def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph) -> list[tuple[str, str]]:
@@ -369,12 +399,26 @@ def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph
     it first, the one that blends onto it after. Refused when neither blends."""
     problems = []
     implicit = []
+    related: dict[str, set[str]] = {}  # a replacing writer -> the passes ordered before or after it
+
+    def ordered(replacing: str, other: str) -> bool:
+        if replacing not in related:
+            related[replacing] = nx.descendants(order_graph, replacing) | nx.ancestors(order_graph, replacing)
+        return other in related[replacing]
+
     for t, ps in writers.items():
+        # Two writers that both blend need no order, so only pairs with a writer that
+        # replaces the texture are visited (in the same order as all pairs would be):
+        # a thousand lights blending onto one frame are not a million pairs.
+        replacing = [j for j, p in enumerate(ps) if not access.blends[(p, t)]]
         for i, a in enumerate(ps):
-            for b in ps[i + 1:]:
-                if nx.has_path(order_graph, a, b) or nx.has_path(order_graph, b, a):
+            blend_a = access.blends[(a, t)]
+            later = range(i + 1, len(ps)) if not blend_a else replacing[bisect.bisect_right(replacing, i):]
+            for j in later:
+                b = ps[j]
+                blend_b = access.blends[(b, t)]
+                if ordered(b, a) if blend_a else ordered(a, b):
                     continue
-                blend_a, blend_b = access.blends[(a, t)], access.blends[(b, t)]
                 if not blend_a and not blend_b:
                     problems.append(g.diag(
                         f"texture '{t}' is written by passes '{a}' and '{b}' with no order between them: "
