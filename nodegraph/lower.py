@@ -47,7 +47,7 @@ class _PassParts:
     uniforms: dict[str | tuple[str, str], UniformSpec] = field(default_factory=dict)
     varyings: dict[str, VaryingSpec] = field(default_factory=dict)
     functions: dict[str, FunctionSpec] = field(default_factory=dict)
-    inputs: list[str] = field(default_factory=list)        # texture node ids
+    inputs: dict[str, None] = field(default_factory=dict)  # texture node ids, in order (a set a pass of many keeps cheap)
 
 
 #: What the nodes a composition uses must lower to, by the list that names them.
@@ -228,8 +228,7 @@ class _Lowering:
 
     def _add_input(self, parts: _PassParts, tid: str) -> None:
         self.texture(tid)
-        if tid not in parts.inputs:
-            parts.inputs.append(tid)
+        parts.inputs[tid] = None
 
     def _lower_output(self, out_id: str, parts: _PassParts) -> OutputSpec:
         target_link = self.one_linked_from(out_id, "target")
@@ -293,9 +292,11 @@ class _Lowering:
 
     def _input_specs(self, parts: _PassParts, outputs) -> tuple[InputSpec, ...]:
         """The textures the pass samples, each with the stage(s) whose code names its sampler."""
-        return tuple(InputSpec(texture=self.textures[tid], stage=self.sampler_stage(
-            self.textures[tid].name, parts.functions.values(), parts.varyings.values(), outputs), origin=tid)
-            for tid in parts.inputs)
+        if not parts.inputs:
+            return ()
+        words = _stage_words(parts.functions.values(), parts.varyings.values(), outputs)
+        return tuple(InputSpec(texture=self.textures[tid], stage=_sampler_stage(self.textures[tid].name, *words),
+                               origin=tid) for tid in parts.inputs)
 
     def one_linked_from(self, node_id: str, pin: str, required: bool = True):
         links = self.out_of.get((node_id, pin), [])
@@ -309,22 +310,6 @@ class _Lowering:
                                                   f"'write'", node_id, pin)
             return None
         return links[0]
-
-    @staticmethod
-    def sampler_stage(name: str, functions, varyings, outputs) -> str:
-        """The stage(s) whose code names the sampler: vertex, fragment or both."""
-        vert = frag = False
-        for f in functions:
-            if name in identifiers(f.code):
-                vert = vert or f.stage in ("vertex", "both")
-                frag = frag or f.stage in ("fragment", "both")
-        for v in varyings:
-            vert = vert or name in identifiers(v.vertex_code)
-            frag = frag or bool(v.fragment_code) and name in identifiers(v.fragment_code)
-        frag = frag or any(name in identifiers(o.code) for o in outputs)
-        if vert and frag:
-            return "both"
-        return "vertex" if vert else "fragment"
 
     def render_state(self, kind: str, p: dict) -> RenderState:
         clear_p = p["clear"] or {}
@@ -368,6 +353,37 @@ class _Lowering:
             scenes=dict(sorted(self.scenes.items())), lifetimes=lifetimes, culled=tuple(self.schedule.culled),
             size=(int(size[0]), int(size[1])), glsl=str(self.doc.settings.get("glsl", DEFAULT_TARGET)),
             description=self.doc.description)
+
+
+def _stage_words(functions, varyings, outputs) -> tuple[set[str], set[str]]:
+    """The words the pass's code uses in its vertex stage, and in its fragment stage.
+
+    Gathered once per pass, so each input texture's stage is one lookup, not
+    a scan of every snippet (a pass of many inputs and functions).
+    """
+    vert: set[str] = set()
+    frag: set[str] = set()
+    for f in functions:
+        words = identifiers(f.code)
+        if f.stage in ("vertex", "both"):
+            vert |= words
+        if f.stage in ("fragment", "both"):
+            frag |= words
+    for v in varyings:
+        vert |= identifiers(v.vertex_code)
+        if v.fragment_code:
+            frag |= identifiers(v.fragment_code)
+    for o in outputs:
+        frag |= identifiers(o.code)
+    return vert, frag
+
+
+def _sampler_stage(name: str, vert: set[str], frag: set[str]) -> str:
+    """The stage(s) whose code names the sampler: vertex, fragment or both."""
+    in_vert, in_frag = name in vert, name in frag
+    if in_vert and in_frag:
+        return "both"
+    return "vertex" if in_vert else "fragment"
 
 
 def _scissor(v):
