@@ -105,6 +105,9 @@ class GeneratedNames:
     def __init__(self, taken=()) -> None:
         self.taken: set[str] = set(taken)
         self.given: dict[tuple[str, str, str], str] = {}
+        # base -> the suffix to try next: every earlier candidate was not free, and a
+        # name once not free stays so, so many requests of one base do not retry them all
+        self._next: dict[str, int] = {}
 
     def avoid(self, name: str) -> None:
         """Keep ``name`` out of every name given from now on."""
@@ -129,9 +132,11 @@ class GeneratedNames:
         base = _UNDERSCORES.sub("_", first)
         if base.startswith("gl_"):
             base = f"{prefix}_{base}"
-        name, k = base, 2
+        k = self._next.get(base)
+        name, k = (base, 2) if k is None else (f"{base}_{k}", k + 1)
         while not self._free(name):
             name, k = f"{base}_{k}", k + 1
+        self._next[base] = k
         self.taken.add(name)
         self.given[key] = name
         return name
@@ -182,6 +187,10 @@ class _Composer:
         self.result = Composition(code="", value_type="")
         self.temps: dict[str, str] = {}      # node id -> temporary name
         self.lines: list[str] = []
+        # what each list of the result holds, to keep it free of repeats without scanning it
+        self._listed: dict[str, set] = {"functions": set(), "uniforms": set(), "varyings": set(),
+                                        "textures": set(), "implicit_uniforms": set()}
+        self._path: set[str] = set()         # the nodes of the stack ``count`` is in
 
     # ---- what the hooks may ask (nodes.hooks.ValueContext) -------------------------
     def node(self, node_id: str):
@@ -207,20 +216,20 @@ class _Composer:
         return temp
 
     def use_function(self, node_id: str) -> None:
-        self._add(self.result.functions, node_id)
+        self._add("functions", self.result.functions, node_id)
 
     def use_uniform(self, node_id: str) -> None:
-        self._add(self.result.uniforms, node_id)
+        self._add("uniforms", self.result.uniforms, node_id)
 
     def use_varying(self, node_id: str) -> None:
-        self._add(self.result.varyings, node_id)
+        self._add("varyings", self.result.varyings, node_id)
 
     def use_texture(self, node_id: str) -> None:
-        self._add(self.result.textures, node_id)
+        self._add("textures", self.result.textures, node_id)
 
     def implicit_uniform(self, node_id: str, pin: str, glsl_type: str) -> str:
         u = ImplicitUniform(self.names.implicit_uniform(node_id, pin), glsl_type, node_id, pin)
-        self._add(self.result.implicit_uniforms, u)
+        self._add("implicit_uniforms", self.result.implicit_uniforms, u)
         return u.name
 
     # ---- helpers ---------------------------------------------------------
@@ -232,9 +241,10 @@ class _Composer:
                                    node=node_id, pin=pin)
         return links[0] if links else None
 
-    @staticmethod
-    def _add(lst: list, item) -> None:
-        if item not in lst:
+    def _add(self, kind: str, lst: list, item) -> None:
+        listed = self._listed[kind]
+        if item not in listed:
+            listed.add(item)
             lst.append(item)
 
     # ---- stage 1: use counts and cycles ---------------------------------------
@@ -243,7 +253,7 @@ class _Composer:
         ntype = _type_or_none(src)
         if ntype is None:
             return  # stage 2 names the unknown type
-        if link.src in stack:
+        if link.src in self._path:
             cycle = stack[stack.index(link.src):] + [link.src]
             raise GraphCycleError("value links form a cycle: " + " -> ".join(cycle), cycle)
         self.counts[link.src] = self.counts.get(link.src, 0) + 1
@@ -251,11 +261,13 @@ class _Composer:
         if not pins:
             return
         stack.append(link.src)  # the path from the output down to here, for the cycle message
+        self._path.add(link.src)
         for pin in pins:
             inner = self.link_into(link.src, pin)
             if inner is not None:
                 self.count(inner, stack)
         stack.pop()
+        self._path.discard(link.src)
 
     # ---- stage 2: expressions ----------------------------------------------
     def expr(self, link, want: str | None) -> tuple[str, str]:
