@@ -180,9 +180,13 @@ def _unique(items):
     names = {item.name for item in items}
     if len(names) == len(items):
         return list(items)  # repeats share a name, so there are none: skip comparing whole specs
+    # compared only with the items of the same name already kept
+    kept: dict[str, list] = {}
     seen = []
     for item in items:
-        if item not in seen:
+        same = kept.setdefault(item.name, [])
+        if item not in same:
+            same.append(item)
             seen.append(item)
     return seen
 
@@ -249,8 +253,10 @@ class _PassGenerator:
 
     def samplers_section(self, w: _Writer, stage: str) -> None:
         inputs = []
+        declared = set()
         for i in self.p.inputs:
-            if i.stage in (stage, "both") and all(i.texture.name != j.texture.name for j in inputs):
+            if i.stage in (stage, "both") and i.texture.name not in declared:
+                declared.add(i.texture.name)
                 inputs.append(i)
         if not inputs:
             return
