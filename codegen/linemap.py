@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 
 from codegen.errors import Diagnostic
 from codegen.names import IDENTIFIER_PATTERN
@@ -51,9 +52,14 @@ class ShaderSource:
             return self.origins[line - 1]
         return None
 
+    @cached_property
+    def lines(self) -> tuple[str, ...]:
+        """The lines of :attr:`text`, split once (a log of many errors asks for many lines)."""
+        return tuple(self.text.split("\n"))
+
     def line_text(self, line: int) -> str:
         """The text of 1-based ``line`` ("" when out of range)."""
-        lines = self.text.split("\n")
+        lines = self.lines
         return lines[line - 1] if 1 <= line <= len(lines) else ""
 
     def lines_of(self, node: str) -> list[int]:
@@ -245,7 +251,7 @@ def _declaring_origin(name: str, sources: tuple[ShaderSource, ...]) -> LineOrigi
     """The origin of the global declaration of ``name`` in ``sources`` (for link errors without lines)."""
     decl = re.compile(rf"^\S.*\b{re.escape(name)}\s*(\[[^\]]*\])?\s*;")
     for source in sources:
-        for number, text in enumerate(source.text.split("\n"), start=1):
+        for number, text in enumerate(source.lines, start=1):
             if decl.match(text):
                 origin = source.origin_of(number)
                 if origin is not None:
