@@ -15,8 +15,8 @@ imports no OpenGL.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 
+from codegen.code_cache import code_cache
 from codegen.errors import CodegenError, Diagnostic
 from codegen.ir import FunctionSpec, Param
 
@@ -75,7 +75,7 @@ def strip_comments(code: str) -> str:
     return "".join(out)
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def identifiers(code: str) -> frozenset[str]:
     """Every identifier (whole word) that ``code`` uses outside comments.
 
@@ -201,7 +201,7 @@ def parse_function(code: str, origin: str = "", stage: str = "fragment", priorit
     return _parse_cached(code.replace("\r\n", "\n"), origin, stage, priority)
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _parse_cached(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
     # The checks, the composition and the lowering each ask for the same code with
     # other origins, stages and priorities: the code itself is read once.
@@ -214,7 +214,7 @@ def _parse_cached(code: str, origin: str, stage: str, priority: int) -> Function
                         stage=stage, priority=priority, origin=origin)
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _parse_code(code: str) -> FunctionSpec | None:
     """The function ``code`` defines, or None when it is not one (:func:`_parse` says why)."""
     try:

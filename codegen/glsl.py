@@ -16,9 +16,9 @@ Pure text: no OpenGL, no files, no GUI.
 from __future__ import annotations
 
 import textwrap
-from functools import lru_cache
 
 from codegen import glsl_types, names
+from codegen.code_cache import code_cache
 from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
@@ -121,7 +121,7 @@ class _Writer:
         return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
     """(line in ``code``, text) of a snippet's lines: blank lines around it dropped, dedented,
     right-stripped, blank lines inside empty.
@@ -143,7 +143,7 @@ def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
     return tuple((first + offset + 1, text.rstrip() if text.strip() else "") for offset, text in enumerate(body))
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _prototype(code: str, node: str) -> tuple[str, int]:
     """The prototype of a user function and the line of its code holding the name."""
     return parse_function(code, node).prototype, signature_line(code)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
+from codegen.code_cache import trim_code_caches
 from codegen.errors import Diagnostic, PassgraphError
 from codegen.glsl import generate_effect
 from codegen.ir import Effect
@@ -139,6 +140,9 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     >>> [s.name for s in result.sources]                                  # doctest: +SKIP
     ['shadow_pass', 'surface']
     """
+    # What the last compile read from its code is kept, up to a bound, for an editor's next
+    # compile; nothing is dropped during this one (see codegen.code_cache).
+    trim_code_caches()
     expansion = expanded = None
     try:
         found = check_document(doc)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from codegen.code_cache import code_cache
 from codegen.errors import CodegenError, GraphFormatError, ParamValueError, PassgraphError, PinTypeError
 from codegen.functions import identifiers, parse_function
 from codegen.ir import STAGES, FunctionSpec, UniformSource, UniformSpec, VaryingSpec
@@ -266,7 +267,7 @@ class Varying(NodeType):
         return problems
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     # Pins are asked for on every check and link; the code of a node rarely changes.
     spec, _ = try_parse(code)
