@@ -45,13 +45,14 @@ def code_cache(fn: _F) -> _F:
     return cached
 
 
-def trim_code_caches(limit: int = CODE_CACHE_LIMIT) -> None:
-    """Empty every :func:`code_cache` that holds more than ``limit`` entries.
+def trim_code_caches(limit: int | None = None) -> None:
+    """Empty every :func:`code_cache` that holds more than ``limit`` entries (None: :data:`CODE_CACHE_LIMIT`).
 
     Called between compiles, never during one. A cache over the limit is
     emptied whole (a :func:`functools.lru_cache` cannot drop only its
     oldest entries); the next compile reads its code afresh.
     """
+    limit = CODE_CACHE_LIMIT if limit is None else limit
     for cached in _CACHES:
         if cached.cache_info().currsize > limit:
             cached.cache_clear()
