@@ -120,6 +120,11 @@ class _Pins:
 
     def __init__(self) -> None:
         self.known: dict[str, tuple | None] = {}
+        # One entry for each (type, pins) a graph has, shared by its nodes: types hand out the
+        # same pin tuples for equal parameters, and 100 000 nodes each with their own two
+        # dicts kept the collector busy. An entry holds the tuples its key names by id, so
+        # those ids cannot be taken by other tuples while the table lives.
+        self._shared: dict[tuple, tuple] = {}
 
     def of(self, node: Node):
         """(type, input pins, output pins, inputs by name, outputs by name), or None for an unknown type."""
@@ -131,7 +136,10 @@ class _Pins:
             found = None
         else:
             ins, outs = cls.inputs(node.params), cls.outputs(node.params)
-            found = (cls, ins, outs, {p.name: p for p in ins}, {p.name: p for p in outs})
+            key = (cls, id(ins), id(outs))
+            found = self._shared.get(key)
+            if found is None:
+                found = self._shared[key] = (cls, ins, outs, {p.name: p for p in ins}, {p.name: p for p in outs})
         self.known[node.id] = found
         return found
 
