@@ -186,12 +186,13 @@ def _indexed(doc: Document) -> _Indexed:
     # they are only read, so views rather than copies.
     params = {nid: types[nid].params_view(n.params) for nid, n in doc.nodes.items()
               if roles[nid] in ("pass", "output", "texture")}
-    into: dict[str, list] = {nid: [] for nid in doc.nodes}
-    out_of: dict[str, list] = {nid: [] for nid in doc.nodes}
+    # only linked nodes get a list: 100 000 loose nodes made 200 000 empty ones for the collector to walk
+    into: dict[str, list] = {}
+    out_of: dict[str, list] = {}
     for link in doc.links:
         if link.src in doc.nodes and link.dst in doc.nodes:
-            out_of[link.src].append(link)
-            into[link.dst].append(link)
+            out_of.setdefault(link.src, []).append(link)
+            into.setdefault(link.dst, []).append(link)
     return _Indexed(doc=doc, roles=roles, params=params,
                     pass_ids=[nid for nid, r in roles.items() if r == "pass"],
                     texture_ids=[nid for nid, r in roles.items() if r == "texture"],
@@ -208,11 +209,11 @@ def _reads_and_writes(g: _Indexed) -> _Access:
         # dicts as ordered sets: a pass may write or read thousands of textures
         writes: dict[str, None] = {}
         outputs: dict[str, None] = {}
-        for link in g.out_of[p]:
+        for link in g.out_of.get(p, ()):
             if link.src_pin == "outputs" and roles[link.dst] == "output":
                 outputs[link.dst] = None
                 blending = params[link.dst].get("blend") not in _NO_BLEND
-                for target in g.out_of[link.dst]:
+                for target in g.out_of.get(link.dst, ()):
                     if target.src_pin == "target" and roles[target.dst] == "texture":
                         writes[target.dst] = None
                         key = (p, target.dst)
@@ -231,9 +232,9 @@ def _find_reads(g: _Indexed, p: str, outputs: list[str]) -> list[str]:
     belongs to the pass: the textures found there, in the order found."""
     reads: dict[str, None] = {}
     seen: set[str] = set()
-    frontier = deque(k for k in g.into[p] if k.dst_pin != "after")
+    frontier = deque(k for k in g.into.get(p, ()) if k.dst_pin != "after")
     for o in outputs:
-        frontier.extend(k for k in g.into[o] if k.dst_pin != "pass")
+        frontier.extend(k for k in g.into.get(o, ()) if k.dst_pin != "pass")
     while frontier:
         link = frontier.popleft()
         role = g.roles[link.src]
@@ -241,7 +242,7 @@ def _find_reads(g: _Indexed, p: str, outputs: list[str]) -> list[str]:
             reads[link.src] = None
         elif role == "value" and link.src not in seen:
             seen.add(link.src)
-            frontier.extend(g.into[link.src])
+            frontier.extend(g.into.get(link.src, ()))
     return list(reads)
 
 
@@ -267,7 +268,7 @@ def _dependency_graph(g: _Indexed, access: _Access, after) -> tuple[nx.DiGraph, 
         graph.add_edge(a, b, kind="after")
     shown: dict[str, None] = {}
     for s in g.screen_ids:
-        for link in g.into[s]:
+        for link in g.into.get(s, ()):
             if link.dst_pin == "image" and g.roles[link.src] == "texture":
                 graph.add_edge(link.src, s, kind="show")
                 shown[link.src] = None
