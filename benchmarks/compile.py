@@ -6,6 +6,15 @@ composed output of nested functions, uniforms and constants), and the
 thesis tutorial ``examples/shadow_mapping.json``. Goals: under 100 ms and
 under 5 ms. Headless: no OpenGL.
 
+Then how compile time grows: the same kind of graph at 1 000, 10 000 and
+100 000 nodes, each compiled with new code every run, and the growth
+factor per tenfold size (goal: at most 12x, and under 10 s for 100 000
+nodes); and 10 000 and 100 000 loose nodes (linked to nothing) through the
+document checks and the whole compile. A size of which one run takes
+longer than 60 s is reported as not finished, and larger ones are not tried
+(so the figures of an older, slower version can be printed too: run this
+file with that version first on ``PYTHONPATH``).
+
 The compile path caches what it reads from a piece of GLSL by the code
 itself (a function's signature, the words it uses, its layout), as an
 editor recompiling after each edit benefits from. So the big graph is also
@@ -17,6 +26,8 @@ Run with ``python -m benchmarks compile`` (or ``python -m benchmarks.compile``).
 
 from __future__ import annotations
 
+import gc
+import signal
 import statistics
 import time
 from pathlib import Path
@@ -50,8 +61,16 @@ def big_graph(passes: int = 100, tag: str = "") -> Document:
     def add(nid, typ, params=None):
         doc.add_node(Node(nid, typ, params or {}))
 
+    seen: set[Link] = set()
+
     def link(a, b):
-        doc.add_link(Link.parse(a, b))
+        # Appended here rather than by Document.add_link, whose duplicate test
+        # scans every link so far: building 10^5 nodes that way takes hours.
+        k = Link.parse(a, b)
+        if k in seen or k.src not in doc.nodes or k.dst not in doc.nodes:
+            raise ValueError(f"benchmark graph: bad link {k}")
+        seen.add(k)
+        doc.links.append(k)
 
     # the 3D unit: 10 nodes with the screen
     add("scene", "scene")
@@ -94,6 +113,98 @@ def big_graph(passes: int = 100, tag: str = "") -> Document:
             link(a, b)
     link(f"t{passes - 1}.read", "screen.image")
     return doc
+
+
+def loose_graph(loose: int) -> Document:
+    """A one-pass effect and ``loose`` more nodes linked to nothing (uniforms, constants, textures,
+    functions and cameras in turn), ``loose + 5`` nodes in all."""
+    doc = Document("loose", "benchmark graph: one 2D pass and many nodes linked to nothing")
+    for nid, typ, params in [("p", "pass2d", {}), ("o", "output", {}), ("t", "texture", {}), ("screen", "screen", {}),
+                             ("f", "function", {"code": "vec4 f() { return vec4(1.0); }"})]:
+        doc.add_node(Node(nid, typ, params))
+    for a, b in [("p.outputs", "o.pass"), ("o.target", "t.write"), ("t.read", "screen.image"), ("f.result", "o.value")]:
+        doc.add_link(Link.parse(a, b))
+    kinds = [("uniform", {"type": "float", "value": 0.5}), ("constant", {"type": "vec3", "value": [1, 2, 3]}),
+             ("texture", {}), ("function", {"code": "float g(float x) { return x; }"}), ("camera", {})]
+    for i in range(loose):
+        typ, params = kinds[i % len(kinds)]
+        doc.add_node(Node(f"n{i}", typ, dict(params), (float(i), 0.0)))
+    return doc
+
+
+#: seconds one run of a size may take before that size and the larger ones are given up
+SCALE_LIMIT_S = 60.0
+
+
+class _TooSlow(Exception):
+    pass
+
+
+def _limited(fn, limit_s: float):
+    """``fn()``, or raise _TooSlow once it has run ``limit_s`` seconds."""
+    def stop(signum, frame):
+        raise _TooSlow
+
+    previous = signal.signal(signal.SIGALRM, stop)
+    signal.setitimer(signal.ITIMER_REAL, limit_s)
+    try:
+        return fn()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _seconds(make, run, repeat: int) -> list[float] | None:
+    """Wall times in seconds of ``run(make(k))`` for k in range(repeat), each graph made untimed;
+    None when a run passes :data:`SCALE_LIMIT_S`."""
+    runs = []
+    for k in range(repeat):
+        subject = make(k)
+        gc.collect()  # the last run's garbage is not this run's cost
+        start = time.perf_counter()
+        try:
+            _limited(lambda: run(subject), SCALE_LIMIT_S)
+        except _TooSlow:
+            return None
+        runs.append(time.perf_counter() - start)
+        del subject
+    return runs
+
+
+def _growth(sizes, medians) -> list[str]:
+    """Each median's line tail: how many times the previous size's it is."""
+    tails = []
+    for i, (n, med) in enumerate(zip(sizes, medians)):
+        prev = medians[i - 1] if i else None
+        tails.append("" if prev is None or med is None else
+                     f"  ({med / prev:.1f}x for {n // sizes[i - 1]}x the nodes)")
+    return tails
+
+
+def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 100_000)) -> None:
+    """Print how compile time grows with the size of the graph, and the loose-node figures."""
+    print(f"scaling: the generated chain, 10 nodes a pass, new code every run (median of {'/'.join(map(str, repeats))}):")
+    medians: list[float | None] = []
+    gave_up = False
+    for n, repeat in zip(sizes, repeats):
+        runs = None if gave_up else _seconds(lambda k, n=n: big_graph(n // 10, tag=f"scale{k}_"), compile_document, repeat)
+        gave_up = runs is None
+        medians.append(None if runs is None else statistics.median(runs))
+    for n, med, tail in zip(sizes, medians, _growth(sizes, medians)):
+        figure = "did not finish in 60 s" if med is None else f"median {med:8.3f} s"
+        print(f"  {n:>7} nodes, {n // 10:>6} passes: {figure}{tail}")
+    print("  goal: at most 12x per 10x the nodes; 100000 nodes under 10 s")
+    print("loose nodes (a one-pass effect and nodes linked to nothing), median of 3:")
+    for name, fn in (("checks (check_document)", check_document), ("whole compile", compile_document)):
+        meds: list[float | None] = []
+        for n in loose:
+            graph = loose_graph(n)  # the same graph every run: its two pieces of code are read once anyway
+            runs = None if meds and meds[-1] is None else _seconds(lambda k: graph, fn, 3)
+            meds.append(None if runs is None else statistics.median(runs))
+            del graph
+        parts = [f"{n} nodes " + ("did not finish in 60 s" if m is None else f"{m:.3f} s") + tail
+                 for n, m, tail in zip(loose, meds, _growth(list(loose), meds))]
+        print(f"  {name}: " + ", ".join(parts))
 
 
 def _time(fn, repeat: int) -> tuple[float, float]:
@@ -151,6 +262,8 @@ def main() -> None:
     ]
     parts = ", ".join(f"{name} {_time(fn, 9)[0]:.1f}" for name, fn in phases)
     print(f"big graph by phase, median ms: {parts}")
+    del big, expanded, sched, effect, found, phases
+    scaling()
 
 
 if __name__ == "__main__":
