@@ -202,8 +202,7 @@ def _indexed(doc: Document) -> _Indexed:
 def _reads_and_writes(g: _Indexed) -> _Access:
     """What each pass writes (through its outputs or its depth pin) and reads."""
     roles, params = g.roles, g.params
-    access = _Access(writes={p: [] for p in g.pass_ids}, reads={p: [] for p in g.pass_ids},
-                     outputs={p: [] for p in g.pass_ids}, blends={})
+    access = _Access(writes={}, reads={}, outputs={}, blends={})  # filled for every pass, in order
     blends = access.blends
     for p in g.pass_ids:
         # dicts as ordered sets: a pass may write or read thousands of textures
@@ -418,7 +417,8 @@ def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph
             for j in later:
                 b = ps[j]
                 blend_b = access.blends[(b, t)]
-                if ordered(b, a) if blend_a else ordered(a, b):
+                replacer, other = (b, a) if blend_a else (a, b)
+                if ordered(replacer, other):
                     continue
                 if not blend_a and not blend_b:
                     problems.append(g.diag(
