@@ -47,7 +47,7 @@ class _PassParts:
     uniforms: dict[str | tuple[str, str], UniformSpec] = field(default_factory=dict)
     varyings: dict[str, VaryingSpec] = field(default_factory=dict)
     functions: dict[str, FunctionSpec] = field(default_factory=dict)
-    inputs: dict[str, None] = field(default_factory=dict)  # texture node ids, in order (a set a pass of many keeps cheap)
+    inputs: dict[str, None] = field(default_factory=dict)  # texture node ids in order; a dict finds repeats at once
 
 
 #: What the nodes a composition uses must lower to, by the list that names them.

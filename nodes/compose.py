@@ -216,20 +216,20 @@ class _Composer:
         return temp
 
     def use_function(self, node_id: str) -> None:
-        self._add("functions", self.result.functions, node_id)
+        self._add("functions", node_id)
 
     def use_uniform(self, node_id: str) -> None:
-        self._add("uniforms", self.result.uniforms, node_id)
+        self._add("uniforms", node_id)
 
     def use_varying(self, node_id: str) -> None:
-        self._add("varyings", self.result.varyings, node_id)
+        self._add("varyings", node_id)
 
     def use_texture(self, node_id: str) -> None:
-        self._add("textures", self.result.textures, node_id)
+        self._add("textures", node_id)
 
     def implicit_uniform(self, node_id: str, pin: str, glsl_type: str) -> str:
         u = ImplicitUniform(self.names.implicit_uniform(node_id, pin), glsl_type, node_id, pin)
-        self._add("implicit_uniforms", self.result.implicit_uniforms, u)
+        self._add("implicit_uniforms", u)
         return u.name
 
     # ---- helpers ---------------------------------------------------------
@@ -241,11 +241,12 @@ class _Composer:
                                    node=node_id, pin=pin)
         return links[0] if links else None
 
-    def _add(self, kind: str, lst: list, item) -> None:
+    def _add(self, kind: str, item) -> None:
+        """Append ``item`` to the result's list ``kind`` unless it is there."""
         listed = self._listed[kind]
         if item not in listed:
             listed.add(item)
-            lst.append(item)
+            getattr(self.result, kind).append(item)
 
     # ---- stage 1: use counts and cycles ---------------------------------------
     def count(self, link, stack: list[str]) -> None:
