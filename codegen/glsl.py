@@ -23,10 +23,10 @@ Pure text: no OpenGL, no files, no GUI.
 from __future__ import annotations
 
 import textwrap
-from functools import lru_cache
 
 from codegen import glsl_types, names
 from codegen.bindings import PASS_UNIFORMS, Bindings
+from codegen.code_cache import code_cache
 from codegen.errors import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
@@ -131,7 +131,7 @@ class _Writer:
         return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
     """(line in ``code``, text) of a snippet's lines: blank lines around it dropped, dedented,
     right-stripped, blank lines inside empty.
@@ -153,7 +153,7 @@ def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
     return tuple((first + offset + 1, text.rstrip() if text.strip() else "") for offset, text in enumerate(body))
 
 
-@lru_cache(maxsize=4096)
+@code_cache
 def _prototype(code: str, node: str) -> tuple[str, int]:
     """The prototype of a user function and the line of its code holding the name."""
     return parse_function(code, node).prototype, signature_line(code)
@@ -190,9 +190,13 @@ def _unique(items):
     names = {item.name for item in items}
     if len(names) == len(items):
         return list(items)  # repeats share a name, so there are none: skip comparing whole specs
+    # compared only with the items of the same name already kept
+    kept: dict[str, list] = {}
     seen = []
     for item in items:
-        if item not in seen:
+        same = kept.setdefault(item.name, [])
+        if item not in same:
+            same.append(item)
             seen.append(item)
     return seen
 
@@ -240,9 +244,10 @@ class _PassGenerator:
 
     def sampled_inputs(self, stage: str | None = None):
         """The pass's inputs, one per texture, in order (only those read in ``stage`` when it is given)."""
-        inputs = []
+        inputs, declared = [], set()
         for i in self.p.inputs:
-            if (stage is None or i.stage in (stage, "both")) and all(i.texture.name != j.texture.name for j in inputs):
+            if (stage is None or i.stage in (stage, "both")) and i.texture.name not in declared:
+                declared.add(i.texture.name)
                 inputs.append(i)
         return inputs
 

@@ -24,6 +24,7 @@ No OpenGL, no GUI, no code generation here, and the document is never changed.
 
 from __future__ import annotations
 
+import bisect
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -32,6 +33,7 @@ import networkx as nx
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
 from codegen.ir import SEMANTICS
+from codegen.lifetimes import lifetimes
 from nodegraph.checks import node_type_of
 from nodegraph.document import Document, with_node_types
 
@@ -88,11 +90,6 @@ class Schedule:
 def _types_and_roles(doc: Document) -> tuple[dict, dict[str, str | None]]:
     types = {nid: node_type_of(n) for nid, n in doc.nodes.items()}
     return types, {nid: getattr(cls, "role", None) for nid, cls in types.items()}
-
-
-def _add_unique(items: list, value) -> None:
-    if value not in items:
-        items.append(value)
 
 
 @dataclass
@@ -169,7 +166,10 @@ def schedule(doc: Document) -> Schedule:
     writers, readers = _writers_and_readers(g, access)
     order_graph = _order_graph(g, access, writers, readers, unblended, after)
     passes = _run_order(g, order_graph, live)
-    return Schedule(passes=passes, culled=culled, lifetimes=_lifetimes(passes, g.texture_ids, writers, readers, sinks),
+    spans = lifetimes([(access.writes[p], access.reads[p]) for p in passes], to_end=sinks)
+    # listed in the document's order of textures, as the effect's lifetimes are
+    spans = {t: spans[t] for t in g.texture_ids if t in spans}
+    return Schedule(passes=passes, culled=culled, lifetimes=spans,
                     reads=access.reads, writes=access.writes, graph=graph, screen=shown[0] if shown else None,
                     kept=kept, outputs=access.outputs)
 
@@ -186,12 +186,13 @@ def _indexed(doc: Document) -> _Indexed:
     # they are only read, so views rather than copies.
     params = {nid: types[nid].params_view(n.params) for nid, n in doc.nodes.items()
               if roles[nid] in ("pass", "output", "texture")}
-    into: dict[str, list] = {nid: [] for nid in doc.nodes}
-    out_of: dict[str, list] = {nid: [] for nid in doc.nodes}
+    # only linked nodes get a list: 100 000 loose nodes made 200 000 empty ones for the collector to walk
+    into: dict[str, list] = {}
+    out_of: dict[str, list] = {}
     for link in doc.links:
         if link.src in doc.nodes and link.dst in doc.nodes:
-            out_of[link.src].append(link)
-            into[link.dst].append(link)
+            out_of.setdefault(link.src, []).append(link)
+            into.setdefault(link.dst, []).append(link)
     return _Indexed(doc=doc, roles=roles, params=params,
                     pass_ids=[nid for nid, r in roles.items() if r == "pass"],
                     texture_ids=[nid for nid, r in roles.items() if r == "texture"],
@@ -201,41 +202,47 @@ def _indexed(doc: Document) -> _Indexed:
 def _reads_and_writes(g: _Indexed) -> _Access:
     """What each pass writes (through its outputs or its depth pin) and reads."""
     roles, params = g.roles, g.params
-    access = _Access(writes={p: [] for p in g.pass_ids}, reads={p: [] for p in g.pass_ids},
-                     outputs={p: [] for p in g.pass_ids}, blends={})
+    access = _Access(writes={}, reads={}, outputs={}, blends={})  # filled for every pass, in order
+    blends = access.blends
     for p in g.pass_ids:
-        writes, blends = access.writes[p], access.blends
-        for link in g.out_of[p]:
+        # dicts as ordered sets: a pass may write or read thousands of textures
+        writes: dict[str, None] = {}
+        outputs: dict[str, None] = {}
+        for link in g.out_of.get(p, ()):
             if link.src_pin == "outputs" and roles[link.dst] == "output":
-                _add_unique(access.outputs[p], link.dst)
+                outputs[link.dst] = None
                 blending = params[link.dst].get("blend") not in _NO_BLEND
-                for target in g.out_of[link.dst]:
+                for target in g.out_of.get(link.dst, ()):
                     if target.src_pin == "target" and roles[target.dst] == "texture":
-                        _add_unique(writes, target.dst)
+                        writes[target.dst] = None
                         key = (p, target.dst)
                         blends[key] = blends.get(key, True) and blending
             elif link.src_pin == "depth" and roles[link.dst] == "texture":
-                _add_unique(writes, link.dst)
+                writes[link.dst] = None
                 blends[(p, link.dst)] = False
-        _find_reads(g, p, access.outputs[p], access.reads[p])
+        access.writes[p] = list(writes)
+        access.outputs[p] = list(outputs)
+        access.reads[p] = _find_reads(g, p, access.outputs[p])
     return access
 
 
-def _find_reads(g: _Indexed, p: str, outputs: list[str], reads: list[str]) -> None:
+def _find_reads(g: _Indexed, p: str, outputs: list[str]) -> list[str]:
     """Everything upstream of the pass's own inputs and of its outputs' inputs, through value nodes,
-    belongs to the pass: add the textures found there to ``reads``."""
+    belongs to the pass: the textures found there, in the order found."""
+    reads: dict[str, None] = {}
     seen: set[str] = set()
-    frontier = deque(k for k in g.into[p] if k.dst_pin != "after")
+    frontier = deque(k for k in g.into.get(p, ()) if k.dst_pin != "after")
     for o in outputs:
-        frontier.extend(k for k in g.into[o] if k.dst_pin != "pass")
+        frontier.extend(k for k in g.into.get(o, ()) if k.dst_pin != "pass")
     while frontier:
         link = frontier.popleft()
         role = g.roles[link.src]
         if role == "texture":
-            _add_unique(reads, link.src)
+            reads[link.src] = None
         elif role == "value" and link.src not in seen:
             seen.add(link.src)
-            frontier.extend(g.into[link.src])
+            frontier.extend(g.into.get(link.src, ()))
+    return list(reads)
 
 
 def _after_edges(g: _Indexed) -> list[tuple[str, str]]:
@@ -258,17 +265,20 @@ def _dependency_graph(g: _Indexed, access: _Access, after) -> tuple[nx.DiGraph, 
             graph.add_edge(t, p, kind="read")
     for a, b in after:
         graph.add_edge(a, b, kind="after")
-    shown: list[str] = []
+    shown: dict[str, None] = {}
     for s in g.screen_ids:
-        for link in g.into[s]:
+        for link in g.into.get(s, ()):
             if link.dst_pin == "image" and g.roles[link.src] == "texture":
                 graph.add_edge(link.src, s, kind="show")
-                _add_unique(shown, link.src)
-    return graph, shown
+                shown[link.src] = None
+    return graph, list(shown)
 
 
 def _refuse_self_reads(g: _Indexed, access: _Access) -> None:
-    self_rw = [(p, t) for p in g.pass_ids for t in access.writes[p] if t in access.reads[p]]
+    self_rw = []
+    for p in g.pass_ids:
+        reads = set(access.reads[p])
+        self_rw += [(p, t) for t in access.writes[p] if t in reads]
     if self_rw:
         found = [g.diag(f"pass '{p}' reads and writes texture '{t}': a pass cannot sample its own target; "
                         f"render into another texture and read that one", p) for p, t in self_rw]
@@ -326,10 +336,17 @@ def _shown_or_kept(g: _Indexed, shown: list[str]) -> list[str]:
 
 def _live_passes(g: _Indexed, graph: nx.DiGraph, sinks: list[str]) -> set[str]:
     """The passes something shown or kept depends on."""
-    live: set[str] = set()
-    for sink in sinks:
-        live.update(n for n in nx.ancestors(graph, sink) if g.roles[n] == "pass")
-    return live
+    # one walk against the edges from all the sinks together, rather than one per sink
+    pred = graph.pred
+    seen = set(sinks)
+    frontier = list(seen)
+    while frontier:
+        node = frontier.pop()
+        for u in pred[node]:
+            if u not in seen:
+                seen.add(u)
+                frontier.append(u)
+    return {n for n in seen if g.roles[n] == "pass"}
 
 
 def _writers_and_readers(g: _Indexed, access: _Access) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
@@ -349,15 +366,32 @@ def _order_graph(g: _Indexed, access: _Access, writers, readers, unblended: nx.D
     order_graph = nx.DiGraph()
     order_graph.add_nodes_from(g.pass_ids)
     for t, ws in writers.items():
+        rs = readers.get(t, ())
+        feeds = _feeding(unblended, rs, [w for w in ws if access.blends[(w, t)]])
         for w in ws:
             if access.blends[(w, t)]:
-                feeding = nx.ancestors(unblended, w)
-                order_graph.add_edges_from((r, w) if r in feeding else (w, r) for r in readers.get(t, ()))
+                order_graph.add_edges_from((r, w) if feeds(r, w) else (w, r) for r in rs)
             else:
-                order_graph.add_edges_from((w, r) for r in readers.get(t, ()))
+                order_graph.add_edges_from((w, r) for r in rs)
     order_graph.add_edges_from(after)
     order_graph.add_edges_from(_writer_order(g, access, writers, order_graph))
     return order_graph
+
+
+def _feeding(unblended: nx.DiGraph, readers, blenders: list[str]):
+    """``feeds(r, w)``: whether reader ``r`` of a texture leads to ``w``, a pass blending onto it.
+
+    Each walk of the graph costs the whole graph, so it walks from whichever
+    side has fewer passes: from the readers, or back from the blending writers
+    (one light blending onto a frame read by one pass, or many lights onto it).
+    """
+    if not readers or not blenders:
+        return lambda r, w: False  # never asked: no reader, or no blending writer
+    if len(set(readers)) < len(blenders):
+        below = {r: nx.descendants(unblended, r) for r in readers}
+        return lambda r, w: w in below[r]
+    above = {w: nx.ancestors(unblended, w) for w in blenders}
+    return lambda r, w: r in above[w]
 
 
 def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph) -> list[tuple[str, str]]:
@@ -365,12 +399,27 @@ def _writer_order(g: _Indexed, access: _Access, writers, order_graph: nx.DiGraph
     it first, the one that blends onto it after. Refused when neither blends."""
     problems = []
     implicit = []
+    related: dict[str, set[str]] = {}  # a replacing writer -> the passes ordered before or after it
+
+    def ordered(replacing: str, other: str) -> bool:
+        if replacing not in related:
+            related[replacing] = nx.descendants(order_graph, replacing) | nx.ancestors(order_graph, replacing)
+        return other in related[replacing]
+
     for t, ps in writers.items():
+        # Two writers that both blend need no order, so only pairs with a writer that
+        # replaces the texture are visited (in the same order as all pairs would be):
+        # a thousand lights blending onto one frame are not a million pairs.
+        replacing = [j for j, p in enumerate(ps) if not access.blends[(p, t)]]
         for i, a in enumerate(ps):
-            for b in ps[i + 1:]:
-                if nx.has_path(order_graph, a, b) or nx.has_path(order_graph, b, a):
+            blend_a = access.blends[(a, t)]
+            later = range(i + 1, len(ps)) if not blend_a else replacing[bisect.bisect_right(replacing, i):]
+            for j in later:
+                b = ps[j]
+                blend_b = access.blends[(b, t)]
+                replacer, other = (b, a) if blend_a else (a, b)
+                if ordered(replacer, other):
                     continue
-                blend_a, blend_b = access.blends[(a, t)], access.blends[(b, t)]
                 if not blend_a and not blend_b:
                     problems.append(g.diag(
                         f"texture '{t}' is written by passes '{a}' and '{b}' with no order between them: "
@@ -396,19 +445,3 @@ def _run_order(g: _Indexed, order_graph: nx.DiGraph, live: set[str]) -> list[str
         cycle = [u for u, _ in nx.find_cycle(live_graph)]
         text = "cycle: " + " -> ".join([*cycle, cycle[0]]) + " (through the order of blending writers)"
         raise GraphCycleError(text, cycle, [g.diag(text, cycle[0])]) from None
-
-
-def _lifetimes(passes: list[str], texture_ids: list[str], writers: dict[str, list[str]],
-               readers: dict[str, list[str]], sinks: list[str]) -> dict[str, tuple[int, int]]:
-    """Rendered texture id -> (index of its first live writer, index of its last live reader);
-    a texture shown or kept lives to the end of the frame."""
-    index = {p: i for i, p in enumerate(passes)}
-    lifetimes: dict[str, tuple[int, int]] = {}
-    for t in texture_ids:
-        written = [index[p] for p in writers.get(t, []) if p in index]
-        if not written:
-            continue
-        used = [index[p] for p in readers.get(t, ()) if p in index]
-        last = len(passes) - 1 if t in sinks else max(used + written)
-        lifetimes[t] = (min(written), last)
-    return lifetimes
