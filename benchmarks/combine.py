@@ -404,7 +404,7 @@ def _gl_context():
         from renderer.context import create_headless
     except ImportError as exc:
         return None, f"no renderer ({exc})"
-    from codegen.errors import RenderError
+    from renderer.errors import RenderError
 
     try:
         return create_headless(), ""

@@ -22,7 +22,7 @@ import re
 from collections import Counter
 
 from codegen.code_cache import code_cache
-from codegen.errors import CodegenError, Diagnostic
+from codegen.diagnostics import CodegenError, Diagnostic
 from codegen.ir import FunctionSpec, Param
 
 _PARAM_QUALIFIERS = ("const", "in", "out", "inout")

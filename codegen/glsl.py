@@ -27,7 +27,7 @@ import textwrap
 from codegen import glsl_types, names
 from codegen.bindings import PASS_UNIFORMS, Bindings
 from codegen.code_cache import code_cache
-from codegen.errors import CodegenError, Diagnostic
+from codegen.diagnostics import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function, signature_line
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource

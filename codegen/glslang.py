@@ -17,7 +17,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from codegen.errors import Diagnostic, ShaderCompileError
+from codegen.diagnostics import Diagnostic, ShaderCompileError
 from codegen.linemap import PassSource, ShaderSource, map_log
 from codegen.targets import TARGETS, get_target
 

@@ -228,7 +228,7 @@ class EffectLibrary:
         ------
         PassgraphError
             Whatever the build hook raises for the new combination (a
-            :class:`~codegen.errors.CodegenError` from GLSL generation, say);
+            :class:`~codegen.diagnostics.CodegenError` from GLSL generation, say);
             the library then stays as it was.
         """
         if effect_id not in self._effects or effect_id in self._active:

@@ -6,7 +6,7 @@ compile log from a driver or from glslangValidator is parsed into
 ``(line, message)`` entries (the formats differ: Mesa ``0:12(5): error: ...``,
 NVIDIA ``0(12) : error C0000: ...``, AMD, Intel and Apple ``ERROR: 0:12: ...``,
 glslang ``ERROR: 0:12: 'x' : ...``), and each entry becomes a
-:class:`~codegen.errors.Diagnostic` naming the node, the line in its code, the
+:class:`~codegen.diagnostics.Diagnostic` naming the node, the line in its code, the
 message and the offending source line.
 
 Text processing only: this module never compiles anything and imports no
@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from codegen.bindings import Bindings
-from codegen.errors import Diagnostic
+from codegen.diagnostics import Diagnostic
 from codegen.names import IDENTIFIER_PATTERN
 
 

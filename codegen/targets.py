@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from codegen.errors import CodegenError
+from codegen.diagnostics import CodegenError
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ def get_target(name: str) -> GlslTarget:
     >>> get_target("460")
     Traceback (most recent call last):
     ...
-    codegen.errors.CodegenError: unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan
+    codegen.diagnostics.CodegenError: unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan
     """
     try:
         return _BY_NAME[name]

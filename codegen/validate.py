@@ -9,7 +9,7 @@ functions whose code does not parse, varyings without their ``tout_`` /
 ``tin_`` functions, materials and lights used without being enabled,
 attributes used without being interpolated.
 
-Every problem is a :class:`~codegen.errors.Diagnostic` naming the node(s) it
+Every problem is a :class:`~codegen.diagnostics.Diagnostic` naming the node(s) it
 comes from, so the editor can mark them. Validation reports; it never raises
 for bad input, never rewrites the IR and imports no OpenGL.
 """
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from codegen import glsl_types, names
-from codegen.errors import CodegenError, Diagnostic
+from codegen.diagnostics import CodegenError, Diagnostic
 from codegen.functions import identifiers, parse_function
 from codegen.ir import ATTRIBUTES, SEMANTICS, STAGES, TEXTURE_FORMATS, Effect, Pass, TextureSpec
 

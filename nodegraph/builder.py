@@ -33,10 +33,10 @@ from pathlib import Path
 
 import networkx as nx
 
-from codegen.errors import GraphFormatError
 from codegen.targets import target_names
 from nodegraph import checks, fileformat
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphFormatError
 
 # Layout of nodes placed without a position: one column per link depth.
 _COLUMN = 260.0

@@ -1,7 +1,7 @@
 """Checks of a document against the node vocabulary: types, parameters, pins and links.
 
 :func:`check_document` lists every problem it finds as a
-:class:`codegen.errors.Diagnostic` (it raises nothing for bad input), so the
+:class:`codegen.diagnostics.Diagnostic` (it raises nothing for bad input), so the
 command line can print them all and the editor can colour the nodes;
 :func:`check_link` lets the editor refuse one link, with the reason, before
 adding it.
@@ -18,9 +18,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
-from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
+from codegen.diagnostics import Diagnostic, PassgraphError
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
+from nodes.errors import GraphFormatError, PinTypeError
 from nodes.params import close_matches, param_message
 from nodes.registry import NodeType, ParamSpec
 
@@ -251,8 +252,8 @@ def _check_link(doc: Document, link: Link, ignore: Iterable[Link] = ()) -> tuple
 def link_error(doc: Document, link: Link) -> PassgraphError | None:
     """:func:`check_link`'s reason as an exception to raise, or None.
 
-    :class:`codegen.errors.PinTypeError` when the pin types do not fit,
-    :class:`codegen.errors.GraphFormatError` for every other reason.
+    :class:`nodes.errors.PinTypeError` when the pin types do not fit,
+    :class:`nodes.errors.GraphFormatError` for every other reason.
     """
     found = _check_link(doc, link)
     if found is None:

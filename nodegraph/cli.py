@@ -4,7 +4,7 @@ Each command is a function taking the parsed arguments and returning the
 exit status: 0 when all is well, 1 for problems in the input (printed as
 ``FILE: node 'ID' (TYPE): error: MESSAGE``, one a line, on stderr), 2 for
 wrong usage (argparse's own status). Bad input never prints a traceback: every
-:class:`codegen.errors.PassgraphError` becomes diagnostics and every
+:class:`codegen.diagnostics.PassgraphError` becomes diagnostics and every
 ``OSError`` on a file one line naming it.
 
 ``compile`` and ``validate`` need no OpenGL: the renderer (moderngl), the
@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from codegen import glslang
-from codegen.errors import Diagnostic, PassgraphError
+from codegen.diagnostics import Diagnostic, PassgraphError
 from codegen.ir import Effect, ModelSpec
 from codegen.paths import BUILTIN_PREFIX, PathPolicy, file_problem
 from codegen.targets import TARGETS, get_target, target_names

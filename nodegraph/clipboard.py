@@ -16,10 +16,10 @@ import copy
 import json
 import math
 
-from codegen.errors import GraphFormatError
 from codegen.names import is_identifier
 from nodegraph.commands import AddLink, AddNode, Macro
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphFormatError
 
 CLIPBOARD_VERSION = 1
 _KEY = "passgraph_clipboard"

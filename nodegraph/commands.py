@@ -18,9 +18,9 @@ import copy
 import time
 from collections.abc import Callable, Iterable
 
-from codegen.errors import GraphFormatError
 from nodegraph.document import Document, Link, Node, check_identifier
 from nodegraph.signal import Signal
+from nodes.errors import GraphFormatError
 
 __all__ = [
     "AddLink",

@@ -6,7 +6,7 @@ vocabulary (``nodegraph.checks``), expand macros on a copy
 (``nodegraph.expand``), schedule (``nodegraph.schedule``), lower to the IR
 (``nodegraph.lower``) and check its render targets' sizes and memory against
 the limits, validate and generate GLSL (``codegen``). Bad input
-ends in a :class:`codegen.errors.PassgraphError` whose diagnostics name the
+ends in a :class:`codegen.diagnostics.PassgraphError` whose diagnostics name the
 node and its type, and the node of the user's document it belongs to
 (``Diagnostic.owner``: the macro node, for a node of a macro's expansion);
 warnings come back in the result, which also answers that question for any
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
 from codegen.code_cache import trim_code_caches
-from codegen.errors import Diagnostic, PassgraphError
+from codegen.diagnostics import Diagnostic, PassgraphError
 from codegen.glsl import generate_effect
 from codegen.ir import Effect
 from codegen.linemap import PassSource

@@ -17,10 +17,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from codegen.errors import Diagnostic, GraphFormatError
+from codegen.diagnostics import Diagnostic
 from codegen.names import is_identifier
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.signal import Signal
+from nodes.errors import GraphFormatError
 
 DEFAULT_SETTINGS = {"size": [800, 600], "glsl": DEFAULT_TARGET}
 

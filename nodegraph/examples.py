@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 
 _HERE = Path(__file__).resolve().parent
 

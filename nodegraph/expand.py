@@ -17,9 +17,10 @@ import dataclasses
 from dataclasses import dataclass
 
 import nodes  # noqa: F401  (registers the node types)
-from codegen.errors import Diagnostic, GraphFormatError
+from codegen.diagnostics import Diagnostic
 from nodegraph.checks import check_params
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphFormatError
 from nodes.registry import get_type
 
 MAX_DEPTH = 16

@@ -41,11 +41,12 @@ import os
 import secrets
 from pathlib import Path
 
-from codegen.errors import Diagnostic, GraphFormatError
+from codegen.diagnostics import Diagnostic
 from codegen.names import is_identifier
 from codegen.targets import target_names
 from nodegraph import migrations
 from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node
+from nodes.errors import GraphFormatError
 
 FORMAT_VERSION = 1
 SCHEMA_PATH = Path(__file__).with_name("schema.json")

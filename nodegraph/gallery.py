@@ -19,7 +19,7 @@ import re
 import sys
 from pathlib import Path
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 from nodegraph.compiler import compile_document
 from nodegraph.examples import examples_dir, list_examples
 from nodegraph.fileformat import load

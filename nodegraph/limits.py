@@ -22,11 +22,12 @@ No OpenGL, no GUI and no changes to the document here.
 
 from __future__ import annotations
 
-from codegen.errors import Diagnostic, GraphFormatError
+from codegen.diagnostics import Diagnostic
 from codegen.ir import Effect, TextureSpec
 from codegen.memory import PRIVATE_DEPTH, render_targets, texture_bytes
 from nodegraph.document import Document
 from nodes import registry
+from nodes.errors import GraphFormatError
 
 MAX_NODES = 200_000
 MAX_CODE_CHARS = 1 << 20            # 1 MiB of ASCII, the only characters GLSL code may hold

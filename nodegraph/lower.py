@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
-from codegen.errors import CodegenError, Diagnostic, GraphFormatError, PinTypeError
+from codegen.diagnostics import CodegenError, Diagnostic
 from codegen.functions import identifiers
 from codegen.glsl_types import CHANNEL_TYPES
 from codegen.ir import (
@@ -34,6 +34,7 @@ from codegen.paths import ANYWHERE, BUILTIN_PREFIX, PathPolicy, PathRefused, bui
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.document import Document, with_node_types
 from nodes.compose import GeneratedNames, compose_output, graph_symbols
+from nodes.errors import GraphFormatError, PinTypeError
 from nodes.registry import get_type
 
 

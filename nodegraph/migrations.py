@@ -19,7 +19,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable
 
-from codegen.errors import GraphFormatError
+from nodes.errors import GraphFormatError
 
 
 def format0_to_1(data: dict) -> dict:

@@ -31,11 +31,12 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 import nodes  # noqa: F401  (registers the built-in node types)
-from codegen.errors import Diagnostic, GraphCycleError, GraphFormatError
+from codegen.diagnostics import Diagnostic
 from codegen.ir import SEMANTICS
 from codegen.lifetimes import lifetimes
 from nodegraph.checks import node_type_of
 from nodegraph.document import Document, with_node_types
+from nodes.errors import GraphCycleError, GraphFormatError
 
 #: tie-break of the topological sort, before the node id
 SEMANTICS_ORDER = {name: rank for rank, name in enumerate(SEMANTICS)}

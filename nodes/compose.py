@@ -31,8 +31,8 @@ import re
 from dataclasses import dataclass, field
 
 from codegen import names as reserved
-from codegen.errors import GraphCycleError, GraphFormatError, PinTypeError
 from nodes import glsl_types
+from nodes.errors import GraphCycleError, GraphFormatError, PinTypeError
 from nodes.registry import get_type
 
 

@@ -6,7 +6,7 @@ link between two typed pins is allowed (exact match, ``float -> vecN`` splat,
 ``vec3 -> vec4`` with alpha 1.0, nothing else). The types themselves are
 ``codegen.glsl_types``'s table; none is listed here.
 
-A value or type that does not fit raises :class:`codegen.errors.ParamValueError`.
+A value or type that does not fit raises :class:`nodes.errors.ParamValueError`.
 Pure string and number handling: no OpenGL, no GUI, no document here.
 """
 
@@ -16,9 +16,9 @@ import math
 import re
 from functools import lru_cache
 
-from codegen.errors import ParamValueError
 from codegen.glsl_types import VALUE_TYPES
 from codegen.names import IDENTIFIER_PATTERN
+from nodes.errors import ParamValueError
 
 _ARRAY = re.compile(rf"({IDENTIFIER_PATTERN})\s*\[\s*(\d+)\s*\]\Z")
 

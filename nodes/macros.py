@@ -18,9 +18,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from codegen.errors import ParamValueError
 from codegen.glsl_types import CHANNEL_TYPES
 from codegen.ir import SEMANTICS, TEXTURE_FORMATS
+from nodes.errors import ParamValueError
 from nodes.glsl_types import float_literal
 from nodes.params import param_message, parse_size
 from nodes.registry import NodeType, ParamSpec, PinSpec, register

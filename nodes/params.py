@@ -20,10 +20,10 @@ import difflib
 import json
 import math
 
-from codegen.errors import ParamValueError
 from codegen.functions import foreign_character
 from codegen.ir import Size
 from codegen.names import is_identifier
+from nodes.errors import ParamValueError
 from nodes.glsl_types import float32_problem
 from nodes.registry import ParamSpec
 

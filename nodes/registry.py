@@ -13,7 +13,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
-from codegen.errors import GraphFormatError
+from nodes.errors import GraphFormatError
 
 # Pin kinds that are not GLSL value types.
 STRUCTURAL_PIN_TYPES = ("scene", "camera", "light", "texture", "target", "output", "pass", "function", "varying", "uniform", "any")

@@ -8,8 +8,8 @@ by the lowering context (``nodes.hooks.LoweringContext.resolve_path``).
 
 from __future__ import annotations
 
-from codegen.errors import GraphFormatError, ParamValueError
 from codegen.ir import TEXTURE_FORMATS, Size, TextureSpec
+from nodes.errors import GraphFormatError, ParamValueError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems, parse_size
 from nodes.registry import NodeType, ParamSpec, PinSpec, register

@@ -13,10 +13,11 @@ from __future__ import annotations
 from functools import lru_cache
 
 from codegen.code_cache import code_cache
-from codegen.errors import CodegenError, GraphFormatError, ParamValueError, PassgraphError, PinTypeError
+from codegen.diagnostics import CodegenError, PassgraphError
 from codegen.functions import foreign_character, identifiers, parse_function
 from codegen.ir import STAGES, FunctionSpec, UniformSource, UniformSpec, VaryingSpec
 from nodes import glsl_types
+from nodes.errors import GraphFormatError, ParamValueError, PinTypeError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems
 from nodes.registry import NodeType, ParamSpec, PinSpec, get_type, register

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.ir import CameraSpec, LightSpec
+from renderer.errors import RenderError
 
 
 def _normalize(v) -> np.ndarray:

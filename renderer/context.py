@@ -3,7 +3,7 @@
 A moderngl context belongs to the thread that made it current; every GL call
 must come from that thread. The context made or attached here records its
 owner thread, and :func:`check_thread` turns a call from another thread into
-a :class:`~codegen.errors.RenderError` instead of a driver crash.
+a :class:`~renderer.errors.RenderError` instead of a driver crash.
 
 A thread has one current context at a time, and moderngl never switches:
 :func:`make_current` and :func:`release_current` do, for headless contexts,
@@ -22,7 +22,7 @@ import threading
 
 import moderngl
 
-from codegen.errors import RenderError
+from renderer.errors import RenderError
 
 INSTALL_HINT = ("install Mesa's EGL and software OpenGL (Debian/Ubuntu: "
                 "apt install libegl1 libegl-mesa0 libgl1-mesa-dri)")

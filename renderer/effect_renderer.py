@@ -33,7 +33,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from codegen.errors import CodegenError, PassgraphError, RenderError
+from codegen.diagnostics import CodegenError, PassgraphError
 from codegen.glsl import generate_pass
 from codegen.ir import CameraSpec, Effect
 from codegen.linemap import PassSource
@@ -41,6 +41,7 @@ from codegen.targets import get_target
 from renderer import gl as G
 from renderer.camera import Camera, FreeFlyController, OrbitController
 from renderer.context import check_thread
+from renderer.errors import RenderError
 from renderer.frame_cameras import FrameCameras, all_cameras
 from renderer.pass_runtime import FrameContext, PassRuntime, attach_targets, make_pass, run_pass
 from renderer.programs import Log, ProgramCache, phase

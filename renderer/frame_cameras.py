@@ -20,9 +20,9 @@ from typing import Callable
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.ir import CameraSpec, Effect, LightSpec, SceneSpec
 from renderer.camera import Camera, gl_bytes, light_camera, normal_matrix
+from renderer.errors import RenderError
 
 _SERIALS = itertools.count(1)
 

@@ -11,10 +11,10 @@ No GUI code here, and no window: it never attaches to a context it did not make.
 
 from __future__ import annotations
 
-from codegen.errors import RenderError
 from codegen.ir import Effect
 from renderer.context import create_headless, release
 from renderer.effect_renderer import EffectRenderer
+from renderer.errors import RenderError
 from renderer.timing import timings_table
 
 

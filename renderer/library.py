@@ -35,11 +35,11 @@ from typing import Callable
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.glsl import generate_pass
 from codegen.ir import Effect
 from codegen.library import EffectLibrary, PassCache
 from codegen.linemap import PassSource
+from renderer.errors import RenderError
 from renderer.programs import ProgramCache
 from renderer.effect_renderer import EffectRenderer
 

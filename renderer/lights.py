@@ -18,8 +18,8 @@ import struct
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.ir import LightSpec
+from renderer.errors import RenderError
 
 LIGHT_SIZE = 64
 LIGHT_TYPES = {"directional": 0, "point": 1, "spot": 2}

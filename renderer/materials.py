@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.names import MATERIAL_FLAG_BIT, MATERIAL_TEXTURES
+from renderer.errors import RenderError
 
 TEXTURE_KINDS = MATERIAL_TEXTURES   # the generator's flag-bit order (docs/generated-glsl.md)
 FLAG_BITS = {kind: 1 << MATERIAL_FLAG_BIT[kind] for kind in TEXTURE_KINDS}

@@ -8,7 +8,7 @@ Every file a model reaches is opened through the model's
 itself, and through a trimesh resolver of our own every file it names (an
 OBJ's MTL library and texture maps, glTF buffers and images, a PLY's
 texture). A name the policy refuses ends the load with a
-:class:`~codegen.errors.RenderError` naming the model and the name; nothing
+:class:`~renderer.errors.RenderError` naming the model and the name; nothing
 here joins a folder and a name any other way.
 
 This module never imports moderngl (nor any GUI): it reads files into
@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.paths import ANYWHERE, PathPolicy, PathRefused, file_problem, shown
+from renderer.errors import RenderError
 from renderer.materials import DEFAULT_MATERIAL, Material, TextureLayer
 from renderer.mesh import MeshData, crease_normals
 

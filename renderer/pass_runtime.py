@@ -29,10 +29,11 @@ from typing import Callable
 import moderngl
 import numpy as np
 
-from codegen.errors import PassgraphError, RenderError
+from codegen.diagnostics import PassgraphError
 from codegen.ir import CameraSpec, Effect, Pass
 from codegen.linemap import PassSource
 from renderer.camera import gl_bytes
+from renderer.errors import RenderError
 from renderer.frame_cameras import CameraFrame, FrameCameras
 from renderer.gl import GL
 from renderer.lights import pack_lights

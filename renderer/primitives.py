@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.paths import BUILTIN_MODELS, BUILTIN_PREFIX
+from renderer.errors import RenderError
 from renderer.materials import DEFAULT_MATERIAL, Material
 from renderer.mesh import MeshData, model_matrix
 

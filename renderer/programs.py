@@ -11,7 +11,7 @@ phases, one line each, through a ``log`` callable::
         0:57(12): error: `lpositon' undeclared
     pass 'surface': linking program ... skipped
 
-A driver error becomes a :class:`~codegen.errors.ShaderCompileError` whose
+A driver error becomes a :class:`~codegen.diagnostics.ShaderCompileError` whose
 diagnostics name the node and the line inside that node's own code
 (through the generator's line map, :func:`codegen.linemap.map_program_log`).
 
@@ -25,7 +25,7 @@ from typing import Callable
 
 import moderngl
 
-from codegen.errors import Diagnostic, ShaderCompileError
+from codegen.diagnostics import Diagnostic, ShaderCompileError
 from codegen.linemap import PassSource, map_log, map_program_log, split_program_log
 from renderer import gl as G
 

@@ -15,8 +15,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.ir import Effect, ModelSpec, Pass, SceneSpec
+from renderer.errors import RenderError
 from renderer.programs import Log
 from renderer.scene import GpuScene, Scene, load_scene
 

@@ -18,9 +18,9 @@ at the start of every frame. No GUI here.
 
 from __future__ import annotations
 
-from codegen.errors import RenderError
 from codegen.ir import Blend, RenderState
 from renderer import gl as G
+from renderer.errors import RenderError
 
 _CULL = {"front": G.FRONT, "back": G.BACK, "both": G.FRONT_AND_BACK}
 

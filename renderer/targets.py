@@ -33,10 +33,10 @@ from pathlib import Path
 
 import moderngl
 
-from codegen.errors import RenderError
 from codegen.ir import Effect, Pass, TextureSpec
 from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_depth_spec, texture_bytes
 from renderer import gl as G
+from renderer.errors import RenderError
 from renderer.materials import load_image, set_sampling, upload_texture
 
 _DTYPES = {"8": "f1", "16f": "f2", "32f": "f4"}

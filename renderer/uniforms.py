@@ -23,10 +23,10 @@ import moderngl
 import numpy as np
 
 from codegen.bindings import Bindings
-from codegen.errors import RenderError
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import CameraSpec, Effect, LightSpec, Pass, UniformSpec
 from codegen.names import BUILTIN_UNIFORMS, MATERIAL_SAMPLERS
+from renderer.errors import RenderError
 from renderer.lights import LIGHT_SIZE
 from renderer.materials import MATERIAL_SIZE, TEXTURE_KINDS
 

@@ -108,7 +108,7 @@ def gl_ctx():
     """One headless EGL context for the session, made the way the renderer makes them; current for
     every test that is not a GUI test (see ``_switch_to_egl``)."""
     pytest.importorskip("moderngl")
-    from codegen.errors import RenderError
+    from renderer.errors import RenderError
     from renderer.context import create_headless, release
 
     _switch_to_egl()

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from codegen.errors import GraphFormatError, PassgraphError
+from codegen.diagnostics import PassgraphError
 from nodegraph import clipboard
 from nodegraph.checks import check_link
 from nodegraph.commands import (
@@ -36,6 +36,7 @@ from nodegraph.commands import (
 )
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.layout import layered_layout
+from nodes.errors import GraphFormatError
 from nodes.registry import get_type
 
 # Starting parameters for node types that are useless empty; ``{id}`` is the new node's id.

@@ -31,7 +31,7 @@ from pathlib import Path
 import dearpygui.dearpygui as dpg
 
 import nodes  # noqa: F401  (registers the node types)
-from codegen.errors import Diagnostic
+from codegen.diagnostics import Diagnostic
 from nodegraph.commands import UndoStack
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions

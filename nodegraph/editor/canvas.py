@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import dearpygui.dearpygui as dpg
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 from nodegraph.document import Document, Link, Node
 from nodes.registry import PinSpec, get_type
 

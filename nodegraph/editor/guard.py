@@ -17,7 +17,7 @@ import functools
 import inspect
 from collections.abc import Callable
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 
 
 def arity(fn) -> int | None:

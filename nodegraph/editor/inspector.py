@@ -17,7 +17,7 @@ from pathlib import Path
 
 import dearpygui.dearpygui as dpg
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 from codegen.targets import DEFAULT_TARGET, target_names
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_WARNING, category_color
 from nodes.registry import ParamSpec, get_type

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from codegen.errors import Diagnostic, PassgraphError
+from codegen.diagnostics import Diagnostic, PassgraphError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
 
-from codegen.errors import Diagnostic
+from codegen.diagnostics import Diagnostic
 from nodegraph.document import Document
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK, TEXT_WARNING
 

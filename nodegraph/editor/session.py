@@ -18,12 +18,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Protocol
 
-from codegen.errors import GraphFormatError, PassgraphError
+from codegen.diagnostics import PassgraphError
 from nodegraph import fileformat
 from nodegraph.document import Document
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.files import Recovery, RecentFiles
 from nodegraph.examples import example_path, examples_dir
+from nodes.errors import GraphFormatError
 
 AUTOSAVE_EVERY = 20.0  # seconds between recovery copies while there are unsaved changes
 

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.ir import CameraSpec, Effect, LightSpec, ModelSpec, SceneSpec
 from codegen.names import MATERIAL_TEXTURES
 from nodegraph.plan.values import relative, rows, sampling, vec
 from renderer.camera import Camera, light_camera
+from renderer.errors import RenderError
 from renderer.frame_cameras import FrameCameras, all_cameras
 from renderer.lights import LIGHT_TYPES
 from renderer.mesh import model_matrix

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.errors import RenderError
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import Size, TextureSpec
+from renderer.errors import RenderError
 
 #: GL internal format of each texture format of the IR.
 GL_FORMATS = {

@@ -23,7 +23,7 @@ from ir_samples import (
 )
 
 from codegen import glslang as glslang_tool
-from codegen.errors import CodegenError
+from codegen.diagnostics import CodegenError
 from codegen.glsl import generate_effect, generate_pass
 from codegen.ir import (
     FunctionSpec,
@@ -301,7 +301,7 @@ def test_generate_effect_takes_the_validation_already_done_instead_of_validating
 
 
 def test_errors_among_the_diagnostics_given_still_stop_generation():
-    from codegen.errors import Diagnostic
+    from codegen.diagnostics import Diagnostic
 
     problem = Diagnostic("function 'main' of node 'm' may not be named 'main'", node="m")
     with pytest.raises(CodegenError) as info:

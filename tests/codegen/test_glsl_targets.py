@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import CodegenError
+from codegen.diagnostics import CodegenError
 from codegen.targets import DEFAULT_TARGET, TARGETS, GlslTarget, get_target, target_names
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "generated-glsl.md"

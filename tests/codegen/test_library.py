@@ -353,7 +353,7 @@ def test_adding_under_an_active_id_rebuilds_the_current_combination():
 
 
 def test_a_failing_build_leaves_the_library_as_it_was():
-    from codegen.errors import CodegenError
+    from codegen.diagnostics import CodegenError
 
     def build(effect):
         if "+" in effect.name and "fx2" in effect.name:

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from codegen.errors import CodegenError
+from codegen.diagnostics import CodegenError
 from codegen.functions import foreign_character, identifiers, parse_function, signature_line, strip_comments
 from codegen.ir import Param
 

@@ -15,7 +15,7 @@ from ir_samples import (
     surface_pass,
 )
 
-from codegen.errors import CodegenError
+from codegen.diagnostics import CodegenError
 from codegen.glsl import generate_pass
 from codegen.ir import FunctionSpec, InputSpec, OutputSpec, Size, TextureSpec, UniformSpec, VaryingSpec
 from codegen.validate import validate_effect, validate_pass

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph import clipboard
 from nodegraph.commands import AddNode
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions, starter_params
+from nodes.errors import GraphFormatError
 
 from fakes import FakeWindow
 

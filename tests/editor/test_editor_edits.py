@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import Diagnostic
+from codegen.diagnostics import Diagnostic
 from nodegraph.document import Link, Node
 
 pytestmark = pytest.mark.gui
@@ -357,7 +357,7 @@ def test_a_view_that_keeps_failing_is_reported_and_the_editor_keeps_running(edit
 
 
 def test_problem_click_selects_its_node(editor):
-    from codegen.errors import Diagnostic
+    from codegen.diagnostics import Diagnostic
 
     ed = editor
     add(ed, "tex", "texture")

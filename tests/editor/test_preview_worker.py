@@ -8,10 +8,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from codegen.errors import Diagnostic, GraphFormatError, ShaderCompileError
+from codegen.diagnostics import Diagnostic, ShaderCompileError
 from nodegraph.document import Document, Node
 from nodegraph.editor.preview import PreviewWorker
 from nodegraph.expand import copy_document
+from nodes.errors import GraphFormatError
 
 
 class FakeRenderer:

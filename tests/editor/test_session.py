@@ -13,13 +13,13 @@ import shutil
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph import fileformat
 from nodegraph.document import Document, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.files import Recovery
 from nodegraph.editor.session import DocumentSession, graph_path_for_save
 from nodegraph.examples import example_path
+from nodes.errors import GraphFormatError
 
 from fakes import FakeDialogs, FakeSessionWindow
 

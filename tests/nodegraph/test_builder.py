@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from codegen.errors import GraphFormatError, PinTypeError
 from nodegraph.builder import Graph
 from nodegraph.fileformat import load
+from nodes.errors import GraphFormatError, PinTypeError
 
 SHADE = "vec4 shade(vec2 uv, vec3 tint) { return vec4(uv * tint.xy, tint.z, 1.0); }"
 

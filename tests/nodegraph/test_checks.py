@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import GraphFormatError, PinTypeError
 from nodegraph.checks import check_document, check_link, check_params, link_error
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import load
+from nodes.errors import GraphFormatError, PinTypeError
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.json"))

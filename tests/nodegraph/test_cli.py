@@ -332,7 +332,7 @@ def test_render_with_a_missing_scene_file_names_it(fake_render, tmp_path, capsys
 
 
 def test_render_errors_of_the_renderer_are_diagnostics(monkeypatch, tmp_path, capsys):
-    from codegen.errors import RenderError
+    from renderer.errors import RenderError
 
     def failing(*args, **kwargs):
         raise RenderError("cannot create a headless EGL context")

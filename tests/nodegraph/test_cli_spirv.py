@@ -82,7 +82,7 @@ def test_spirv_without_glslang_says_what_to_install_and_writes_nothing(monkeypat
 
 
 def test_a_shader_glslang_rejects_is_reported_on_its_node(glslang, tmp_path, capsys, monkeypatch):
-    from codegen.errors import Diagnostic
+    from codegen.diagnostics import Diagnostic
 
     def rejecting(source, target, path, timeout=30.0):
         return [Diagnostic("'x' : undeclared identifier", node="gbuffer_pass")]

@@ -6,10 +6,10 @@ import json
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph import clipboard
 from nodegraph.commands import UndoStack
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphFormatError
 
 
 @pytest.fixture()

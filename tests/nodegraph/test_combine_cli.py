@@ -191,7 +191,7 @@ def test_render_option_passes_the_combination_to_the_renderer(tmp_path, capsys, 
 
 def test_render_errors_are_diagnostics_of_the_combination(capsys, monkeypatch, tmp_path):
     import renderer
-    from codegen.errors import RenderError
+    from renderer.errors import RenderError
 
     def failing(*args, **kwargs):
         raise RenderError("cannot create a headless EGL context")

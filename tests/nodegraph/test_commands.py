@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph.commands import (
     AddLink,
     AddNode,
@@ -18,6 +17,7 @@ from nodegraph.commands import (
     remove_selection,
 )
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphFormatError
 
 
 class FakeClock:

@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError
+from codegen.diagnostics import CodegenError
 from nodegraph.compiler import CompileResult, compile_document, compile_file
 from nodegraph.document import Document, Link, Node
+from nodes.errors import GraphCycleError, GraphFormatError, PinTypeError
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

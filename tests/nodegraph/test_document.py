@@ -1,6 +1,6 @@
 """Document queries that other modules build on: unique ids, the node types diagnostics name."""
 
-from codegen.errors import Diagnostic
+from codegen.diagnostics import Diagnostic
 from nodegraph.document import Document, Node, with_node_types
 
 

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from codegen.names import IDENTIFIER_PATTERN
 from codegen.targets import target_names
 from nodegraph import fileformat, migrations
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load, loads, save, write_atomic
+from nodes.errors import GraphFormatError
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.json"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from codegen.errors import PassgraphError
+from codegen.diagnostics import PassgraphError
 from nodegraph import gallery
 
 

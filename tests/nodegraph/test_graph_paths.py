@@ -12,9 +12,10 @@ import pytest
 from PIL import Image
 
 import renderer
-from codegen.errors import GraphFormatError, RenderError
 from nodegraph import cli
 from nodegraph.compiler import compile_file
+from nodes.errors import GraphFormatError
+from renderer.errors import RenderError
 from renderer.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[2]

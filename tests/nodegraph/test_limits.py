@@ -10,12 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from codegen.ir import Effect, OutputSpec, Pass, Size, TextureSpec
 from nodegraph import fileformat, limits
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Node
 from nodegraph.fileformat import dumps, load, loads
+from nodes.errors import GraphFormatError
 
 ROOT = Path(__file__).resolve().parents[2]
 SHADOW = ROOT / "examples" / "shadow_mapping.json"

@@ -6,13 +6,14 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import CodegenError, GraphFormatError, PinTypeError
+from codegen.diagnostics import CodegenError
 from codegen.ir import Size, UniformSource
 from nodegraph.document import Document, Link, Node
 from nodegraph.expand import expand_macros
 from nodegraph.fileformat import load
 from nodegraph.lower import lower
 from nodegraph.schedule import schedule
+from nodes.errors import GraphFormatError, PinTypeError
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from codegen.errors import GraphCycleError, GraphFormatError
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import load
 from nodegraph.schedule import schedule
+from nodes.errors import GraphCycleError, GraphFormatError
 
 ROOT = Path(__file__).resolve().parents[2]
 

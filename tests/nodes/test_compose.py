@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import CodegenError, GraphCycleError, GraphFormatError, PinTypeError
+from codegen.diagnostics import CodegenError
 from nodegraph.document import Document, Link, Node
 from nodes.compose import GeneratedNames, ImplicitUniform, compose_output, graph_symbols
+from nodes.errors import GraphCycleError, GraphFormatError, PinTypeError
 
 
 def graph(nodes: dict, links: list[tuple[str, str]]) -> Document:

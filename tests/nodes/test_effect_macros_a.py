@@ -12,7 +12,6 @@ import math
 import numpy as np
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
 from nodes.effects.bloom import Bloom, bright_function, combine_function
@@ -21,6 +20,7 @@ from nodes.effects.downsample import Downsample, downsample_function
 from nodes.effects.fxaa import Fxaa
 from nodes.effects.ssao import BAYER4, MIN_ELEVATION, SSAO, box4_function, hemisphere_kernel
 from nodes.effects.tonemap import CURVES, Tonemap, tonemap_function
+from nodes.errors import GraphFormatError
 from nodes.macros import Blur
 from nodes.registry import all_types
 

@@ -12,12 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document, Link, Node
 from nodegraph.expand import expand_macros
 from nodes.effects.dof import Dof, coc_function, gather_function
 from nodes.effects.fxaa import Fxaa, fxaa_function
+from nodes.errors import GraphFormatError
 from nodes.registry import all_types, get_type
 
 from fullscreen import run_fullscreen

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import ParamValueError
 from nodes import glsl_types as g
+from nodes.errors import ParamValueError
 
 
 def test_parse_type_splits_arrays_and_refuses_unknown_types():

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import GraphFormatError
 from nodegraph.document import Document, Link, Node
 from nodegraph.expand import expand_document, expand_macros
+from nodes.errors import GraphFormatError
 from nodes.macros import Blur, Expansion, MacroType, gaussian_weights
 from nodes.registry import ParamSpec, PinSpec, get_type
 from registered_types import registered

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import CodegenError, GraphFormatError
+from codegen.diagnostics import CodegenError
 from codegen.ir import UniformSpec
 from nodegraph.builder import Graph
 from nodegraph.checks import check_document
 from nodegraph.compiler import compile_document
 from nodegraph.document import Node
 from nodes.compose import compose_output, graph_symbols
+from nodes.errors import GraphFormatError
 from nodes.glsl_types import float_literal
 from nodes.hooks import glsl_name
 from nodes.registry import NodeType, ParamSpec, PinSpec, missing_hooks

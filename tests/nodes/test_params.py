@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import GraphFormatError, ParamValueError
 from codegen.ir import Size
+from nodes.errors import GraphFormatError, ParamValueError
 from nodes.macros import Blur, spec_problems
 from nodes.params import name_problems, param_message, param_problem, parse_size
 from nodes.registry import ParamSpec

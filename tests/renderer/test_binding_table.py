@@ -17,11 +17,11 @@ from effect_builders import make_effect, pass2d, tex
 from ir_samples import shadow_effect
 
 from codegen.bindings import Bindings
-from codegen.errors import RenderError
 from codegen.glsl import generate_effect, generate_pass
 from codegen.ir import InputSpec, OutputSpec
 from codegen.linemap import PassSource
 from renderer.effect_renderer import EffectRenderer
+from renderer.errors import RenderError
 
 pytestmark = pytest.mark.gl
 

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from codegen.errors import RenderError
 from codegen.ir import CameraSpec, LightSpec
 from renderer.camera import (
     Camera,
@@ -20,6 +19,7 @@ from renderer.camera import (
     orthographic,
     perspective,
 )
+from renderer.errors import RenderError
 
 
 def test_look_at_from_positive_z_is_a_translation():

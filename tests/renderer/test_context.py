@@ -6,8 +6,8 @@ import threading
 
 import pytest
 
-from codegen.errors import RenderError
 from renderer.context import INSTALL_HINT, check_thread, create_headless, owner_thread, release
+from renderer.errors import RenderError
 
 pytestmark = pytest.mark.gl
 
@@ -29,8 +29,8 @@ def test_too_new_a_version_is_a_clear_error_saying_what_to_install():
 
 ATTACH_SCRIPT = """
 import moderngl
-from codegen.errors import RenderError
 from renderer.context import attach, owner_thread, release
+from renderer.errors import RenderError
 try:
     attach()
 except RenderError as exc:

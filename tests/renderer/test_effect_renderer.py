@@ -11,7 +11,7 @@ import pytest
 from effect_builders import chain, make_effect, pass2d, plane_pass, tex
 from PIL import Image
 
-from codegen.errors import CodegenError, RenderError, ShaderCompileError
+from codegen.diagnostics import CodegenError, ShaderCompileError
 from codegen.ir import (
     CameraSpec,
     InputSpec,
@@ -21,6 +21,7 @@ from codegen.ir import (
     TextureSpec,
 )
 from renderer.effect_renderer import EffectRenderer
+from renderer.errors import RenderError
 
 pytestmark = pytest.mark.gl
 

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 from renderer_helpers import render_once
 
-from codegen.errors import RenderError, ShaderCompileError
+from codegen.diagnostics import ShaderCompileError
 from nodegraph.compiler import compile_file
+from renderer.errors import RenderError
 
 pytestmark = pytest.mark.gl
 

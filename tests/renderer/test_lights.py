@@ -8,9 +8,9 @@ import struct
 import numpy as np
 import pytest
 
-from codegen.errors import RenderError
 from codegen.ir import LightSpec
 from renderer.camera import look_at
+from renderer.errors import RenderError
 from renderer.lights import LIGHT_SIZE, pack_light, pack_lights
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from codegen.errors import RenderError
+from renderer.errors import RenderError
 from renderer.materials import (
     FLAG_BITS,
     MATERIAL_SIZE,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from codegen.errors import RenderError
+from renderer.errors import RenderError
 from renderer.model_files import load_model_file
 
 

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from codegen.errors import RenderError
 from codegen.ir import ModelSpec, SceneSpec
 from codegen.paths import PathPolicy, shown
+from renderer.errors import RenderError
 from renderer.model_files import load_model_file, mtl_map_file
 from renderer.scene import load_scene
 

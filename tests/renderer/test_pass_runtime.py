@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from effect_builders import FLAT, make_effect, pass2d, plane_pass, tex
 
-from codegen.errors import RenderError
 from codegen.ir import (
     Blend,
     CameraSpec,
@@ -24,6 +23,7 @@ from codegen.ir import (
     TextureSpec,
 )
 from renderer.effect_renderer import EffectRenderer
+from renderer.errors import RenderError
 
 pytestmark = pytest.mark.gl
 

@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from codegen.errors import ShaderCompileError
+from codegen.diagnostics import ShaderCompileError
 from codegen.glsl import generate_pass
 from codegen.ir import FunctionSpec, OutputSpec, Pass, RenderState, TextureSpec, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from codegen.errors import RenderError
 from codegen.ir import ModelSpec, SceneSpec
 from codegen.paths import BUILTIN_MODELS
+from renderer.errors import RenderError
 from renderer.scene import GpuScene, load_model, load_scene
 from test_model_files import _write_obj
 

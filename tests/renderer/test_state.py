@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from renderer_helpers import FRAGMENT_MRT, program, quad, rgba
 
-from codegen.errors import RenderError
 from codegen.ir import Blend, Clear, RenderState, Size, Stencil, TextureSpec
 from renderer import gl as G
+from renderer.errors import RenderError
 from renderer.state import StateCache
 from renderer.targets import GpuTarget, create_texture, make_framebuffer, release_framebuffer
 

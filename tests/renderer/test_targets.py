@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from renderer_helpers import FRAGMENT_MRT, program, quad, rgba
 
-from codegen.errors import RenderError
 from codegen.ir import Blend, Clear, Effect, OutputSpec, Pass, RenderState, Size, TextureSpec
 from codegen.memory import texture_bytes
 from renderer import gl as G
+from renderer.errors import RenderError
 from renderer.state import StateCache
 from renderer.targets import (
     GpuTarget,

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from effect_builders import make_effect, pass2d, tex
 
-from codegen.errors import RenderError
 from codegen.ir import (
     CameraSpec,
     OutputSpec,
@@ -17,6 +16,7 @@ from codegen.ir import (
     UniformSpec,
 )
 from renderer.effect_renderer import EffectRenderer
+from renderer.errors import RenderError
 from renderer.uniforms import static_uniform_bytes
 
 pytestmark = pytest.mark.gl

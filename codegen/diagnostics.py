@@ -1,6 +1,11 @@
-"""The project's exception tree and the diagnostic record every layer reports with.
+"""The diagnostic record every layer reports with, the base of the project's errors, and code generation's own.
 
-No OpenGL and no GUI here: this module is imported by every layer.
+``Diagnostic`` and ``PassgraphError`` are shared by every layer; each layer
+keeps its own errors beside its code: ``CodegenError`` and
+``ShaderCompileError`` here (GLSL that cannot be made or does not compile),
+``nodes.errors`` for errors in a graph (format, parameter values, pin types,
+cycles), ``renderer.errors`` for what the renderer cannot run. No OpenGL and
+no GUI here: this module is imported by every layer.
 
 ``PassgraphError`` carries a list of :class:`Diagnostic`; the command line
 prints each one as ``FILE: node 'ID' (TYPE): error: MESSAGE`` and never shows
@@ -82,38 +87,9 @@ class PassgraphError(Exception):
             self.diagnostics = [Diagnostic(message, node=node, pin=pin)]
 
 
-class GraphFormatError(PassgraphError):
-    """The graph file or document is malformed (JSON, keys, params, node types, pins)."""
-
-
-class ParamValueError(GraphFormatError):
-    """A parameter's value does not have the shape it needs: a texture size, a GLSL type, a value of a GLSL type.
-
-    Raised where the value is read (``nodes.params.parse_size``,
-    ``nodes.glsl_types``), without a node: a caller that knows the node
-    either turns the message into a diagnostic of its own or adds the node.
-    """
-
-
-class GraphCycleError(PassgraphError):
-    """The pass dependencies contain a cycle; ``cycle`` lists the node ids in order."""
-
-    def __init__(self, message: str, cycle: list[str], diagnostics=None):
-        super().__init__(message, diagnostics, node=cycle[0] if cycle else None)
-        self.cycle = list(cycle)
-
-
-class PinTypeError(PassgraphError):
-    """A link joins pins whose types do not fit."""
-
-
 class CodegenError(PassgraphError):
     """The pass IR cannot be turned into GLSL (collisions, reserved names, bad code)."""
 
 
 class ShaderCompileError(PassgraphError):
     """A driver or glslangValidator rejected generated GLSL."""
-
-
-class RenderError(PassgraphError):
-    """The renderer cannot run an effect: no OpenGL context, a model or image that cannot be read, a framebuffer that is not complete."""
