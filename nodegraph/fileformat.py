@@ -48,7 +48,7 @@ from nodegraph import migrations
 from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node
 from nodes.errors import GraphFormatError
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = migrations.FORMAT_VERSION
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 
 TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")

@@ -63,6 +63,9 @@ MIGRATIONS: dict[int, Callable[[dict], dict]] = {
     0: format0_to_1,
 }
 
+#: The format this passgraph writes: the version the last migration leads to.
+FORMAT_VERSION = max(MIGRATIONS) + 1
+
 
 def migrate(data: dict, version: int, target: int | None = None) -> dict:
     """Bring parsed graph data from ``version`` up to ``target`` (default: current).
@@ -72,8 +75,6 @@ def migrate(data: dict, version: int, target: int | None = None) -> dict:
     GraphFormatError
         No migration exists from some version on the way (too old a file).
     """
-    from nodegraph.fileformat import FORMAT_VERSION
-
     target = FORMAT_VERSION if target is None else target
     while version < target:
         step = MIGRATIONS.get(version)

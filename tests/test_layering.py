@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,3 +80,42 @@ def test_no_module_imports_a_layer_above_it(package):
         if bad:
             offenders.append(f"{path.relative_to(ROOT)}: {', '.join(sorted(bad))}")
     assert offenders == []
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _import_graph() -> nx.DiGraph:
+    """Module -> the project modules it imports (anywhere in it, a function's body too).
+
+    ``from pkg import sub`` counts as importing ``pkg.sub`` when ``sub`` is
+    a module, not as importing the package's ``__init__``.
+    """
+    paths = {_module_name(p): p for pkg in FORBIDDEN for p in (ROOT / pkg).rglob("*.py")}
+    graph = nx.DiGraph()
+    graph.add_nodes_from(paths)
+    for name, path in paths.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+            if isinstance(node, ast.Import):
+                targets = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    base = ".".join([*up, base] if base else up)
+                subs = [f"{base}.{alias.name}" for alias in node.names if f"{base}.{alias.name}" in paths]
+                targets = subs if len(subs) == len(node.names) else [base, *subs]
+            else:
+                continue
+            graph.add_edges_from((name, t) for t in targets if t in paths and t != name)
+    return graph
+
+
+def test_no_two_modules_import_each_other():
+    graph = _import_graph()
+    assert len(graph) > 50 and graph.has_edge("nodegraph.compiler", "codegen.glsl")
+    cycles = [" -> ".join([*c, c[0]]) for c in nx.simple_cycles(graph)]
+    assert cycles == []
