@@ -17,18 +17,18 @@ the sources either way, so a renderer binds by it instead of choosing.
 The same pass always gives the same bytes: everything is emitted in the order
 of the IR's tuples or of fixed tables, never of a set or a clock.
 
-Pure text: no OpenGL, no files, no GUI.
+This module decides what each shader declares; :mod:`codegen.glsl_writer`
+keeps the lines, :mod:`codegen.glsl_templates` holds the fixed text. Pure
+text: no OpenGL, no files, no GUI.
 """
 
 from __future__ import annotations
 
-import textwrap
-
-from codegen import glsl_types, names
+from codegen import glsl_templates, glsl_types, names
 from codegen.bindings import PASS_UNIFORMS, Bindings
-from codegen.code_cache import code_cache
 from codegen.diagnostics import CodegenError, Diagnostic
-from codegen.functions import identifiers, parse_function, signature_line
+from codegen.functions import identifiers
+from codegen.glsl_writer import Writer, aligned, comment_text, function_prototype, origin_at, zero
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource
 from codegen.targets import DEFAULT_TARGET, GlslTarget, get_target
@@ -36,153 +36,9 @@ from codegen.validate import errors_of, validate_effect, validate_pass
 
 __all__ = ["LineOrigin", "ShaderSource", "PassSource", "Bindings", "generate_pass", "generate_effect"]
 
-_BUILTIN_NOTES = {
-    "model_matrix": "model -> world",
-    "view_matrix": "world -> view",
-    "projection_matrix": "view -> clip",
-    "mv_matrix": "view_matrix * model_matrix",
-    "mvp_matrix": "projection_matrix * mv_matrix",
-    "normal_matrix": "inverse transpose of the model matrix",
-    "camera_position": "in the pass's space",
-    "time": "seconds since the start",
-    "frame": "frame number, from 0",
-    "resolution": "viewport in pixels",
-    "tex_offset_hor": "vec2(1 / width, 0): one texel to the right",
-    "tex_offset_vert": "vec2(0, 1 / height): one texel up",
-}
-
-_ATTRIBUTE_TRANSFORMS = {
-    # (world space, view space) expressions for the vertex stage
-    "position": ("(model_matrix * vec4(position, 1.0)).xyz", "(mv_matrix * vec4(position, 1.0)).xyz"),
-    "normal": ("normalize(normal_matrix * normal)", "normalize(normal_matrix * normal)"),
-    "tangent": ("vec4(normalize(normal_matrix * tangent.xyz), tangent.w)",
-                "vec4(normalize(normal_matrix * tangent.xyz), tangent.w)"),
-    "texcoord": ("texcoord", "texcoord"),
-    "color": ("color", "color"),
-}
-
-_FRAGMENT_GLOBALS = {
-    # how the fragment stage sets each attribute's global from its interpolated input
-    "position": "vs_position",
-    "normal": "normalize(vs_normal)",
-    "tangent": "vec4(normalize(vs_tangent.xyz), vs_tangent.w)",
-    "texcoord": "vs_texcoord",
-    "color": "vs_color",
-}
-
-_LIGHTS_BLOCK = """\
-struct Light {
-    vec3 position;               // offset 0, in the pass's space
-    int type;                    // 0 directional, 1 point, 2 spot
-    vec3 direction;              // 16: from the light into the scene, normalised
-    int enabled;                 // 1 on, 0 off
-    vec3 intensity;              // 32: rgb
-    float spot_cutoff;           // 44: cosine of the cone's half angle
-    float spot_exponent;         // 48
-    float constant_attenuation;  // 52
-    float linear_attenuation;    // 56
-    float quadratic_attenuation; // 60: 64 bytes in all
-};
-{LAYOUT}uniform LightBlock {
-    Light lights[{N}];
-};"""
-# where uniforms may stand alone, light_count follows the block; elsewhere it is a member of PassUniforms
-_LIGHT_COUNT_LINE = "uniform int light_count;         // lights actually filled, <= {N}"
-_LIGHT_COUNT_NOTE = "lights actually filled, <= {N}"
-
-_MATERIAL_BLOCK = """\
-{LAYOUT}uniform MaterialBlock {
-    vec3 ambient;  float alpha;               // offsets 0, 12
-    vec3 diffuse;  float shininess;           // 16, 28
-    vec3 specular; float shininess_strength;  // 32, 44
-    vec3 emissive; uint flags;                // 48, 60: bits 24-31 mark the textures
-} material;"""
-
-
-class _Writer:
-    """Lines of one shader with the origin of each."""
-
-    def __init__(self, stage: str) -> None:
-        self.stage = stage
-        self.lines: list[str] = []
-        self.origins: list[LineOrigin | None] = []
-
-    def line(self, text: str = "", origin: LineOrigin | None = None) -> None:
-        self.lines.append(text.rstrip())
-        self.origins.append(origin)
-
-    def section(self, title: str) -> None:
-        if self.lines and self.lines[-1]:
-            self.line()
-        self.line(f"// ---- {title} ----")
-
-    def block(self, text: str, origin: LineOrigin | None = None) -> None:
-        for raw in text.split("\n"):
-            self.line(raw, origin)
-
-    def code(self, code: str, node: str | None, part: str = "", indent: str = "") -> None:
-        """User code, dedented and re-indented, each line mapped to its line in the node's code."""
-        for number, text in _code_lines(code):
-            origin = LineOrigin(node, number, part) if node else None
-            self.lines.append(f"{indent}{text}" if text else "")
-            self.origins.append(origin)
-
-    def result(self) -> ShaderSource:
-        return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
-
-
-@code_cache
-def _code_lines(code: str) -> tuple[tuple[int, str], ...]:
-    """(line in ``code``, text) of a snippet's lines: blank lines around it dropped, dedented,
-    right-stripped, blank lines inside empty.
-
-    Cached by the code itself: the same function is written into the shaders of
-    many passes, and into both stages of one.
-    """
-    lines = code.replace("\r\n", "\n").split("\n")
-    first = 0
-    while first < len(lines) and not lines[first].strip():
-        first += 1
-    last = len(lines)
-    while last > first and not lines[last - 1].strip():
-        last -= 1
-    body = lines[first:last]
-    # A line starting at column 0 leaves no common margin to take off; only then is dedent needed.
-    if body and not any(line and line[0] not in " \t" for line in body):
-        body = textwrap.dedent("\n".join(body)).split("\n")
-    return tuple((first + offset + 1, text.rstrip() if text.strip() else "") for offset, text in enumerate(body))
-
-
-@code_cache
-def _prototype(code: str, node: str) -> tuple[str, int]:
-    """The prototype of a user function and the line of its code holding the name."""
-    return parse_function(code, node).prototype, signature_line(code)
-
-
-def _comment_text(text: str) -> str:
-    """Text safe inside a ``//`` comment on one line (GLSL 3.30 allows ASCII only)."""
-    flat = " ".join(text.split())
-    return "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in flat)
-
-
-def _aligned(w: _Writer, rows: list[tuple[str, str, LineOrigin | None]]) -> None:
-    """Declarations with their trailing comments lined up in one column."""
-    width = max(len(decl) for decl, _, _ in rows)
-    for decl, note, origin in rows:
-        w.line(f"{decl:<{width}}  // {note}" if note else decl, origin)
-
-
-def _zero(type_name: str) -> str:
-    """A constant zero of a value type; globals start from it so no driver warns they are read unset."""
-    return f"{type_name}(0)" if glsl_types.is_integer_type(type_name) else f"{type_name}(0.0)"
-
 
 def _node(origin: str, p: Pass) -> str | None:
     return origin or p.origin or None
-
-
-def _at(node: str | None, line: int | None = None, part: str = "") -> LineOrigin | None:
-    return LineOrigin(node, line, part) if node else None
 
 
 def _unique(items):
@@ -217,15 +73,15 @@ class _PassGenerator:
         self.uniforms = _unique(p.uniforms)
         self.varyings: list[VaryingSpec] = _unique(p.varyings)
         self.functions: list[FunctionSpec] = _unique(p.functions)
-        self.effect_note = f" of effect '{_comment_text(effect_name)}'" if effect_name else ""
+        self.effect_note = f" of effect '{comment_text(effect_name)}'" if effect_name else ""
         # Analyse before emitting: which names each stage uses decides what is declared,
         # and the binding table must be known before the first declaration is written.
-        self.main_vertex = self.vertex_main()
+        self.main_vertex = glsl_templates.vertex_main(p.kind, p.space, self.attrs, self.varyings)
         self.vertex_texts = self.user_code("vertex") + [self.main_vertex]
         self.accessors = self.accessors_used()
-        self.main_head = self.fragment_main()
-        self.fragment_texts = (self.user_code("fragment") + [self.accessor_code(a) for a in self.accessors]
-                               + [self.main_head])
+        self.main_head = glsl_templates.fragment_main_head(p.kind, self.attrs, self.varyings)
+        accessor_texts = [glsl_templates.accessor_code(a, self.attrs) for a in self.accessors]
+        self.fragment_texts = self.user_code("fragment") + accessor_texts + [self.main_head]
         fragment_used = set().union(*(identifiers(t) for t in self.fragment_texts))
         self.material_samplers = [s for s in names.MATERIAL_SAMPLERS if s in fragment_used] if p.materials else []
         self.interface = self.interface_values()
@@ -284,7 +140,7 @@ class _PassGenerator:
 
     # ---- shared pieces -------------------------------------------------------------------------
 
-    def header(self, w: _Writer) -> None:
+    def header(self, w: Writer) -> None:
         for text in self.target.header_lines:
             w.line(text)
         p = self.p
@@ -330,7 +186,7 @@ class _PassGenerator:
         """Declarations (without ``uniform``) of built-in and user uniforms, with their notes and origins."""
         rows = []
         for b in builtins:
-            note = _BUILTIN_NOTES[b]
+            note = glsl_templates.BUILTIN_NOTES[b]
             if b == "normal_matrix" and self.p.space == "view":
                 note = "inverse transpose of mv_matrix"
             rows.append((f"{names.BUILTIN_UNIFORMS[b]} {b};", note, None))
@@ -340,10 +196,10 @@ class _PassGenerator:
             note = f"node {node}" if node else ""
             if u.source:
                 note += f"{', ' if note else ''}set from {u.source.node}.{u.source.pin}"
-            rows.append((f"{u.type} {u.name}{array};", note, _at(node)))
+            rows.append((f"{u.type} {u.name}{array};", note, origin_at(node)))
         return rows
 
-    def uniforms_section(self, w: _Writer, stage: str, texts: list[str]) -> None:
+    def uniforms_section(self, w: Writer, stage: str, texts: list[str]) -> None:
         if not self.target.loose_uniforms:
             self.uniform_block_section(w)
             return
@@ -352,9 +208,9 @@ class _PassGenerator:
         if not builtins and not user:
             return
         w.section("uniforms")
-        _aligned(w, [(f"uniform {decl}", note, origin) for decl, note, origin in self.uniform_rows(builtins, user)])
+        aligned(w, [(f"uniform {decl}", note, origin) for decl, note, origin in self.uniform_rows(builtins, user)])
 
-    def uniform_block_section(self, w: _Writer) -> None:
+    def uniform_block_section(self, w: Writer) -> None:
         """PassUniforms: every uniform of the pass in one std140 block, written alike in both stages."""
         members = self.bindings.block_members.get(PASS_UNIFORMS, ())
         if not members:
@@ -364,12 +220,13 @@ class _PassGenerator:
         builtins = [m for m in members if m in names.BUILTIN_UNIFORMS]
         rows = self.uniform_rows(builtins, [])
         if "light_count" in members:
-            rows.append(("int light_count;", _LIGHT_COUNT_NOTE.replace("{N}", str(self.p.lights)), None))
+            note = glsl_templates.LIGHT_COUNT_NOTE.replace("{N}", str(self.p.lights))
+            rows.append(("int light_count;", note, None))
         rows += self.uniform_rows([], self.uniforms)
-        _aligned(w, [(f"    {decl}", note, origin) for decl, note, origin in rows])
+        aligned(w, [(f"    {decl}", note, origin) for decl, note, origin in rows])
         w.line("};")
 
-    def samplers_section(self, w: _Writer, stage: str) -> None:
+    def samplers_section(self, w: Writer, stage: str) -> None:
         inputs = self.sampled_inputs(stage)
         if not inputs:
             return
@@ -381,24 +238,24 @@ class _PassGenerator:
             what = "depth" if t.is_depth else t.format
             layout = self.binding_layout(self.bindings.samplers[t.name])
             rows.append((f"{layout}uniform sampler2D {t.name};", what + (f", node {node}" if node else ""),
-                         _at(node)))
-        _aligned(w, rows)
+                         origin_at(node)))
+        aligned(w, rows)
 
-    def lights_section(self, w: _Writer) -> None:
+    def lights_section(self, w: Writer) -> None:
         n = str(self.p.lights)
         w.section(f"lights ({self.p.lights})")
         layout = self.binding_layout(self.bindings.blocks["LightBlock"], block=True)
-        w.block(_LIGHTS_BLOCK.replace("{N}", n).replace("{LAYOUT}", layout))
+        w.block(glsl_templates.LIGHTS_BLOCK.replace("{N}", n).replace("{LAYOUT}", layout))
         if self.target.loose_uniforms:
-            w.line(_LIGHT_COUNT_LINE.replace("{N}", n))
+            w.line(glsl_templates.LIGHT_COUNT_LINE.replace("{N}", n))
 
-    def functions_section(self, w: _Writer, fns: list[FunctionSpec], accessors: list[str] | None = None) -> None:
+    def functions_section(self, w: Writer, fns: list[FunctionSpec], accessors: list[str] | None = None) -> None:
         if fns:
             w.section("function prototypes")
             for f in fns:
                 node = _node(f.origin, self.p)
-                prototype, line = _prototype(f.code, node or "")
-                w.line(prototype, _at(node, line))
+                prototype, line = function_prototype(f.code, node or "")
+                w.line(prototype, origin_at(node, line))
         if accessors:
             self.accessors_section(w, accessors)
         if fns:
@@ -407,7 +264,7 @@ class _PassGenerator:
                 if k:
                     w.line()
                 node = _node(f.origin, self.p)
-                w.line(f"// function '{f.name}'" + (f" (node {node})" if node else ""), _at(node))
+                w.line(f"// function '{f.name}'" + (f" (node {node})" if node else ""), origin_at(node))
                 w.code(f.code, node)
 
     def interface_rows(self, direction: str) -> list[tuple[str, str, LineOrigin | None]]:
@@ -422,7 +279,7 @@ class _PassGenerator:
 
     def vertex(self) -> ShaderSource:
         p = self.p
-        w = _Writer("vertex")
+        w = Writer("vertex")
         self.header(w)
         main = self.main_vertex
         fns = self.stage_functions("vertex")
@@ -433,7 +290,7 @@ class _PassGenerator:
                 w.line(f"{self.location_layout(location)}in {names.ATTRIBUTE_TYPES[a]} {a};")
         if self.interface:
             w.section("interpolated outputs")
-            _aligned(w, self.interface_rows("out"))
+            aligned(w, self.interface_rows("out"))
         self.uniforms_section(w, "vertex", texts)
         used = set().union(*(identifiers(t) for t in self.user_code("vertex")))
         if p.lights > 0 and used & {"lights", "light_count"}:
@@ -446,13 +303,14 @@ class _PassGenerator:
                 if k:
                     w.line()
                 node = _node(v.origin, p)
-                w.line(f"// varying '{v.name}', vertex transform" + (f" (node {node})" if node else ""), _at(node))
+                w.line(f"// varying '{v.name}', vertex transform" + (f" (node {node})" if node else ""),
+                       origin_at(node))
                 w.code(v.vertex_code, node, "vertex")
         w.section("main")
         w.block(main)
         for k, v in enumerate(self.varyings):
             # the varying lines of main belong to their nodes: a type mismatch there is theirs
-            w.origins[len(w.origins) - len(self.varyings) - 1 + k] = _at(_node(v.origin, p))
+            w.origins[len(w.origins) - len(self.varyings) - 1 + k] = origin_at(_node(v.origin, p))
         return w.result()
 
     def interface_row(self, direction: str, type_name: str, name: str, v: VaryingSpec | None, location: int):
@@ -463,26 +321,7 @@ class _PassGenerator:
         node = _node(v.origin, self.p)
         flat = "flat " if v.flat else ""
         note = f"varying '{v.name}'" + (f", node {node}" if node else "")
-        return (f"{layout}{flat}{direction} {type_name} {name};", note, _at(node))
-
-    def vertex_main(self) -> str:
-        p = self.p
-        body = []
-        if p.kind == "3d":
-            body.append("gl_Position = mvp_matrix * vec4(position, 1.0);")
-            space = 0 if p.space == "world" else 1
-            for a in self.attrs:
-                body.append(f"vs_{a} = {_ATTRIBUTE_TRANSFORMS[a][space]};")
-        else:
-            body += [
-                "// one triangle covering the viewport: vertex 0 at (-1, -1), 1 at (3, -1), 2 at (-1, 3)",
-                "vec2 corner = vec2(float((gl_VertexID & 1) << 2), float((gl_VertexID & 2) << 1));",
-                "gl_Position = vec4(corner - 1.0, 0.0, 1.0);",
-                "vs_texcoord = 0.5 * corner;",
-            ]
-        for v in self.varyings:
-            body.append(f"vs_{v.name} = tout_{v.name}();")
-        return "void main()\n{\n" + "\n".join(f"    {line}" for line in body) + "\n}"
+        return (f"{layout}{flat}{direction} {type_name} {name};", note, origin_at(node))
 
     # ---- fragment stage --------------------------------------------------------------------------
 
@@ -492,62 +331,16 @@ class _PassGenerator:
         used = set().union(*(identifiers(t) for t in self.user_code("fragment")))
         return [a for a in names.MATERIAL_ACCESSORS if a in used]
 
-    def accessor_code(self, name: str) -> str:
-        kind = name[len("get_"):]
-        ret = names.MATERIAL_ACCESSORS[name]
-        has_uv = "texcoord" in self.attrs
-        if name == "get_normal":
-            if not (has_uv and "tangent" in self.attrs):
-                return "vec3 get_normal()\n{\n    return normal;\n}"
-            bit = names.MATERIAL_FLAG_BIT["normal"]
-            return (
-                "vec3 get_normal()\n{\n"
-                f"    if ((material.flags & (1u << {bit})) == 0u)\n"
-                "        return normal;\n"
-                "    // tangent space (tangent, bitangent, normal) -> the pass's space\n"
-                "    vec3 t = normalize(tangent.xyz - normal * dot(normal, tangent.xyz));\n"
-                "    vec3 b = cross(normal, t) * tangent.w;\n"
-                "    vec3 n = texture(material_normal_map, texcoord).xyz * 2.0 - 1.0;\n"
-                "    return normalize(mat3(t, b, normal) * n);\n"
-                "}"
-            )
-        field = kind
-        if not has_uv:
-            return f"{ret} {name}()\n{{\n    return material.{field};\n}}"
-        bit = names.MATERIAL_FLAG_BIT[kind]
-        swizzle = ".rgb" if ret == "vec3" else ".r"
-        return (
-            f"{ret} {name}()\n{{\n"
-            f"    {ret} value = material.{field};\n"
-            f"    if ((material.flags & (1u << {bit})) != 0u)\n"
-            f"        value *= texture(material_{kind}_map, texcoord){swizzle};\n"
-            "    return value;\n"
-            "}"
-        )
-
-    def accessors_section(self, w: _Writer, accessors: list[str]) -> None:
+    def accessors_section(self, w: Writer, accessors: list[str]) -> None:
         w.section("material accessors")
         for k, a in enumerate(accessors):
             if k:
                 w.line()
-            w.block(self.accessor_code(a))
-
-    def fragment_main(self) -> str:
-        p = self.p
-        body = []
-        if p.kind == "3d":
-            for a in self.attrs:
-                body.append(f"{a} = {_FRAGMENT_GLOBALS[a]};")
-        else:
-            body.append("texcoord = vs_texcoord;")
-        for v in self.varyings:
-            value = f"tin_{v.name}(vs_{v.name})" if v.fragment_code else f"vs_{v.name}"
-            body.append(f"{v.name} = {value};")
-        return "\n".join(body)
+            w.block(glsl_templates.accessor_code(a, self.attrs))
 
     def fragment(self) -> ShaderSource:
         p = self.p
-        w = _Writer("fragment")
+        w = Writer("fragment")
         self.header(w)
         fns = self.stage_functions("fragment")
         accessors = self.accessors
@@ -555,18 +348,18 @@ class _PassGenerator:
         texts = self.fragment_texts
         if self.interface:
             w.section("interpolated inputs")
-            _aligned(w, self.interface_rows("in"))
+            aligned(w, self.interface_rows("in"))
             w.section("interpolated values, set at the top of main")
             for type_name, name, v in self.interface:
                 node = _node(v.origin, p) if v is not None else None
-                w.line(f"{type_name} {name} = {_zero(type_name)};", _at(node))
+                w.line(f"{type_name} {name} = {zero(type_name)};", origin_at(node))
         self.uniforms_section(w, "fragment", texts)
         if p.lights > 0:
             self.lights_section(w)
         if p.materials:
             w.section("material")
-            w.block(_MATERIAL_BLOCK.replace("{LAYOUT}",
-                                            self.binding_layout(self.bindings.blocks["MaterialBlock"], block=True)))
+            layout = self.binding_layout(self.bindings.blocks["MaterialBlock"], block=True)
+            w.block(glsl_templates.MATERIAL_BLOCK.replace("{LAYOUT}", layout))
             for s in self.material_samplers:
                 w.line(f"{self.binding_layout(self.bindings.samplers[s])}uniform sampler2D {s};")
         self.samplers_section(w, "fragment")
@@ -577,8 +370,8 @@ class _PassGenerator:
                 t = o.texture
                 node = _node(o.origin or t.origin, p)
                 rows.append((f"layout(location = {loc}) out {glsl_types.CHANNEL_TYPES[t.channels]} {t.name};",
-                             t.format + (f", node {node}" if node else ""), _at(node)))
-            _aligned(w, rows)
+                             t.format + (f", node {node}" if node else ""), origin_at(node)))
+            aligned(w, rows)
         self.functions_section(w, fns, accessors)
         tins = [v for v in self.varyings if v.fragment_code]
         if tins:
@@ -588,7 +381,7 @@ class _PassGenerator:
                     w.line()
                 node = _node(v.origin, p)
                 w.line(f"// varying '{v.name}', fragment transform" + (f" (node {node})" if node else ""),
-                       _at(node))
+                       origin_at(node))
                 w.code(v.fragment_code, node, "fragment")
         w.section("main")
         w.line("void main()")
@@ -598,17 +391,17 @@ class _PassGenerator:
         for k, text in enumerate(main_head.split("\n") if main_head else []):
             v_index = k - (len(self.attrs) if p.kind == "3d" else 1)
             node = _node(self.varyings[v_index].origin, p) if v_index >= 0 else None
-            w.line(f"    {text}", _at(node))
+            w.line(f"    {text}", origin_at(node))
         several = len(p.outputs) > 1
         for o in p.outputs:
             t = o.texture
             node = _node(o.origin or t.origin, p)
             w.line()
-            w.line(f"    // output '{t.name}'" + (f" (node {node})" if node else ""), _at(node))
+            w.line(f"    // output '{t.name}'" + (f" (node {node})" if node else ""), origin_at(node))
             if several:
-                w.line("    {", _at(node))
+                w.line("    {", origin_at(node))
                 w.code(o.code, node, indent="        ")
-                w.line("    }", _at(node))
+                w.line("    }", origin_at(node))
             else:
                 w.code(o.code, node, indent="    ")
         w.line("}")
