@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import difflib
 import json
-import math
 from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
+from nodes.numbers import is_number, number_problem, shown_number
 from nodes.registry import NodeType, ParamSpec
 from nodes.textures import parse_size
 
@@ -31,15 +31,13 @@ _VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
 
 
 def _shown(value, limit: int = 60) -> str:
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not is_number(value):
+        return shown_number(value)  # json.dumps would write NaN, or refuse an integer of 4300 digits
     try:
         text = json.dumps(value)
     except (TypeError, ValueError):
         text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _close(word: str, choices) -> list[str]:
@@ -63,7 +61,10 @@ def param_problem(spec: ParamSpec, value) -> str | None:
         return None if spec.default is None else f"expects {_expected(spec)}, got null"
     if kind in ("float", "int"):
         whole = kind == "int"
-        if not _is_number(value) or (whole and not isinstance(value, int)):
+        why = number_problem(value)
+        if why:
+            return f"expects {_expected(spec)}, got {_shown(value)}, which {why}"
+        if not is_number(value) or (whole and not isinstance(value, int)):
             return f"expects {_expected(spec)}, got {_shown(value)}"
         if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
             return f"expects {_expected(spec)}, got {_shown(value)}"
@@ -71,7 +72,12 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind == "bool":
         return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
     if kind in ("str", "glsl", "path"):
-        return None if isinstance(value, str) else f"expects {_expected(spec)}, got {_shown(value)}"
+        if not isinstance(value, str):
+            return f"expects {_expected(spec)}, got {_shown(value)}"
+        if kind == "path" and "\0" in value:
+            # resolving it would raise ValueError ("embedded null byte") deep in the lowering
+            return f"expects {_expected(spec)}, got {_shown(value)}, which holds a NUL character no file name can hold"
+        return None
     if kind == "enum":
         if value in spec.choices:
             return None
@@ -80,9 +86,9 @@ def param_problem(spec: ParamSpec, value) -> str | None:
         return f"expects one of {', '.join(_shown(c) for c in spec.choices)}, got {_shown(value)}{guess}"
     if kind in _VECTOR_SIZES:
         n = _VECTOR_SIZES[kind]
-        if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
+        if isinstance(value, list) and len(value) == n and all(is_number(v) for v in value):
             return None
-        return f"expects {_expected(spec)}, got {_shown(value)}"
+        return f"expects {_expected(spec)}, got {_shown(value)}{_number_reason(value)}"
     if kind == "size":
         try:
             parse_size(value)
@@ -94,14 +100,30 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind == "dict":
         return None if isinstance(value, dict) else f"expects an object, got {_shown(value)}"
     if kind == "value":
-        return None if _plain_value(value) else f"expects a number, a boolean or a list of them, got {_shown(value)}"
+        if _plain_value(value):
+            return None
+        return f"expects a number, a boolean or a list of them, got {_shown(value)}{_number_reason(value)}"
     return None  # a kind this layer does not know: the node type checks it
 
 
 def _plain_value(value) -> bool:
-    if isinstance(value, bool) or _is_number(value):
+    if isinstance(value, bool) or is_number(value):
         return True
     return isinstance(value, list) and all(_plain_value(v) for v in value)
+
+
+def _number_reason(value) -> str:
+    """", where N is NaN ..." for the first number of ``value`` (a number or list) that is no graph number."""
+    pending = [value]
+    while pending:
+        item = pending.pop()
+        if isinstance(item, list):
+            pending.extend(reversed(item))
+            continue
+        why = number_problem(item)
+        if why:
+            return f", where {shown_number(item)} {why}"
+    return ""
 
 
 def _expected(spec: ParamSpec) -> str:

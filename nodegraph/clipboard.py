@@ -6,6 +6,8 @@ A copied selection is plain data in the shape of the graph file's
 the system clipboard as text. Only links between copied nodes are kept.
 Pasting gives every node a fresh id and keeps the links between them.
 
+Clipboard text is checked as a graph file's values are
+(``nodegraph.jsondata``: nesting, numbers, text), since it may hold anything.
 Pasting returns a command (``nodegraph.commands``) for the undo stack; this
 module never changes a document itself, and has no GUI and no OpenGL.
 """
@@ -14,11 +16,12 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 
 from codegen.errors import GraphFormatError
+from nodegraph import jsondata
 from nodegraph.commands import AddLink, AddNode, Macro
 from nodegraph.document import IDENT, Document, Link, Node
+from nodes.numbers import is_number
 
 CLIPBOARD_VERSION = 1
 _KEY = "passgraph_clipboard"
@@ -64,15 +67,32 @@ def from_text(text: str) -> dict:
         When the text is not passgraph clipboard data, saying what was expected.
     """
     try:
-        data = json.loads(text)
+        data = jsondata.parse(text)
     except (TypeError, ValueError) as exc:
         raise GraphFormatError(f"the clipboard does not hold passgraph nodes (not JSON: {exc})") from None
+    except RecursionError:
+        raise GraphFormatError(f"the clipboard does not hold passgraph nodes (JSON nested more than "
+                               f"{jsondata.MAX_DEPTH} levels deep)") from None
     validate(data)
     return data
 
 
 def validate(data) -> None:
-    """Raise GraphFormatError unless ``data`` has the clipboard shape."""
+    """Raise GraphFormatError unless ``data`` has the clipboard shape and holds only what a graph can.
+
+    Nesting is checked first (everything after it may recurse), then the
+    shape, then the numbers and text of every value (as in a graph file).
+    """
+    found = jsondata.problems(data)
+    deep = [p for p in found if p.too_deep]
+    if deep:
+        raise jsondata.error(deep, "the clipboard", lead="clipboard ")
+    _validate_shape(data)
+    if found:
+        raise jsondata.error(found, "the clipboard", lead="clipboard ")
+
+
+def _validate_shape(data) -> None:
     if not isinstance(data, dict) or data.get(_KEY) != CLIPBOARD_VERSION:
         raise GraphFormatError(f"the clipboard does not hold passgraph nodes (expected an object with \"{_KEY}\": {CLIPBOARD_VERSION})")
     extra = set(data) - {_KEY, "nodes", "links"}
@@ -105,7 +125,7 @@ def validate(data) -> None:
 
 def _is_coordinate(v) -> bool:
     # JSON text may hold 1e999 (infinity), which no canvas can place
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    return is_number(v)
 
 
 def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tuple[Macro, dict[str, str]]:

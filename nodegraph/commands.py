@@ -9,7 +9,10 @@ field) into one step, and knows whether the document differs from the last
 saved state.
 
 This module works on the model only: no GUI, no OpenGL and no file format
-here. A command that fails leaves the document as it was.
+here. A command that fails leaves the document as it was. Making a command
+never fails: a value that cannot be stored (NaN, nesting too deep to copy,
+text that is no Unicode) is refused by ``do``, with a
+:class:`codegen.errors.GraphFormatError`, before anything changes.
 """
 
 from __future__ import annotations
@@ -19,7 +22,9 @@ import time
 from collections.abc import Callable, Iterable
 
 from codegen.errors import GraphFormatError
-from nodegraph.document import Document, Link, Node, check_identifier
+from nodegraph import jsondata
+from nodegraph.document import Document, Link, Node, check_identifier, check_node, check_position
+from nodegraph.fileformat import setting_problem
 from nodegraph.signal import Signal
 
 __all__ = [
@@ -74,10 +79,11 @@ class AddNode(Command):
     """Add a node (a copy of ``node`` is stored, so later edits of it do not leak in)."""
 
     def __init__(self, node: Node):
-        self.node = node.copy()
+        self.node = Node(node.id, node.type, _copy(node.params), node.pos)
         self.label = f"add {node.type} '{node.id}'"
 
     def do(self, doc: Document) -> None:
+        check_node(self.node)  # before copying: a refused node may be too deep to copy
         doc.add_node(self.node.copy())
 
     def undo(self, doc: Document) -> None:
@@ -158,8 +164,8 @@ class _Assign(Command):
     """
 
     def __init__(self, new, old, merge_key: tuple, label: str):
-        self.new = copy.deepcopy(new)
-        self.old = copy.deepcopy(old)
+        self.new = _copy(new)
+        self.old = _copy(old)
         self.merge_key = merge_key
         self.label = label
 
@@ -169,8 +175,19 @@ class _Assign(Command):
     def merge(self, later: Command) -> bool:
         if not isinstance(later, _Assign) or later.merge_key != self.merge_key:
             return False
-        self.new = copy.deepcopy(later.new)
+        self.new = _copy(later.new)
         return True
+
+
+def _copy(value):
+    """A deep copy of ``value``; one nested more deeply than a graph allows is kept as it is.
+
+    Such a value is refused by the document's edit before it is stored, and
+    copying it first could end in RecursionError.
+    """
+    if any(p.too_deep for p in jsondata.problems(value, jsondata.PARAM_MAX_DEPTH)):
+        return value
+    return copy.deepcopy(value)
 
 
 class SetParam(_Assign):
@@ -206,9 +223,7 @@ class MoveNodes(Command):
     """
 
     def __init__(self, moves: dict[str, tuple], mergeable: bool = False):
-        self.moves = {
-            k: ((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))) for k, (a, b) in moves.items()
-        }
+        self.moves = {k: (_position(a), _position(b)) for k, (a, b) in moves.items()}
         self.merge_key = ("move", frozenset(self.moves)) if mergeable else None
         n = len(self.moves)
         self.label = f"move '{next(iter(self.moves))}'" if n == 1 else f"move {n} nodes"
@@ -222,8 +237,9 @@ class MoveNodes(Command):
         return all(a == b for a, b in self.moves.values())
 
     def do(self, doc: Document) -> None:
-        for nid in self.moves:
+        for nid, (_, new) in self.moves.items():
             doc.node(nid)
+            check_position(new, nid)  # all of them before any node moves
         for nid, (_, new) in self.moves.items():
             doc.move_node(nid, new)
 
@@ -236,6 +252,14 @@ class MoveNodes(Command):
             return False
         self.moves = {k: (self.moves[k][0], later.moves[k][1]) for k in self.moves}
         return True
+
+
+def _position(pos) -> tuple:
+    """``pos`` as floats when it is a position at all; anything else is kept for ``do`` to refuse."""
+    try:
+        return check_position(pos)
+    except GraphFormatError:
+        return tuple(pos) if isinstance(pos, (list, tuple)) else pos
 
 
 class RenameNode(Command):
@@ -263,19 +287,20 @@ class RenameNode(Command):
                                    node=self.old_id)
         self._node = node.copy()
         self._before = list(doc.links)
-        self._swap(doc, self._node, self.old_id, self.new_id, self._before)
+        self._swap(doc, self._node, self.old_id, self.new_id, self._before, follow_id=True)
 
     def undo(self, doc: Document) -> None:
         renamed = [_rename_link(k, self.old_id, self.new_id) for k in self._before]
         current = doc.node(self.new_id).copy()
         current.id = self.old_id
         current.params = copy.deepcopy(self._node.params)
-        self._swap(doc, current, self.new_id, self.old_id, renamed)
+        # the params as they were, exactly: a 'name' equal to the new id is the user's, not one to drop
+        self._swap(doc, current, self.new_id, self.old_id, renamed, follow_id=False)
 
     @staticmethod
-    def _swap(doc: Document, node: Node, old: str, new: str, links_before: list[Link]) -> None:
+    def _swap(doc: Document, node: Node, old: str, new: str, links_before: list[Link], follow_id: bool) -> None:
         fresh = Node(new, node.type, copy.deepcopy(node.params), tuple(node.pos))
-        if fresh.params.get("name") == old:
+        if follow_id and fresh.params.get("name") == old:
             del fresh.params["name"]
         doc.remove_node(old)
         doc.add_node(fresh)
@@ -307,14 +332,23 @@ class SetMeta(_Assign):
         return cls(key, new, old)
 
     def do(self, doc: Document) -> None:
-        doc.set_meta(self.key, self.new)
+        if self.key.startswith("settings."):
+            name = self.key.split(".", 1)[1]
+            why = None if self.new is None else setting_problem(name, self.new)
+            if why:
+                raise GraphFormatError(why)
+        self._set(doc, self.new)
 
     def undo(self, doc: Document) -> None:
-        if self.key.startswith("settings.") and self.old is None:
-            # the entry did not exist before: drop it rather than store None
+        self._set(doc, self.old)
+
+    def _set(self, doc: Document, value) -> None:
+        if self.key.startswith("settings.") and value is None:
+            # None stands for an absent entry (a graph file holds no null setting):
+            # drop it, so a burst of edits merged into one step can end where it began
             doc.remove_setting(self.key.split(".", 1)[1])
         else:
-            doc.set_meta(self.key, self.old)
+            doc.set_meta(self.key, value)
 
 
 class Macro(Command):

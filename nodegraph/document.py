@@ -3,7 +3,10 @@
 Plain data plus the signals views subscribe to. No file format here
 (``nodegraph.fileformat``), no GUI and no OpenGL. Checks that need the node
 vocabulary (pin names and types) live in ``nodegraph.checks``; the document
-itself only keeps ids unique and links pointing at existing nodes.
+itself only keeps ids unique, links pointing at existing nodes, and every
+value an edit stores one that a graph file can hold (``nodegraph.jsondata``:
+finite numbers, Unicode text, bounded nesting), so that saving never fails
+on what an edit let in.
 """
 
 from __future__ import annotations
@@ -15,7 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from codegen.errors import GraphFormatError
+from nodegraph import jsondata
 from nodegraph.signal import Signal
+from nodes.numbers import is_number, number_problem, shown_number
 
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -25,7 +30,51 @@ DEFAULT_SETTINGS = {"size": [800, 600], "glsl": "330"}
 def check_identifier(name: str, what: str) -> None:
     """Raise GraphFormatError unless ``name`` is a valid node id or pin name."""
     if not isinstance(name, str) or not IDENT.match(name):
-        raise GraphFormatError(f"{what} {name!r} is not a valid identifier (letters, digits and '_', not starting with a digit)")
+        raise GraphFormatError(f"{what} {_shown(name)} is not a valid identifier (letters, digits and '_', not starting with a digit)")
+
+
+def _shown(value) -> str:
+    # escaped, so that a message stays one printable line whatever the value holds
+    return jsondata.shown_key(value) if isinstance(value, str) else shown_number(value)
+
+
+def check_position(pos, node_id: str | None = None) -> tuple[float, float]:
+    """``pos`` as an ``(x, y)`` of floats; GraphFormatError unless it is two finite numbers.
+
+    A position of NaN or an infinity cannot be saved (JSON has no such
+    numbers), so no edit may make one.
+    """
+    try:
+        x, y = pos
+    except (TypeError, ValueError):
+        got = f"{len(pos)} values" if isinstance(pos, (list, tuple)) else _shown(pos)
+        raise GraphFormatError(f"a position is two numbers [x, y], got {got}", node=node_id) from None
+    for axis, v in (("x", x), ("y", y)):
+        if not is_number(v):
+            why = number_problem(v) or f"must be a number, got {_shown(v)}"
+            raise GraphFormatError(f"position [{_shown(x)}, {_shown(y)}]: {axis} {why}", node=node_id)
+    return (float(x), float(y))
+
+
+def check_param(node_id: str, key: str, value) -> None:
+    """Raise GraphFormatError unless ``key`` is an identifier and ``value`` is data a graph file can hold.
+
+    Only the JSON side is checked (nesting, numbers, text); whether the
+    value fits the node type is ``nodegraph.checks``' to say.
+    """
+    check_identifier(key, "parameter name")
+    jsondata.check_value(value, node_id, f"parameter '{key}'", jsondata.PARAM_MAX_DEPTH)
+
+
+def check_node(node: Node) -> None:
+    """Raise GraphFormatError unless ``node``'s id, type, parameters and position can be saved and loaded."""
+    check_identifier(node.id, "node id")
+    check_identifier(node.type, "node type")
+    if not isinstance(node.params, dict):
+        raise GraphFormatError(f"params must be a dict, got {type(node.params).__name__}", node=node.id)
+    for key, value in node.params.items():
+        check_param(node.id, key, value)
+    check_position(node.pos, node.id)
 
 
 @dataclass
@@ -145,7 +194,8 @@ class Document:
 
     # ---- edits (each emits its signal, then ``changed``) ----------------
     def add_node(self, node: Node) -> Node:
-        check_identifier(node.id, "node id")
+        """Add ``node``; GraphFormatError for a taken id or anything :func:`check_node` refuses."""
+        check_node(node)
         if node.id in self.nodes:
             raise GraphFormatError(f"duplicate node id '{node.id}'", node=node.id)
         self.nodes[node.id] = node
@@ -166,8 +216,16 @@ class Document:
         return node, removed
 
     def set_param(self, node_id: str, key: str, value) -> None:
-        """Set a parameter; ``value`` None returns it to the type's default."""
+        """Set a parameter; ``value`` None returns it to the type's default.
+
+        Raises
+        ------
+        GraphFormatError
+            Before any change: an unknown node, a key that is no identifier, or
+            a value no graph file can hold (:func:`check_param`).
+        """
         node = self.node(node_id)
+        check_param(node_id, key, value)
         old = node.params.get(key)
         if value is None:
             node.params.pop(key, None)
@@ -177,8 +235,9 @@ class Document:
         self.changed.emit()
 
     def move_node(self, node_id: str, pos) -> None:
+        """Move a node; GraphFormatError, before any change, unless ``pos`` is two finite numbers."""
         node = self.node(node_id)
-        node.pos = (float(pos[0]), float(pos[1]))
+        node.pos = check_position(pos, node_id)
         self.node_moved.emit(node_id, node.pos)
         self.changed.emit()
 
@@ -199,13 +258,28 @@ class Document:
         self.changed.emit()
 
     def set_meta(self, key: str, value) -> None:
-        """Change ``name``, ``description`` or a ``settings`` entry (``settings.size``)."""
+        """Change ``name``, ``description`` or a ``settings`` entry (``settings.size``).
+
+        Raises
+        ------
+        GraphFormatError
+            Before any change: an unknown field, a name or description that is
+            no Unicode string, or a settings value no graph file can hold.
+            Which settings exist and what they take is the file format's to
+            check (``nodegraph.commands.SetMeta`` asks it).
+        """
         if key.startswith("settings."):
-            self.settings[key.split(".", 1)[1]] = value
+            name = key.split(".", 1)[1]
+            jsondata.check_value(name, None, "a settings name", 0)
+            jsondata.check_value(value, None, f"settings '{name}'", jsondata.SETTING_MAX_DEPTH)
+            self.settings[name] = copy.deepcopy(value)
         elif key in ("name", "description"):
+            if not isinstance(value, str):
+                raise GraphFormatError(f"the document's {key} must be a string, got {type(value).__name__}")
+            jsondata.check_value(value, None, f"the document's {key}", 0)
             setattr(self, key, value)
         else:
-            raise GraphFormatError(f"unknown document field '{key}'")
+            raise GraphFormatError(f"unknown document field {_shown(key)}")
         self.meta_changed.emit(key)
         self.changed.emit()
 

@@ -3,6 +3,10 @@
 Loading checks the *shape* of the file (keys, JSON types, identifiers, the
 format version) and migrates older formats; it never looks at the node
 vocabulary (``nodegraph.checks`` does that) and never runs code from the file.
+Right after parsing, every value is checked for what no graph can hold
+(``nodegraph.jsondata``: nesting deeper than ``MAX_DEPTH`` levels, numbers
+that are not finite or too large, text that is not Unicode), before anything
+recursive reads it.
 Saving writes sorted keys with a two-space indent and a trailing newline,
 atomically. Params are kept exactly as the user gave them: no defaults are
 written, and paths stay relative to the graph file as written.
@@ -38,12 +42,15 @@ import copy
 import json
 import math
 import os
+import re
 import secrets
+import time
 from pathlib import Path
 
 from codegen.errors import Diagnostic, GraphFormatError
-from nodegraph import migrations
+from nodegraph import jsondata, migrations
 from nodegraph.document import DEFAULT_SETTINGS, IDENT, Document, Link, Node
+from nodes.numbers import is_number
 
 FORMAT_VERSION = 1
 GLSL_TARGETS = ("330", "410", "420", "450", "300es")
@@ -58,20 +65,11 @@ SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths")
 # positions, sizes and links diff as one line each.
 _INLINE_WIDTH = 100
 
-
-class _DuplicateKey(Exception):
-    def __init__(self, key: str):
-        super().__init__(key)
-        self.key = key
-
-
-def _no_duplicates(pairs):
-    seen = {}
-    for key, value in pairs:
-        if key in seen:
-            raise _DuplicateKey(key)
-        seen[key] = value
-    return seen
+#: A temporary file that an interrupted save left beside its target is removed
+#: by a later save of that file at once when its writing process is gone, else
+#: when it is this many seconds old (the pid may be reused, or unknown): long
+#: enough that a live writer still flushing a big file to a slow disk keeps it.
+STALE_TEMP_SECONDS = 30.0
 
 
 # ---------------------------------------------------------------------------
@@ -98,7 +96,7 @@ def load(path) -> Document:
     OSError
         The file cannot be read.
     """
-    path = Path(path)
+    path = _checked_path(path)
     data = path.read_bytes()
     try:
         text = data.decode("utf-8")
@@ -128,18 +126,34 @@ def loads(text: str) -> Document:
     ------
     GraphFormatError
         Malformed JSON (with line and column), a duplicate key (with its
-        place), a newer format version, unknown keys or values of the wrong
-        JSON type.
+        place), nesting deeper than ``jsondata.MAX_DEPTH``, a number or text
+        no graph can hold (naming the node and parameter), a newer format
+        version, unknown keys or values of the wrong JSON type.
     """
+    duplicates: list[str] = []
+
+    def note_duplicates(pairs):
+        found = dict(pairs)
+        if len(found) != len(pairs) and not duplicates:
+            seen = set()
+            for key, _ in pairs:
+                if key in seen:
+                    duplicates.append(key)
+                    break
+                seen.add(key)
+        return found
+
     try:
-        data = json.loads(text, object_pairs_hook=_no_duplicates)
-    except _DuplicateKey as dup:
-        raise _duplicate_error(text, dup.key) from None
+        data = jsondata.parse(text, object_pairs_hook=note_duplicates)
     except json.JSONDecodeError as exc:
         raise GraphFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
     except RecursionError:
-        raise GraphFormatError("malformed JSON: nested too deeply") from None
-    return from_data(data)
+        raise GraphFormatError(f"malformed JSON: nested too deeply (a graph file nests at most "
+                               f"{jsondata.MAX_DEPTH} levels)") from None
+    _check_values(data)  # first: finding the duplicate's place reads the text recursively
+    if duplicates:
+        raise _duplicate_error(text, duplicates[0])
+    return _from_checked(data)
 
 
 def from_data(data) -> Document:
@@ -150,6 +164,17 @@ def from_data(data) -> Document:
     GraphFormatError
         As :func:`loads`, with every shape problem found as one diagnostic.
     """
+    _check_values(data)
+    return _from_checked(data)
+
+
+def _check_values(data) -> None:
+    found = jsondata.problems(data)
+    if found:
+        raise jsondata.error(found, "the graph file")
+
+
+def _from_checked(data) -> Document:
     if not isinstance(data, dict):
         raise GraphFormatError(f"a graph file holds a JSON object, not {_json_kind(data)}")
     if "passgraph" not in data:
@@ -170,7 +195,7 @@ def from_data(data) -> Document:
 
     for key in data:
         if key not in TOP_KEYS:
-            bad(f"unknown top-level key '{key}' (known keys: {', '.join(TOP_KEYS)})")
+            bad(f"unknown top-level key {_key(key)} (known keys: {', '.join(TOP_KEYS)})")
 
     name = data.get("name", "untitled")
     if not isinstance(name, str):
@@ -217,41 +242,59 @@ def _read_settings(settings, bad) -> dict:
         bad(f"'settings' must be an object, got {_json_kind(settings)}")
         return out
     for key, value in settings.items():
-        if key not in SETTINGS_KEYS:
-            bad(f"unknown settings key '{key}' (known keys: {', '.join(SETTINGS_KEYS)})")
-        elif key == "size":
-            if (isinstance(value, list) and len(value) == 2
-                    and all(isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in value)):
-                out["size"] = list(value)
-            else:
-                bad(f"settings 'size' must be [width, height] in whole pixels above 0, got {json.dumps(value)}")
-        elif key == "glsl":
-            if value in GLSL_TARGETS:
-                out["glsl"] = value
-            else:
-                bad(f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {json.dumps(value)}")
-        elif key == "allow_outside_paths":
-            if isinstance(value, bool):
-                out[key] = value
-            else:
-                bad(f"settings 'allow_outside_paths' must be true or false, got {json.dumps(value)}")
+        why = setting_problem(key, value)
+        if why:
+            bad(why)
+        else:
+            out[key] = list(value) if key == "size" else value
     return out
+
+
+def setting_problem(key: str, value) -> str | None:
+    """Why ``value`` cannot be the setting ``key`` of a graph file, or None when it can.
+
+    The loader refuses these files, and the editing commands
+    (``nodegraph.commands.SetMeta``) refuse these edits, so what is saved loads.
+    """
+    if key not in SETTINGS_KEYS:
+        return f"unknown settings key {_key(key)} (known keys: {', '.join(SETTINGS_KEYS)})"
+    if key == "size":
+        if (isinstance(value, (list, tuple)) and len(value) == 2
+                and all(isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in value)):
+            return None
+        return f"settings 'size' must be [width, height] in whole pixels above 0, got {_dumped(value)}"
+    if key == "glsl":
+        if isinstance(value, str) and value in GLSL_TARGETS:
+            return None
+        return f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {_dumped(value)}"
+    if isinstance(value, bool):  # allow_outside_paths
+        return None
+    return f"settings 'allow_outside_paths' must be true or false, got {_dumped(value)}"
+
+
+def _dumped(value) -> str:
+    """``value`` as JSON text for a message (checked data: it always can be), cut short when long."""
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= 100 else text[:97] + "..."
 
 
 def _read_node(node_id, entry, bad) -> Node | None:
     # A node with a usable type is kept even when other parts are wrong, so
     # that links to it do not add a second, misleading "missing node" error.
     if not IDENT.match(node_id):
-        bad(f"node id '{node_id}' is not a valid identifier (letters, digits and '_', not starting with a digit)")
+        bad(f"node id {_key(node_id)} is not a valid identifier (letters, digits and '_', not starting with a digit)")
         return None
     if not isinstance(entry, dict):
         bad(f"a node is an object with 'type', 'params' and 'pos', got {_json_kind(entry)}", node=node_id)
         return None
     for key in entry:
         if key not in NODE_KEYS:
-            bad(f"unknown node key '{key}' (known keys: {', '.join(NODE_KEYS)})", node=node_id)
+            bad(f"unknown node key {_key(key)} (known keys: {', '.join(NODE_KEYS)})", node=node_id)
     pos = entry.get("pos", [0, 0])
-    if not (isinstance(pos, list) and len(pos) == 2 and all(_is_number(v) for v in pos)):
+    if not (isinstance(pos, list) and len(pos) == 2 and all(is_number(v) for v in pos)):
         bad(f"'pos' must be [x, y], got {json.dumps(pos)}", node=node_id)
         pos = [0, 0]
     params = entry.get("params", {})
@@ -260,7 +303,7 @@ def _read_node(node_id, entry, bad) -> Node | None:
         params = {}
     for key in params:
         if not IDENT.match(key):
-            bad(f"parameter name '{key}' is not a valid identifier", node=node_id)
+            bad(f"parameter name {_key(key)} is not a valid identifier", node=node_id)
     node_type = entry.get("type")
     if not isinstance(node_type, str) or not IDENT.match(node_type):
         bad("the node has no 'type' (a node type name such as 'pass3d')" if node_type is None
@@ -276,7 +319,7 @@ def _read_link(index, entry, doc: Document, bad) -> Link | None:
     ok = True
     for key in entry:
         if key not in LINK_KEYS:
-            bad(f"link {index}: unknown link key '{key}' (known keys: from, to)")
+            bad(f"link {index}: unknown link key {_key(key)} (known keys: from, to)")
             ok = False
     refs = []
     for key in LINK_KEYS:
@@ -310,10 +353,6 @@ def _split(ref) -> tuple[str, str] | None:
     return node, pin
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _json_kind(value) -> str:
     if value is None:
         return "null"
@@ -334,23 +373,33 @@ def _json_kind(value) -> str:
 def _duplicate_error(text: str, key: str) -> GraphFormatError:
     found = _find_duplicate(text)
     if found is None:  # cannot happen for text json accepted, but never hide the key
-        return GraphFormatError(f"duplicate key '{key}' in the JSON")
+        return GraphFormatError(f"duplicate key {_key(key)} in the JSON")
     path, key, pos = found
     line = text.count("\n", 0, pos) + 1
     col = pos - (text.rfind("\n", 0, pos) + 1) + 1
     at = f"(line {line}, column {col})"
     if path == ():
-        return GraphFormatError(f"duplicate top-level key '{key}' {at}")
+        return GraphFormatError(f"duplicate top-level key {_key(key)} {at}")
     if path == ("nodes",):
-        return GraphFormatError(f"duplicate node id '{key}' {at}", node=key)
+        return GraphFormatError(f"duplicate node id {_key(key)} {at}", node=key if IDENT.match(key) else None)
     if len(path) == 2 and path[0] == "nodes":
-        return GraphFormatError(f"duplicate key '{key}' in the node {at}", node=str(path[1]))
+        return GraphFormatError(f"duplicate key {_key(key)} in the node {at}", node=_node_or_none(path[1]))
     if len(path) >= 3 and path[0] == "nodes" and path[2] == "params":
         if len(path) == 3:
-            return GraphFormatError(f"duplicate parameter '{key}' {at}", node=str(path[1]))
-        return GraphFormatError(f"duplicate key '{key}' in parameter '{path[3]}' {at}", node=str(path[1]))
+            return GraphFormatError(f"duplicate parameter {_key(key)} {at}", node=_node_or_none(path[1]))
+        return GraphFormatError(f"duplicate key {_key(key)} in parameter {_key(str(path[3]))} {at}",
+                                node=_node_or_none(path[1]))
     dotted = ".".join(str(p) for p in path)
-    return GraphFormatError(f"duplicate key '{key}' in '{dotted}' {at}")
+    return GraphFormatError(f"duplicate key {_key(key)} in {_key(dotted)} {at}")
+
+
+def _node_or_none(node_id) -> str | None:
+    # a diagnostic names only a node id that is one: any other would not print on one line
+    return node_id if isinstance(node_id, str) and IDENT.match(node_id) else None
+
+
+def _key(key: str) -> str:
+    return jsondata.shown_key(key)
 
 
 def _find_duplicate(text: str):
@@ -424,8 +473,17 @@ def to_data(doc: Document) -> dict:
     Raises
     ------
     GraphFormatError
-        A parameter value that JSON cannot hold (a set, NaN, an object...).
+        A value that a graph file cannot hold (a set, NaN, a lone surrogate,
+        nesting deeper than ``jsondata.MAX_DEPTH``...), naming the node and
+        parameter: a document changed only through its edits has none.
     """
+    # the same check as loading, so that what is written always loads again
+    found = jsondata.problems({
+        "name": doc.name, "description": doc.description, "settings": doc.settings,
+        "nodes": {node_id: {"params": node.params, "pos": node.pos} for node_id, node in doc.nodes.items()},
+    })
+    if found:
+        raise jsondata.error(found, "the document")
     nodes = {}
     for node_id, node in doc.nodes.items():
         entry: dict = {"type": node.type}
@@ -479,8 +537,8 @@ def save(doc: Document, path=None) -> Path:
     Raises
     ------
     GraphFormatError
-        No path was given and the document has none, or a value cannot be
-        written as JSON.
+        No path was given and the document has none, the path holds a NUL
+        character, or a value cannot be written as JSON.
     OSError
         The file cannot be written.
     """
@@ -488,7 +546,7 @@ def save(doc: Document, path=None) -> Path:
         if doc.path is None:
             raise GraphFormatError("the document has no file yet: give a path to save it to")
         path = doc.path
-    path = Path(path).resolve()
+    path = _checked_path(path).resolve()
     write_atomic(path, dumps(doc))
     doc.path = path
     return path
@@ -501,6 +559,12 @@ def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
     file systems would not be atomic), is flushed to disk, takes the old
     file's permissions, and replaces the target in one step; on any failure
     the temporary file is removed and the old file is left untouched.
+
+    A write cut short where no code runs (a kill, a power cut) leaves its
+    temporary file, ``.NAME.PID.RANDOM.tmp``; each later write of the same
+    file removes those whose writing process is gone or that are older than
+    :data:`STALE_TEMP_SECONDS`, and never one that a live writer may still
+    be filling.
 
     Parameters
     ----------
@@ -515,8 +579,10 @@ def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
     ------
     OSError
         The file cannot be written; the old one is unchanged.
+    GraphFormatError
+        The path holds a NUL character.
     """
-    path = Path(path)
+    path = _checked_path(path)
     if make_folder:
         path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = _create_beside(path)
@@ -537,6 +603,7 @@ def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
             pass
         raise
     _fsync_dir(path.parent)
+    _remove_stale_temporaries(path)
 
 
 def schema() -> dict:
@@ -552,11 +619,61 @@ def _create_beside(path: Path) -> tuple[int, Path]:
     every thread for a moment).
     """
     while True:
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
+        # the writer's pid in the name tells a later save whether the file is still being written
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(6)}.tmp")
         try:
             return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
         except FileExistsError:
             continue
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove the temporary files that interrupted writes of ``path`` left (see :func:`write_atomic`).
+
+    Names without a pid (``.NAME.RANDOM.tmp``) come from before pids were
+    written and go by age alone. Failing to list or remove is no error of
+    the save that just succeeded.
+    """
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(?:(\d+)\.)?[0-9a-f]{{12}}\.tmp\Z")
+    now = time.time()
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return
+    for entry in entries:
+        match = pattern.match(entry.name)
+        if match is None:
+            continue
+        try:
+            info = entry.stat(follow_symlinks=False)
+            pid = int(match.group(1)) if match.group(1) else None
+            if now - info.st_mtime > STALE_TEMP_SECONDS or (pid is not None and not _process_alive(pid)):
+                os.unlink(entry.path)
+        except OSError:
+            continue  # gone already (another save cleaned it), or not ours to remove
+
+
+def _process_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs; when that cannot be told, True (so only age removes its file)."""
+    if pid <= 0 or os.name != "posix":
+        return True  # 0 would signal our process group; elsewhere os.kill would end the process
+    if pid == os.getpid():
+        return True  # another thread of this process may be writing the file
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):
+        return True  # someone else's process, or no valid pid: leave it to the age rule
+    return True
+
+
+def _checked_path(path) -> Path:
+    """``path`` as a Path, refused when it holds a NUL character (which no file name can hold)."""
+    path = Path(path)
+    if "\0" in str(path):
+        raise GraphFormatError(f"the path {str(path)!r} holds a NUL character, which no file name can hold")
+    return path
 
 
 def _fsync_dir(folder: Path) -> None:

@@ -10,9 +10,10 @@ Pure string and number handling: no OpenGL, no GUI, no document here.
 
 from __future__ import annotations
 
-import math
 import re
 from functools import lru_cache
+
+from nodes.numbers import is_number, shown_number
 
 # GLSL value type -> (scalar kind, number of scalar components)
 VALUE_TYPES: dict[str, tuple[str, int]] = {
@@ -160,8 +161,8 @@ def _scalar(base: str, kind: str, v):
         if kind == "uint" and v < 0:
             raise ValueError(f"a {base} component must not be negative, got {v!r}")
         return v
-    if not math.isfinite(v):
-        raise ValueError(f"a {base} component must be finite, got {v!r}")
+    if not is_number(v):
+        raise ValueError(f"a {base} component must be finite, got {shown_number(v)}")
     return float(v)
 
 

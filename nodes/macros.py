@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 from codegen.ir import TEXTURE_FORMATS
 from nodes.glsl_types import CHANNEL_TYPES, float_literal
+from nodes.numbers import is_number
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 from nodes.textures import format_kind, parse_size
 
@@ -105,8 +106,7 @@ def spec_problems(cls: type[NodeType], params: dict, names) -> list[str]:
         spec, value = cls.param(name), params.get(name)
         if spec.kind in ("int", "float"):
             whole = spec.kind == "int"
-            number = (isinstance(value, int if whole else (int, float)) and not isinstance(value, bool)
-                      and math.isfinite(value))
+            number = is_number(value) and (isinstance(value, int) or not whole)
             if not (number and (spec.minimum is None or value >= spec.minimum)
                     and (spec.maximum is None or value <= spec.maximum)):
                 problems.append(f"{name} must be {_expected_number(spec, whole)}, got {value!r}")

@@ -10,6 +10,7 @@ No OpenGL and no GUI here.
 from __future__ import annotations
 
 from codegen.ir import ATTRIBUTES, SEMANTICS
+from nodes.numbers import is_number
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 CULL_MODES = ("none", "back", "front", "both")
@@ -48,19 +49,15 @@ def _check_common(params: dict) -> list[str]:
                     problems.append(f"clear has unknown key '{key}' (expected {', '.join(CLEAR_KEYS)})")
             col = clear.get("color")
             if col is not None and (not isinstance(col, list) or len(col) != 4
-                                    or not all(_is_number(v) for v in col)):
+                                    or not all(is_number(v) for v in col)):
                 problems.append(f"clear.color must be [r, g, b, a] or null, got {col!r}")
             depth = clear.get("depth")
-            if depth is not None and not _is_number(depth):
+            if depth is not None and not is_number(depth):
                 problems.append(f"clear.depth must be a number or null, got {depth!r}")
             st = clear.get("stencil")
             if st is not None and not (isinstance(st, int) and not isinstance(st, bool)):
                 problems.append(f"clear.stencil must be an integer or null, got {st!r}")
     return problems
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 @register

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from nodes.numbers import is_number
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 LIGHT_KINDS = ("directional", "point", "spot")
@@ -20,12 +21,7 @@ LIGHT_VALUE_PINS = {"position": "vec3", "direction": "vec3"}
 
 
 def _vec(value, n: int) -> bool:
-    return (isinstance(value, list) and len(value) == n
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
-
-
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return isinstance(value, list) and len(value) == n and all(is_number(v) for v in value)
 
 
 @register
@@ -59,10 +55,12 @@ class Scene(NodeType):
             src = m.get("source")
             if not isinstance(src, str) or not src.strip():
                 problems.append(f"models[{i}].source must be a file path or builtin:NAME, got {src!r}")
+            elif "\0" in src:
+                problems.append(f"models[{i}].source holds a NUL character, which no file name can hold: {src!r}")
             for key in ("translate", "rotate_deg"):
                 if key in m and not _vec(m[key], 3):
                     problems.append(f"models[{i}].{key} must be [x, y, z], got {m[key]!r}")
-            if "scale" in m and not (_vec(m["scale"], 3) or _number(m["scale"])):
+            if "scale" in m and not (_vec(m["scale"], 3) or is_number(m["scale"])):
                 problems.append(f"models[{i}].scale must be a number or [x, y, z], got {m['scale']!r}")
         return problems
 
@@ -123,7 +121,7 @@ class Light(NodeType):
                     and not any(params["direction"])):
                 problems.append("direction must not be [0, 0, 0]")
         for key in ("cutoff_deg", "exponent"):
-            if not _number(params.get(key)):
+            if not is_number(params.get(key)):
                 problems.append(f"{key} must be a number, got {params.get(key)!r}")
         return problems
 
@@ -165,12 +163,12 @@ class Camera(NodeType):
             if not _vec(params.get(key), 3):
                 problems.append(f"{key} must be [x, y, z], got {params.get(key)!r}")
         near, far = params.get("near"), params.get("far")
-        if not (_number(near) and _number(far)):
+        if not (is_number(near) and is_number(far)):
             problems.append(f"near and far must be numbers, got {near!r} and {far!r}")
         elif not 0 < near < far:
             problems.append(f"near and far must satisfy 0 < near < far, got near {near} and far {far}")
         fov = params.get("fov_deg")
-        if fov is not None and not (_number(fov) and 0 < fov < 180):
+        if fov is not None and not (is_number(fov) and 0 < fov < 180):
             problems.append(f"fov_deg must be between 0 and 180 degrees, got {fov!r}")
         if params.get("mode") != "light" and not problems and params["position"] == params["target"]:
             problems.append("target equals position: the camera has no direction")

@@ -16,6 +16,7 @@ from codegen.errors import PassgraphError
 from codegen.functions import parse_function
 from codegen.ir import STAGES, FunctionSpec
 from nodes import glsl_types
+from nodes.numbers import is_number
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -104,7 +105,7 @@ class Uniform(NodeType):
                 problems.append(f"value does not fit type {params['type']}: {why}")
         rng = params.get("ui_range")
         if rng is not None and (not isinstance(rng, list) or len(rng) != 2
-                                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rng)
+                                or not all(is_number(v) for v in rng)
                                 or rng[0] >= rng[1]):
             problems.append(f"ui_range must be [min, max] with min < max, got {rng!r}")
         return problems

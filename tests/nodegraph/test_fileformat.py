@@ -103,7 +103,7 @@ def test_tuples_are_written_as_lists():
 
 def test_values_json_cannot_hold_are_refused_naming_the_node():
     doc = Document("t")
-    doc.add_node(Node("u", "uniform", {"value": float("nan")}))
+    doc.nodes["u"] = Node("u", "uniform", {"value": float("nan")})  # past the edits, which refuse it
     with pytest.raises(GraphFormatError, match="parameter 'value' is nan") as info:
         dumps(doc)
     assert info.value.diagnostics[0].node == "u"
