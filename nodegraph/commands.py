@@ -334,9 +334,12 @@ class SetMeta(_Assign):
     def do(self, doc: Document) -> None:
         if self.key.startswith("settings."):
             name = self.key.split(".", 1)[1]
-            why = None if self.new is None else setting_problem(name, self.new)
-            if why:
-                raise GraphFormatError(why)
+            if self.new is not None:
+                # as the document would, first: the rule's message quotes the value
+                jsondata.check_value(self.new, None, f"settings '{name}'", jsondata.SETTING_MAX_DEPTH)
+                why = setting_problem(name, self.new)
+                if why:
+                    raise GraphFormatError(why)
         self._set(doc, self.new)
 
     def undo(self, doc: Document) -> None:

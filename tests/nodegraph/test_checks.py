@@ -306,3 +306,57 @@ def test_checking_some_nodes_gives_exactly_the_problems_about_them_and_their_lin
     about_tint_and_shade = check_document(doc, only={"tint", "shade"})
     assert about_tint_and_shade == [d for d in whole if d.node in ("tint", "shade")]
     assert check_document(doc, only=set(doc.nodes)) == whole
+
+
+# ---- numbers no float can hold, and paths no file can have -------------------
+# A document built in code (past the edits, which refuse these) still gets
+# diagnostics, never an OverflowError or a ValueError.
+
+HUGE = 10**400
+
+
+@pytest.mark.parametrize(("spec", "value", "expected"), [
+    (ParamSpec("x", "float", 0.0), HUGE,
+     "expects a number, got a 401-digit number, which is larger than any number a graph can hold (about 1.8e308)"),
+    (ParamSpec("n", "int", 0, minimum=0), -HUGE,
+     "expects a whole number >= 0, got a 401-digit number, which is larger than any number a graph can hold "
+     "(about 1.8e308)"),
+    (ParamSpec("x", "float", 0.0), float("nan"),
+     "expects a number, got nan, which is nan (not a number), and a graph holds only finite numbers"),
+    (ParamSpec("p", "vec3", [0, 0, 0]), [0, HUGE, 0],
+     "expects [x, y, z], got [0, " + "1" + "0" * 52 + "..., where a 401-digit number is larger than any number "
+     "a graph can hold (about 1.8e308)"),
+    (ParamSpec("v", "value", 0.0), [1.0, [float("inf")]],
+     "expects a number, a boolean or a list of them, got [1.0, [Infinity]], where inf is inf (infinite), "
+     "and a graph holds only finite numbers"),
+])
+def test_param_problem_names_numbers_no_graph_can_hold(spec, value, expected):
+    assert param_problem(spec, value) == expected
+
+
+def test_scene_light_and_camera_numbers_too_large_for_a_float_are_diagnosed():
+    doc = Document("t")
+    doc.nodes["s"] = Node("s", "scene", {"models": [{"source": "builtin:cube", "translate": [HUGE, 0, 0], "scale": HUGE}]})
+    doc.nodes["l"] = Node("l", "light", {"exponent": HUGE})
+    doc.nodes["c"] = Node("c", "camera", {"near": HUGE})
+    found: dict[str, list[str]] = {}
+    for d in check_document(doc):
+        found.setdefault(d.node, []).append(d.message)
+    translate, scale = found["s"]
+    assert translate.startswith("models[0].translate must be [x, y, z], got [1000")
+    assert scale.startswith("models[0].scale must be a number or [x, y, z], got 1000")
+    assert found["l"] == ["parameter 'exponent' expects a number >= 0.0, got a 401-digit number, which is larger "
+                          "than any number a graph can hold (about 1.8e308)"]
+    assert found["c"][0].startswith("parameter 'near' expects a number >= 0.0, got a 401-digit number")
+
+
+def test_a_path_holding_a_nul_character_is_diagnosed_before_anything_resolves_it():
+    doc = Document("t")
+    doc.add_node(Node("img", "image", {"path": "tex\0.png"}))
+    doc.add_node(Node("s", "scene", {"models": [{"source": "model\0.obj"}]}))
+    found = [(d.node, d.message) for d in check_document(doc) if d.node in ("img", "s")]
+    assert found == [
+        ("img", "parameter 'path' expects a file path (a string), got \"tex\\u0000.png\", which holds a NUL character "
+                "no file name can hold"),
+        ("s", "models[0].source holds a NUL character, which no file name can hold: 'model\\x00.obj'"),
+    ]

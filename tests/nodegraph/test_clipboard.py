@@ -118,3 +118,47 @@ def test_pasted_name_that_is_no_identifier_is_left_for_the_checks(doc):
     macro, id_map = clipboard.paste_command(doc, data)
     macro.do(doc)
     assert doc.nodes[id_map["bias"]].params["name"] == "not a name"
+
+
+def _clip(params_text: str) -> str:
+    return '{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "params": {"value": %s}}}}' % params_text
+
+
+@pytest.mark.parametrize("depth", [900, 100_000])
+def test_deeply_nested_clipboard_text_is_refused_not_a_recursion_error(depth):
+    with pytest.raises(GraphFormatError, match="nested") as info:
+        clipboard.from_text(_clip("[" * depth + "]" * depth))
+    assert "\n" not in info.value.diagnostics[0].format()
+
+
+def test_deep_nesting_is_refused_before_the_shape_is_looked_at():
+    deep = "[" * 900 + "]" * 900
+    text = '{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "pos": [%s, 0]}}}' % deep
+    with pytest.raises(GraphFormatError) as info:
+        clipboard.from_text(text)
+    assert info.value.message == ("clipboard 'pos[0][0][0][0][0]...' is nested too deeply: graph data nests at "
+                                  "most 64 levels, counted from the outermost object")
+    assert info.value.diagnostics[0].node == "a"
+
+
+@pytest.mark.parametrize(("raw", "message"), [
+    ("NaN", "clipboard parameter 'value' is NaN, which is not JSON: a graph holds only finite numbers"),
+    ("1" + "0" * 400, "clipboard parameter 'value' is a whole number of 401 digits, larger than any number a graph "
+                      "can hold (about 1.8e308)"),
+    ('"\\ud800"', "clipboard parameter 'value' holds U+D800 (character 1)"),
+])
+def test_clipboard_values_no_graph_can_hold_are_refused_naming_node_and_parameter(raw, message):
+    with pytest.raises(GraphFormatError) as info:
+        clipboard.from_text(_clip(raw))
+    assert info.value.message.startswith(message)
+    assert info.value.diagnostics[0].node == "a"
+
+
+def test_a_paste_whose_shift_would_reach_infinity_is_refused_and_changes_nothing(doc):
+    data = clipboard.copy_nodes(doc, ["bias"])
+    data["nodes"]["bias"]["pos"] = [1.7e308, 0.0]
+    macro, _ = clipboard.paste_command(doc, data, offset=(1.7e308, 0.0))
+    before = doc.snapshot()
+    with pytest.raises(GraphFormatError, match="x is inf"):
+        UndoStack(doc).push(macro)
+    assert doc.snapshot() == before

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from codegen.errors import GraphFormatError
+from nodegraph import fileformat
 from nodegraph.commands import (
     AddLink,
     AddNode,
@@ -316,3 +317,84 @@ def test_rename_to_a_taken_or_invalid_id_is_refused(doc, stack):
     with pytest.raises(GraphFormatError, match="not a valid identifier"):
         stack.push(RenameNode("c", "2c"))
     assert set(doc.nodes) == {"a", "b", "c", "d"} and len(stack) == 0
+
+
+def test_two_quick_edits_of_an_absent_setting_merge_back_to_absent_and_the_text_still_loads(clock):
+    doc = Document("g")
+    stack = UndoStack(doc, clock=clock)
+    stack.push(SetMeta.of(doc, "settings.allow_outside_paths", True))
+    clock.t += 0.1
+    stack.push(SetMeta.of(doc, "settings.allow_outside_paths", None))  # within the merge window
+    assert "allow_outside_paths" not in doc.settings  # not {"allow_outside_paths": None}
+    assert len(stack) == 0  # the burst ended where it began
+    assert fileformat.loads(fileformat.dumps(doc)) == doc
+
+
+def test_setting_an_entry_to_none_removes_it_and_undo_puts_it_back(clock):
+    doc = Document("g", settings={"size": [800, 600], "glsl": "330", "allow_outside_paths": True})
+    stack = UndoStack(doc, clock=clock)
+    stack.push(SetMeta.of(doc, "settings.allow_outside_paths", None))
+    assert doc.settings == {"size": [800, 600], "glsl": "330"}
+    stack.undo()
+    assert doc.settings["allow_outside_paths"] is True
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("settings.size", [0, 600], "settings 'size' must be [width, height] in whole pixels above 0, got [0, 600]"),
+    ("settings.glsl", "460", "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\""),
+    ("settings.allow_outside_paths", 1, "settings 'allow_outside_paths' must be true or false, got 1"),
+    ("settings.colour", "red", "unknown settings key 'colour' (known keys: size, glsl, allow_outside_paths)"),
+])
+def test_a_setting_the_loader_would_refuse_is_refused_by_the_edit(doc, stack, key, value, message):
+    before = fileformat.dumps(doc)
+    with pytest.raises(GraphFormatError) as info:
+        stack.push(SetMeta.of(doc, key, value))
+    assert info.value.message == message
+    assert fileformat.dumps(doc) == before and len(stack) == 0
+
+
+def test_undoing_a_rename_keeps_a_name_param_equal_to_the_new_id(doc, stack):
+    from nodegraph.commands import RenameNode
+
+    doc.set_param("c", "name", "color")  # the GLSL name the user chose, not one following the id
+    before = fileformat.dumps(doc)
+    stack.push(RenameNode("c", "color"))
+    assert doc.nodes["color"].params["name"] == "color"
+    stack.undo()
+    assert doc.nodes["c"].params == {"format": "rgba8", "name": "color"}
+    assert fileformat.dumps(doc) == before
+    stack.redo()
+    assert doc.nodes["color"].params["name"] == "color"
+
+
+@pytest.mark.parametrize("bad", [(float("nan"), 0.0), (0.0, float("inf")), (10**400, 0)])
+def test_moving_to_a_non_finite_position_is_refused_before_any_node_moves(doc, stack, bad):
+    before = fileformat.dumps(doc)
+    cmd = MoveNodes.to(doc, {"a": (10, 10), "b": bad})  # making the command never fails
+    with pytest.raises(GraphFormatError, match="a graph") as info:
+        stack.push(cmd)
+    assert info.value.diagnostics[0].node == "b"
+    assert fileformat.dumps(doc) == before and len(stack) == 0
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("-inf"), 10**400, "\ud800", {"k\udfff": 1}])
+def test_setting_a_param_to_what_no_file_can_hold_is_refused_and_saving_still_works(doc, stack, value, tmp_path):
+    before = fileformat.dumps(doc)
+    with pytest.raises(GraphFormatError) as info:
+        stack.push(SetParam.of(doc, "a", "priority", value))
+    assert info.value.diagnostics[0].node == "a"
+    assert "parameter 'priority'" in info.value.message
+    assert fileformat.dumps(doc) == before and len(stack) == 0
+    assert fileformat.load(fileformat.save(doc, tmp_path / "g.json")) == doc
+
+
+def test_commands_holding_values_too_deep_to_copy_are_made_and_then_refused(doc, stack):
+    deep: list = []
+    for _ in range(5000):  # far beyond what copy.deepcopy could recurse through
+        deep = [deep]
+    before = fileformat.dumps(doc)
+    for cmd in (SetParam.of(doc, "a", "priority", deep), AddNode(Node("e", "constant", {"value": deep})),
+                SetMeta.of(doc, "settings.size", deep)):
+        with pytest.raises(GraphFormatError, match="nested too deeply"):
+            stack.push(cmd)
+    assert fileformat.dumps(doc) == before and len(stack) == 0

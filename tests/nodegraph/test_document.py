@@ -1,5 +1,9 @@
-"""Document queries that other modules build on: unique ids."""
+"""Document queries that other modules build on (unique ids), and edits refusing values no file can hold."""
 
+import pytest
+
+from codegen.errors import GraphFormatError
+from nodegraph import jsondata
 from nodegraph.document import Document, Node
 
 
@@ -26,3 +30,82 @@ def test_unique_id_counts_also_taken_names_as_used():
 def test_unique_id_of_a_non_identifier_starts_from_node():
     doc = _doc("node")
     assert doc.unique_id("2 bad") == "node_2"
+
+
+# ---- edits refuse what no graph file can hold ---------------------------------
+
+def _refused(edit, *args) -> GraphFormatError:
+    with pytest.raises(GraphFormatError) as info:
+        edit(*args)
+    return info.value
+
+
+@pytest.mark.parametrize(("pos", "message"), [
+    ((float("nan"), 0.0), "position [nan, 0.0]: x is nan (not a number), and a graph holds only finite numbers"),
+    ((0, float("-inf")), "position [0, -inf]: y is -inf (infinite), and a graph holds only finite numbers"),
+    ((10**400, 0), "position [a 401-digit number, 0]: x is larger than any number a graph can hold (about 1.8e308)"),
+    (("1", 0), "position ['1', 0]: x must be a number, got '1'"),
+    ((1, 2, 3), "a position is two numbers [x, y], got 3 values"),
+])
+def test_moving_a_node_to_a_position_no_file_can_hold_is_refused_and_changes_nothing(pos, message):
+    doc = _doc("a")
+    doc.move_node("a", (5, 6))
+    error = _refused(doc.move_node, "a", pos)
+    assert (error.diagnostics[0].node, error.message) == ("a", message)
+    assert doc.nodes["a"].pos == (5.0, 6.0)
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    (float("inf"), "parameter 'value' is inf (infinite), and a graph holds only finite numbers"),
+    ([1, [2, 10**400]], "parameter 'value[1][1]' is larger than any number a graph can hold (about 1.8e308)"),
+    ("x\ud800", "parameter 'value' holds U+D800 (character 2), half of a UTF-16 surrogate pair and no Unicode text: "
+                "it cannot be written as UTF-8"),
+    ({1: 2}, "parameter 'value' has the key 1, and JSON keys are strings"),
+    ({"a", "b"}, "parameter 'value' holds set, which JSON cannot hold"),
+])
+def test_setting_a_param_no_file_can_hold_is_refused_naming_node_and_parameter(value, message):
+    doc = _doc("a")
+    doc.set_param("a", "value", 1.5)
+    error = _refused(doc.set_param, "a", "value", value)
+    assert (error.diagnostics[0].node, error.message) == ("a", message)
+    assert doc.nodes["a"].params == {"value": 1.5}
+
+
+def test_a_param_may_nest_as_deep_as_a_file_allows_there_and_no_deeper():
+    doc = _doc("a")
+    doc.set_param("a", "value", _nested(jsondata.PARAM_MAX_DEPTH))
+    error = _refused(doc.set_param, "a", "value", _nested(jsondata.PARAM_MAX_DEPTH + 1))
+    assert error.message.endswith("is nested too deeply: a parameter value nests at most 60 levels "
+                                  "(64 in the whole file)")
+
+
+def test_a_param_name_must_be_an_identifier():
+    doc = _doc("a")
+    assert _refused(doc.set_param, "a", "my value", 1).message.startswith("parameter name 'my value' is not a valid")
+
+
+def test_adding_a_node_checks_its_type_params_and_position():
+    doc = _doc()
+    assert _refused(doc.add_node, Node("a", "no type")).message.startswith("node type 'no type' is not a valid")
+    assert "is nan" in _refused(doc.add_node, Node("a", "constant", {"value": float("nan")})).message
+    assert "x is inf" in _refused(doc.add_node, Node("a", "constant", {}, (float("inf"), 0))).message
+    assert doc.nodes == {}
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("name", None, "the document's name must be a string, got NoneType"),
+    ("description", "\udc80", "the document's description holds U+DC80 (character 1)"),
+    ("settings.size", [float("nan"), 1], "settings 'size[0]' is nan (not a number)"),
+    ("title", "x", "unknown document field 'title'"),
+])
+def test_set_meta_refuses_what_no_file_can_hold(key, value, message):
+    doc = _doc()
+    assert _refused(doc.set_meta, key, value).message.startswith(message)
+    assert (doc.name, doc.description, doc.settings) == ("t", "", {"size": [800, 600], "glsl": "330"})
+
+
+def _nested(depth: int):
+    value: list = []
+    for _ in range(depth - 1):
+        value = [value]
+    return value

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from codegen.errors import GraphFormatError
-from nodegraph import fileformat, migrations
+from nodegraph import fileformat, jsondata, migrations
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load, loads, save, write_atomic
 
@@ -401,3 +406,213 @@ def test_format_doc_example_file_loads_checks_and_round_trips():
     assert [d for d in check_document(doc) if d.severity == "error"] == []
     assert dumps(doc) == text  # the example is written exactly as dumps writes
 
+
+
+# ---- values no graph can hold: numbers, nesting, text, paths --------------
+
+def _with_param(raw_value: str, node_type: str = "uniform", key: str = "value") -> str:
+    """A minimal graph file whose one node has the parameter ``key`` written as ``raw_value`` (JSON text)."""
+    return '{"passgraph": 1, "nodes": {"u": {"type": "%s", "params": {"%s": %s}}}}' % (node_type, key, raw_value)
+
+
+def _only_diagnostic(text: str):
+    error = _error(text)
+    assert len(error.diagnostics) == 1, [d.format() for d in error.diagnostics]
+    return error.diagnostics[0]
+
+
+@pytest.mark.parametrize("digits", [401, 5001])
+def test_an_integer_no_float_can_hold_is_refused_naming_node_and_parameter(digits):
+    diag = _only_diagnostic(_with_param("1" + "0" * (digits - 1)))
+    assert diag.node == "u"
+    assert diag.message == (f"parameter 'value' is a whole number of {digits} digits, larger than any number "
+                            f"a graph can hold (about 1.8e308)")
+
+
+def test_the_largest_integer_a_float_holds_loads_and_one_beyond_it_is_refused():
+    largest = int(1.7976931348623157e308)
+    assert loads(_with_param(str(largest))).nodes["u"].params["value"] == largest
+    diag = _only_diagnostic(_with_param(str(largest * 2)))
+    assert diag.message == "parameter 'value' is larger than any number a graph can hold (about 1.8e308)"
+
+
+@pytest.mark.parametrize(("raw", "message"), [
+    ("NaN", "parameter 'value' is NaN, which is not JSON: a graph holds only finite numbers"),
+    ("Infinity", "parameter 'value' is Infinity, which is not JSON: a graph holds only finite numbers"),
+    ("-Infinity", "parameter 'value' is -Infinity, which is not JSON: a graph holds only finite numbers"),
+    ("1e999", "parameter 'value' is inf (infinite), and a graph holds only finite numbers"),
+    ("[1, [2, NaN]]", "parameter 'value[1][1]' is NaN, which is not JSON: a graph holds only finite numbers"),
+])
+def test_nan_and_infinite_numbers_are_refused_at_load(raw, message):
+    diag = _only_diagnostic(_with_param(raw))
+    assert (diag.node, diag.message) == ("u", message)
+
+
+def test_an_infinite_position_and_setting_are_refused_with_their_place():
+    text = '{"passgraph": 1, "settings": {"size": [1e999, 1]}, "nodes": {"u": {"type": "screen", "pos": [0, NaN]}}}'
+    error = _error(text)
+    assert [(d.node, d.message) for d in error.diagnostics] == [
+        (None, "settings 'size[0]' is inf (infinite), and a graph holds only finite numbers"),
+        ("u", "'pos[1]' is NaN, which is not JSON: a graph holds only finite numbers"),
+    ]
+    assert error.message == "2 problems in the graph file"
+
+
+def _nested(depth: int) -> str:
+    return "[" * depth + "]" * depth
+
+
+def test_values_nested_deeper_than_the_limit_are_refused_naming_node_and_parameter():
+    # 900 levels: below the JSON parser's limit, beyond what the checks and the deep copies could recurse
+    diag = _only_diagnostic(_with_param(_nested(900)))
+    assert diag.node == "u"
+    assert diag.message == ("parameter 'value[0][0][0][0][0][0]...' is nested too deeply: graph data nests at "
+                            "most 64 levels, counted from the outermost object")
+
+
+def test_nesting_up_to_the_limit_loads_and_round_trips():
+    # the file's object, nodes, the node and params are 4 levels: the value may nest 60 more
+    text = _with_param(_nested(jsondata.MAX_DEPTH - 4))
+    doc = loads(text)
+    assert loads(dumps(doc)) == doc
+    with pytest.raises(GraphFormatError, match="nested too deeply"):
+        loads(_with_param(_nested(jsondata.MAX_DEPTH - 3)))
+
+
+def test_deep_nesting_in_a_format_0_file_is_refused_before_the_migration_copies_it():
+    text = '{"passgraph": 0, "edges": [], "nodes": {"u": {"type": "uniform", "params": {"value": %s}}}}' % _nested(900)
+    assert "nested too deeply" in _only_diagnostic(text).message
+
+
+def test_deep_nesting_with_a_duplicate_key_reports_the_nesting():
+    text = '{"passgraph": 1, "nodes": {"u": {"type": "uniform", "params": {"x": {"a": 1, "a": %s}}}}}' % _nested(900)
+    diag = _only_diagnostic(text)
+    assert diag.message.startswith("parameter 'x.a[0][0][0][0][0]...' is nested too deeply")
+
+
+def test_nesting_beyond_the_json_parser_is_malformed_json():
+    error = _error(_with_param(_nested(100_000)))
+    assert error.message == "malformed JSON: nested too deeply (a graph file nests at most 64 levels)"
+
+
+@pytest.mark.parametrize(("text", "node", "message"), [
+    (_with_param('"a\\ud800"', key="name"), "u",
+     "parameter 'name' holds U+D800 (character 2), half of a UTF-16 surrogate pair and no Unicode text: "
+     "it cannot be written as UTF-8"),
+    ('{"passgraph": 1, "name": "\\udfff"}', None,
+     "'name' holds U+DFFF (character 1), half of a UTF-16 surrogate pair and no Unicode text: "
+     "it cannot be written as UTF-8"),
+    (_with_param('{"\\ud800": 1}', key="models", node_type="scene"), "u",
+     "parameter 'models' has the key \"\\ud800\", which holds U+D800 (character 1), half of a UTF-16 surrogate "
+     "pair and no Unicode text: it cannot be written as UTF-8"),
+])
+def test_a_lone_surrogate_is_refused_at_load_naming_node_and_field(text, node, message):
+    diag = _only_diagnostic(text)
+    assert (diag.node, diag.message) == (node, message)
+
+
+def test_a_surrogate_pair_escape_is_one_character_and_loads():
+    doc = loads('{"passgraph": 1, "name": "\\ud83d\\ude00"}')
+    assert doc.name == "\U0001F600"
+
+
+def test_odd_keys_and_ids_are_escaped_so_every_diagnostic_is_one_line():
+    text = '{"passgraph": 1, "x\\ny": 1, "nodes": {"a\\nb": {"type": "screen"}, "s": {"type": "screen", "p\\rq": 1}}}'
+    lines = [d.format("g.json") for d in _error(text).diagnostics]
+    assert lines == [
+        'g.json: error: unknown top-level key "x\\ny" (known keys: passgraph, name, description, settings, nodes, links)',
+        "g.json: error: node id \"a\\nb\" is not a valid identifier (letters, digits and '_', not starting with a digit)",
+        "g.json: node 's': error: unknown node key \"p\\rq\" (known keys: type, pos, params)",
+    ]
+
+
+def test_a_graph_path_holding_a_nul_character_is_a_format_error(tmp_path):
+    with pytest.raises(GraphFormatError, match="holds a NUL character"):
+        load(str(tmp_path / "a\0b.json"))
+    with pytest.raises(GraphFormatError, match="holds a NUL character"):
+        save(_doc(), str(tmp_path / "a\0b.json"))
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("node", "message"), [
+    (Node("u", "uniform", {"value": 10**400}), "parameter 'value' is larger than any number a graph can hold"),
+    (Node("u", "uniform", {"name": "\ud800"}), "parameter 'name' holds U+D800"),
+    (Node("u", "uniform", {}, (float("inf"), 0.0)), "'pos[0]' is inf"),
+    (Node("u", "uniform", {"value": json.loads(_nested(200))}), "parameter 'value[0][0][0][0][0][0]...' is nested"),
+])
+def test_saving_a_value_no_file_can_hold_is_a_format_error_never_a_value_error(node, message, tmp_path):
+    doc = Document("t")
+    doc.nodes[node.id] = node  # past the document's edits, which refuse all of these
+    with pytest.raises(GraphFormatError, match=re.escape(message)) as info:
+        save(doc, tmp_path / "g.json")
+    assert info.value.diagnostics[0].node == "u"
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- temporary files of interrupted saves ----------------------------------
+
+def _leftover(folder: Path, target: str, pid: int | None, age: float = 0.0) -> Path:
+    """A temporary file as an interrupted write of ``target`` by process ``pid`` leaves it, ``age`` seconds old."""
+    middle = f"{pid}.{os.urandom(6).hex()}" if pid is not None else os.urandom(6).hex()
+    path = folder / f".{target}.{middle}.tmp"
+    path.write_text("half a graph", encoding="utf-8")
+    if age:
+        then = time.time() - age
+        os.utime(path, (then, then))
+    return path
+
+
+def _dead_pid() -> int:
+    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                          check=True)
+    return int(proc.stdout)
+
+
+def test_the_temporary_file_of_a_save_names_the_target_and_the_writer(tmp_path, monkeypatch):
+    seen = []
+    real_replace = os.replace
+
+    def watching_replace(src, dst):
+        seen.append(Path(src).name)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", watching_replace)
+    save(_doc(), tmp_path / "g.json")
+    assert len(seen) == 1
+    assert re.fullmatch(rf"\.g\.json\.{os.getpid()}\.[0-9a-f]{{12}}\.tmp", seen[0])
+
+
+def test_a_save_removes_the_leftovers_of_dead_writers_and_old_ones_but_not_a_live_writers(tmp_path):
+    dead = _leftover(tmp_path, "g.json", _dead_pid())
+    old = _leftover(tmp_path, "g.json", os.getpid(), age=fileformat.STALE_TEMP_SECONDS + 60)
+    old_unnumbered = _leftover(tmp_path, "g.json", None, age=fileformat.STALE_TEMP_SECONDS + 60)
+    live = _leftover(tmp_path, "g.json", os.getppid())            # a concurrent writer, still at work
+    fresh_unnumbered = _leftover(tmp_path, "g.json", None)        # no pid to ask: only its age counts
+    other_file = _leftover(tmp_path, "h.json", _dead_pid(), age=3600)  # another file's: not this save's business
+    save(_doc(), tmp_path / "g.json")
+    assert not dead.exists() and not old.exists() and not old_unnumbered.exists()
+    assert live.exists() and fresh_unnumbered.exists() and other_file.exists()
+    assert load(tmp_path / "g.json") == _doc()
+
+
+def test_a_save_killed_before_its_rename_leaves_a_file_the_next_save_removes(tmp_path):
+    target = tmp_path / "g.json"
+    save(_doc(), target)
+    # a writer that dies (SIGKILL: no cleanup runs) after writing its temporary file
+    script = (
+        "import os, signal, sys\n"
+        "from nodegraph import fileformat\n"
+        "os.replace = lambda src, dst: os.kill(os.getpid(), signal.SIGKILL)\n"
+        "fileformat.write_atomic(sys.argv[1], 'half written')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script, str(target)], cwd=ROOT, capture_output=True,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert proc.returncode == -signal.SIGKILL
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name != "g.json"]
+    assert len(leftovers) == 1 and leftovers[0].startswith(".g.json.")
+    assert load(target) == _doc()  # the old file is whole
+    doc = _doc()
+    doc.name = "saved again"
+    save(doc, target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
+    assert load(target).name == "saved again"
