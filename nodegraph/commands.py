@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterable
 
 from codegen.errors import GraphFormatError
 from nodegraph import jsondata
-from nodegraph.document import Document, Link, Node, check_identifier, check_node, check_position
+from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node, check_identifier, check_node, check_position
 from nodegraph.fileformat import setting_problem
 from nodegraph.signal import Signal
 
@@ -148,7 +148,9 @@ class RemoveLink(Command):
         self.label = f"unlink {link}"
 
     def do(self, doc: Document) -> None:
-        self._index = doc.links.index(self.link)  # ValueError before any change
+        if self.link not in doc.links:
+            raise GraphFormatError(f"there is no link {str(self.link)!r} to remove")
+        self._index = doc.links.index(self.link)
         doc.remove_link(self.link)
 
     def undo(self, doc: Document) -> None:
@@ -316,9 +318,16 @@ def _rename_link(k: Link, old: str, new: str) -> Link:
 
 
 class SetMeta(_Assign):
-    """Change the document's name, description or a settings entry (``settings.size``)."""
+    """Change the document's name, description or a settings entry (``settings.size``).
+
+    ``new`` None removes a settings entry, or returns one that a loaded
+    document always holds (``size``, ``glsl``) to its default.
+    """
 
     def __init__(self, key: str, new, old):
+        name = key.split(".", 1)[1] if key.startswith("settings.") else None
+        if new is None and name in DEFAULT_SETTINGS:
+            new = DEFAULT_SETTINGS[name]  # absent, it would come back as the default on loading
         super().__init__(new, old, ("meta", key), f"set {key}")
         self.key = key
 

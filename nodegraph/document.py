@@ -242,6 +242,10 @@ class Document:
         self.changed.emit()
 
     def add_link(self, link: Link) -> Link:
+        check_identifier(link.src, "node id")
+        check_identifier(link.dst, "node id")
+        check_identifier(link.src_pin, "pin name")
+        check_identifier(link.dst_pin, "pin name")
         for nid in (link.src, link.dst):
             if nid not in self.nodes:
                 raise GraphFormatError(f"link {link} names missing node '{nid}'", node=nid)

@@ -227,7 +227,7 @@ def place(path: tuple) -> tuple[str | None, str]:
     >>> place(("settings", "size", 1))
     (None, "settings 'size[1]'")
     """
-    if len(path) >= 2 and path[0] == "nodes":
+    if len(path) >= 2 and path[0] == "nodes" and isinstance(path[1], str):
         node_id = path[1]
         named = node_id if set(node_id) <= _IDENT_CHARS and node_id and not node_id[0].isdigit() else None
         rest = path[2:]
@@ -238,7 +238,7 @@ def place(path: tuple) -> tuple[str | None, str]:
         if rest:
             return named, f"'{_suffix(rest)[1:]}'"
         return named, "the node"
-    if len(path) >= 2 and path[0] == "settings":
+    if len(path) >= 2 and path[0] == "settings" and isinstance(path[1], str):
         return None, f"settings '{_quoted_free(path[1])}{_suffix(path[2:])}'"
     if len(path) >= 2 and path[0] == "links" and isinstance(path[1], int):
         return None, f"link {path[1]}" + (f" at '{_suffix(path[2:])[1:]}'" if len(path) > 2 else "")

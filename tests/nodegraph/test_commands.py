@@ -398,3 +398,12 @@ def test_commands_holding_values_too_deep_to_copy_are_made_and_then_refused(doc,
         with pytest.raises(GraphFormatError, match="nested too deeply"):
             stack.push(cmd)
     assert fileformat.dumps(doc) == before and len(stack) == 0
+
+
+def test_setting_size_or_glsl_to_none_returns_it_to_the_default_a_loaded_file_would_have(doc, stack):
+    stack.push(SetMeta.of(doc, "settings.size", [640, 480]))
+    stack.push(SetMeta.of(doc, "settings.size", None))
+    assert doc.settings["size"] == [800, 600]
+    text = fileformat.dumps(doc)
+    assert fileformat.dumps(fileformat.loads(text)) == text
+    assert stack.push(SetMeta.of(doc, "settings.glsl", None)) is None  # already the default: nothing to do
