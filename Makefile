@@ -1,6 +1,7 @@
 # passgraph: two commands do all the set-up.
 #   make demo   the main job on the built-in example and scene
 #   make test   the test suite (starts its own Xvfb for the editor tests)
+#   make fuzz   the fuzz tests at length (100 000 cases each; not part of make test)
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -8,13 +9,18 @@ STAMP := $(VENV)/.installed
 APT_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools xvfb xdotool x11-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo test bench gallery system venv clean
+.PHONY: demo test fuzz bench gallery system venv clean
 
 demo: $(STAMP)
 	$(BIN)/passgraph demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N for a shorter run
+FUZZ_EXAMPLES ?= 100000
+fuzz: $(STAMP)
+	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz --hypothesis-show-statistics
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

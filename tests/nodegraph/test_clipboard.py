@@ -162,3 +162,10 @@ def test_a_paste_whose_shift_would_reach_infinity_is_refused_and_changes_nothing
     with pytest.raises(GraphFormatError, match="x is inf"):
         UndoStack(doc).push(macro)
     assert doc.snapshot() == before
+
+
+def test_clipboard_nodes_that_are_a_deep_list_are_refused_with_the_place():
+    text = '{"passgraph_clipboard": 1, "nodes": %s}' % ("[" * 900 + "]" * 900)
+    with pytest.raises(GraphFormatError) as info:
+        clipboard.from_text(text)
+    assert info.value.message.startswith("clipboard 'nodes[0][0][0][0][0]...' is nested too deeply")

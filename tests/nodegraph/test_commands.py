@@ -407,3 +407,9 @@ def test_setting_size_or_glsl_to_none_returns_it_to_the_default_a_loaded_file_wo
     text = fileformat.dumps(doc)
     assert fileformat.dumps(fileformat.loads(text)) == text
     assert stack.push(SetMeta.of(doc, "settings.glsl", None)) is None  # already the default: nothing to do
+
+
+def test_removing_a_link_that_is_not_there_is_a_format_error(doc, stack):
+    with pytest.raises(GraphFormatError, match="there is no link 'a.result -> c.write' to remove"):
+        stack.push(RemoveLink(Link.parse("a.result", "c.write")))
+    assert len(stack) == 0

@@ -109,3 +109,12 @@ def _nested(depth: int):
     for _ in range(depth - 1):
         value = [value]
     return value
+
+
+def test_a_link_whose_pins_are_no_identifiers_is_refused():
+    # the saved "node.pin" would not load again
+    from nodegraph.document import Link
+
+    doc = _doc("a", "b")
+    assert _refused(doc.add_link, Link("a", "va lue", "b", "x")).message.startswith("pin name 'va lue' is not")
+    assert doc.links == []

@@ -1,0 +1,31 @@
+"""Hypothesis profiles of the fuzz tests, chosen by ``PASSGRAPH_FUZZ``.
+
+* ``quick`` (the default, what ``make test`` runs): a few dozen cases per
+  test, the same ones every run (derandomized, no example database), a few
+  seconds in all;
+* ``long`` (``make fuzz``): 100 000 cases per test, random, failures kept in
+  ``.hypothesis/`` so that the next run tries them first. A case slower than
+  the deadline is reported as a hang. ``PASSGRAPH_FUZZ_EXAMPLES`` sets another
+  number of cases (a shorter run of the long profile).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from hypothesis import HealthCheck, settings
+from hypothesis.database import DirectoryBasedExampleDatabase
+
+ROOT = Path(__file__).resolve().parents[2]
+_CHECKS_THAT_BIG_INPUTS_TRIP = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much,
+                                HealthCheck.large_base_example]
+
+settings.register_profile("quick", max_examples=25, deadline=5_000, derandomize=True, database=None,
+                          suppress_health_check=_CHECKS_THAT_BIG_INPUTS_TRIP, stateful_step_count=15,
+                          print_blob=True)
+settings.register_profile("long", max_examples=int(os.environ.get("PASSGRAPH_FUZZ_EXAMPLES", "100000")),
+                          deadline=10_000, database=DirectoryBasedExampleDatabase(str(ROOT / ".hypothesis")),
+                          suppress_health_check=_CHECKS_THAT_BIG_INPUTS_TRIP, stateful_step_count=50,
+                          print_blob=True)
+settings.load_profile(os.environ.get("PASSGRAPH_FUZZ", "quick"))

@@ -1,0 +1,54 @@
+"""Fuzzed graph files through load, check and compile: accepted, or diagnosed in the documented form, never another exception.
+
+Files are mutations of the shipped examples and files drawn from the shipped
+JSON Schema (``strategies.py``). An accepted file must also save to text that
+loads again as the same text, and compile to shaders and a plan that can be
+written as UTF-8.
+"""
+
+from __future__ import annotations
+
+from diagnostics import assert_well_formed
+from hypothesis import event, given
+from strategies import mutated_examples, schema_files
+
+from codegen.errors import PassgraphError
+from nodegraph import fileformat
+from nodegraph.checks import check_document
+from nodegraph.cli import build_plan
+from nodegraph.compiler import compile_document
+
+
+def _through_the_pipeline(text: str) -> str:
+    """Load, check, compile and write ``text``; return how far it got."""
+    try:
+        doc = fileformat.loads(text)
+    except PassgraphError as exc:
+        assert_well_formed(exc.diagnostics)
+        return "refused by the loader"
+    saved = fileformat.dumps(doc)
+    assert fileformat.dumps(fileformat.loads(saved)) == saved
+    saved.encode("utf-8")
+    assert_well_formed(check_document(doc))
+    try:
+        result = compile_document(doc)
+    except PassgraphError as exc:
+        assert_well_formed(exc.diagnostics)
+        return "diagnosed"
+    assert_well_formed(result.diagnostics)
+    for source in result.sources:
+        source.vertex.text.encode("utf-8")
+        source.fragment.text.encode("utf-8")
+    plan = build_plan(result.effect, result.sources, result.schedule.culled, None, result.target)
+    fileformat.format_json(plan).encode("utf-8")
+    return "compiled"
+
+
+@given(mutated_examples())
+def test_a_mutated_example_is_compiled_or_diagnosed_in_the_documented_form(text):
+    event(_through_the_pipeline(text))
+
+
+@given(schema_files())
+def test_a_file_drawn_from_the_schema_is_compiled_or_diagnosed_in_the_documented_form(text):
+    event(_through_the_pipeline(text))
