@@ -20,7 +20,7 @@ import json
 from codegen.errors import GraphFormatError
 from nodegraph import jsondata
 from nodegraph.commands import AddLink, AddNode, Macro
-from nodegraph.document import IDENT, Document, Link, Node
+from nodegraph.document import IDENT, Document, Link, Node, check_position
 from nodes.numbers import is_number
 
 CLIPBOARD_VERSION = 1
@@ -161,11 +161,12 @@ def paste_command(doc: Document, data: dict, offset=(40.0, 40.0), at=None) -> tu
     for old in nodes:
         id_map[old] = doc.unique_id(old, id_map.values())
     if at is not None and nodes:
+        at = check_position(at)  # a place off every canvas (NaN, infinite) is refused, not pasted at
         x0 = min(float(n.get("pos", [0, 0])[0]) for n in nodes.values())
         y0 = min(float(n.get("pos", [0, 0])[1]) for n in nodes.values())
-        shift = (float(at[0]) - x0, float(at[1]) - y0)
+        shift = (at[0] - x0, at[1] - y0)
     else:
-        shift = (float(offset[0]), float(offset[1]))
+        shift = check_position(offset)
     cmds = []
     for old, n in nodes.items():
         params = copy.deepcopy(n.get("params", {}))

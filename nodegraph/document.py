@@ -162,7 +162,8 @@ class Document:
         try:
             return self.nodes[node_id]
         except KeyError:
-            raise GraphFormatError(f"no node with id '{node_id}'", node=node_id) from None
+            named = node_id if isinstance(node_id, str) and IDENT.match(node_id) else None
+            raise GraphFormatError(f"no node with id {_shown(node_id)}", node=named) from None
 
     def links_into(self, node_id: str, pin: str | None = None) -> list[Link]:
         return [k for k in self.links if k.dst == node_id and (pin is None or k.dst_pin == pin)]

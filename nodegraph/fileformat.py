@@ -381,7 +381,7 @@ def _duplicate_error(text: str, key: str) -> GraphFormatError:
     if path == ():
         return GraphFormatError(f"duplicate top-level key {_key(key)} {at}")
     if path == ("nodes",):
-        return GraphFormatError(f"duplicate node id {_key(key)} {at}", node=key if IDENT.match(key) else None)
+        return GraphFormatError(f"duplicate node id {_key(key)} {at}", node=_node_or_none(key))
     if len(path) == 2 and path[0] == "nodes":
         return GraphFormatError(f"duplicate key {_key(key)} in the node {at}", node=_node_or_none(path[1]))
     if len(path) >= 3 and path[0] == "nodes" and path[2] == "params":

@@ -169,7 +169,7 @@ class Editing(RuleBasedStateMachine):
     def set_meta(self, key, value):
         self._push(lambda: SetMeta.of(self.doc, key, value))
 
-    @rule(data=st.data(), at=st.none() | positions)
+    @rule(data=st.data(), at=st.none() | st.tuples(st.floats(), st.floats()))
     def paste(self, data, at):
         copied = clipboard.copy_nodes(self.doc, self.doc.nodes)["nodes"]
         text = data.draw(clipboard_texts(copied))

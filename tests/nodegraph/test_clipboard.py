@@ -169,3 +169,9 @@ def test_clipboard_nodes_that_are_a_deep_list_are_refused_with_the_place():
     with pytest.raises(GraphFormatError) as info:
         clipboard.from_text(text)
     assert info.value.message.startswith("clipboard 'nodes[0][0][0][0][0]...' is nested too deeply")
+
+
+@pytest.mark.parametrize("at", [(float("nan"), 0.0), (0.0, float("inf")), (1, 2, 3)])
+def test_pasting_at_a_place_off_every_canvas_is_refused(doc, at):
+    with pytest.raises(GraphFormatError, match="position|a position"):
+        clipboard.paste_command(doc, clipboard.copy_nodes(doc, ["bias"]), at=at)

@@ -118,3 +118,12 @@ def test_a_link_whose_pins_are_no_identifiers_is_refused():
     doc = _doc("a", "b")
     assert _refused(doc.add_link, Link("a", "va lue", "b", "x")).message.startswith("pin name 'va lue' is not")
     assert doc.links == []
+
+
+def test_asking_for_a_node_that_is_not_there_names_the_id_on_one_line():
+    doc = _doc("a")
+    error = _refused(doc.node, "b")
+    assert (error.message, error.diagnostics[0].node) == ("no node with id 'b'", "b")
+    error = _refused(doc.node, "")  # no id at all: the diagnostic names no node
+    assert (error.message, error.diagnostics[0].node) == ("no node with id ''", None)
+    assert _refused(doc.node, "x\ny").message == 'no node with id "x\\ny"'
