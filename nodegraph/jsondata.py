@@ -29,7 +29,7 @@ import json
 from typing import NamedTuple
 
 from codegen.errors import Diagnostic, GraphFormatError
-from nodes.numbers import number_problem
+from nodes.numbers import LARGEST, number_problem
 
 #: The deepest nesting of a graph file or clipboard text, its outermost object being level 1.
 MAX_DEPTH = 64
@@ -138,48 +138,95 @@ def problems(value, max_depth: int = MAX_DEPTH) -> list[Problem]:
      Problem(path=('b', 0), message='is nested too deeply: it may nest at most 2 levels', too_deep=True)]
     """
     found: list[Problem] = []
-    pending = [(value, (), 0)]  # (value, its path, how many containers hold it)
-    while pending:
-        item, path, depth = pending.pop()
-        if item is None or isinstance(item, bool):
-            continue
-        if isinstance(item, str):
-            why = text_problem(item)
-            if why:
-                found.append(Problem(path, why))
-            continue
-        if isinstance(item, (int, float)):
-            why = number_problem(item)
-            if why:
-                found.append(Problem(path, why))
-            continue
-        if isinstance(item, _Refused):
-            found.append(Problem(path, item.message))
-            continue
-        if isinstance(item, (dict, list, tuple)):
-            if depth >= max_depth:
-                found.append(Problem(path, f"is nested too deeply: {_depth_rule(max_depth)}", True))
-                continue
-            if isinstance(item, dict):
-                children = []
-                for key, child in item.items():
-                    if not isinstance(key, str):
-                        found.append(Problem(path, f"has the key {key!r}, and JSON keys are strings"))
-                        continue
-                    why = text_problem(key)
+    if not isinstance(value, _CONTAINERS):
+        why = _leaf_problem(value)
+        if why is _DESCEND:  # a numpy array or scalar
+            return problems(value.tolist(), max_depth)
+        return [Problem((), why)] if why else []
+    if max_depth < 1:
+        return [Problem((), f"is nested too deeply: {_depth_rule(max_depth)}", True)]
+    # A stack of the containers being walked, each with an iterator over its
+    # (key, child) pairs: depth first, in document order, only containers on
+    # the stack. Plain values are checked inline; this runs over every value
+    # of every file loaded, so the common cases cost no call.
+    stack = [(_pairs(value, (), found), ())]
+    while stack:
+        pairs, path = stack[-1]
+        for key, child in pairs:
+            kind = type(child)
+            if kind is str:
+                if not child.isascii():
+                    why = text_problem(child)
                     if why:
-                        found.append(Problem(path, f"has the key {shown_key(key)}, which {why}"))
-                        continue
-                    children.append((child, (*path, key), depth + 1))
+                        found.append(Problem((*path, key), why))
+            elif kind is float:
+                if child - child != 0:  # NaN or an infinity (x - x is NaN for both)
+                    found.append(Problem((*path, key), number_problem(child)))
+            elif kind is int:
+                if not -LARGEST <= child <= LARGEST:
+                    found.append(Problem((*path, key), number_problem(child)))
+            elif child is None or kind is bool:
+                pass
+            elif isinstance(child, _CONTAINERS):
+                if len(stack) >= max_depth:
+                    found.append(Problem((*path, key), f"is nested too deeply: {_depth_rule(max_depth)}", True))
+                    continue
+                inner = (*path, key)
+                stack.append((_pairs(child, inner, found), inner))
+                break
             else:
-                children = [(child, (*path, i), depth + 1) for i, child in enumerate(item)]
-            pending.extend(reversed(children))
-            continue
-        if callable(getattr(item, "tolist", None)):  # numpy scalars and arrays: their values count
-            pending.append((item.tolist(), path, depth))
-            continue
-        found.append(Problem(path, f"holds {type(item).__name__}, which JSON cannot hold"))
+                why = _leaf_problem(child)
+                if why is _DESCEND:
+                    found.extend(Problem((*path, key, *p.path), p.message, p.too_deep)
+                                 for p in problems(child.tolist(), max_depth - len(stack)))
+                elif why:
+                    found.append(Problem((*path, key), why))
+        else:
+            stack.pop()
     return found
+
+
+_CONTAINERS = (dict, list, tuple)
+_DESCEND = object()
+
+
+def _pairs(container, path: tuple, found: list):
+    """The (key, child) pairs of a container; a dict's keys that are no JSON keys are reported and left out."""
+    if not isinstance(container, dict):
+        return iter(enumerate(container))
+    keys_ok = True
+    for key in container:
+        if type(key) is not str or not key.isascii():
+            keys_ok = False
+            break
+    if keys_ok:
+        return iter(container.items())
+    kept = []
+    for key, child in container.items():
+        if not isinstance(key, str):
+            found.append(Problem(path, f"has the key {key!r}, and JSON keys are strings"))
+            continue
+        why = text_problem(key)
+        if why:
+            found.append(Problem(path, f"has the key {shown_key(key)}, which {why}"))
+            continue
+        kept.append((key, child))
+    return iter(kept)
+
+
+def _leaf_problem(value):
+    """What is wrong with a value that is no list, tuple or dict: a message, None, or ``_DESCEND`` for numpy data."""
+    if value is None or isinstance(value, bool):
+        return None
+    if isinstance(value, str):
+        return text_problem(value)
+    if isinstance(value, (int, float)):
+        return number_problem(value)
+    if isinstance(value, _Refused):
+        return value.message
+    if callable(getattr(value, "tolist", None)):  # numpy scalars and arrays: their values count
+        return _DESCEND
+    return f"holds {type(value).__name__}, which JSON cannot hold"
 
 
 def _depth_rule(max_depth: int) -> str:
