@@ -8,8 +8,9 @@ merges consecutive edits of one parameter (a slider drag, typing in a code
 field) into one step, and knows whether the document differs from the last
 saved state.
 
-This module works on the model only: no GUI, no OpenGL and no file format
-here. A command that fails leaves the document as it was. Making a command
+This module works on the model only: no GUI, no OpenGL and no reading or
+writing of files (only the file format's rule for settings, so that no edit
+makes a file that does not load). A command that fails leaves the document as it was. Making a command
 never fails: a value that cannot be stored (NaN, nesting too deep to copy,
 text that is no Unicode) is refused by ``do``, with a
 :class:`codegen.errors.GraphFormatError`, before anything changes.
@@ -79,7 +80,7 @@ class AddNode(Command):
     """Add a node (a copy of ``node`` is stored, so later edits of it do not leak in)."""
 
     def __init__(self, node: Node):
-        self.node = Node(node.id, node.type, _copy(node.params), node.pos)
+        self.node = Node(node.id, node.type, _copy(node.params, jsondata.PARAM_MAX_DEPTH + 1), node.pos)
         self.label = f"add {node.type} '{node.id}'"
 
     def do(self, doc: Document) -> None:
@@ -181,13 +182,14 @@ class _Assign(Command):
         return True
 
 
-def _copy(value):
-    """A deep copy of ``value``; one nested more deeply than a graph allows is kept as it is.
+def _copy(value, max_depth: int = jsondata.PARAM_MAX_DEPTH):
+    """A deep copy of ``value``; one that no graph can hold is kept as it is.
 
     Such a value is refused by the document's edit before it is stored, and
-    copying it first could end in RecursionError.
+    copying it first could end in RecursionError (it may nest too deeply,
+    also below a key that is no text and so was not looked into).
     """
-    if any(p.too_deep for p in jsondata.problems(value, jsondata.PARAM_MAX_DEPTH)):
+    if jsondata.problems(value, max_depth):
         return value
     return copy.deepcopy(value)
 

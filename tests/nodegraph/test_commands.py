@@ -413,3 +413,13 @@ def test_removing_a_link_that_is_not_there_is_a_format_error(doc, stack):
     with pytest.raises(GraphFormatError, match="there is no link 'a.result -> c.write' to remove"):
         stack.push(RemoveLink(Link.parse("a.result", "c.write")))
     assert len(stack) == 0
+
+
+def test_a_node_whose_params_nest_too_deeply_under_a_bad_key_is_made_and_then_refused(doc, stack):
+    deep: list = []
+    for _ in range(5000):
+        deep = [deep]
+    cmd = AddNode(Node("e", "constant", {"ok": 1, "x\ud800": deep}))  # the bad key hides the nesting below it
+    with pytest.raises(GraphFormatError, match="parameter name"):
+        stack.push(cmd)
+    assert "e" not in doc.nodes
