@@ -20,7 +20,7 @@ test: $(STAMP)
 # tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N for a shorter run
 FUZZ_EXAMPLES ?= 100000
 fuzz: $(STAMP)
-	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz --hypothesis-show-statistics
+	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

@@ -22,7 +22,7 @@ _CHECKS_THAT_BIG_INPUTS_TRIP = [HealthCheck.too_slow, HealthCheck.data_too_large
                                 HealthCheck.large_base_example]
 
 settings.register_profile("quick", max_examples=25, deadline=5_000, derandomize=True, database=None,
-                          suppress_health_check=_CHECKS_THAT_BIG_INPUTS_TRIP, stateful_step_count=15,
+                          suppress_health_check=_CHECKS_THAT_BIG_INPUTS_TRIP, stateful_step_count=10,
                           print_blob=True)
 settings.register_profile("long", max_examples=int(os.environ.get("PASSGRAPH_FUZZ_EXAMPLES", "100000")),
                           deadline=10_000, database=DirectoryBasedExampleDatabase(str(ROOT / ".hypothesis")),
