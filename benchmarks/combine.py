@@ -8,7 +8,7 @@ none (Table 6.4); each row prints the time, cache result, merged effects
 (SE), merged passes (SP), active effects (AE) and active passes (AP) beside
 the thesis's row. Time is split into merging, GLSL generation and the GL
 build: :class:`GLBuild` is the ``gl_build`` hook, a real
-:class:`renderer.runner.EffectRenderer` on a headless EGL context
+:class:`renderer.effect_renderer.EffectRenderer` on a headless EGL context
 (:class:`renderer.library.LibraryRenderer`): the library's build hook
 compiles and links the programs of the passes a combination created, and
 each switch rebuilds the renderer (textures, framebuffers, bindings) and
@@ -63,6 +63,7 @@ from codegen.ir import (
     VaryingSpec,
 )
 from codegen.library import EffectLibrary, PassCache
+from codegen.targets import DEFAULT_TARGET
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -203,7 +204,7 @@ class GLBuild:
 class _Builder:
     """The library's build hook: GLSL for the new passes, then the GL hook; keeps the split."""
 
-    def __init__(self, target: str = "330", gl_build: Callable | None = None):
+    def __init__(self, target: str = DEFAULT_TARGET, gl_build: Callable | None = None):
         self.target = target
         self.gl_build = gl_build
         # the renderer names the effect in every shader's header; generate the same text
@@ -364,7 +365,7 @@ def gpu_frame_ms(ctx, effects: dict[str, Effect], size=(800, 600), frames: int =
     dict
         name -> (GPU ms, wall ms, passes).
     """
-    from renderer.runner import EffectRenderer
+    from renderer.effect_renderer import EffectRenderer
 
     renderers = {}
     try:

@@ -30,6 +30,10 @@ class Diagnostic:
         The pin involved, when there is one.
     line : int or None
         1-based line inside the node's own code, when the problem is in code.
+    owner : str or None
+        Id of the node of the user's document the problem belongs to: ``node``
+        itself, or the macro node that ``node`` was expanded from; filled in
+        by the graph layer, None when not known.
     """
 
     message: str
@@ -38,6 +42,7 @@ class Diagnostic:
     node_type: str | None = None
     pin: str | None = None
     line: int | None = None
+    owner: str | None = None
 
     def format(self, file: str | None = None) -> str:
         """Return the one-line form ``FILE: node 'ID' (TYPE): error: MESSAGE``."""
@@ -79,6 +84,15 @@ class PassgraphError(Exception):
 
 class GraphFormatError(PassgraphError):
     """The graph file or document is malformed (JSON, keys, params, node types, pins)."""
+
+
+class ParamValueError(GraphFormatError):
+    """A parameter's value does not have the shape it needs: a texture size, a GLSL type, a value of a GLSL type.
+
+    Raised where the value is read (``nodes.params.parse_size``,
+    ``nodes.glsl_types``), without a node: a caller that knows the node
+    either turns the message into a diagnostic of its own or adds the node.
+    """
 
 
 class GraphCycleError(PassgraphError):

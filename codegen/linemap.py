@@ -16,9 +16,12 @@ OpenGL.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
+from codegen.bindings import Bindings
 from codegen.errors import Diagnostic
+from codegen.names import IDENTIFIER_PATTERN
 
 
 @dataclass(frozen=True)
@@ -50,9 +53,14 @@ class ShaderSource:
             return self.origins[line - 1]
         return None
 
+    @cached_property
+    def lines(self) -> tuple[str, ...]:
+        """The lines of :attr:`text`, split once (a log of many errors asks for many lines)."""
+        return tuple(self.text.split("\n"))
+
     def line_text(self, line: int) -> str:
         """The text of 1-based ``line`` ("" when out of range)."""
-        lines = self.text.split("\n")
+        lines = self.lines
         return lines[line - 1] if 1 <= line <= len(lines) else ""
 
     def lines_of(self, node: str) -> list[int]:
@@ -62,11 +70,17 @@ class ShaderSource:
 
 @dataclass(frozen=True)
 class PassSource:
-    """The two shaders of one pass."""
+    """The two shaders of one pass and the binding table the generator gave them.
+
+    ``bindings`` holds the texture units, block bindings and locations of
+    the program (:class:`codegen.bindings.Bindings`); a source made by hand
+    has an empty table.
+    """
 
     name: str
     vertex: ShaderSource
     fragment: ShaderSource
+    bindings: Bindings = field(default_factory=Bindings)
 
     def stage(self, stage: str) -> ShaderSource:
         """The shader of ``stage`` (``"vertex"`` or ``"fragment"``)."""
@@ -209,7 +223,7 @@ def map_log(log: str, source: ShaderSource) -> list[Diagnostic]:
 
 
 _STAGE_HEADERS = {"vertex_shader": "vertex", "fragment_shader": "fragment", "program": None}
-_QUOTED = re.compile(r"[`'\"]([A-Za-z_][A-Za-z0-9_]*)['\"]")
+_QUOTED = re.compile(rf"[`'\"]({IDENTIFIER_PATTERN})['\"]")
 
 
 def split_program_log(log: str) -> list[tuple[str | None, str]]:
@@ -244,7 +258,7 @@ def _declaring_origin(name: str, sources: tuple[ShaderSource, ...]) -> LineOrigi
     """The origin of the global declaration of ``name`` in ``sources`` (for link errors without lines)."""
     decl = re.compile(rf"^\S.*\b{re.escape(name)}\s*(\[[^\]]*\])?\s*;")
     for source in sources:
-        for number, text in enumerate(source.text.split("\n"), start=1):
+        for number, text in enumerate(source.lines, start=1):
             if decl.match(text):
                 origin = source.origin_of(number)
                 if origin is not None:

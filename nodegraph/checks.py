@@ -15,135 +15,14 @@ check. No OpenGL, no GUI and no changes to the document here.
 
 from __future__ import annotations
 
-import difflib
-import json
 from collections.abc import Iterable
 
 import nodes  # noqa: F401  (registers the built-in node types)
 from codegen.errors import Diagnostic, GraphFormatError, PassgraphError, PinTypeError
 from nodegraph.document import Document, Link, Node
 from nodes import pins, registry
-from nodes.numbers import is_number, number_problem, shown_number
+from nodes.params import close_matches, param_message
 from nodes.registry import NodeType, ParamSpec
-from nodes.textures import parse_size
-
-_VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
-
-
-def _shown(value, limit: int = 60) -> str:
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and not is_number(value):
-        return shown_number(value)  # json.dumps would write NaN, or refuse an integer of 4300 digits
-    try:
-        text = json.dumps(value)
-    except (TypeError, ValueError):
-        text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _close(word: str, choices) -> list[str]:
-    return difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
-
-
-def param_problem(spec: ParamSpec, value) -> str | None:
-    """Why ``value`` does not fit parameter ``spec``, or None when it does.
-
-    Checks the JSON shape for the spec's ``kind``, ``choices`` and
-    ``minimum``/``maximum``; what only the node type knows (a value that
-    fits a GLSL type, say) is left to ``NodeType.check``.
-
-    Example
-    -------
-    >>> param_problem(ParamSpec("near", "float", 0.1, minimum=0.0), -1)
-    'expects a number >= 0.0, got -1'
-    """
-    kind = spec.kind
-    if value is None:
-        return None if spec.default is None else f"expects {_expected(spec)}, got null"
-    if kind in ("float", "int"):
-        whole = kind == "int"
-        why = number_problem(value)
-        if why:
-            return f"expects {_expected(spec)}, got {_shown(value)}, which {why}"
-        if not is_number(value) or (whole and not isinstance(value, int)):
-            return f"expects {_expected(spec)}, got {_shown(value)}"
-        if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
-            return f"expects {_expected(spec)}, got {_shown(value)}"
-        return None
-    if kind == "bool":
-        return None if isinstance(value, bool) else f"expects true or false, got {_shown(value)}"
-    if kind in ("str", "glsl", "path"):
-        if not isinstance(value, str):
-            return f"expects {_expected(spec)}, got {_shown(value)}"
-        if kind == "path" and "\0" in value:
-            # resolving it would raise ValueError ("embedded null byte") deep in the lowering
-            return f"expects {_expected(spec)}, got {_shown(value)}, which holds a NUL character no file name can hold"
-        return None
-    if kind == "enum":
-        if value in spec.choices:
-            return None
-        hint = _close(value, [str(c) for c in spec.choices]) if isinstance(value, str) else []
-        guess = f"; did you mean {_shown(hint[0])}?" if hint else ""
-        return f"expects one of {', '.join(_shown(c) for c in spec.choices)}, got {_shown(value)}{guess}"
-    if kind in _VECTOR_SIZES:
-        n = _VECTOR_SIZES[kind]
-        if isinstance(value, list) and len(value) == n and all(is_number(v) for v in value):
-            return None
-        return f"expects {_expected(spec)}, got {_shown(value)}{_number_reason(value)}"
-    if kind == "size":
-        try:
-            parse_size(value)
-        except ValueError as exc:
-            return str(exc)
-        return None
-    if kind == "list":
-        return None if isinstance(value, list) else f"expects a list, got {_shown(value)}"
-    if kind == "dict":
-        return None if isinstance(value, dict) else f"expects an object, got {_shown(value)}"
-    if kind == "value":
-        if _plain_value(value):
-            return None
-        return f"expects a number, a boolean or a list of them, got {_shown(value)}{_number_reason(value)}"
-    return None  # a kind this layer does not know: the node type checks it
-
-
-def _plain_value(value) -> bool:
-    if isinstance(value, bool) or is_number(value):
-        return True
-    return isinstance(value, list) and all(_plain_value(v) for v in value)
-
-
-def _number_reason(value) -> str:
-    """", where N is NaN ..." for the first number of ``value`` (a number or list) that is no graph number."""
-    pending = [value]
-    while pending:
-        item = pending.pop()
-        if isinstance(item, list):
-            pending.extend(reversed(item))
-            continue
-        why = number_problem(item)
-        if why:
-            return f", where {shown_number(item)} {why}"
-    return ""
-
-
-def _expected(spec: ParamSpec) -> str:
-    kind = spec.kind
-    if kind in ("float", "int"):
-        what = "a whole number" if kind == "int" else "a number"
-        if spec.minimum is not None and spec.maximum is not None:
-            return f"{what} from {spec.minimum} to {spec.maximum}"
-        if spec.minimum is not None:
-            return f"{what} >= {spec.minimum}"
-        if spec.maximum is not None:
-            return f"{what} <= {spec.maximum}"
-        return what
-    return {
-        "bool": "true or false", "str": "a string", "glsl": "a string of GLSL", "path": "a file path (a string)",
-        "vec2": "[x, y]", "vec3": "[x, y, z]", "vec4": "[x, y, z, w]", "color": "[r, g, b]",
-        "size": "[w, h], \"viewport\" or {\"scale\": s}", "list": "a list", "dict": "an object",
-        "enum": f"one of {', '.join(_shown(c) for c in spec.choices)}",
-        "value": "a number, a boolean or a list of them",
-    }.get(kind, kind)
 
 
 def node_type_of(node: Node) -> type[NodeType] | None:
@@ -157,17 +36,32 @@ def node_type_of(node: Node) -> type[NodeType] | None:
 def unknown_type_message(type_name: str) -> str:
     """"unknown node type 'pas3d'; did you mean pass3d?" (or the list of known types)."""
     known = sorted(registry.all_types())
-    close = _close(type_name, known)
+    close = close_matches(type_name, known)
     if close:
         return f"unknown node type '{type_name}'; did you mean {', '.join(close)}?"
     return f"unknown node type '{type_name}' (known types: {', '.join(known)})"
 
 
+def hook_message(cls: type[NodeType], missing) -> str:
+    """Why nodes of a type that lacks a hook its role needs cannot be compiled.
+
+    Example
+    -------
+    >>> hook_message(Half, ["a value_expression() hook (what GLSL its value pins stand for)"])  # doctest: +SKIP
+    "node type 'half' (role 'value') has no value_expression() hook (what GLSL its value pins stand for), so its nodes cannot be compiled"
+    """
+    lacking = " and ".join(m.removeprefix("a ") for m in missing)
+    return f"node type '{cls.type_name}' (role '{cls.role}') has no {lacking}, so its nodes cannot be compiled"
+
+
 def check_params(node: Node) -> list[Diagnostic]:
     """Problems with one node's type and parameters.
 
-    Unknown parameter names, values of the wrong kind or out of range, then
-    (when those are fine) the type's own :meth:`NodeType.check`.
+    A type that lacks a hook its role needs (``nodes.registry.missing_hooks``),
+    unknown parameter names, values of the wrong kind or out of range
+    (:func:`nodes.params.param_message`, the wording a type's own checks of
+    its limits use too), then (when those are fine) the type's own
+    :meth:`NodeType.check`.
     """
     return _check_params(node, node_type_of(node))
 
@@ -179,20 +73,24 @@ def _check_params(node: Node, cls: type[NodeType] | None) -> list[Diagnostic]:
     def diag(message):
         return Diagnostic(message, node=node.id, node_type=node.type)
 
+    missing = registry.missing_hooks(cls)
+    if missing:
+        # refused here, with the reason, rather than failing later inside composition or lowering
+        return [diag(hook_message(cls, missing))]
     found = []
     specs = _param_specs(cls)
     for key, value in node.params.items():
         spec = specs.get(key)
         if spec is None:
             known = list(specs)
-            hint = _close(key, known)
+            hint = close_matches(key, known)
             guess = f"; did you mean '{hint[0]}'?" if hint else ""
             listed = ", ".join(known) if known else "none"
             found.append(diag(f"unknown parameter '{key}'{guess} (parameters of {cls.type_name}: {listed})"))
             continue
-        why = param_problem(spec, value)
-        if why:
-            found.append(diag(f"parameter '{key}' {why}"))
+        message = param_message(spec, value)
+        if message:
+            found.append(diag(message))
     if not found:
         # a view, not a copy: the checks only read, and copying every node's parameters was most of their cost
         for message in cls.check(cls.params_view(node.params)):
@@ -222,6 +120,11 @@ class _Pins:
 
     def __init__(self) -> None:
         self.known: dict[str, tuple | None] = {}
+        # One entry for each (type, pins) a graph has, shared by its nodes: types hand out the
+        # same pin tuples for equal parameters, and 100 000 nodes each with their own two
+        # dicts kept the collector busy. An entry holds the tuples its key names by id, so
+        # those ids cannot be taken by other tuples while the table lives.
+        self._shared: dict[tuple, tuple] = {}
 
     def of(self, node: Node):
         """(type, input pins, output pins, inputs by name, outputs by name), or None for an unknown type."""
@@ -233,7 +136,10 @@ class _Pins:
             found = None
         else:
             ins, outs = cls.inputs(node.params), cls.outputs(node.params)
-            found = (cls, ins, outs, {p.name: p for p in ins}, {p.name: p for p in outs})
+            key = (cls, id(ins), id(outs))
+            found = self._shared.get(key)
+            if found is None:
+                found = self._shared[key] = (cls, ins, outs, {p.name: p for p in ins}, {p.name: p for p in outs})
         self.known[node.id] = found
         return found
 

@@ -23,31 +23,23 @@ from pathlib import Path
 
 from codegen import glslang
 from codegen.errors import Diagnostic, PassgraphError
-from codegen.ir import Size
-from nodegraph import fileformat
-from nodegraph.document import Document
+from codegen.ir import Effect, ModelSpec
+from codegen.paths import BUILTIN_PREFIX, PathPolicy, file_problem
+from codegen.targets import TARGETS, get_target, target_names
+from nodegraph import fileformat, limits
+from nodegraph.document import Document, with_node_types
 from nodegraph.examples import example_path
 
-GLSL_TARGETS = fileformat.GLSL_TARGETS
 DEFAULT_EXAMPLE = "shadow_mapping"
 
 
 # ---------------------------------------------------------------------------
 # printing problems
 
-def _fill_types(diagnostics, doc: Document | None) -> list[Diagnostic]:
-    out = []
-    for d in diagnostics:
-        if doc is not None and d.node_type is None and d.node in doc.nodes:
-            d = dataclasses.replace(d, node_type=doc.nodes[d.node].type)
-        out.append(d)
-    return out
-
-
 def _report(file: str, diagnostics, doc: Document | None = None) -> int:
     """Print diagnostics on stderr; return 1 when one of them is an error."""
     status = 0
-    for d in _fill_types(diagnostics, doc):
+    for d in with_node_types(diagnostics, doc):
         print(d.format(file), file=sys.stderr)
         if d.severity == "error":
             status = 1
@@ -88,108 +80,12 @@ def _load_and_compile(path: str, target: str | None, adjust: Callable[[Document]
 
 
 # ---------------------------------------------------------------------------
-# the plan written beside the shaders
+# the shaders and the plan written into a folder
 
-def _size(size) -> object:
-    if size.width is not None:
-        return [size.width, size.height]
-    if size.scale == 1.0:
-        return "viewport"
-    return {"scale": size.scale}
+def _write_outputs(out_dir: Path, sources, plan) -> list[Path]:
+    """Write every pass's shaders, then ``plan.json`` and its scene files (:func:`nodegraph.plan.write_plan`)."""
+    from nodegraph.plan import write_plan
 
-
-def _plain(value):
-    """Dataclasses, tuples and IR sizes as JSON data."""
-    if isinstance(value, Size):
-        return _size(value)
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    return value
-
-
-def _texture(tex) -> dict:
-    return {"name": tex.name, "kind": tex.kind, "format": tex.format, "size": _size(tex.size),
-            "samples": tex.samples, "semantic": tex.semantic, "image": tex.image, "origin": tex.origin}
-
-
-def build_plan(effect, sources, culled=(), lifetimes=None, target: str = "330") -> dict:
-    """The content of ``plan.json``: what a renderer needs to run the shaders.
-
-    Parameters
-    ----------
-    effect : codegen.ir.Effect
-        The compiled effect.
-    sources : list
-        One ``PassSource`` per pass (``name``, ``vertex.text``, ``fragment.text``).
-    culled : sequence of str
-        Passes dropped because nothing shown depends on them.
-    lifetimes : dict, optional
-        Texture -> (first writer, last reader) pass indices; defaults to
-        ``effect.lifetimes``.
-    target : str
-        The GLSL target the shaders were generated for.
-
-    Returns
-    -------
-    dict
-        ``passes`` in order, each with its files, kind, semantics, render
-        state, inputs and outputs (with formats and sizes), depth target,
-        uniforms and their sources; ``culled``; ``lifetimes``; ``screen``.
-    """
-    files = {s.name: s for s in sources}
-    passes = []
-    for index, p in enumerate(effect.passes):
-        entry = {
-            "index": index,
-            "name": p.name,
-            "origin": p.origin,
-            "kind": p.kind,
-            "semantics": p.semantics,
-            "vertex": f"{p.name}.vert" if p.name in files else None,
-            "fragment": f"{p.name}.frag" if p.name in files else None,
-            "state": _plain(p.state),
-            "camera": p.camera.id if p.camera is not None else None,
-            "scene": p.scene.id if p.scene is not None else None,
-            "lights": p.lights,
-            "materials": p.materials,
-            "attributes": list(p.attributes),
-            "space": p.space,
-            "viewport": _size(p.viewport),
-            "inputs": [{**_texture(i.texture), "stage": i.stage} for i in p.inputs],
-            "outputs": [{**_texture(o.texture), "location": n, "blend": _plain(o.blend),
-                         "color_mask": list(o.color_mask), "origin": o.origin}
-                        for n, o in enumerate(p.outputs)],
-            "depth": _texture(p.depth) if p.depth is not None else None,
-            "uniforms": [{"name": u.name, "type": u.type, "array": u.array, "stage": u.stage,
-                          "value": _plain(u.value),
-                          "source": {"node": u.source.node, "pin": u.source.pin} if u.source else None,
-                          "origin": u.origin}
-                         for u in p.uniforms],
-            "varyings": [{"name": v.name, "type": v.type, "flat": v.flat, "origin": v.origin} for v in p.varyings],
-            "functions": [{"name": f.name, "stage": f.stage, "priority": f.priority, "origin": f.origin}
-                          for f in p.functions],
-            "after": list(p.after),
-        }
-        passes.append(entry)
-    lifetimes = effect.lifetimes if lifetimes is None else lifetimes
-    return {
-        "graph": effect.name,
-        "glsl": target,
-        "size": list(effect.size),
-        "screen": effect.screen,
-        "order": [p.name for p in effect.passes],
-        "passes": passes,
-        "culled": list(culled or effect.culled),
-        "lifetimes": {k: list(v) for k, v in sorted(lifetimes.items())},
-        "textures": {name: _texture(t) for name, t in sorted(effect.textures.items())},
-    }
-
-
-def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for s in sources:
@@ -197,10 +93,7 @@ def _write_outputs(out_dir: Path, sources, plan: dict) -> list[Path]:
             path = out_dir / f"{s.name}.{suffix}"
             path.write_text(stage.text, encoding="utf-8")
             written.append(path)
-    plan_path = out_dir / "plan.json"
-    plan_path.write_text(fileformat.format_json(plan), encoding="utf-8")
-    written.append(plan_path)
-    return written
+    return written + write_plan(out_dir, plan)
 
 
 def _print_sources(sources, header: str) -> None:
@@ -215,27 +108,65 @@ def _print_sources(sources, header: str) -> None:
 # ---------------------------------------------------------------------------
 # commands
 
+def _spirv_target() -> str:
+    """The target ``--spirv`` implies: the first whose record compiles to SPIR-V (``vulkan``)."""
+    return next(t.name for t in TARGETS if t.spirv)
+
+
+def _write_spirv(out_dir: Path, sources, target: str) -> tuple[list[Path], list[Diagnostic]]:
+    """``PASS.vert.spv`` and ``PASS.frag.spv`` beside the sources, by ``glslangValidator -V``."""
+    written, problems = [], []
+    for s in sources:
+        for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
+            path = out_dir / f"{s.name}.{suffix}.spv"
+            found = glslang.write_spirv(stage, target, path)
+            problems += found
+            if not any(d.severity == "error" for d in found):
+                written.append(path)
+    return written, problems
+
+
 def cmd_compile(args) -> int:
-    """``passgraph compile GRAPH [-o DIR] [--glsl T]``."""
-    doc, result, status = _load_and_compile(args.graph, args.glsl)
+    """``passgraph compile GRAPH [-o DIR] [--glsl T] [--spirv]``.
+
+    ``--spirv`` (with ``-o``) also compiles every shader to SPIR-V with
+    ``glslangValidator -V``; it implies ``--glsl vulkan`` (main() refuses it
+    with a target that is not compiled to SPIR-V).
+    """
+    spirv = getattr(args, "spirv", False)
+    if spirv and not glslang.available():
+        print(f"passgraph: error: --spirv needs {glslang.EXECUTABLE} to write SPIR-V; install Debian's "
+              f"glslang-tools", file=sys.stderr)
+        return 1
+    glsl = args.glsl or (_spirv_target() if spirv else None)
+    doc, result, status = _load_and_compile(args.graph, glsl)
     if result is None:
         return status
     status = _report(args.graph, result.diagnostics, doc)
     if status:
         return status
-    target = args.glsl or result.effect.glsl
-    plan = build_plan(result.effect, result.sources, result.schedule.culled if result.schedule else (),
-                      None, target)
+    target = glsl or result.effect.glsl
+    culled_passes = list((result.schedule.culled if result.schedule else ()) or result.effect.culled)
     if args.output:
+        from nodegraph.plan import build_plan  # loads the scenes (no OpenGL): only when a plan is written
+
         try:
+            plan = build_plan(result.effect, result.sources, culled_passes, None, target, directory=args.output)
             written = _write_outputs(Path(args.output), result.sources, plan)
+            if spirv:
+                modules, problems = _write_spirv(Path(args.output), result.sources, target)
+                written += modules
+                if _report(args.graph, problems, doc):
+                    return 1
+        except PassgraphError as exc:
+            return _report(args.graph, exc.diagnostics, doc)
         except OSError as exc:
             return _os_error(exc)
-        culled = f", culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
+        culled = f", culled: {', '.join(culled_passes)}" if culled_passes else ""
         print(f"{args.graph}: {len(result.sources)} passes{culled}; wrote {len(written)} files to {args.output}")
     else:
-        culled = f"; culled: {', '.join(plan['culled'])}" if plan["culled"] else ""
-        order = ", ".join(p["name"] for p in plan["passes"])
+        culled = f"; culled: {', '.join(culled_passes)}" if culled_passes else ""
+        order = ", ".join(p.name for p in result.effect.passes)
         _print_sources(result.sources, f"{args.graph}: GLSL {target}, passes in order: {order}{culled}")
     return 0
 
@@ -248,11 +179,28 @@ def _shader_problems(result) -> list[Diagnostic]:
     return found
 
 
+def _file_problems(effect: Effect) -> list[Diagnostic]:
+    """The image and model files of ``effect`` that a render could not open: missing, or folders."""
+    found = []
+    for tex in effect.textures.values():
+        problem = file_problem(tex.image) if tex.image is not None else None
+        if problem is not None:
+            found.append(Diagnostic(f"image path '{tex.image}' of node '{tex.origin}' {problem}", node=tex.origin))
+    for scene in effect.scenes.values():
+        for i, model in enumerate(scene.models):
+            problem = None if model.source.startswith(BUILTIN_PREFIX) else file_problem(model.source)
+            if problem is not None:
+                found.append(Diagnostic(f"model {i} source '{model.source}' of node '{scene.id}' {problem}",
+                                        node=scene.id))
+    return found
+
+
 def cmd_validate(args) -> int:
     """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation.
 
-    The generated shaders are also compiled by glslangValidator when it is
-    installed, so GLSL mistakes inside function code are found with no OpenGL.
+    The files the graph names must be there (no folders), and the generated
+    shaders are also compiled by glslangValidator when it is installed, so
+    GLSL mistakes inside function code are found with no OpenGL.
     """
     status = 0
     compile_shaders = not args.no_glslang and glslang.available()
@@ -264,7 +212,7 @@ def cmd_validate(args) -> int:
         if result is None:
             status = max(status, failed)
             continue
-        diagnostics = list(result.diagnostics)
+        diagnostics = list(result.diagnostics) + _file_problems(result.effect)
         if compile_shaders:
             diagnostics += _shader_problems(result)
         if _report(path, diagnostics, doc):
@@ -277,18 +225,32 @@ def cmd_validate(args) -> int:
     return status
 
 
-def _apply_scene(doc: Document, scene_file: str) -> None:
-    """Show ``scene_file`` instead of the models of every scene node (on this copy only)."""
-    source = str(Path(scene_file).resolve())
-    if not Path(source).is_file():
+def _drop_models(doc: Document, scene_file: str) -> None:
+    """Empty the models of every scene node (on this copy only): ``--scene`` puts ``scene_file`` there."""
+    if not Path(scene_file).is_file():
         raise FileNotFoundError(2, "no such file", scene_file)
     for node in doc.nodes.values():
         if node.type == "scene":
-            node.params["models"] = [{"source": source}]
-    # The user named this file on the command line, so it may lie outside the
-    # graph's folder. The setting is graph-wide, so for this run (and this
-    # in-memory copy only) the graph's images may leave its folder as well.
-    doc.settings["allow_outside_paths"] = True
+            node.params["models"] = []
+
+
+def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool) -> Effect:
+    """``effect`` with every scene showing ``scene_file`` alone.
+
+    The user named this one file on the command line, so it may lie outside
+    the graph's folder; the files it names may lie in its own folder (or
+    anywhere, when the graph allows outside paths). The graph's own paths
+    keep the graph's policy.
+    """
+    path = Path(scene_file).resolve()
+    paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
+                       remedy="keep the files it names in that folder")
+    model = ModelSpec(str(path), paths=paths)
+    scenes = {sid: dataclasses.replace(scene, models=(model,)) for sid, scene in effect.scenes.items()}
+    passes = tuple(p if p.scene is None else
+                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=(model,)))
+                   for p in effect.passes)
+    return dataclasses.replace(effect, scenes=scenes, passes=passes)
 
 
 def _graph_or_default(graph: str | None) -> str:
@@ -302,20 +264,27 @@ def cmd_render(args) -> int:
     except PassgraphError as exc:
         return _report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
-    adjust = (lambda doc: _apply_scene(doc, args.scene)) if args.scene else None
+    adjust = (lambda doc: _drop_models(doc, args.scene)) if args.scene else None
     doc, result, status = _load_and_compile(graph, None, adjust)
     if result is None:
         return status
     if _report(graph, result.diagnostics, doc):
         return 1
+    effect = result.effect
+    if args.scene:
+        effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True)
+    size = args.size or tuple(effect.size)
+    # compile checked the graph's own size; --size may ask for more
+    if _report(graph, limits.effect_problems(effect, size, doc.settings), doc):
+        return 1
     try:
         import renderer  # moderngl: only this command and demo need it
 
         output.parent.mkdir(parents=True, exist_ok=True)
-        size = args.size or tuple(result.effect.size)
         # returns the timings table that renderer.format_profile prints
-        timings = renderer.render_png(result.effect, output, size=size, frames=args.frames, time=args.time,
-                                      profile=args.profile, base_dir=Path(graph).resolve().parent)
+        timings = renderer.render_png(effect, output, size=size, frames=args.frames, time=args.time,
+                                      profile=args.profile, base_dir=Path(graph).resolve().parent,
+                                      sources=result.sources)
     except PassgraphError as exc:
         return _report(graph, exc.diagnostics, doc)
     except OSError as exc:
@@ -324,44 +293,6 @@ def cmd_render(args) -> int:
         print(renderer.format_profile(timings))
     print(f"wrote {output}")
     return 0
-
-
-def _priority_lines(effects, combined) -> list[str]:
-    """A line for each function or semantic output of ``effects`` that a higher priority replaced in ``combined``.
-
-    Variants are told apart by their code: one that no pass of the
-    combination keeps lost to the kept one of highest priority. Variants
-    with the same code look alike, so they are not named.
-    """
-    kept = {("function", f.name, f.code) for p in combined.passes for f in p.functions}
-    kept |= {("output", o.texture.semantic, o.code) for p in combined.passes for o in p.outputs}
-    groups: dict[tuple[str, str], dict[str, tuple]] = {}
-    for e in effects:
-        for p in e.passes:
-            for f in p.functions:
-                groups.setdefault(("function", f.name), {}).setdefault(f.code, (e.name, f.priority, f.name))
-            for o in p.outputs:
-                if o.texture.semantic:
-                    groups.setdefault(("output", o.texture.semantic), {}).setdefault(
-                        o.code, (e.name, o.priority, o.texture.name))
-    lines = []
-    for (kind, key), variants in groups.items():
-        won = [v for code, v in variants.items() if (kind, key, code) in kept]
-        lost = [v for code, v in variants.items() if (kind, key, code) not in kept]
-        if not won or not lost:
-            continue
-        w_effect, w_priority, w_name = max(won, key=lambda v: v[1])
-        for l_effect, l_priority, l_name in lost:
-            if l_priority >= w_priority:
-                continue   # not decided by priority
-            if kind == "function":
-                lines.append(f"priority: function '{key}' of '{w_effect}' (priority {w_priority}) replaces "
-                             f"the one of '{l_effect}' (priority {l_priority})")
-            else:
-                lines.append(f"priority: output '{w_name}' of '{w_effect}' (priority {w_priority}) replaces "
-                             f"output '{l_name}' of '{l_effect}' (priority {l_priority}), both of semantic "
-                             f"'{key}'")
-    return lines
 
 
 def cmd_combine(args) -> int:
@@ -380,7 +311,7 @@ def cmd_combine(args) -> int:
     with problems stops the command with status 1, and so do graphs written
     for different GLSL targets when ``--glsl`` does not choose one.
     """
-    effects, paths = [], []
+    effects, paths, settings = [], [], None
     for path in args.graphs:
         doc, result, status = _load_and_compile(path, args.glsl)
         if result is None:
@@ -393,6 +324,8 @@ def cmd_combine(args) -> int:
             return 1
         effects.append(result.effect)
         paths.append(path)
+        if settings is None:
+            settings = doc.settings   # the first graph's, like the size rendered at
     label = " + ".join(paths)
     target = args.glsl or effects[0].glsl
 
@@ -401,27 +334,31 @@ def cmd_combine(args) -> int:
 
         effect, log = combine_effects(effects)
         print(format_log(log))
-        for line in _priority_lines(effects, effect):
-            print(line)
+        for entry in log:
+            for decision in entry.replaced:
+                print(decision.format())
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
               f"{', '.join(p.name for p in effect.passes)}")
         if args.output:
             from codegen.glsl import generate_effect
+            from nodegraph.plan import build_plan
 
             sources = generate_effect(effect, target=target)
-            plan = build_plan(effect, sources, target=target)
-            plan["combined_from"] = [str(p) for p in paths]
-            plan["merge_log"] = [dataclasses.asdict(entry) for entry in log]
+            plan = build_plan(effect, sources, target=target, directory=args.output, combined_from=paths,
+                              merge_log=log)
             written = _write_outputs(Path(args.output), sources, plan)
             print(f"wrote {len(written)} files to {args.output}")
         if args.render:
+            size = args.size or tuple(effect.size)
+            if _report(label, limits.effect_problems(effect, size, settings)):
+                return 1
             import renderer  # moderngl: only when an image is asked for
 
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
             renderer.render_png(dataclasses.replace(effect, glsl=target), out,
-                                size=args.size or tuple(effect.size), frames=1, time=0.0, profile=False,
+                                size=size, frames=1, time=0.0, profile=False,
                                 base_dir=Path(paths[0]).resolve().parent)
             print(f"wrote {out}")
     except PassgraphError as exc:
@@ -469,8 +406,9 @@ def _size_arg(text: str) -> tuple[int, int]:
         size = (int(w), int(h))
     except ValueError:
         raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT, like 800x600, got {text!r}") from None
-    if min(size) < 1 or max(size) > 16384:
-        raise argparse.ArgumentTypeError(f"size must be from 1x1 to 16384x16384, got {text!r}")
+    if min(size) < 1 or max(size) > limits.MAX_TEXTURE_SIZE:
+        raise argparse.ArgumentTypeError(f"size must be from 1x1 to {limits.MAX_TEXTURE_SIZE}x"
+                                         f"{limits.MAX_TEXTURE_SIZE}, got {text!r}")
     return size
 
 
@@ -491,11 +429,29 @@ def _seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expects a time in seconds, got {text!r}") from None
 
 
+def _version() -> str:
+    """``passgraph X.Y.Z``: the installed distribution's version, else the checkout's pyproject.toml's."""
+    from importlib import metadata
+
+    try:
+        return f"passgraph {metadata.version('passgraph')}"
+    except metadata.PackageNotFoundError:  # run from a checkout that was never installed
+        pass
+    import tomllib
+
+    try:
+        with open(Path(__file__).resolve().parents[1] / "pyproject.toml", "rb") as fh:
+            return f"passgraph {tomllib.load(fh)['project']['version']}"
+    except (OSError, tomllib.TOMLDecodeError, KeyError):
+        return "passgraph (version unknown: not installed)"
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of ``passgraph`` (exposed for the docs and tests)."""
     parser = argparse.ArgumentParser(
         prog="passgraph",
         description="Multi-pass rendering effects as node graphs: compile them to GLSL, check, render, combine, edit.")
+    parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = sub.add_parser("compile", help="GLSL per pass + plan.json (no OpenGL needed)",
@@ -503,7 +459,10 @@ def make_parser() -> argparse.ArgumentParser:
                                    "or print the shaders when no DIR is given.")
     p.add_argument("graph", metavar="GRAPH")
     p.add_argument("-o", "--output", metavar="DIR", help="folder to write the shaders and plan.json into")
-    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graph's settings.glsl)")
+    p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graph's settings.glsl)")
+    p.add_argument("--spirv", action="store_true",
+                   help=f"also write PASS.vert.spv and PASS.frag.spv with glslangValidator -V (needs -o; "
+                        f"implies --glsl {_spirv_target()})")
     p.set_defaults(func=cmd_compile)
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
@@ -527,7 +486,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="DIR", help="write the combined shaders and plan.json here")
     p.add_argument("--render", metavar="PNG", help="render the combined effect to this image (headless OpenGL)")
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="size of the rendered image (default: the first graph's settings.size)")
-    p.add_argument("--glsl", choices=GLSL_TARGETS, help="GLSL target (default: the graphs' settings.glsl, which must agree)")
+    p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graphs' settings.glsl, which must agree)")
     p.set_defaults(func=cmd_combine)
 
     p = sub.add_parser("edit", help="the node editor")
@@ -546,6 +505,12 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         if args.command == "combine" and len(args.graphs) < 2:
             parser.error("combine needs at least two graphs")
+        if args.command == "compile" and args.spirv:
+            if not args.output:
+                parser.error("--spirv writes files: give the folder with -o DIR")
+            if args.glsl is not None and not get_target(args.glsl).spirv:
+                parser.error(f"--spirv needs a SPIR-V target: use --glsl {_spirv_target()} "
+                             f"(or leave --glsl out), not {args.glsl}")
     except SystemExit as exc:  # usage errors (2) and --help (0) end here, not in the caller
         return exc.code if isinstance(exc.code, int) else 2
     try:

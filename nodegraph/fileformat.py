@@ -48,18 +48,19 @@ import time
 from pathlib import Path
 
 from codegen.errors import Diagnostic, GraphFormatError
+from codegen.names import is_identifier
+from codegen.targets import target_names
 from nodegraph import jsondata, migrations
-from nodegraph.document import DEFAULT_SETTINGS, IDENT, Document, Link, Node
+from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node
 from nodes.numbers import is_number
 
 FORMAT_VERSION = 1
-GLSL_TARGETS = ("330", "410", "420", "450", "300es")
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 
 TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
 NODE_KEYS = ("type", "pos", "params")
 LINK_KEYS = ("from", "to")
-SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths")
+SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths", "memory_budget_mb")
 
 # Containers of scalars are written on one line when this short, so that
 # positions, sizes and links diff as one line each.
@@ -222,12 +223,14 @@ def _from_checked(data) -> Document:
     if not isinstance(links, list):
         bad(f"'links' must be a list of {{\"from\": \"node.pin\", \"to\": \"node.pin\"}}, got {_json_kind(links)}")
         links = []
+    read: set[Link] = set()  # a scan of doc.links for each link made loading quadratic
     for index, entry in enumerate(links):
         link = _read_link(index, entry, doc, bad)
         if link is not None:
-            if link in doc.links:
+            if link in read:
                 bad(f"link {index}: duplicate link {link}", node=link.dst, pin=link.dst_pin)
             else:
+                read.add(link)
                 doc.links.append(link)
 
     if problems:
@@ -264,9 +267,13 @@ def setting_problem(key: str, value) -> str | None:
             return None
         return f"settings 'size' must be [width, height] in whole pixels above 0, got {_dumped(value)}"
     if key == "glsl":
-        if isinstance(value, str) and value in GLSL_TARGETS:
+        if isinstance(value, str) and value in target_names():
             return None
-        return f"settings 'glsl' must be one of {', '.join(GLSL_TARGETS)}, got {_dumped(value)}"
+        return f"settings 'glsl' must be one of {', '.join(target_names())}, got {_dumped(value)}"
+    if key == "memory_budget_mb":
+        if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
+            return None
+        return f"settings 'memory_budget_mb' must be a whole number of MiB, at least 1, got {_dumped(value)}"
     if isinstance(value, bool):  # allow_outside_paths
         return None
     return f"settings 'allow_outside_paths' must be true or false, got {_dumped(value)}"
@@ -284,7 +291,7 @@ def _dumped(value) -> str:
 def _read_node(node_id, entry, bad) -> Node | None:
     # A node with a usable type is kept even when other parts are wrong, so
     # that links to it do not add a second, misleading "missing node" error.
-    if not IDENT.match(node_id):
+    if not is_identifier(node_id):
         bad(f"node id {_key(node_id)} is not a valid identifier (letters, digits and '_', not starting with a digit)")
         return None
     if not isinstance(entry, dict):
@@ -302,10 +309,10 @@ def _read_node(node_id, entry, bad) -> Node | None:
         bad(f"'params' must be an object, got {_json_kind(params)}", node=node_id)
         params = {}
     for key in params:
-        if not IDENT.match(key):
+        if not is_identifier(key):
             bad(f"parameter name {_key(key)} is not a valid identifier", node=node_id)
     node_type = entry.get("type")
-    if not isinstance(node_type, str) or not IDENT.match(node_type):
+    if not isinstance(node_type, str) or not is_identifier(node_type):
         bad("the node has no 'type' (a node type name such as 'pass3d')" if node_type is None
             else f"'type' must be a node type name, got {json.dumps(node_type)}", node=node_id)
         return None
@@ -348,7 +355,7 @@ def _split(ref) -> tuple[str, str] | None:
     if not isinstance(ref, str) or ref.count(".") != 1:
         return None
     node, pin = ref.split(".")
-    if not IDENT.match(node) or not IDENT.match(pin):
+    if not is_identifier(node) or not is_identifier(pin):
         return None
     return node, pin
 
@@ -395,7 +402,7 @@ def _duplicate_error(text: str, key: str) -> GraphFormatError:
 
 def _node_or_none(node_id) -> str | None:
     # a diagnostic names only a node id that is one: any other would not print on one line
-    return node_id if isinstance(node_id, str) and IDENT.match(node_id) else None
+    return node_id if is_identifier(node_id) else None
 
 
 def _key(key: str) -> str:

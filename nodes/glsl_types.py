@@ -1,34 +1,33 @@
-"""GLSL type names, value shapes, literals and the implicit conversions of value links.
+"""GLSL-typed values in graphs: type names with array sizes, value shapes, literals, link conversions.
 
 The node layer uses this to check a parameter value against its declared
 GLSL type, to write constants as GLSL literals and to decide whether a value
 link between two typed pins is allowed (exact match, ``float -> vecN`` splat,
-``vec3 -> vec4`` with alpha 1.0, nothing else).
+``vec3 -> vec4`` with alpha 1.0, nothing else). The types themselves are
+``codegen.glsl_types``'s table; none is listed here.
 
+A value or type that does not fit raises :class:`codegen.errors.ParamValueError`.
 Pure string and number handling: no OpenGL, no GUI, no document here.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from functools import lru_cache
 
-from nodes.numbers import is_number, shown_number
+from codegen.errors import ParamValueError
+from codegen.glsl_types import VALUE_TYPES
+from codegen.names import IDENTIFIER_PATTERN
 
-# GLSL value type -> (scalar kind, number of scalar components)
-VALUE_TYPES: dict[str, tuple[str, int]] = {
-    "float": ("float", 1), "int": ("int", 1), "uint": ("uint", 1), "bool": ("bool", 1),
-    "vec2": ("float", 2), "vec3": ("float", 3), "vec4": ("float", 4),
-    "ivec2": ("int", 2), "ivec3": ("int", 3), "ivec4": ("int", 4),
-    "uvec2": ("uint", 2), "uvec3": ("uint", 3), "uvec4": ("uint", 4),
-    "bvec2": ("bool", 2), "bvec3": ("bool", 3), "bvec4": ("bool", 4),
-    "mat2": ("float", 4), "mat3": ("float", 9), "mat4": ("float", 16),
-}
-OPAQUE_TYPES = ("sampler2D",)
-_ARRAY = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*(\d+)\s*\]\Z")
+_ARRAY = re.compile(rf"({IDENTIFIER_PATTERN})\s*\[\s*(\d+)\s*\]\Z")
 
-# Output channel count -> GLSL type of the output variable (docs/generated-glsl.md)
-CHANNEL_TYPES = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
+# What the GPU holds: every float a graph gives (a parameter, a uniform, a
+# literal) becomes a 32-bit float, every int a 32-bit integer. A JSON number
+# beyond these cannot be uploaded or written as a literal that means it.
+FLOAT32_MAX = 3.4028234663852886e38     # the largest finite 32-bit float, (2 - 2**-23) * 2**127
+INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
+UINT32_MAX = 2**32 - 1
 
 
 PRECISIONS = ("lowp", "mediump", "highp", "precise")
@@ -46,11 +45,11 @@ def parse_type(text: str) -> tuple[str, int]:
 
     Raises
     ------
-    ValueError
+    ParamValueError
         When ``text`` is not a GLSL value type, optionally with an array size of at least 1.
     """
     if not isinstance(text, str):
-        raise ValueError(f"GLSL type must be a string, got {text!r}")
+        raise ParamValueError(f"GLSL type must be a string, got {text!r}")
     return _parse_type(text)
 
 
@@ -63,28 +62,22 @@ def _parse_type(text: str) -> tuple[str, int]:
     if m:
         base, size = m.group(1), int(m.group(2))
         if size < 1:
-            raise ValueError(f"array size of '{text}' must be at least 1")
+            raise ParamValueError(f"array size of '{text}' must be at least 1")
     if base not in VALUE_TYPES:
         known = ", ".join(VALUE_TYPES)
-        raise ValueError(f"'{text}' is not a GLSL value type (expected one of {known}, optionally with [N])")
+        raise ParamValueError(f"'{text}' is not a GLSL value type (expected one of {known}, optionally with [N])")
     return base, size
 
 
 def is_value_type(text: str) -> bool:
     """True for a GLSL value type (scalar, vector or matrix), with or without array size."""
-    if isinstance(text, str) and text in VALUE_TYPES:
-        return True
+    if isinstance(text, str) and "[" not in text:
+        return text.strip() in VALUE_TYPES  # what parse_type decides, without raising for every pin kind
     try:
         parse_type(text)
-    except ValueError:
+    except ParamValueError:
         return False
     return True
-
-
-def components(type_name: str) -> int:
-    """Number of scalars in one value of ``type_name`` times its array size."""
-    base, size = parse_type(type_name)
-    return VALUE_TYPES[base][1] * max(size, 1)
 
 
 def value_problem(type_name: str, value) -> str | None:
@@ -96,8 +89,8 @@ def value_problem(type_name: str, value) -> str | None:
     """
     try:
         flat = flatten(type_name, value)
-    except ValueError as exc:
-        return str(exc)
+    except ParamValueError as exc:
+        return exc.message
     del flat
     return None
 
@@ -107,14 +100,14 @@ def flatten(type_name: str, value) -> tuple:
 
     Raises
     ------
-    ValueError
-        When the value's shape or scalar kinds do not fit the type.
+    ParamValueError
+        When the type is unknown or the value's shape or scalar kinds do not fit it.
     """
     base, size = parse_type(type_name)
     kind, count = VALUE_TYPES[base]
     if size:
         if not isinstance(value, (list, tuple)) or len(value) != size:
-            raise ValueError(f"a {type_name} value must be a list of {size} {base} values, got {value!r}")
+            raise ParamValueError(f"a {type_name} value must be a list of {size} {base} values, got {value!r}")
         out: list = []
         for item in value:
             out.extend(_flatten_one(base, kind, count, item))
@@ -127,11 +120,11 @@ def _flatten_one(base: str, kind: str, count: int, value) -> list:
         items = [value]
         if isinstance(value, (list, tuple)):
             if len(value) != 1:
-                raise ValueError(f"a {base} value must be one number, got {value!r}")
+                raise ParamValueError(f"a {base} value must be one number, got {value!r}")
             items = list(value)
     else:
         if not isinstance(value, (list, tuple)):
-            raise ValueError(f"a {base} value must be a list of {count} numbers, got {value!r}")
+            raise ParamValueError(f"a {base} value must be a list of {count} numbers, got {value!r}")
         items = []
         for v in value:
             # matrices may be given as a list of columns
@@ -140,7 +133,7 @@ def _flatten_one(base: str, kind: str, count: int, value) -> list:
             else:
                 items.append(v)
         if len(items) != count:
-            raise ValueError(f"a {base} value must have {count} numbers, got {len(items)} in {value!r}")
+            raise ParamValueError(f"a {base} value must have {count} numbers, got {len(items)} in {value!r}")
     out = []
     for v in items:
         out.append(_scalar(base, kind, v))
@@ -151,19 +144,59 @@ def _scalar(base: str, kind: str, v):
     if kind == "bool":
         if isinstance(v, bool) or v in (0, 1):
             return bool(v)
-        raise ValueError(f"a {base} component must be true or false, got {v!r}")
+        raise ParamValueError(f"a {base} component must be true or false, got {v!r}")
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"a {base} component must be a number, got {v!r}")
+        raise ParamValueError(f"a {base} component must be a number, got {v!r}")
     if kind in ("int", "uint"):
         if isinstance(v, float) and not v.is_integer():
-            raise ValueError(f"a {base} component must be a whole number, got {v!r}")
+            raise ParamValueError(f"a {base} component must be a whole number, got {v!r}")
         v = int(v)
         if kind == "uint" and v < 0:
-            raise ValueError(f"a {base} component must not be negative, got {v!r}")
+            raise ParamValueError(f"a {base} component must not be negative, got {v!r}")
+        low, high = (0, UINT32_MAX) if kind == "uint" else (INT32_MIN, INT32_MAX)
+        if not low <= v <= high:
+            bits = "unsigned" if kind == "uint" else "signed"
+            raise ParamValueError(f"a {base} component {shown_number(v)} does not fit a 32-bit {bits} integer "
+                             f"({low} to {high})")
         return v
-    if not is_number(v):
-        raise ValueError(f"a {base} component must be finite, got {shown_number(v)}")
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ParamValueError(f"a {base} component must be finite, got {v!r}")
+    if abs(v) > FLOAT32_MAX:   # compared as is: an int too large for a float has no float to check
+        raise ParamValueError(f"a {base} component {shown_number(v)} does not fit a 32-bit float (max 3.4e38)")
     return float(v)
+
+
+def shown_number(v) -> str:
+    """A number as a message shows it: ``1e+39``, ``-7``; an int too large for a float by its magnitude."""
+    if isinstance(v, int) and not isinstance(v, bool):
+        if abs(v) < 10**16:
+            return str(v)
+        # math.log10 takes any int; float(v) fails beyond the float range
+        return f"about {'-' if v < 0 else ''}1e+{int(math.log10(abs(v)))}"
+    return f"{v:g}"
+
+
+def float32_problem(value) -> str | None:
+    """Why a number, or a list of numbers, does not fit 32-bit floats, or None.
+
+    Only magnitudes above :data:`FLOAT32_MAX` are refused: a tiny value
+    rounds to zero on the GPU, which is its nearest 32-bit float. Other
+    values (booleans, strings, NaN) are left to the checks of their shape.
+
+    Examples
+    --------
+    >>> float32_problem([0.0, 1e39, 2.0])
+    'component 1e+39 does not fit a 32-bit float (max 3.4e38)'
+    >>> float32_problem(-1e39)
+    'value -1e+39 does not fit a 32-bit float (max 3.4e38)'
+    >>> float32_problem([1.0, 1e-50]) is None
+    True
+    """
+    items, what = (value, "component") if isinstance(value, (list, tuple)) else ((value,), "value")
+    for v in items:
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) > FLOAT32_MAX:
+            return f"{what} {shown_number(v)} does not fit a 32-bit float (max 3.4e38)"
+    return None
 
 
 def float_literal(x: float) -> str:

@@ -2,7 +2,10 @@
 
 Lights and cameras also have value pins (a camera's matrices and position, a
 light's position and direction) that feed uniforms, which the renderer
-updates every frame. No OpenGL, no file loading and no GUI here.
+updates every frame. Each type lowers itself to its IR table entry
+(``codegen.ir.SceneSpec``, ``LightSpec``, ``CameraSpec``). No OpenGL, no
+file loading and no GUI here: a model's path is only resolved against the
+graph's folder through the lowering context.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ from __future__ import annotations
 import math
 
 from nodes.numbers import is_number
+from codegen.ir import CameraSpec, LightSpec, ModelSpec, SceneSpec
+from nodes.glsl_types import float32_problem
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 LIGHT_KINDS = ("directional", "point", "spot")
@@ -22,6 +27,18 @@ LIGHT_VALUE_PINS = {"position": "vec3", "direction": "vec3"}
 
 def _vec(value, n: int) -> bool:
     return isinstance(value, list) and len(value) == n and all(is_number(v) for v in value)
+
+
+def _vec3(v) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _frame_value(cls: type[NodeType], node, pin: str, ctx) -> tuple[str, str] | None:
+    """A camera's or light's value pin in code: a uniform the renderer fills each frame."""
+    vtype = cls.frame_value_pins.get(pin)
+    if vtype is None:
+        return None
+    return ctx.implicit_uniform(node.id, pin, vtype), vtype
 
 
 @register
@@ -55,14 +72,32 @@ class Scene(NodeType):
             src = m.get("source")
             if not isinstance(src, str) or not src.strip():
                 problems.append(f"models[{i}].source must be a file path or builtin:NAME, got {src!r}")
-            elif "\0" in src:
-                problems.append(f"models[{i}].source holds a NUL character, which no file name can hold: {src!r}")
-            for key in ("translate", "rotate_deg"):
-                if key in m and not _vec(m[key], 3):
-                    problems.append(f"models[{i}].{key} must be [x, y, z], got {m[key]!r}")
-            if "scale" in m and not (_vec(m["scale"], 3) or is_number(m["scale"])):
-                problems.append(f"models[{i}].scale must be a number or [x, y, z], got {m['scale']!r}")
+            for key in ("translate", "rotate_deg", "scale"):
+                if key not in m:
+                    continue
+                # a value of the wrong shape (a number no graph can hold included) gets that one message
+                if not (_vec(m[key], 3) or key == "scale" and is_number(m[key])):
+                    shape = "a number or [x, y, z]" if key == "scale" else "[x, y, z]"
+                    problems.append(f"models[{i}].{key} must be {shape}, got {m[key]!r}")
+                    continue
+                too_big = float32_problem(m[key])
+                if too_big:
+                    problems.append(f"models[{i}].{key} {too_big}")
         return problems
+
+    @classmethod
+    def lower(cls, node, ctx) -> SceneSpec:
+        models = []
+        for i, m in enumerate(ctx.params(node.id)["models"]):
+            source, paths = ctx.model_source(node.id, m["source"], f"model {i} source")
+            scale = m.get("scale", (1.0, 1.0, 1.0))
+            if isinstance(scale, (int, float)):
+                scale = (scale, scale, scale)
+            models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
+                                    rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale),
+                                    paths=paths))
+        lights = tuple(ctx.lowered(link.src).id for link in ctx.linked(node.id, "lights"))
+        return SceneSpec(id=node.id, models=tuple(models), lights=lights)
 
 
 @register
@@ -89,6 +124,7 @@ class Light(NodeType):
         PinSpec("position", "vec3", multi=True),
         PinSpec("direction", "vec3", multi=True),
     )
+    frame_value_pins = LIGHT_VALUE_PINS
 
     @classmethod
     def direction_of(cls, params: dict) -> tuple[float, float, float]:
@@ -125,6 +161,18 @@ class Light(NodeType):
                 problems.append(f"{key} must be a number, got {params.get(key)!r}")
         return problems
 
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        return _frame_value(cls, node, pin, ctx)
+
+    @classmethod
+    def lower(cls, node, ctx) -> LightSpec:
+        p = ctx.params(node.id)
+        return LightSpec(id=node.id, kind=p["kind"], position=_vec3(p["position"]),
+                         direction=cls.direction_of(node.params), intensity=_vec3(p["intensity"]),
+                         attenuation=_vec3(p["attenuation"]), cutoff_deg=float(p["cutoff_deg"]),
+                         exponent=float(p["exponent"]), enabled=bool(p["enabled"]))
+
 
 @register
 class Camera(NodeType):
@@ -150,6 +198,7 @@ class Camera(NodeType):
         PinSpec("camera", "camera", multi=True),
         *(PinSpec(name, t, multi=True) for name, t in CAMERA_VALUE_PINS.items()),
     )
+    frame_value_pins = CAMERA_VALUE_PINS
 
     @classmethod
     def inputs(cls, params: dict) -> tuple[PinSpec, ...]:
@@ -173,3 +222,34 @@ class Camera(NodeType):
         if params.get("mode") != "light" and not problems and params["position"] == params["target"]:
             problems.append("target equals position: the camera has no direction")
         return problems
+
+    @classmethod
+    def value_expression(cls, node, pin, ctx):
+        return _frame_value(cls, node, pin, ctx)
+
+    @classmethod
+    def lower(cls, node, ctx) -> CameraSpec:
+        p = ctx.params(node.id)
+        fields = dict(id=node.id, mode=p["mode"], position=_vec3(p["position"]), target=_vec3(p["target"]),
+                      up=_vec3(p["up"]), projection=p["projection"],
+                      fov_deg=float(p["fov_deg"]) if p["fov_deg"] is not None else None, near=float(p["near"]),
+                      far=float(p["far"]), ortho_size=p["ortho_size"])
+        if p["mode"] == "light":
+            fields.update(cls._following(ctx.lowered(ctx.one_linked(node.id, "light", required=True).src), p))
+        elif p["fov_deg"] is None:
+            fields["fov_deg"] = 60.0
+        return CameraSpec(**fields)
+
+    @staticmethod
+    def _following(light: LightSpec, p: dict) -> dict:
+        """The fields of a light camera that come from its light: where it stands, looks and how wide."""
+        fields = {"light": light.id, "position": light.position,
+                  "target": tuple(a + b for a, b in zip(light.position, light.direction, strict=True))}
+        if abs(light.direction[1]) > 0.999:  # looking straight up or down: 'up' must not be parallel
+            fields["up"] = (0.0, 0.0, -1.0)
+        if light.kind == "directional":
+            fields["projection"] = "orthographic"
+        elif p["fov_deg"] is None:
+            # A spot's camera covers its cone (the thesis: 2 x cutoff); a point light looks 90 degrees.
+            fields["fov_deg"] = 2.0 * light.cutoff_deg if light.kind == "spot" else 90.0
+        return fields

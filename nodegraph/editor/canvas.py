@@ -7,7 +7,7 @@ of them; the canvas then follows the document's signals like any other view.
 It never edits the document itself.
 
 Dear PyGui has no node-moved event and no way to read the editor's panning
-(DPG_NOTES.md): moves are found by polling node positions when the mouse is
+(docs/editor.md): moves are found by polling node positions when the mouse is
 released, and a screen point is turned into grid space through a node that
 has already been drawn (grid = point - rect_min(node) + pos(node)).
 """
@@ -442,10 +442,6 @@ class Canvas:
         """Whether the screen point (x, y) lies on the visible canvas."""
         x0, y0, w, h = self.screen_rect()
         return x0 <= x < x0 + w and y0 <= y < y0 + h
-
-    def is_hovered(self) -> bool:
-        """Whether the mouse is over the canvas."""
-        return dpg.is_item_hovered(self.window)
 
 
 def window_screen_pos(item) -> tuple[float, float]:

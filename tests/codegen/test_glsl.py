@@ -24,7 +24,7 @@ from ir_samples import (
 
 from codegen import glslang as glslang_tool
 from codegen.errors import CodegenError
-from codegen.glsl import GLSL_TARGETS, generate_effect, generate_pass
+from codegen.glsl import generate_effect, generate_pass
 from codegen.ir import (
     FunctionSpec,
     OutputSpec,
@@ -34,6 +34,7 @@ from codegen.ir import (
     VaryingSpec,
 )
 from codegen.linemap import LineOrigin, map_program_log
+from codegen.targets import TARGETS, target_names
 
 
 def rich_pass() -> Pass:
@@ -254,11 +255,13 @@ def test_300es_has_precision_lines():
                            "precision highp sampler2D;\n")
 
 
-@pytest.mark.parametrize("target, first", [("330", "#version 330 core"), ("410", "#version 410 core"),
-                                           ("420", "#version 420 core"), ("450", "#version 450 core")])
-def test_version_line_per_target(target, first):
-    out = generate_pass(blur_pass(), target)
-    assert out.vertex.text.split("\n")[0] == first and out.fragment.text.split("\n")[0] == first
+@pytest.mark.parametrize("target", TARGETS, ids=lambda t: t.name)
+def test_both_stages_start_with_the_targets_version_and_precision_lines(target):
+    out = generate_pass(blur_pass(), target.name)
+    header = len(target.header_lines)
+    for shader in (out.vertex, out.fragment):
+        assert tuple(shader.text.split("\n")[:header]) == target.header_lines
+        assert shader.text.split("\n")[header].startswith(f"// {shader.stage} shader of 2D pass")
 
 
 def test_every_user_snippet_has_a_comment_naming_its_node():
@@ -273,7 +276,7 @@ def test_every_user_snippet_has_a_comment_naming_its_node():
 def test_unknown_target_is_an_error():
     with pytest.raises(CodegenError) as info:
         generate_pass(blur_pass(), "460")
-    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es"
+    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan"
 
 
 def test_generate_effect_uses_the_effect_target_and_pass_order():
@@ -363,7 +366,7 @@ def test_declarations_and_generated_lines_in_the_line_map():
 # ---- outside compilers -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("target", GLSL_TARGETS)
+@pytest.mark.parametrize("target", target_names())
 def test_glslang_accepts_every_pass_for_every_target(glslang, target):
     for p in all_passes():
         out = generate_pass(p, target)
@@ -439,6 +442,33 @@ def test_glslang_check_refuses_a_mismatched_target(glslang):
     assert "not '#version 450 core'" in str(info.value)
 
 
+def test_glslang_check_refuses_an_unknown_target_as_the_generator_does():
+    out = generate_pass(blur_pass(), "330")
+    with pytest.raises(CodegenError) as info:
+        glslang_tool.check(out.vertex, "460")
+    assert info.value.message == "unknown GLSL target '460': expected one of 330, 410, 420, 450, 300es, vulkan"
+
+
 def test_glslang_check_accepts_a_good_shader_and_is_available(glslang):
     assert glslang_tool.available() is True
     assert glslang_tool.check(generate_pass(blur_pass(), "300es").fragment, "300es") == []
+
+
+def test_vulkan_errors_map_to_the_node_without_the_link_steps_echo(glslang):
+    # -V links the stage after compiling it; the "missing entry point" that follows a failed
+    # compile repeats the error with no line, and is dropped
+    found = glslang_tool.check(generate_pass(broken_surface_pass(), "vulkan").fragment, "vulkan")
+    assert found and all(d.node == "shading_fn" and d.line == 4 for d in found)
+    assert not any("entry point" in d.message for d in found)
+
+
+def test_write_spirv_writes_a_module_only_for_a_spirv_target(glslang, tmp_path):
+    out = generate_pass(surface_pass(), "vulkan")
+    path = tmp_path / "surface.frag.spv"
+    assert glslang_tool.write_spirv(out.fragment, "vulkan", path) == []
+    assert path.read_bytes()[:4] == bytes.fromhex("03022307")   # SPIR-V's magic number, little-endian
+    broken = tmp_path / "broken.frag.spv"
+    assert glslang_tool.write_spirv(generate_pass(broken_surface_pass(), "vulkan").fragment, "vulkan", broken)
+    assert not broken.exists()
+    with pytest.raises(ValueError, match=r"target '450' is not compiled to SPIR-V; .* \(vulkan\)"):
+        glslang_tool.write_spirv(generate_pass(surface_pass(), "450").fragment, "450", tmp_path / "x.spv")

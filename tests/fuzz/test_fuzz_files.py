@@ -15,8 +15,8 @@ from strategies import mutated_examples, schema_files
 from codegen.errors import PassgraphError
 from nodegraph import fileformat
 from nodegraph.checks import check_document
-from nodegraph.cli import build_plan
 from nodegraph.compiler import compile_document
+from nodegraph.plan import build_plan
 
 
 def _through_the_pipeline(text: str) -> str:
@@ -39,8 +39,13 @@ def _through_the_pipeline(text: str) -> str:
     for source in result.sources:
         source.vertex.text.encode("utf-8")
         source.fragment.text.encode("utf-8")
-    plan = build_plan(result.effect, result.sources, result.schedule.culled, None, result.target)
-    fileformat.format_json(plan).encode("utf-8")
+    culled = list((result.schedule.culled if result.schedule else ()) or result.effect.culled)
+    try:
+        plan = build_plan(result.effect, result.sources, culled, None, result.target)
+    except PassgraphError as exc:  # a model or image file the plan cannot read
+        assert_well_formed(exc.diagnostics)
+        return "compiled, plan refused"
+    fileformat.format_json(plan.data).encode("utf-8")
     return "compiled"
 
 

@@ -7,10 +7,9 @@ from pathlib import Path
 import pytest
 
 from codegen.errors import GraphFormatError, PinTypeError
-from nodegraph.checks import check_document, check_link, check_params, link_error, param_problem
+from nodegraph.checks import check_document, check_link, check_params, link_error
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import load
-from nodes.registry import ParamSpec
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.json"))
@@ -90,32 +89,6 @@ def test_parameters_of_the_wrong_kind_range_or_enum():
 def test_type_specific_checks_run_once_the_kinds_are_right():
     (d,) = check_params(Node("cam", "camera", {"near": 10, "far": 1}))
     assert d.message == "near and far must satisfy 0 < near < far, got near 10 and far 1"
-
-
-@pytest.mark.parametrize("spec, value, expected", [
-    (ParamSpec("x", "float", 1.0, minimum=0.0), -1, "expects a number >= 0.0, got -1"),
-    (ParamSpec("x", "float", 1.0), True, "expects a number, got true"),
-    (ParamSpec("x", "int", 1), 1.5, "expects a whole number, got 1.5"),
-    (ParamSpec("x", "vec3", [0, 0, 0]), [1, 2], "expects [x, y, z], got [1, 2]"),
-    (ParamSpec("x", "color", [1, 1, 1]), [1, 1, "1"], "expects [r, g, b], got [1, 1, \"1\"]"),
-    (ParamSpec("x", "str", ""), None, "expects a string, got null"),
-    (ParamSpec("x", "size", "viewport"), [0, 10], "size [w, h] needs two whole numbers from 1 to 16384, got [0, 10]"),
-    (ParamSpec("x", "value", None), {"a": 1}, "expects a number, a boolean or a list of them, got {\"a\": 1}"),
-    (ParamSpec("x", "dict", None), [], "expects an object, got []"),
-])
-def test_param_problem_messages(spec, value, expected):
-    assert param_problem(spec, value) == expected
-
-
-@pytest.mark.parametrize("spec, value", [
-    (ParamSpec("x", "float", None), None),
-    (ParamSpec("x", "float", 1.0, minimum=0.0, maximum=2.0), 2),
-    (ParamSpec("x", "size", "viewport"), {"scale": 0.5}),
-    (ParamSpec("x", "enum", "a", choices=("a", "b")), "b"),
-    (ParamSpec("x", "value", None), [[1, 0], [0, 1]]),
-])
-def test_param_problem_accepts_good_values(spec, value):
-    assert param_problem(spec, value) is None
 
 
 # ---- links ----------------------------------------------------------------
@@ -315,25 +288,6 @@ def test_checking_some_nodes_gives_exactly_the_problems_about_them_and_their_lin
 HUGE = 10**400
 
 
-@pytest.mark.parametrize(("spec", "value", "expected"), [
-    (ParamSpec("x", "float", 0.0), HUGE,
-     "expects a number, got a 401-digit number, which is larger than any number a graph can hold (about 1.8e308)"),
-    (ParamSpec("n", "int", 0, minimum=0), -HUGE,
-     "expects a whole number >= 0, got a 401-digit number, which is larger than any number a graph can hold "
-     "(about 1.8e308)"),
-    (ParamSpec("x", "float", 0.0), float("nan"),
-     "expects a number, got nan, which is nan (not a number), and a graph holds only finite numbers"),
-    (ParamSpec("p", "vec3", [0, 0, 0]), [0, HUGE, 0],
-     "expects [x, y, z], got [0, " + "1" + "0" * 52 + "..., where a 401-digit number is larger than any number "
-     "a graph can hold (about 1.8e308)"),
-    (ParamSpec("v", "value", 0.0), [1.0, [float("inf")]],
-     "expects a number, a boolean or a list of them, got [1.0, [Infinity]], where inf is inf (infinite), "
-     "and a graph holds only finite numbers"),
-])
-def test_param_problem_names_numbers_no_graph_can_hold(spec, value, expected):
-    assert param_problem(spec, value) == expected
-
-
 def test_scene_light_and_camera_numbers_too_large_for_a_float_are_diagnosed():
     doc = Document("t")
     doc.nodes["s"] = Node("s", "scene", {"models": [{"source": "builtin:cube", "translate": [HUGE, 0, 0], "scale": HUGE}]})
@@ -350,13 +304,9 @@ def test_scene_light_and_camera_numbers_too_large_for_a_float_are_diagnosed():
     assert found["c"][0].startswith("parameter 'near' expects a number >= 0.0, got a 401-digit number")
 
 
-def test_a_path_holding_a_nul_character_is_diagnosed_before_anything_resolves_it():
+def test_a_path_holding_a_nul_character_raises_nothing_in_the_checks():
+    # the path checks of the lowering diagnose it, once (tests/nodegraph/test_graph_paths.py)
     doc = Document("t")
     doc.add_node(Node("img", "image", {"path": "tex\0.png"}))
     doc.add_node(Node("s", "scene", {"models": [{"source": "model\0.obj"}]}))
-    found = [(d.node, d.message) for d in check_document(doc) if d.node in ("img", "s")]
-    assert found == [
-        ("img", "parameter 'path' expects a file path (a string), got \"tex\\u0000.png\", which holds a NUL character "
-                "no file name can hold"),
-        ("s", "models[0].source holds a NUL character, which no file name can hold: 'model\\x00.obj'"),
-    ]
+    assert [d.message for d in check_document(doc) if d.node in ("img", "s") and "NUL" in d.message] == []

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 import types
@@ -192,10 +193,12 @@ def test_compile_writes_shaders_per_live_pass_and_a_plan(tmp_path, capsys):
     out_dir = tmp_path / "out"
     status, out, err = _run(capsys, "compile", str(SHADOW), "-o", str(out_dir))
     assert (status, err) == (0, "")
+    # plan format 2 writes the geometry of the scene the passes draw beside the plan
     assert sorted(p.name for p in out_dir.iterdir()) == [
-        "plan.json", "shadow_pass.frag", "shadow_pass.vert", "surface.frag", "surface.vert"]
+        "plan.json", "scene_scene.bin", "shadow_pass.frag", "shadow_pass.vert", "surface.frag", "surface.vert"]
     assert (out_dir / "surface.vert").read_text().startswith("#version 330 core\n")
     plan = json.loads((out_dir / "plan.json").read_text())
+    assert plan["format"] == 2 and plan["scenes"]["scene"]["geometry"] == "scene_scene.bin"
     assert plan["order"] == ["shadow_pass", "surface"]
     assert plan["culled"] == []
     assert plan["lifetimes"] == {"color_buffer": [1, 1], "shadow_map": [0, 1]}
@@ -206,7 +209,7 @@ def test_compile_writes_shaders_per_live_pass_and_a_plan(tmp_path, capsys):
     assert surface["outputs"][0]["name"] == "color_buffer" and surface["outputs"][0]["location"] == 0
     sources = {u["name"]: u["source"] for u in surface["uniforms"]}
     assert sources["light_vp_matrix"] == {"node": "light_cam", "pin": "view_projection"}
-    assert f"wrote 5 files to {out_dir}" in out
+    assert f"wrote 6 files to {out_dir}" in out
 
 
 def test_compile_for_another_target(tmp_path, capsys):
@@ -275,9 +278,9 @@ def test_validate_prints_every_problem_of_a_graph(tmp_path, capsys):
 def fake_render(monkeypatch):
     calls = []
 
-    def render_png(effect, path, size, frames, time, profile, base_dir):
+    def render_png(effect, path, size, frames, time, profile, base_dir, sources=None):
         calls.append(dict(effect=effect, path=Path(path), size=tuple(size), frames=frames, time=time,
-                          profile=profile, base_dir=Path(base_dir)))
+                          profile=profile, base_dir=Path(base_dir), sources=sources))
         Path(path).write_bytes(b"\x89PNG stand-in")
         rows = [{"pass": p.name, "node": p.origin, "gpu_ms": 1.25, "cpu_us": 80.0} for p in effect.passes]
         return {"passes": rows if profile else [], "path": str(path)}
@@ -295,6 +298,7 @@ def test_render_passes_the_effect_and_options_to_the_renderer(fake_render, tmp_p
     assert [p.name for p in call["effect"].passes] == ["shadow_pass", "surface"]
     assert (call["path"], call["size"], call["frames"], call["time"], call["profile"]) == (png, (320, 200), 3, 1.5, True)
     assert call["base_dir"] == SHADOW.parent
+    assert [s.name for s in call["sources"]] == ["shadow_pass", "surface"]  # the compile's GLSL, not again
     assert out.splitlines()[1].split() == ["shadow_pass", "1.250", "80.0"]  # renderer.format_profile's table
     assert out.endswith(f"wrote {png}\n")
 
@@ -429,3 +433,139 @@ def test_validate_without_glslang_says_the_shaders_were_not_compiled(tmp_path, c
     assert status == 0
     assert "glslangValidator not found, so the generated GLSL is not compiled" in err
     assert out.strip() == f"{path}: ok (1 pass)"
+
+
+# ---- characters of GLSL code ------------------------------------------------
+
+_SHADE = "vec4 shade(vec2 uv, vec3 tint) {\n    return vec4(uv * tint.xy, tint.z, 1.0);\n}"
+_REFUSED = "is not allowed in GLSL code: only ASCII, comments included"
+
+
+def _validate_in_a_subprocess(path: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8"}
+    return subprocess.run([sys.executable, "-m", "nodegraph.cli", "validate", path], capture_output=True,
+                          encoding="utf-8", cwd=ROOT, timeout=120, env=env)
+
+
+@pytest.mark.parametrize("code, line, shown", [
+    (_SHADE.replace("{\n", "{\n    float caf\u00e9 = 1.0;\n", 1), 2, "'\u00e9' (U+00E9)"),
+    ("// shades with caf\u00e9 au lait\n" + _SHADE, 1, "'\u00e9' (U+00E9)"),
+    (_SHADE.replace("1.0);", "1.0); // \U0001F600"), 2, "'\U0001F600' (U+1F600)"),
+    (_SHADE.replace("1.0);", "1.0);\x07"), 2, "(U+0007)"),
+], ids=["in code", "in a comment", "emoji", "control character"])
+def test_validate_refuses_a_non_ascii_character_in_function_code_naming_node_and_line(tmp_path, glslang, code,
+                                                                                        line, shown):
+    data = copy.deepcopy(BASE)
+    data["nodes"]["shade"]["params"]["code"] = code
+    path = _write(tmp_path, data)
+    proc = _validate_in_a_subprocess(path)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [
+        f"{path}: node 'shade' (function): error: parameter 'code' line {line}: character {shown} {_REFUSED}"]
+    assert proc.stdout == ""
+
+
+def test_validate_refuses_a_lone_surrogate_in_function_code_without_a_traceback(tmp_path, glslang):
+    # "\udc80" in the JSON text is a lone surrogate: a character UTF-8 cannot write
+    text = json.dumps(_variant(lambda d: d["nodes"]["shade"]["params"].update(code=_SHADE + " // \udc80")))
+    assert "\\udc80" in text
+    proc = _validate_in_a_subprocess(_write(tmp_path, text))
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.splitlines()) == 1 and "U+DC80" in proc.stderr
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d["nodes"]["out"].update(params={"code": "final = vec4(1.0); // \u00b0"}),
+     "node 'out' (output): error: parameter 'code' line 1: character '\u00b0' (U+00B0) "),
+    (lambda d: d["nodes"]["shade"]["params"]["defaults"].update(uv="texcoord * \u00bd"),
+     "node 'shade' (function): error: default of 'uv': character '\u00bd' (U+00BD) "),
+], ids=["output code", "function default"])
+def test_every_piece_of_glsl_in_a_graph_is_held_to_ascii(tmp_path, capsys, edit, where):
+    path = _write(tmp_path, _variant(edit))
+    status, out, err = _run(capsys, "validate", "--no-glslang", path)
+    assert status == 1
+    assert err.splitlines() == [f"{path}: {where}{_REFUSED}"]
+
+
+# ---- values the GPU cannot hold ---------------------------------------------
+
+def _shadow_with(edit) -> dict:
+    data = json.loads(SHADOW.read_text())
+    edit(data)
+    return data
+
+
+def _uniform_value(value, type_name="float"):
+    def edit(data):
+        data["nodes"]["k"] = {"type": "uniform", "params": {"type": type_name, "value": value}}
+        data["links"].append({"from": "k.value", "to": "surface.uniforms"})
+    return edit
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d["nodes"]["light"]["params"].update(position=[0, 1e39, 0]),
+     "node 'light' (light): error: parameter 'position' component 1e+39 does not fit a 32-bit float (max 3.4e38)"),
+    (lambda d: d["nodes"]["viewer"]["params"].update(far=1e39),
+     "node 'viewer' (camera): error: parameter 'far' value 1e+39 does not fit a 32-bit float (max 3.4e38)"),
+    (_uniform_value(-4e38),
+     "node 'k' (uniform): error: value does not fit type float: a float component -4e+38 does not fit a 32-bit float "
+     "(max 3.4e38)"),
+    (_uniform_value(2**31, "int"),
+     "node 'k' (uniform): error: value does not fit type int: a int component 2147483648 does not fit a 32-bit signed "
+     "integer (-2147483648 to 2147483647)"),
+    (lambda d: d["nodes"]["scene"]["params"]["models"][0].update(translate=[0, 0, 5e38]),
+     "node 'scene' (scene): error: models[0].translate component 5e+38 does not fit a 32-bit float (max 3.4e38)"),
+], ids=["light position", "camera far", "float uniform", "int uniform", "model translate"])
+def test_a_value_beyond_32_bits_is_refused_by_validate_and_before_render(fake_render, tmp_path, capsys, edit, where):
+    path = _write(tmp_path, _shadow_with(edit))
+    status, _, err = _run(capsys, "validate", "--no-glslang", path)
+    assert status == 1
+    assert err.splitlines() == [f"{path}: {where}"]
+    status, _, err = _run(capsys, "render", path, "-o", str(tmp_path / "x.png"))
+    assert status == 1 and err.splitlines() == [f"{path}: {where}"]
+    assert fake_render == []
+
+
+def test_render_of_a_light_at_1e39_ends_in_one_diagnostic_not_a_traceback(tmp_path):
+    path = _write(tmp_path, _shadow_with(lambda d: d["nodes"]["light"]["params"].update(position=[1e39, 0, 0])))
+    proc = subprocess.run([sys.executable, "-m", "nodegraph.cli", "render", path, "-o", str(tmp_path / "x.png")],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [f"{path}: node 'light' (light): error: parameter 'position' component 1e+39 "
+                                        f"does not fit a 32-bit float (max 3.4e38)"]
+    assert not (tmp_path / "x.png").exists()
+
+
+# ---- limits ---------------------------------------------------------------------
+
+_OVER_BUDGET = ("error: the render targets need 2052.0 MiB at viewport 16384x16384, more than the memory budget of "
+                "2048 MiB (largest: the depth buffer of pass 'surface' 1024.0 MiB, 'color_buffer' 1024.0 MiB, "
+                "'shadow_map' 4.0 MiB); lower the sizes or raise settings 'memory_budget_mb'")
+
+
+def test_render_at_a_size_over_the_memory_budget_is_refused_before_rendering(fake_render, tmp_path, capsys):
+    status, _, err = _run(capsys, "render", str(SHADOW), "-o", str(tmp_path / "x.png"), "--size", "16384x16384")
+    assert status == 1
+    assert err.splitlines() == [f"{SHADOW}: {_OVER_BUDGET}"]
+    assert fake_render == []
+    graph = _write(tmp_path, _shadow_with(lambda d: d["settings"].update(memory_budget_mb=4096)))
+    status, _, err = _run(capsys, "render", graph, "-o", str(tmp_path / "x.png"), "--size", "16384x16384")
+    assert (status, err) == (0, "")
+    assert fake_render[0]["size"] == (16384, 16384)
+
+
+def test_combine_render_at_a_size_over_the_memory_budget_is_refused_before_rendering(fake_render, tmp_path, capsys):
+    status, out, err = _run(capsys, "combine", str(SHADOW), str(BLUR), "--render", str(tmp_path / "x.png"),
+                            "--size", "16384x16384")
+    assert status == 1
+    assert err.splitlines()[0].startswith(f"{SHADOW} + {BLUR}: error: the render targets need ")
+    assert "more than the memory budget of 2048 MiB" in err
+    assert fake_render == []
+
+
+def test_render_size_above_the_largest_texture_side_is_a_usage_error(capsys):
+    status = cli.main(["render", str(SHADOW), "--size", "16385x16"])
+    assert status == 2
+    assert "size must be from 1x1 to 16384x16384, got '16385x16'" in capsys.readouterr().err

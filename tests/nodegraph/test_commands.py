@@ -341,9 +341,9 @@ def test_setting_an_entry_to_none_removes_it_and_undo_puts_it_back(clock):
 
 @pytest.mark.parametrize(("key", "value", "message"), [
     ("settings.size", [0, 600], "settings 'size' must be [width, height] in whole pixels above 0, got [0, 600]"),
-    ("settings.glsl", "460", "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\""),
+    ("settings.glsl", "460", "settings 'glsl' must be one of 330, 410, 420, 450, 300es, vulkan, got \"460\""),
     ("settings.allow_outside_paths", 1, "settings 'allow_outside_paths' must be true or false, got 1"),
-    ("settings.colour", "red", "unknown settings key 'colour' (known keys: size, glsl, allow_outside_paths)"),
+    ("settings.colour", "red", "unknown settings key 'colour' (known keys: size, glsl, allow_outside_paths, memory_budget_mb)"),
 ])
 def test_a_setting_the_loader_would_refuse_is_refused_by_the_edit(doc, stack, key, value, message):
     before = fileformat.dumps(doc)

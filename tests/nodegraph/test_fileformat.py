@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 
 from codegen.errors import GraphFormatError
+from codegen.names import IDENTIFIER_PATTERN
+from codegen.targets import target_names
 from nodegraph import fileformat, jsondata, migrations
 from nodegraph.document import Document, Link, Node
 from nodegraph.fileformat import dumps, load, loads, save, write_atomic
@@ -234,7 +236,7 @@ def test_unknown_keys_are_errors_at_every_level():
     messages = [d.message for d in _error(text).diagnostics]
     assert messages == [
         "unknown top-level key 'extra' (known keys: passgraph, name, description, settings, nodes, links)",
-        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths)",
+        "unknown settings key 'vsync' (known keys: size, glsl, allow_outside_paths, memory_budget_mb)",
         "unknown node key 'colour' (known keys: type, pos, params)",
         "link 0: unknown link key 'label' (known keys: from, to)",
     ]
@@ -265,7 +267,7 @@ def test_json_types_of_fields_are_checked():
     assert [d.message for d in err.diagnostics] == [
         "'name' must be a string, got the number 3",
         "settings 'size' must be [width, height] in whole pixels above 0, got [0, 10]",
-        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, got \"460\"",
+        "settings 'glsl' must be one of 330, 410, 420, 450, 300es, vulkan, got \"460\"",
         "'pos' must be [x, y], got [1]",
         "'params' must be an object, got a list",
     ]
@@ -359,6 +361,20 @@ def test_schema_and_loader_refuse_the_same_files(text):
     assert list(_validator().iter_errors(json.loads(text))) != []
     with pytest.raises(GraphFormatError):
         loads(text)
+
+
+def test_schema_takes_its_targets_and_identifiers_from_their_one_home():
+    schema = fileformat.schema()
+    assert schema["properties"]["settings"]["properties"]["glsl"]["enum"] == list(target_names())
+    assert schema["$defs"]["identifier"]["pattern"] == f"^{IDENTIFIER_PATTERN}$"
+    assert schema["$defs"]["pinRef"]["pattern"] == f"^{IDENTIFIER_PATTERN}\\.{IDENTIFIER_PATTERN}$"
+
+
+def test_the_format_page_lists_the_targets_and_the_identifier_form():
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    (row,) = [line for line in page.splitlines() if line.startswith("| `glsl` |")]
+    assert row.split("|")[2].strip() == ", ".join(f'`"{name}"`' for name in target_names())
+    assert f"match `{IDENTIFIER_PATTERN}`" in page
 
 
 def test_schema_is_shipped_as_package_data():
