@@ -8,8 +8,12 @@ merges consecutive edits of one parameter (a slider drag, typing in a code
 field) into one step, and knows whether the document differs from the last
 saved state.
 
-This module works on the model only: no GUI, no OpenGL and no file format
-here. A command that fails leaves the document as it was.
+This module works on the model only: no GUI, no OpenGL and no reading or
+writing of files (only the file format's rule for settings, so that no edit
+makes a file that does not load). A command that fails leaves the document as it was. Making a command
+never fails: a value that cannot be stored (NaN, nesting too deep to copy,
+text that is no Unicode) is refused by ``do``, with a
+:class:`nodes.errors.GraphFormatError`, before anything changes.
 """
 
 from __future__ import annotations
@@ -18,7 +22,9 @@ import copy
 import time
 from collections.abc import Callable, Iterable
 
-from nodegraph.document import Document, Link, Node, check_identifier
+from nodegraph import jsondata
+from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node, check_identifier, check_node, check_position
+from nodegraph.fileformat import setting_problem
 from nodegraph.signal import Signal
 from nodes.errors import GraphFormatError
 
@@ -74,10 +80,11 @@ class AddNode(Command):
     """Add a node (a copy of ``node`` is stored, so later edits of it do not leak in)."""
 
     def __init__(self, node: Node):
-        self.node = node.copy()
+        self.node = Node(node.id, node.type, _copy(node.params, jsondata.PARAM_MAX_DEPTH + 1), node.pos)
         self.label = f"add {node.type} '{node.id}'"
 
     def do(self, doc: Document) -> None:
+        check_node(self.node)  # before copying: a refused node may be too deep to copy
         doc.add_node(self.node.copy())
 
     def undo(self, doc: Document) -> None:
@@ -142,7 +149,9 @@ class RemoveLink(Command):
         self.label = f"unlink {link}"
 
     def do(self, doc: Document) -> None:
-        self._index = doc.links.index(self.link)  # ValueError before any change
+        if self.link not in doc.links:
+            raise GraphFormatError(f"there is no link {str(self.link)!r} to remove")
+        self._index = doc.links.index(self.link)
         doc.remove_link(self.link)
 
     def undo(self, doc: Document) -> None:
@@ -158,8 +167,8 @@ class _Assign(Command):
     """
 
     def __init__(self, new, old, merge_key: tuple, label: str):
-        self.new = copy.deepcopy(new)
-        self.old = copy.deepcopy(old)
+        self.new = _copy(new)
+        self.old = _copy(old)
         self.merge_key = merge_key
         self.label = label
 
@@ -169,8 +178,20 @@ class _Assign(Command):
     def merge(self, later: Command) -> bool:
         if not isinstance(later, _Assign) or later.merge_key != self.merge_key:
             return False
-        self.new = copy.deepcopy(later.new)
+        self.new = _copy(later.new)
         return True
+
+
+def _copy(value, max_depth: int = jsondata.PARAM_MAX_DEPTH):
+    """A deep copy of ``value``; one that no graph can hold is kept as it is.
+
+    Such a value is refused by the document's edit before it is stored, and
+    copying it first could end in RecursionError (it may nest too deeply,
+    also below a key that is no text and so was not looked into).
+    """
+    if jsondata.problems(value, max_depth):
+        return value
+    return copy.deepcopy(value)
 
 
 class SetParam(_Assign):
@@ -206,9 +227,7 @@ class MoveNodes(Command):
     """
 
     def __init__(self, moves: dict[str, tuple], mergeable: bool = False):
-        self.moves = {
-            k: ((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))) for k, (a, b) in moves.items()
-        }
+        self.moves = {k: (_position(a), _position(b)) for k, (a, b) in moves.items()}
         self.merge_key = ("move", frozenset(self.moves)) if mergeable else None
         n = len(self.moves)
         self.label = f"move '{next(iter(self.moves))}'" if n == 1 else f"move {n} nodes"
@@ -222,8 +241,9 @@ class MoveNodes(Command):
         return all(a == b for a, b in self.moves.values())
 
     def do(self, doc: Document) -> None:
-        for nid in self.moves:
+        for nid, (_, new) in self.moves.items():
             doc.node(nid)
+            check_position(new, nid)  # all of them before any node moves
         for nid, (_, new) in self.moves.items():
             doc.move_node(nid, new)
 
@@ -236,6 +256,14 @@ class MoveNodes(Command):
             return False
         self.moves = {k: (self.moves[k][0], later.moves[k][1]) for k in self.moves}
         return True
+
+
+def _position(pos) -> tuple:
+    """``pos`` as floats when it is a position at all; anything else is kept for ``do`` to refuse."""
+    try:
+        return check_position(pos)
+    except GraphFormatError:
+        return tuple(pos) if isinstance(pos, (list, tuple)) else pos
 
 
 class RenameNode(Command):
@@ -263,19 +291,20 @@ class RenameNode(Command):
                                    node=self.old_id)
         self._node = node.copy()
         self._before = list(doc.links)
-        self._swap(doc, self._node, self.old_id, self.new_id, self._before)
+        self._swap(doc, self._node, self.old_id, self.new_id, self._before, follow_id=True)
 
     def undo(self, doc: Document) -> None:
         renamed = [_rename_link(k, self.old_id, self.new_id) for k in self._before]
         current = doc.node(self.new_id).copy()
         current.id = self.old_id
         current.params = copy.deepcopy(self._node.params)
-        self._swap(doc, current, self.new_id, self.old_id, renamed)
+        # the params as they were, exactly: a 'name' equal to the new id is the user's, not one to drop
+        self._swap(doc, current, self.new_id, self.old_id, renamed, follow_id=False)
 
     @staticmethod
-    def _swap(doc: Document, node: Node, old: str, new: str, links_before: list[Link]) -> None:
+    def _swap(doc: Document, node: Node, old: str, new: str, links_before: list[Link], follow_id: bool) -> None:
         fresh = Node(new, node.type, copy.deepcopy(node.params), tuple(node.pos))
-        if fresh.params.get("name") == old:
+        if follow_id and fresh.params.get("name") == old:
             del fresh.params["name"]
         doc.remove_node(old)
         doc.add_node(fresh)
@@ -291,9 +320,16 @@ def _rename_link(k: Link, old: str, new: str) -> Link:
 
 
 class SetMeta(_Assign):
-    """Change the document's name, description or a settings entry (``settings.size``)."""
+    """Change the document's name, description or a settings entry (``settings.size``).
+
+    ``new`` None removes a settings entry, or returns one that a loaded
+    document always holds (``size``, ``glsl``) to its default.
+    """
 
     def __init__(self, key: str, new, old):
+        name = key.split(".", 1)[1] if key.startswith("settings.") else None
+        if new is None and name in DEFAULT_SETTINGS:
+            new = DEFAULT_SETTINGS[name]  # absent, it would come back as the default on loading
         super().__init__(new, old, ("meta", key), f"set {key}")
         self.key = key
 
@@ -307,14 +343,26 @@ class SetMeta(_Assign):
         return cls(key, new, old)
 
     def do(self, doc: Document) -> None:
-        doc.set_meta(self.key, self.new)
+        if self.key.startswith("settings."):
+            name = self.key.split(".", 1)[1]
+            if self.new is not None:
+                # as the document would, first: the rule's message quotes the value
+                jsondata.check_value(self.new, None, f"settings '{name}'", jsondata.SETTING_MAX_DEPTH)
+                why = setting_problem(name, self.new)
+                if why:
+                    raise GraphFormatError(why)
+        self._set(doc, self.new)
 
     def undo(self, doc: Document) -> None:
-        if self.key.startswith("settings.") and self.old is None:
-            # the entry did not exist before: drop it rather than store None
+        self._set(doc, self.old)
+
+    def _set(self, doc: Document, value) -> None:
+        if self.key.startswith("settings.") and value is None:
+            # None stands for an absent entry (a graph file holds no null setting):
+            # drop it, so a burst of edits merged into one step can end where it began
             doc.remove_setting(self.key.split(".", 1)[1])
         else:
-            doc.set_meta(self.key, self.old)
+            doc.set_meta(self.key, value)
 
 
 class Macro(Command):

@@ -3,9 +3,11 @@
 Plain data plus the signals views subscribe to. No file format here
 (``nodegraph.fileformat``), no GUI and no OpenGL. Checks that need the node
 vocabulary (pin names and types) live in ``nodegraph.checks``; the document
-itself only keeps ids unique and links pointing at existing nodes. Since the
-document is what knows each node's type, :func:`with_node_types` is where a
-diagnostic naming a node gets that node's type.
+itself only keeps ids unique, links pointing at existing nodes, and every
+value an edit stores one that a graph file can hold (``nodegraph.jsondata``:
+finite numbers, Unicode text, bounded nesting), so that saving never fails
+on what an edit let in. Since the document is what knows each node's type,
+:func:`with_node_types` is where a diagnostic naming a node gets that node's type.
 """
 
 from __future__ import annotations
@@ -20,8 +22,10 @@ from pathlib import Path
 from codegen.diagnostics import Diagnostic
 from codegen.names import is_identifier
 from codegen.targets import DEFAULT_TARGET
+from nodegraph import jsondata
 from nodegraph.signal import Signal
 from nodes.errors import GraphFormatError
+from nodes.numbers import is_number, number_problem, shown_number
 
 DEFAULT_SETTINGS = {"size": [800, 600], "glsl": DEFAULT_TARGET}
 
@@ -29,7 +33,51 @@ DEFAULT_SETTINGS = {"size": [800, 600], "glsl": DEFAULT_TARGET}
 def check_identifier(name: str, what: str) -> None:
     """Raise GraphFormatError unless ``name`` is a valid node id or pin name."""
     if not is_identifier(name):
-        raise GraphFormatError(f"{what} {name!r} is not a valid identifier (letters, digits and '_', not starting with a digit)")
+        raise GraphFormatError(f"{what} {_shown(name)} is not a valid identifier (letters, digits and '_', not starting with a digit)")
+
+
+def _shown(value) -> str:
+    # escaped, so that a message stays one printable line whatever the value holds
+    return jsondata.shown_key(value) if isinstance(value, str) else shown_number(value)
+
+
+def check_position(pos, node_id: str | None = None) -> tuple[float, float]:
+    """``pos`` as an ``(x, y)`` of floats; GraphFormatError unless it is two finite numbers.
+
+    A position of NaN or an infinity cannot be saved (JSON has no such
+    numbers), so no edit may make one.
+    """
+    try:
+        x, y = pos
+    except (TypeError, ValueError):
+        got = f"{len(pos)} values" if isinstance(pos, (list, tuple)) else _shown(pos)
+        raise GraphFormatError(f"a position is two numbers [x, y], got {got}", node=node_id) from None
+    for axis, v in (("x", x), ("y", y)):
+        if not is_number(v):
+            why = number_problem(v) or f"must be a number, got {_shown(v)}"
+            raise GraphFormatError(f"position [{_shown(x)}, {_shown(y)}]: {axis} {why}", node=node_id)
+    return (float(x), float(y))
+
+
+def check_param(node_id: str, key: str, value) -> None:
+    """Raise GraphFormatError unless ``key`` is an identifier and ``value`` is data a graph file can hold.
+
+    Only the JSON side is checked (nesting, numbers, text); whether the
+    value fits the node type is ``nodegraph.checks``' to say.
+    """
+    check_identifier(key, "parameter name")
+    jsondata.check_value(value, node_id, f"parameter '{key}'", jsondata.PARAM_MAX_DEPTH)
+
+
+def check_node(node: Node) -> None:
+    """Raise GraphFormatError unless ``node``'s id, type, parameters and position can be saved and loaded."""
+    check_identifier(node.id, "node id")
+    check_identifier(node.type, "node type")
+    if not isinstance(node.params, dict):
+        raise GraphFormatError(f"params must be a dict, got {type(node.params).__name__}", node=node.id)
+    for key, value in node.params.items():
+        check_param(node.id, key, value)
+    check_position(node.pos, node.id)
 
 
 @dataclass
@@ -117,7 +165,8 @@ class Document:
         try:
             return self.nodes[node_id]
         except KeyError:
-            raise GraphFormatError(f"no node with id '{node_id}'", node=node_id) from None
+            named = node_id if is_identifier(node_id) else None
+            raise GraphFormatError(f"no node with id {_shown(node_id)}", node=named) from None
 
     def links_into(self, node_id: str, pin: str | None = None) -> list[Link]:
         return [k for k in self.links if k.dst == node_id and (pin is None or k.dst_pin == pin)]
@@ -149,7 +198,8 @@ class Document:
 
     # ---- edits (each emits its signal, then ``changed``) ----------------
     def add_node(self, node: Node) -> Node:
-        check_identifier(node.id, "node id")
+        """Add ``node``; GraphFormatError for a taken id or anything :func:`check_node` refuses."""
+        check_node(node)
         if node.id in self.nodes:
             raise GraphFormatError(f"duplicate node id '{node.id}'", node=node.id)
         self.nodes[node.id] = node
@@ -170,8 +220,16 @@ class Document:
         return node, removed
 
     def set_param(self, node_id: str, key: str, value) -> None:
-        """Set a parameter; ``value`` None returns it to the type's default."""
+        """Set a parameter; ``value`` None returns it to the type's default.
+
+        Raises
+        ------
+        GraphFormatError
+            Before any change: an unknown node, a key that is no identifier, or
+            a value no graph file can hold (:func:`check_param`).
+        """
         node = self.node(node_id)
+        check_param(node_id, key, value)
         old = node.params.get(key)
         if value is None:
             node.params.pop(key, None)
@@ -181,12 +239,17 @@ class Document:
         self.changed.emit()
 
     def move_node(self, node_id: str, pos) -> None:
+        """Move a node; GraphFormatError, before any change, unless ``pos`` is two finite numbers."""
         node = self.node(node_id)
-        node.pos = (float(pos[0]), float(pos[1]))
+        node.pos = check_position(pos, node_id)
         self.node_moved.emit(node_id, node.pos)
         self.changed.emit()
 
     def add_link(self, link: Link) -> Link:
+        check_identifier(link.src, "node id")
+        check_identifier(link.dst, "node id")
+        check_identifier(link.src_pin, "pin name")
+        check_identifier(link.dst_pin, "pin name")
         for nid in (link.src, link.dst):
             if nid not in self.nodes:
                 raise GraphFormatError(f"link {link} names missing node '{nid}'", node=nid)
@@ -203,13 +266,28 @@ class Document:
         self.changed.emit()
 
     def set_meta(self, key: str, value) -> None:
-        """Change ``name``, ``description`` or a ``settings`` entry (``settings.size``)."""
+        """Change ``name``, ``description`` or a ``settings`` entry (``settings.size``).
+
+        Raises
+        ------
+        GraphFormatError
+            Before any change: an unknown field, a name or description that is
+            no Unicode string, or a settings value no graph file can hold.
+            Which settings exist and what they take is the file format's to
+            check (``nodegraph.commands.SetMeta`` asks it).
+        """
         if key.startswith("settings."):
-            self.settings[key.split(".", 1)[1]] = value
+            name = key.split(".", 1)[1]
+            jsondata.check_value(name, None, "a settings name", 0)
+            jsondata.check_value(value, None, f"settings '{name}'", jsondata.SETTING_MAX_DEPTH)
+            self.settings[name] = copy.deepcopy(value)
         elif key in ("name", "description"):
+            if not isinstance(value, str):
+                raise GraphFormatError(f"the document's {key} must be a string, got {type(value).__name__}")
+            jsondata.check_value(value, None, f"the document's {key}", 0)
             setattr(self, key, value)
         else:
-            raise GraphFormatError(f"unknown document field '{key}'")
+            raise GraphFormatError(f"unknown document field {_shown(key)}")
         self.meta_changed.emit(key)
         self.changed.emit()
 

@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import difflib
 import json
-import math
 
 from codegen.functions import foreign_character
 from codegen.ir import Size
 from codegen.names import is_identifier
 from nodes.errors import ParamValueError
 from nodes.glsl_types import float32_problem
+from nodes.numbers import is_number, number_problem, shown_number
 from nodes.registry import ParamSpec
 
 # kind -> how many numbers its list holds
@@ -37,6 +37,8 @@ _MAX_SCALE = 8
 
 def shown(value, limit: int = 60) -> str:
     """``value`` as a message shows it: its JSON text, cut to ``limit`` characters."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not is_number(value):
+        return shown_number(value)  # json.dumps would write NaN, or refuse an integer of 4300 digits
     try:
         text = json.dumps(value)
     except (TypeError, ValueError):
@@ -47,10 +49,6 @@ def shown(value, limit: int = 60) -> str:
 def close_matches(word: str, choices) -> list[str]:
     """Up to three of ``choices`` that look like ``word``, best first (for "did you mean" hints)."""
     return difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def parse_size(value) -> Size:
@@ -84,8 +82,10 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     """Why ``value`` does not fit parameter ``spec``, or None when it does.
 
     Checks the JSON shape for the spec's ``kind``, ``choices`` and
-    ``minimum``/``maximum``, that float values fit a 32-bit float and that
-    GLSL code holds only the characters GLSL allows. A kind this function does not know is left to
+    ``minimum``/``maximum``, that numbers are graph numbers
+    (:func:`nodes.numbers.number_problem`: finite, no larger than a double),
+    that float values fit a 32-bit float and that GLSL code holds only the
+    characters GLSL allows. A kind this function does not know is left to
     the node type's ``check``, as is what only the type knows.
 
     Example
@@ -98,7 +98,10 @@ def param_problem(spec: ParamSpec, value) -> str | None:
         return None if spec.default is None else f"expects {_expected(spec)}, got null"
     if kind in ("float", "int"):
         whole = kind == "int"
-        if not _is_number(value) or (whole and not isinstance(value, int)):
+        why = number_problem(value)
+        if why:
+            return f"expects {_expected(spec)}, got {shown(value)}, which {why}"
+        if not is_number(value) or (whole and not isinstance(value, int)):
             return f"expects {_expected(spec)}, got {shown(value)}"
         if spec.minimum is not None and value < spec.minimum or spec.maximum is not None and value > spec.maximum:
             return f"expects {_expected(spec)}, got {shown(value)}"
@@ -118,9 +121,9 @@ def param_problem(spec: ParamSpec, value) -> str | None:
         return f"expects one of {', '.join(shown(c) for c in spec.choices)}, got {shown(value)}{guess}"
     if kind in _VECTOR_SIZES:
         n = _VECTOR_SIZES[kind]
-        if isinstance(value, list) and len(value) == n and all(_is_number(v) for v in value):
+        if isinstance(value, list) and len(value) == n and all(is_number(v) for v in value):
             return float32_problem(value)
-        return f"expects {_expected(spec)}, got {shown(value)}"
+        return f"expects {_expected(spec)}, got {shown(value)}{_number_reason(value)}"
     if kind == "size":
         try:
             parse_size(value)
@@ -132,7 +135,9 @@ def param_problem(spec: ParamSpec, value) -> str | None:
     if kind == "dict":
         return None if isinstance(value, dict) else f"expects an object, got {shown(value)}"
     if kind == "value":
-        return None if _plain_value(value) else f"expects a number, a boolean or a list of them, got {shown(value)}"
+        if _plain_value(value):
+            return None
+        return f"expects a number, a boolean or a list of them, got {shown(value)}{_number_reason(value)}"
     return None
 
 
@@ -157,9 +162,23 @@ def name_problems(params: dict) -> list[str]:
 
 
 def _plain_value(value) -> bool:
-    if isinstance(value, bool) or _is_number(value):
+    if isinstance(value, bool) or is_number(value):
         return True
     return isinstance(value, list) and all(_plain_value(v) for v in value)
+
+
+def _number_reason(value) -> str:
+    """", where N is NaN ..." for the first number of ``value`` (a number or list) that is no graph number."""
+    pending = [value]
+    while pending:
+        item = pending.pop()
+        if isinstance(item, list):
+            pending.extend(reversed(item))
+            continue
+        why = number_problem(item)
+        if why:
+            return f", where {shown_number(item)} {why}"
+    return ""
 
 
 def _expected(spec: ParamSpec) -> str:

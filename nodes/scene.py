@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from nodes.numbers import is_number
 from codegen.ir import CameraSpec, LightSpec, ModelSpec, SceneSpec
 from nodes.glsl_types import float32_problem
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
@@ -25,12 +26,7 @@ LIGHT_VALUE_PINS = {"position": "vec3", "direction": "vec3"}
 
 
 def _vec(value, n: int) -> bool:
-    return (isinstance(value, list) and len(value) == n
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
-
-
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return isinstance(value, list) and len(value) == n and all(is_number(v) for v in value)
 
 
 def _vec3(v) -> tuple[float, float, float]:
@@ -76,13 +72,15 @@ class Scene(NodeType):
             src = m.get("source")
             if not isinstance(src, str) or not src.strip():
                 problems.append(f"models[{i}].source must be a file path or builtin:NAME, got {src!r}")
-            for key in ("translate", "rotate_deg"):
-                if key in m and not _vec(m[key], 3):
-                    problems.append(f"models[{i}].{key} must be [x, y, z], got {m[key]!r}")
-            if "scale" in m and not (_vec(m["scale"], 3) or _number(m["scale"])):
-                problems.append(f"models[{i}].scale must be a number or [x, y, z], got {m['scale']!r}")
             for key in ("translate", "rotate_deg", "scale"):
-                too_big = float32_problem(m[key]) if key in m else None
+                if key not in m:
+                    continue
+                # a value of the wrong shape (a number no graph can hold included) gets that one message
+                if not (_vec(m[key], 3) or key == "scale" and is_number(m[key])):
+                    shape = "a number or [x, y, z]" if key == "scale" else "[x, y, z]"
+                    problems.append(f"models[{i}].{key} must be {shape}, got {m[key]!r}")
+                    continue
+                too_big = float32_problem(m[key])
                 if too_big:
                     problems.append(f"models[{i}].{key} {too_big}")
         return problems
@@ -159,7 +157,7 @@ class Light(NodeType):
                     and not any(params["direction"])):
                 problems.append("direction must not be [0, 0, 0]")
         for key in ("cutoff_deg", "exponent"):
-            if not _number(params.get(key)):
+            if not is_number(params.get(key)):
                 problems.append(f"{key} must be a number, got {params.get(key)!r}")
         return problems
 
@@ -214,12 +212,12 @@ class Camera(NodeType):
             if not _vec(params.get(key), 3):
                 problems.append(f"{key} must be [x, y, z], got {params.get(key)!r}")
         near, far = params.get("near"), params.get("far")
-        if not (_number(near) and _number(far)):
+        if not (is_number(near) and is_number(far)):
             problems.append(f"near and far must be numbers, got {near!r} and {far!r}")
         elif not 0 < near < far:
             problems.append(f"near and far must satisfy 0 < near < far, got near {near} and far {far}")
         fov = params.get("fov_deg")
-        if fov is not None and not (_number(fov) and 0 < fov < 180):
+        if fov is not None and not (is_number(fov) and 0 < fov < 180):
             problems.append(f"fov_deg must be between 0 and 180 degrees, got {fov!r}")
         if params.get("mode") != "light" and not problems and params["position"] == params["target"]:
             problems.append("target equals position: the camera has no direction")

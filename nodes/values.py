@@ -19,6 +19,7 @@ from codegen.ir import STAGES, FunctionSpec, UniformSource, UniformSpec, Varying
 from nodes import glsl_types
 from nodes.errors import GraphFormatError, ParamValueError, PinTypeError
 from nodes.hooks import glsl_name
+from nodes.numbers import is_number
 from nodes.params import name_problems
 from nodes.registry import NodeType, ParamSpec, PinSpec, get_type, register
 
@@ -99,7 +100,7 @@ class Uniform(NodeType):
                 problems.append(f"value does not fit type {params['type']}: {why}")
         rng = params.get("ui_range")
         if rng is not None and (not isinstance(rng, list) or len(rng) != 2
-                                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rng)
+                                or not all(is_number(v) for v in rng)
                                 or rng[0] >= rng[1]):
             problems.append(f"ui_range must be [min, max] with min < max, got {rng!r}")
         return problems

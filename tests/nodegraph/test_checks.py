@@ -279,3 +279,34 @@ def test_checking_some_nodes_gives_exactly_the_problems_about_them_and_their_lin
     about_tint_and_shade = check_document(doc, only={"tint", "shade"})
     assert about_tint_and_shade == [d for d in whole if d.node in ("tint", "shade")]
     assert check_document(doc, only=set(doc.nodes)) == whole
+
+
+# ---- numbers no float can hold, and paths no file can have -------------------
+# A document built in code (past the edits, which refuse these) still gets
+# diagnostics, never an OverflowError or a ValueError.
+
+HUGE = 10**400
+
+
+def test_scene_light_and_camera_numbers_too_large_for_a_float_are_diagnosed():
+    doc = Document("t")
+    doc.nodes["s"] = Node("s", "scene", {"models": [{"source": "builtin:cube", "translate": [HUGE, 0, 0], "scale": HUGE}]})
+    doc.nodes["l"] = Node("l", "light", {"exponent": HUGE})
+    doc.nodes["c"] = Node("c", "camera", {"near": HUGE})
+    found: dict[str, list[str]] = {}
+    for d in check_document(doc):
+        found.setdefault(d.node, []).append(d.message)
+    translate, scale = found["s"]
+    assert translate.startswith("models[0].translate must be [x, y, z], got [1000")
+    assert scale.startswith("models[0].scale must be a number or [x, y, z], got 1000")
+    assert found["l"] == ["parameter 'exponent' expects a number >= 0.0, got a 401-digit number, which is larger "
+                          "than any number a graph can hold (about 1.8e308)"]
+    assert found["c"][0].startswith("parameter 'near' expects a number >= 0.0, got a 401-digit number")
+
+
+def test_a_path_holding_a_nul_character_raises_nothing_in_the_checks():
+    # the path checks of the lowering diagnose it, once (tests/nodegraph/test_graph_paths.py)
+    doc = Document("t")
+    doc.add_node(Node("img", "image", {"path": "tex\0.png"}))
+    doc.add_node(Node("s", "scene", {"models": [{"source": "model\0.obj"}]}))
+    assert [d.message for d in check_document(doc) if d.node in ("img", "s") and "NUL" in d.message] == []

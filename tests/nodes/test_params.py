@@ -68,3 +68,26 @@ def test_name_problems_refuse_a_name_that_is_no_glsl_identifier():
     assert name_problems({"name": "blur_h"}) == [] and name_problems({}) == []
     assert name_problems({"name": "2x"}) == ["name '2x' is not a valid GLSL identifier"]
     assert name_problems({"name": 3}) == ["name 3 is not a valid GLSL identifier"]
+
+
+# a number no graph can hold: a huge int, NaN or an infinity, alone or in a list
+HUGE = 10**400
+
+
+@pytest.mark.parametrize(("spec", "value", "expected"), [
+    (ParamSpec("x", "float", 0.0), HUGE,
+     "expects a number, got a 401-digit number, which is larger than any number a graph can hold (about 1.8e308)"),
+    (ParamSpec("n", "int", 0, minimum=0), -HUGE,
+     "expects a whole number >= 0, got a 401-digit number, which is larger than any number a graph can hold "
+     "(about 1.8e308)"),
+    (ParamSpec("x", "float", 0.0), float("nan"),
+     "expects a number, got nan, which is nan (not a number), and a graph holds only finite numbers"),
+    (ParamSpec("p", "vec3", [0, 0, 0]), [0, HUGE, 0],
+     "expects [x, y, z], got [0, " + "1" + "0" * 52 + "..., where a 401-digit number is larger than any number "
+     "a graph can hold (about 1.8e308)"),
+    (ParamSpec("v", "value", 0.0), [1.0, [float("inf")]],
+     "expects a number, a boolean or a list of them, got [1.0, [Infinity]], where inf is inf (infinite), "
+     "and a graph holds only finite numbers"),
+])
+def test_param_problem_names_numbers_no_graph_can_hold(spec, value, expected):
+    assert param_problem(spec, value) == expected
