@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -117,13 +118,15 @@ def _write_spirv(out_dir: Path, sources, target: str) -> tuple[list[Path], list[
     """``PASS.vert.spv`` and ``PASS.frag.spv`` beside the sources, by ``glslangValidator -V``."""
     written, problems = [], []
     for s in sources:
+        in_pass = []
         for suffix, stage in (("vert", s.vertex), ("frag", s.fragment)):
             path = out_dir / f"{s.name}.{suffix}.spv"
             found = glslang.write_spirv(stage, target, path)
-            problems += found
+            in_pass += found
             if not any(d.severity == "error" for d in found):
                 written.append(path)
-    return written, problems
+        problems.append((s.name, in_pass))
+    return written, _merge_passes(problems)
 
 
 def cmd_compile(args) -> int:
@@ -171,36 +174,113 @@ def cmd_compile(args) -> int:
     return 0
 
 
+# "fragment shader line 57" in a mapped glslang message (codegen.linemap): the same
+# error of a shared function sits on a different generated line in each pass
+_SHADER_LINE = re.compile(r"^((?:vertex|fragment) shader) line \d+")
+
+
+def _merge_passes(found: list[tuple[str, list[Diagnostic]]]) -> list[Diagnostic]:
+    """One diagnostic per node, line and message, naming the passes it was found in.
+
+    Parameters
+    ----------
+    found : list of (str, list of Diagnostic)
+        Each pass's name with the problems its shaders gave, in pass order.
+
+    Returns
+    -------
+    list of Diagnostic
+        In order of first appearance, each message ending ``(in pass A)`` or
+        ``(in passes A, B)``. Problems that differ only in the generated
+        shader's line number (a shared function sits lower in one pass than
+        in another) are one problem; their message then names the stage but
+        no shader line.
+    """
+    groups: dict[tuple, list[tuple[str, Diagnostic]]] = {}
+    for name, diagnostics in found:
+        for d in diagnostics:
+            key = (d.severity, d.node, d.line, _SHADER_LINE.sub(r"\1", d.message))
+            groups.setdefault(key, []).append((name, d))
+    merged = []
+    for key, hits in groups.items():
+        passes = list(dict.fromkeys(name for name, _ in hits))
+        first = hits[0][1]
+        message = first.message if all(d.message == first.message for _, d in hits) else key[3]
+        where = f"pass {passes[0]}" if len(passes) == 1 else f"passes {', '.join(passes)}"
+        merged.append(dataclasses.replace(first, message=f"{message} (in {where})"))
+    return merged
+
+
 def _shader_problems(result) -> list[Diagnostic]:
-    """The generated shaders compiled by glslangValidator, problems mapped to nodes."""
-    found: list[Diagnostic] = []
-    for source in result.sources:
-        found += glslang.check_pass(source, result.target)
-    return found
+    """The generated shaders compiled by glslangValidator, problems mapped to nodes, one per node and message."""
+    return _merge_passes([(source.name, glslang.check_pass(source, result.target)) for source in result.sources])
+
+
+def _image_problem(path: str) -> str | None:
+    """Why Pillow cannot read the image file at ``path`` (None when it can): no OpenGL needed."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            image.verify()
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        # verify() raises SyntaxError for a broken chunk, as Pillow's parsers do
+        return f"cannot be read as an image: {exc}"
+    return None
+
+
+def _model_problem(model: ModelSpec) -> str | None:
+    """Why the model file cannot be loaded (None when it can), in words naming the file.
+
+    It is read whole, as a render reads it, by
+    :func:`renderer.model_files.load_model_file` (trimesh, no OpenGL),
+    with the model's path policy for the files it names.
+    """
+    from renderer.errors import RenderError
+    from renderer.model_files import load_model_file
+
+    try:
+        load_model_file(model.source, model.paths)
+    except RenderError as exc:
+        return exc.message
+    return None
 
 
 def _file_problems(effect: Effect) -> list[Diagnostic]:
-    """The image and model files of ``effect`` that a render could not open: missing, or folders."""
+    """The image and model files of ``effect`` that a render could not open: missing, folders, or unreadable.
+
+    Files that are there are also read (Pillow for images, trimesh for
+    models: no OpenGL), so a corrupt PNG or a broken OBJ is found before a
+    render.
+    """
     found = []
     for tex in effect.textures.values():
-        problem = file_problem(tex.image) if tex.image is not None else None
+        if tex.image is None:
+            continue
+        problem = file_problem(tex.image) or _image_problem(tex.image)
         if problem is not None:
             found.append(Diagnostic(f"image path '{tex.image}' of node '{tex.origin}' {problem}", node=tex.origin))
     for scene in effect.scenes.values():
         for i, model in enumerate(scene.models):
-            problem = None if model.source.startswith(BUILTIN_PREFIX) else file_problem(model.source)
+            if model.source.startswith(BUILTIN_PREFIX):
+                continue
+            problem = file_problem(model.source)
             if problem is not None:
                 found.append(Diagnostic(f"model {i} source '{model.source}' of node '{scene.id}' {problem}",
                                         node=scene.id))
+            elif (reason := _model_problem(model)) is not None:
+                found.append(Diagnostic(f"model {i} of node '{scene.id}' cannot be loaded: {reason}", node=scene.id))
     return found
 
 
 def cmd_validate(args) -> int:
-    """``passgraph validate GRAPH...``: file format, graph checks, scheduling and code generation.
+    """``passgraph validate [--glsl T] GRAPH...``: file format, graph checks, files, scheduling and code generation.
 
-    The files the graph names must be there (no folders), and the generated
-    shaders are also compiled by glslangValidator when it is installed, so
-    GLSL mistakes inside function code are found with no OpenGL.
+    The files the graph names must be there (no folders) and load (images
+    by Pillow, models by trimesh), and the generated shaders are also
+    compiled by glslangValidator when it is installed, so GLSL mistakes
+    inside function code are found with no OpenGL. ``--glsl`` generates and
+    checks for that target instead of each graph's ``settings.glsl``.
     """
     status = 0
     compile_shaders = not args.no_glslang and glslang.available()
@@ -208,7 +288,7 @@ def cmd_validate(args) -> int:
         print("passgraph: note: glslangValidator not found, so the generated GLSL is not compiled "
               "(install Debian's glslang-tools)", file=sys.stderr)
     for path in args.graphs:
-        doc, result, failed = _load_and_compile(path, None)
+        doc, result, failed = _load_and_compile(path, args.glsl)
         if result is None:
             status = max(status, failed)
             continue
@@ -467,6 +547,8 @@ def make_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="file format, graph checks and code generation; exit 1 on problems")
     p.add_argument("graphs", metavar="GRAPH", nargs="+")
+    p.add_argument("--glsl", choices=target_names(),
+                   help="GLSL target to generate and check for (default: each graph's settings.glsl)")
     p.add_argument("--no-glslang", action="store_true",
                    help="do not compile the generated shaders with glslangValidator")
     p.set_defaults(func=cmd_validate)
