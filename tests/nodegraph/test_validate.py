@@ -128,9 +128,9 @@ def test_an_error_in_a_function_two_passes_share_is_one_line_naming_both(tmp_pat
     path = _write(tmp_path, _two_passes("float f(float a)\n{\n    return a * 2.0 + x;\n}"))
     status, _, err = _run(capsys, "validate", path)
     assert status == 1
-    assert _errors(err) == [
+    assert _errors(err) == [(
         f"{path}: node 'f' (function) line 3: error: fragment shader, line 3 of its code: 'x' : undeclared "
-        f"identifier in `return a * 2.0 + x;` (in passes first, second)"]
+        f"identifier in `return a * 2.0 + x;` (in passes first, second)")]
 
 
 def test_an_error_in_one_pass_names_that_pass_and_keeps_its_shader_line(tmp_path, capsys, glslang):
@@ -200,6 +200,7 @@ def test_validating_models_and_images_imports_no_opengl(tmp_path):
     graphs = [_shadow_with_model(tmp_path, "tri.obj", "m.json"), _image_graph(tmp_path, "pic.png", "i.json")]
     probe = (f"import sys\nfrom nodegraph import cli\nstatus = cli.main(['validate', '--no-glslang', *{graphs!r}])\n"
              f"print(status, sorted({{m.split('.')[0] for m in sys.modules}} & {{'moderngl', 'glcontext'}}))")
-    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, timeout=120,
+                          check=False)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.splitlines()[-1] == "0 []", proc.stderr
