@@ -234,21 +234,44 @@ def _drop_models(doc: Document, scene_file: str) -> None:
             node.params["models"] = []
 
 
-def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool) -> Effect:
-    """``effect`` with every scene showing ``scene_file`` alone.
+def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool, scale: float | None) -> Effect:
+    """``effect`` with every scene showing ``scene_file`` on the built-in scene's ground.
+
+    Each scene becomes the ground of ``builtin:default`` with the model
+    standing where the built-in objects stood (:func:`renderer.fitting.fit_placement`):
+    base on the ground, centred over their box, and ``scale`` times its own
+    size, or (``scale`` None) as large as fits inside their box. The cameras
+    and lights of the graph keep looking at that place. The model is read
+    here (no OpenGL) to measure it.
 
     The user named this one file on the command line, so it may lie outside
     the graph's folder; the files it names may lie in its own folder (or
     anywhere, when the graph allows outside paths). The graph's own paths
     keep the graph's policy.
+
+    Raises
+    ------
+    RenderError
+        The model cannot be read, has no vertices, or cannot be scaled.
     """
+    from renderer.fitting import builtin_stage, fit_placement, meshes_bounds  # trimesh: only --scene reads models
+    from renderer.model_files import load_model_file
+
     path = Path(scene_file).resolve()
     paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
                        remedy="keep the files it names in that folder")
-    model = ModelSpec(str(path), paths=paths)
-    scenes = {sid: dataclasses.replace(scene, models=(model,)) for sid, scene in effect.scenes.items()}
+    stage = builtin_stage()
+    placed = fit_placement(*meshes_bounds(load_model_file(str(path), paths)), stage, scale)
+    model = ModelSpec(str(path), translate=placed.translate, scale=(placed.scale,) * 3, paths=paths)
+    # builtin:plane is the unit XZ square at y = 0: stretched to the built-in ground's size and height
+    size = stage.ground_hi - stage.ground_lo
+    middle = (stage.ground_lo + stage.ground_hi) / 2.0
+    ground = ModelSpec(f"{BUILTIN_PREFIX}plane", translate=(float(middle[0]), stage.ground_height, float(middle[2])),
+                       scale=(float(size[0]), 1.0, float(size[2])))
+    models = (ground, model)
+    scenes = {sid: dataclasses.replace(scene, models=models) for sid, scene in effect.scenes.items()}
     passes = tuple(p if p.scene is None else
-                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=(model,)))
+                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=models))
                    for p in effect.passes)
     return dataclasses.replace(effect, scenes=scenes, passes=passes)
 
@@ -272,7 +295,11 @@ def cmd_render(args) -> int:
         return 1
     effect = result.effect
     if args.scene:
-        effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True)
+        try:
+            effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True,
+                                      args.scene_scale)
+        except PassgraphError as exc:
+            return _report(graph, exc.diagnostics, doc)
     size = args.size or tuple(effect.size)
     # compile checked the graph's own size; --size may ask for more
     if _report(graph, limits.effect_problems(effect, size, doc.settings), doc):
@@ -422,6 +449,19 @@ def _positive(text: str) -> int:
     return n
 
 
+def _scene_scale(text: str) -> float | None:
+    """``fit`` (None: fitted to the built-in objects) or a positive scale factor."""
+    if text.strip().lower() == "fit":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not (0.0 < value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expects 'fit' or a positive number, got {text!r}")
+    return value
+
+
 def _seconds(text: str) -> float:
     try:
         return float(text)
@@ -475,7 +515,12 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("graph", metavar="GRAPH", nargs="?", help=f"default: examples/{DEFAULT_EXAMPLE}.json")
     p.add_argument("-o", "--output", metavar="PNG", help="image to write (default: out/GRAPH.png)")
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="image size (default: the graph's settings.size)")
-    p.add_argument("--scene", metavar="FILE", help="a model file (OBJ, glTF/GLB, PLY, STL, OFF) to show instead of the graph's scene")
+    p.add_argument("--scene", metavar="FILE",
+                   help="a model file (OBJ, glTF/GLB, PLY, STL, OFF) to show on the built-in ground instead of "
+                        "the graph's scene")
+    p.add_argument("--scene-scale", type=_scene_scale, default=None, metavar="fit|S",
+                   help="size of the --scene model: 'fit' (default) scales it to the built-in objects' extent, "
+                        "a number scales its own size by that factor (1: as it is)")
     p.add_argument("--frames", type=_positive, default=1, metavar="N", help="frames to render before saving (default 1)")
     p.add_argument("--time", type=_seconds, default=0.0, metavar="T", help="value of the 'time' uniform in seconds")
     p.add_argument("--profile", action="store_true", help="print the GPU time of each pass")
