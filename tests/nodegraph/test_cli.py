@@ -321,7 +321,7 @@ def test_render_scene_option_replaces_the_models(fake_render, tmp_path, capsys):
     status, _, err = _run(capsys, "render", graph, "-o", str(tmp_path / "x.png"), "--scene", str(model))
     assert status == 0, err
     (scene,) = fake_render[0]["effect"].scenes.values()
-    assert [m.source for m in scene.models] == [str(model.resolve())]
+    assert [m.source for m in scene.models] == ["builtin:plane", str(model.resolve())]  # on the built-in ground
 
 
 def test_render_with_a_missing_scene_file_names_it(fake_render, tmp_path, capsys):

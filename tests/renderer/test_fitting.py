@@ -1,0 +1,89 @@
+"""renderer.fitting: a model's place and size on the built-in ground, from its bounds alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from renderer.errors import RenderError
+from renderer.fitting import builtin_stage, fit_placement, meshes_bounds
+from renderer.mesh import model_matrix
+from renderer.primitives import default_scene_meshes, make_cube, make_plane
+
+
+def _placed_bounds(lo, hi, placement):
+    m = model_matrix(placement.translate, scale=(placement.scale,) * 3)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    world = corners @ m[:3, :3].T + m[:3, 3]
+    return world.min(axis=0), world.max(axis=0)
+
+
+def test_the_stage_is_measured_from_the_built_in_scene():
+    stage = builtin_stage()
+    np.testing.assert_allclose(stage.ground_lo, [-6, 0, -6], atol=1e-6)
+    np.testing.assert_allclose(stage.ground_hi, [6, 0, 6], atol=1e-6)
+    assert stage.ground_height == pytest.approx(0.0, abs=1e-6)
+    objects = default_scene_meshes()[1:]
+    lo = np.min([mesh.bounds(m)[0] for mesh, m in objects], axis=0)
+    hi = np.max([mesh.bounds(m)[1] for mesh, m in objects], axis=0)
+    np.testing.assert_allclose(stage.objects_lo, lo)
+    np.testing.assert_allclose(stage.objects_hi, hi)
+    assert stage.objects_hi[1] == pytest.approx(1.6, abs=1e-5)  # the cylinder is the tallest
+
+
+def test_a_tiny_far_model_is_fitted_into_the_objects_box_standing_on_the_ground():
+    stage = builtin_stage()
+    lo, hi = np.array([49.995, 19.995, -0.005]), np.array([50.005, 20.005, 0.005])  # a 0.01 cube at (50, 20, 0)
+    placement = fit_placement(lo, hi, stage)
+    room = stage.objects_hi - stage.objects_lo
+    assert placement.scale == pytest.approx(min(room) / 0.01)
+    a, b = _placed_bounds(lo, hi, placement)
+    assert a[1] == pytest.approx(stage.ground_height, abs=1e-9)
+    assert np.all(b - a <= room + 1e-9)
+    assert np.max((b - a) / room) == pytest.approx(1.0)  # touches the box on its tightest side
+    centre, target = (a + b) / 2, (stage.objects_lo + stage.objects_hi) / 2
+    np.testing.assert_allclose(centre[[0, 2]], target[[0, 2]], atol=1e-9)
+
+
+def test_a_flat_model_is_fitted_by_its_width_alone():
+    stage = builtin_stage()
+    lo, hi = meshes_bounds([make_plane(2.0)])
+    placement = fit_placement(lo, hi, stage)
+    room = stage.objects_hi - stage.objects_lo
+    assert placement.scale == pytest.approx(min(room[0], room[2]) / 2.0)
+
+
+def test_an_explicit_scale_keeps_the_size_and_still_stands_on_the_ground():
+    stage = builtin_stage()
+    lo, hi = np.array([10.0, -3.0, 4.0]), np.array([14.0, 5.0, 6.0])
+    placement = fit_placement(lo, hi, stage, scale=1.0)
+    assert placement.scale == 1.0
+    a, b = _placed_bounds(lo, hi, placement)
+    np.testing.assert_allclose(b - a, hi - lo)
+    assert a[1] == pytest.approx(0.0)
+    target = (stage.objects_lo + stage.objects_hi) / 2
+    np.testing.assert_allclose(((a + b) / 2)[[0, 2]], target[[0, 2]])
+    assert fit_placement(lo, hi, stage, scale=0.5).scale == 0.5
+
+
+def test_meshes_bounds_spans_every_mesh():
+    a, b = make_cube(1.0), make_cube(2.0)
+    a.positions = a.positions + np.float32(5.0)
+    lo, hi = meshes_bounds([a, b])
+    np.testing.assert_allclose(lo, [-1, -1, -1])
+    np.testing.assert_allclose(hi, [5.5, 5.5, 5.5])
+
+
+@pytest.mark.parametrize("scale", [0.0, -1.0, float("nan"), float("inf")])
+def test_a_scale_that_is_not_a_positive_number_is_refused(scale):
+    with pytest.raises(RenderError, match="positive number"):
+        fit_placement(np.zeros(3), np.ones(3), builtin_stage(), scale=scale)
+
+
+def test_a_model_without_extent_cannot_be_fitted():
+    with pytest.raises(RenderError, match="no extent"):
+        fit_placement(np.ones(3), np.ones(3), builtin_stage())
+    with pytest.raises(RenderError, match="no vertices"):
+        cube = make_cube()
+        cube.positions = cube.positions[:0]
+        meshes_bounds([cube])
