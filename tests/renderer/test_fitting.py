@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from codegen.ir import ModelSpec
+from codegen.paths import BUILTIN_MODELS, BUILTIN_PREFIX
 from renderer.errors import RenderError
 from renderer.fitting import builtin_stage, fit_placement, meshes_bounds
 from renderer.mesh import model_matrix
 from renderer.primitives import default_scene_meshes, make_cube, make_plane
+from renderer.scene import Scene, load_model
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _placed_bounds(lo, hi, placement):
@@ -87,3 +94,17 @@ def test_a_model_without_extent_cannot_be_fitted():
         cube = make_cube()
         cube.positions = cube.positions[:0]
         meshes_bounds([cube])
+
+
+def test_the_format_page_gives_every_built_in_model_with_its_measured_extent():
+    page = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    rows = {line.split("|")[1].strip(): line.split("|")[2] for line in page.splitlines()
+            if line.startswith(f"| `{BUILTIN_PREFIX}")}
+    assert sorted(rows) == sorted(f"`{BUILTIN_PREFIX}{name}`" for name in BUILTIN_MODELS)
+    for name in BUILTIN_MODELS:
+        lo, hi = Scene(load_model(ModelSpec(BUILTIN_PREFIX + name))).bounds()
+        written = [float(x) for x in rows[f"`{BUILTIN_PREFIX}{name}`"].split("×")]
+        np.testing.assert_allclose(written, hi - lo, atol=5e-3, err_msg=name)
+    stage = builtin_stage()
+    objects = stage.objects_hi - stage.objects_lo
+    assert f"span {objects[0]:.2f} × {objects[1]:.1f} × {objects[2]:.1f}" in page
