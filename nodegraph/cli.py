@@ -254,6 +254,7 @@ def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool, scale
     RenderError
         The model cannot be read, has no vertices, or cannot be scaled.
     """
+    from renderer.errors import RenderError
     from renderer.fitting import builtin_stage, fit_placement, meshes_bounds  # trimesh: only --scene reads models
     from renderer.model_files import load_model_file
 
@@ -261,7 +262,14 @@ def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool, scale
     paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
                        remedy="keep the files it names in that folder")
     stage = builtin_stage()
-    placed = fit_placement(*meshes_bounds(load_model_file(str(path), paths)), stage, scale)
+    try:
+        placed = fit_placement(*meshes_bounds(load_model_file(str(path), paths)), stage, scale)
+    except RenderError as exc:
+        # said as the renderer says a scene's failed model: on the (first) scene node showing it
+        scene = next(iter(effect.scenes), None)
+        if scene is None:
+            raise
+        raise RenderError(f"scene node '{scene}': {exc.message}", node=scene) from None
     model = ModelSpec(str(path), translate=placed.translate, scale=(placed.scale,) * 3, paths=paths)
     # builtin:plane is the unit XZ square at y = 0: stretched to the built-in ground's size and height
     size = stage.ground_hi - stage.ground_lo

@@ -133,13 +133,14 @@ def test_render_scene_allows_that_file_and_its_own_folder_only(fake_render, tmp_
     status, _, err = _run(capsys, "render", graph, "-o", tmp_path / "x.png", "--scene", model)
     assert (status, err) == (0, "")
     (effect,) = fake_render
-    (shown,) = effect.scenes["scene"].models
+    ground, shown = effect.scenes["scene"].models  # the model on the built-in ground
+    assert ground.source == "builtin:plane"
     assert shown.source == str(model.resolve())
     assert shown.paths.root == str(model.parent.resolve())
-    assert all(p.scene.models == (shown,) for p in effect.passes if p.scene is not None)
+    assert all(p.scene.models == (ground, shown) for p in effect.passes if p.scene is not None)
     # the files the model names: its own folder, not the graph's, and not above it
     _png(tmp_path / "elsewhere" / "tex.png")
-    assert len(load_scene(effect.scenes["scene"]).meshes) == 1
+    assert len(load_scene(effect.scenes["scene"]).meshes) == 2
     (tmp_path / "elsewhere" / "tri.mtl").write_text("newmtl m\nmap_Kd ../graph/g.png\n")
     with pytest.raises(RenderError, match=r"refers to '\.\./graph/g\.png', which leaves the folder of the "
                                           r"--scene model \(.*elsewhere\); keep the files it names in that folder"):
