@@ -288,7 +288,7 @@ def _mutate(draw, data):
             data["links"].append({"from": ref, "to": other_ref} if end == "from" else {"from": other_ref, "to": ref})
     elif kind == "version":
         data["passgraph"] = _pick(draw, [0, 0, 2, -1, "1", True, None, 1.0])
-        if data["passgraph"] == 0 and "links" in data and draw(st.booleans()):
+        if data["passgraph"] == 0 and isinstance(data.get("links"), list) and draw(st.booleans()):
             data["edges"] = [{"source": k.get("from"), "target": k.get("to")} if isinstance(k, dict) else k
                              for k in data.pop("links")]
     elif kind == "settings":
