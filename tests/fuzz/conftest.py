@@ -14,8 +14,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from hypothesis import HealthCheck, settings
-from hypothesis.database import DirectoryBasedExampleDatabase
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis", reason="the fuzz tests need Hypothesis (the 'test' extra)")
+
+from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis.database import DirectoryBasedExampleDatabase  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 _CHECKS_THAT_BIG_INPUTS_TRIP = [HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much,
