@@ -10,10 +10,13 @@ Then how compile time grows: the same kind of graph at 1 000, 10 000 and
 100 000 nodes, each compiled with new code every run, and the growth
 factor per tenfold size (goal: at most 12x, and under 10 s for 100 000
 nodes); and 10 000 and 100 000 loose nodes (linked to nothing) through the
-document checks and the whole compile. A size of which one run takes
-longer than 60 s is reported as not finished, and larger ones are not tried
-(so the figures of an older, slower version can be printed too: run this
-file with that version first on ``PYTHONPATH``).
+document checks and the whole compile. Last, three shapes that once cost
+time growing with the square of their size: 1 000 blur macros in a chain
+(macro expansion), 1 000 passes blending onto one texture (scheduling) and
+a 10 000-node chain read from its file (loading). A figure of which one run
+takes longer than 60 s is reported as not finished, and larger sizes are
+not tried (so the figures of an older, slower version can be printed too:
+run this file with that version first on ``PYTHONPATH``).
 
 The compile path caches what it reads from a piece of GLSL by the code
 itself (a function's signature, the words it uses, its layout), as an
@@ -29,6 +32,7 @@ from __future__ import annotations
 import gc
 import signal
 import statistics
+import tempfile
 import time
 from pathlib import Path
 
@@ -40,7 +44,7 @@ from nodegraph.expand import expand_macros
 from nodegraph.lower import lower
 from nodegraph.schedule import schedule
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import load
+from nodegraph.fileformat import load, save
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -132,6 +136,42 @@ def loose_graph(loose: int) -> Document:
     return doc
 
 
+def blur_chain(blurs: int) -> Document:
+    """A 2D pass whose texture goes through ``blurs`` blur macros in a row to the screen."""
+    doc = Document("blurs", "benchmark graph: a chain of blur macros")
+    for nid, typ, params in [("p", "pass2d", {}), ("o", "output", {}), ("t", "texture", {}), ("screen", "screen", {}),
+                             ("f", "function", {"code": "vec4 f() { return vec4(1.0); }"})]:
+        doc.add_node(Node(nid, typ, params))
+    refs = [("p.outputs", "o.pass"), ("o.target", "t.write"), ("f.result", "o.value")]
+    previous = "t"
+    for i in range(blurs):
+        doc.add_node(Node(f"blur{i}", "blur", {"radius": 2}))
+        refs.append((f"{previous}.read", f"blur{i}.image"))
+        previous = f"blur{i}"
+    refs.append((f"{previous}.read", "screen.image"))
+    doc.links = [Link.parse(a, b) for a, b in refs]  # all different: no duplicate test needed
+    return doc
+
+
+def blending_graph(lights: int) -> Document:
+    """A pass that fills texture 'accum', ``lights`` passes adding onto it, and one pass reading it for the screen."""
+    doc = Document("blending", "benchmark graph: many passes blending onto one texture")
+    for nid, typ, params in [("fill", "function", {"code": "vec4 fill() { return vec4(0.1); }"}),
+                             ("tone_fn", "function", {"code": "vec4 tone(sampler2D s) { return texture(s, vec2(0.5)); }"}),
+                             ("accum", "texture", {}), ("final", "texture", {}), ("screen", "screen", {}),
+                             ("tone", "pass2d", {}), ("tone_out", "output", {})]:
+        doc.add_node(Node(nid, typ, params))
+    refs = [("tone.outputs", "tone_out.pass"), ("tone_out.target", "final.write"), ("accum.read", "tone_fn.s"),
+            ("tone_fn.result", "tone_out.value"), ("final.read", "screen.image")]
+    for pid in ["base", *(f"light{i}" for i in range(lights))]:
+        doc.add_node(Node(pid, "pass2d"))
+        doc.add_node(Node(f"{pid}_out", "output", {} if pid == "base" else {"blend": {"src": "one", "dst": "one"}}))
+        refs += [(f"{pid}.outputs", f"{pid}_out.pass"), (f"{pid}_out.target", "accum.write"),
+                 ("fill.result", f"{pid}_out.value")]
+    doc.links = [Link.parse(a, b) for a, b in refs]
+    return doc
+
+
 #: seconds one run of a size may take before that size and the larger ones are given up
 SCALE_LIMIT_S = 60.0
 
@@ -205,6 +245,15 @@ def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 10
         parts = [f"{n} nodes " + ("did not finish in 60 s" if m is None else f"{m:.3f} s") + tail
                  for n, m, tail in zip(loose, meds, _growth(list(loose), meds))]
         print(f"  {name}: " + ", ".join(parts))
+    print("shapes once quadratic, median of 3:")
+    with tempfile.TemporaryDirectory() as tmp:
+        chain_file = save(big_graph(1000), Path(tmp) / "chain.json")
+        for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
+                               ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
+                                schedule),
+                               ("a 10000-node chain, loading its file", lambda k: chain_file, load)):
+            runs = _seconds(make, fn, 3)
+            print(f"  {name}: " + ("did not finish in 60 s" if runs is None else f"{statistics.median(runs):.3f} s"))
 
 
 def _time(fn, repeat: int) -> tuple[float, float]:
