@@ -8,11 +8,11 @@ from collections import Counter
 
 import networkx as nx
 
-from benchmarks.compile import big_graph
+from benchmarks.compile import big_graph, blending_graph
 from codegen import code_cache, functions
 from codegen.code_cache import trim_code_caches
 from nodegraph.compiler import compile_document
-from nodegraph.document import Document, Link, Node
+from nodegraph.document import Document
 from nodegraph.schedule import schedule
 
 
@@ -38,35 +38,6 @@ def test_compiling_a_2000_node_chain_reads_each_function_code_once(monkeypatch):
     assert functions._parse_code.cache_info().currsize == 0  # more than the limit: emptied for the next compile
 
 
-def _blending(lights: int) -> Document:
-    """A pass that clears 'accum', ``lights`` passes adding onto it, and one that reads it for the screen."""
-    doc = Document("lights")
-
-    def add(nid, typ, **params):
-        doc.add_node(Node(nid, typ, params))
-
-    def link(a, b):
-        doc.links.append(Link.parse(a, b))  # Document.add_link scans the links for a duplicate
-
-    add("fill", "function", code="vec4 fill() { return vec4(0.1); }")
-    add("tone_fn", "function", code="vec4 tone(sampler2D s) { return texture(s, vec2(0.5)); }")
-    add("accum", "texture")
-    add("final", "texture")
-    add("screen", "screen")
-    for pid, blend in [("base", None), *((f"light{i}", {"src": "one", "dst": "one"}) for i in range(lights))]:
-        add(pid, "pass2d")
-        add(f"{pid}_out", "output", **({"blend": blend} if blend else {}))
-        link(f"{pid}.outputs", f"{pid}_out.pass")
-        link(f"{pid}_out.target", "accum.write")
-        link("fill.result", f"{pid}_out.value")
-    add("tone", "pass2d")
-    add("tone_out", "output")
-    for a, b in [("tone.outputs", "tone_out.pass"), ("tone_out.target", "final.write"),
-                 ("accum.read", "tone_fn.s"), ("tone_fn.result", "tone_out.value"), ("final.read", "screen.image")]:
-        link(a, b)
-    return doc
-
-
 def _walks(monkeypatch, doc: Document) -> tuple[list[str], int]:
     """The pass order, and how many times the scheduler walked a graph to find what leads where."""
     walks = []
@@ -79,8 +50,8 @@ def _walks(monkeypatch, doc: Document) -> tuple[list[str], int]:
 
 
 def test_many_passes_blending_onto_one_texture_cost_no_more_walks_than_a_few(monkeypatch):
-    few_order, few = _walks(monkeypatch, _blending(5))
-    many_order, many = _walks(monkeypatch, _blending(300))
+    few_order, few = _walks(monkeypatch, blending_graph(5))
+    many_order, many = _walks(monkeypatch, blending_graph(300))
     assert few_order == ["base", *(f"light{i}" for i in range(5)), "tone"]
     assert many_order[0] == "base" and many_order[-1] == "tone"
     assert sorted(many_order[1:-1]) == sorted(f"light{i}" for i in range(300))
