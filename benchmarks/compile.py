@@ -61,6 +61,9 @@ def big_graph(passes: int = 100, tag: str = "") -> Document:
     each tag gives GLSL code that no cache has seen.
     """
     doc = Document("generated", "benchmark graph: one 3D pass, then a chain of 2D passes")
+    # The chain's textures would need about 1.7 MiB each at render: far past the default memory
+    # budget at 10^4 passes. This benchmark times the compile, so it raises the budget.
+    doc.settings["memory_budget_mb"] = 1_000_000
 
     def add(nid, typ, params=None):
         doc.add_node(Node(nid, typ, params or {}))
