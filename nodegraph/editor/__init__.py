@@ -5,6 +5,7 @@ window modules: the edit actions (``actions``), the document session
 (``session``), the editor's own files (``files``), the callback guard
 (``guard``), the display check (``display``) and the layout (``layout``)
 import no GUI and are tested without one. It edits documents only through
-``nodegraph.commands`` and follows them through their signals; reading,
-writing, compiling and rendering stay in their own layers.
+``nodegraph.commands``, run by ``nodegraph.undo``, and follows them through
+their signals; reading, writing, compiling and rendering stay in their own
+layers.
 """

@@ -3,7 +3,8 @@
 :class:`EditActions` holds the document being edited and its undo stack,
 and turns each request from the window (add a node, link two pins, set a
 parameter, rename, delete, copy and paste, nudge, arrange, undo, redo) into
-a command from ``nodegraph.commands`` pushed on the stack. A command that
+a command from ``nodegraph.commands`` pushed on the stack
+(``nodegraph.undo``). A command that
 is refused (a ``PassgraphError``) leaves the document as it was and its
 reason is shown.
 
@@ -31,11 +32,11 @@ from nodegraph.commands import (
     RenameNode,
     SetMeta,
     SetParam,
-    UndoStack,
     remove_selection,
 )
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.layout import layered_layout
+from nodegraph.undo import UndoStack
 from nodes.errors import GraphFormatError
 from nodes.registry import get_type
 

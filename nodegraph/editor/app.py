@@ -32,7 +32,6 @@ import dearpygui.dearpygui as dpg
 
 import nodes  # noqa: F401  (registers the node types)
 from codegen.diagnostics import Diagnostic
-from nodegraph.commands import UndoStack
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
@@ -52,6 +51,7 @@ from nodegraph.editor.session import AUTOSAVE_EVERY, DocumentSession
 from nodegraph.editor.shortcuts import Shortcuts
 from nodegraph.editor.theme import TEXT_DIM, Theme
 from nodegraph.expand import copy_document
+from nodegraph.undo import UndoStack
 
 PALETTE_W = 210
 SIDE_W = 430

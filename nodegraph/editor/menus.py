@@ -12,9 +12,9 @@ from pathlib import Path
 
 import dearpygui.dearpygui as dpg
 
-from nodegraph.commands import UndoStack
 from nodegraph.editor.shortcuts import SHORTCUTS
 from nodegraph.examples import list_examples
+from nodegraph.undo import UndoStack
 
 
 class MenuBar:

@@ -44,10 +44,10 @@ from nodegraph.commands import (
     RenameNode,
     SetMeta,
     SetParam,
-    UndoStack,
     remove_selection,
 )
 from nodegraph.document import Link, Node
+from nodegraph.undo import UndoStack
 
 ids = st.one_of(IDENTIFIERS, st.sampled_from(ODD_STRINGS[:24]))
 META_KEYS = ["name", "description", "settings.size", "settings.glsl", "settings.allow_outside_paths",

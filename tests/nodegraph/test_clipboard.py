@@ -7,8 +7,8 @@ import json
 import pytest
 
 from nodegraph import clipboard
-from nodegraph.commands import UndoStack
 from nodegraph.document import Document, Link, Node
+from nodegraph.undo import UndoStack
 from nodes.errors import GraphFormatError
 
 

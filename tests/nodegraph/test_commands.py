@@ -14,10 +14,10 @@ from nodegraph.commands import (
     RemoveNodes,
     SetMeta,
     SetParam,
-    UndoStack,
     remove_selection,
 )
 from nodegraph.document import Document, Link, Node
+from nodegraph.undo import UndoStack
 from nodes.errors import GraphFormatError
 
 
