@@ -36,6 +36,7 @@ import networkx as nx
 from codegen.targets import target_names
 from nodegraph import checks, fileformat
 from nodegraph.document import Document, Link, Node
+from nodegraph.json_text import jsonable
 from nodes.errors import GraphFormatError
 
 # Layout of nodes placed without a position: one column per link depth.
@@ -152,7 +153,7 @@ class Graph:
             of the wrong kind; nothing is added then.
         """
         params = {**(params or {}), **kwargs}
-        node = Node(node_id, node_type, {k: fileformat.jsonable(v, node_id, k) for k, v in params.items()},
+        node = Node(node_id, node_type, {k: jsonable(v, node_id, k) for k, v in params.items()},
                     (0.0, 0.0) if pos is None else (float(pos[0]), float(pos[1])))
         problems = checks.check_params(node)
         if problems:
@@ -171,7 +172,7 @@ class Graph:
             if value is None:
                 trial.params.pop(key, None)
             else:
-                trial.params[key] = fileformat.jsonable(value, node_id, key)
+                trial.params[key] = jsonable(value, node_id, key)
         problems = checks.check_params(trial)
         if problems:
             raise GraphFormatError(problems[0].format(), problems)

@@ -40,18 +40,15 @@ from __future__ import annotations
 
 import copy
 import json
-import math
-import os
-import re
-import secrets
-import time
 from pathlib import Path
 
 from codegen.diagnostics import Diagnostic
 from codegen.names import is_identifier
 from codegen.targets import target_names
 from nodegraph import jsondata, migrations
+from nodegraph.atomic_write import checked_path, write_atomic
 from nodegraph.document import DEFAULT_SETTINGS, Document, Link, Node
+from nodegraph.json_text import format_json, jsonable, plain_number
 from nodes.errors import GraphFormatError
 from nodes.numbers import is_number
 
@@ -62,17 +59,6 @@ TOP_KEYS = ("passgraph", "name", "description", "settings", "nodes", "links")
 NODE_KEYS = ("type", "pos", "params")
 LINK_KEYS = ("from", "to")
 SETTINGS_KEYS = ("size", "glsl", "allow_outside_paths", "memory_budget_mb")
-
-# Containers of scalars are written on one line when this short, so that
-# positions, sizes and links diff as one line each.
-_INLINE_WIDTH = 100
-
-#: A temporary file that an interrupted save left beside its target is removed
-#: by a later save of that file at once when its writing process is gone, else
-#: when it is this many seconds old (the pid may be reused, or unknown): long
-#: enough that a live writer still flushing a big file to a slow disk keeps it.
-STALE_TEMP_SECONDS = 30.0
-
 
 # ---------------------------------------------------------------------------
 # loading
@@ -98,7 +84,7 @@ def load(path) -> Document:
     OSError
         The file cannot be read.
     """
-    path = _checked_path(path)
+    path = checked_path(path)
     data = path.read_bytes()
     try:
         text = data.decode("utf-8")
@@ -498,7 +484,7 @@ def to_data(doc: Document) -> dict:
         if node.params:
             entry["params"] = {k: jsonable(v, node_id, k) for k, v in node.params.items()}
         if tuple(node.pos) != (0.0, 0.0):
-            entry["pos"] = [_plain_number(v) for v in node.pos]
+            entry["pos"] = [plain_number(v) for v in node.pos]
         nodes[node_id] = entry
     return {
         "passgraph": FORMAT_VERSION,
@@ -519,14 +505,8 @@ def dumps(doc: Document) -> str:
     return format_json(to_data(doc))
 
 
-def format_json(data) -> str:
-    """JSON text in the graph file's style: sorted keys, two-space indent,
-    short lists and objects of plain values on one line, a trailing newline."""
-    return _write(data, 0) + "\n"
-
-
 def save(doc: Document, path=None) -> Path:
-    """Write a graph file atomically (:func:`write_atomic`) and set ``doc.path``.
+    """Write a graph file atomically (:func:`nodegraph.atomic_write.write_atomic`) and set ``doc.path``.
 
     A failure leaves the old file untouched.
 
@@ -554,208 +534,12 @@ def save(doc: Document, path=None) -> Path:
         if doc.path is None:
             raise GraphFormatError("the document has no file yet: give a path to save it to")
         path = doc.path
-    path = _checked_path(path).resolve()
+    path = checked_path(path).resolve()
     write_atomic(path, dumps(doc))
     doc.path = path
     return path
 
 
-def write_atomic(path, text: str, *, make_folder: bool = False) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the new, never half of one.
-
-    The text goes to a temporary file in the same folder (a rename across
-    file systems would not be atomic), is flushed to disk, takes the old
-    file's permissions, and replaces the target in one step; on any failure
-    the temporary file is removed and the old file is left untouched.
-
-    A write cut short where no code runs (a kill, a power cut) leaves its
-    temporary file, ``.NAME.PID.RANDOM.tmp``; each later write of the same
-    file removes those whose writing process is gone or that are older than
-    :data:`STALE_TEMP_SECONDS`, and never one that a live writer may still
-    be filling.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file to write (UTF-8, ``\\n`` line endings).
-    text : str
-        Its whole new content.
-    make_folder : bool
-        Create the missing folders above ``path`` first.
-
-    Raises
-    ------
-    OSError
-        The file cannot be written; the old one is unchanged.
-    GraphFormatError
-        The path holds a NUL character.
-    """
-    path = _checked_path(path)
-    if make_folder:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = _create_beside(path)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        try:
-            os.chmod(tmp, path.stat().st_mode & 0o7777)
-        except FileNotFoundError:
-            pass  # a new file keeps the permissions it was created with
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    _fsync_dir(path.parent)
-    _remove_stale_temporaries(path)
-
-
 def schema() -> dict:
     """The JSON Schema of format 1 shipped with the package (``schema.json``)."""
     return json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
-
-
-def _create_beside(path: Path) -> tuple[int, Path]:
-    """A new temporary file in ``path``'s folder, open for writing, as (descriptor, path).
-
-    It is created with mode 0o666 less the umask, as any new file, rather
-    than mkstemp's private 0o600 (asking for the umask would change it for
-    every thread for a moment).
-    """
-    while True:
-        # the writer's pid in the name tells a later save whether the file is still being written
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(6)}.tmp")
-        try:
-            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
-        except FileExistsError:
-            continue
-
-
-def _remove_stale_temporaries(path: Path) -> None:
-    """Remove the temporary files that interrupted writes of ``path`` left (see :func:`write_atomic`).
-
-    Names without a pid (``.NAME.RANDOM.tmp``) come from before pids were
-    written and go by age alone. Failing to list or remove is no error of
-    the save that just succeeded.
-    """
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.(?:(\d+)\.)?[0-9a-f]{{12}}\.tmp\Z")
-    now = time.time()
-    try:
-        entries = list(os.scandir(path.parent))
-    except OSError:
-        return
-    for entry in entries:
-        match = pattern.match(entry.name)
-        if match is None:
-            continue
-        try:
-            info = entry.stat(follow_symlinks=False)
-            pid = int(match.group(1)) if match.group(1) else None
-            if now - info.st_mtime > STALE_TEMP_SECONDS or (pid is not None and not _process_alive(pid)):
-                os.unlink(entry.path)
-        except OSError:
-            continue  # gone already (another save cleaned it), or not ours to remove
-
-
-def _process_alive(pid: int) -> bool:
-    """Whether process ``pid`` runs; when that cannot be told, True (so only age removes its file)."""
-    if pid <= 0 or os.name != "posix":
-        return True  # 0 would signal our process group; elsewhere os.kill would end the process
-    if pid == os.getpid():
-        return True  # another thread of this process may be writing the file
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (OSError, OverflowError):
-        return True  # someone else's process, or no valid pid: leave it to the age rule
-    return True
-
-
-def _checked_path(path) -> Path:
-    """``path`` as a Path, refused when it holds a NUL character (which no file name can hold)."""
-    path = Path(path)
-    if "\0" in str(path):
-        raise GraphFormatError(f"the path {str(path)!r} holds a NUL character, which no file name can hold")
-    return path
-
-
-def _fsync_dir(folder: Path) -> None:
-    # The rename itself must reach the disk too; not every system can open a folder.
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def _plain_number(value):
-    value = float(value)
-    return int(value) if value.is_integer() and abs(value) < 2**53 else value
-
-
-def jsonable(value, node=None, key=""):
-    """``value`` as plain JSON data: tuples and numpy values become lists and numbers.
-
-    Raises
-    ------
-    GraphFormatError
-        A value JSON cannot hold (NaN, a set, an object...), naming ``node``
-        and the parameter ``key``.
-    """
-    if isinstance(value, bool) or value is None or isinstance(value, (str, int)):
-        return value
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise GraphFormatError(f"parameter '{key}' is {value}, which JSON cannot hold", node=node)
-        return value
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v, node, key) for v in value]
-    if isinstance(value, dict):
-        out = {}
-        for k, v in value.items():
-            if not isinstance(k, str):
-                raise GraphFormatError(f"parameter '{key}' has the non-string key {k!r}", node=node)
-            out[k] = jsonable(v, node, key)
-        return out
-    # numpy scalars and arrays: keep their values, not their types
-    if callable(getattr(value, "tolist", None)):
-        return jsonable(value.tolist(), node, key)
-    raise GraphFormatError(f"parameter '{key}' holds {type(value).__name__}, which JSON cannot hold", node=node)
-
-
-def _scalar(value) -> bool:
-    return not isinstance(value, (list, dict))
-
-
-def _write(value, level: int) -> str:
-    if isinstance(value, dict):
-        if not value:
-            return "{}"
-        items = sorted(value.items())
-        if all(_scalar(v) for _, v in items):
-            inline = "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)}: {_write(v, 0)}" for k, v in items) + "}"
-            if len(inline) <= _INLINE_WIDTH:
-                return inline
-        pad = "  " * (level + 1)
-        body = ",\n".join(f"{pad}{json.dumps(k, ensure_ascii=False)}: {_write(v, level + 1)}" for k, v in items)
-        return "{\n" + body + "\n" + "  " * level + "}"
-    if isinstance(value, list):
-        if not value:
-            return "[]"
-        if all(_scalar(v) for v in value):
-            inline = "[" + ", ".join(_write(v, 0) for v in value) + "]"
-            if len(inline) <= _INLINE_WIDTH:
-                return inline
-        pad = "  " * (level + 1)
-        return "[\n" + ",\n".join(pad + _write(v, level + 1) for v in value) + "\n" + "  " * level + "]"
-    return json.dumps(value, ensure_ascii=False, allow_nan=False)

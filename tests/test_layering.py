@@ -36,8 +36,8 @@ def _imported_in_subprocess(code: str) -> set[str]:
 
 # The road from a graph file to GLSL, and the command line that drives it:
 # none of it may need OpenGL (nodegraph modules that drive the renderer may).
-HEADLESS_NODEGRAPH = ("document", "fileformat", "migrations", "checks", "expand", "schedule", "lower",
-                      "compiler", "builder", "examples", "cli", "commands", "clipboard")
+HEADLESS_NODEGRAPH = ("document", "fileformat", "json_text", "atomic_write", "migrations", "checks", "expand",
+                      "schedule", "lower", "compiler", "builder", "examples", "cli", "commands", "clipboard")
 
 
 def _headless_nodegraph_modules() -> list[str]:

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from nodegraph import fileformat
+from nodegraph.atomic_write import write_atomic
 from nodegraph.document import Document
 
 
@@ -70,7 +71,7 @@ class RecentFiles:
 
     def _write(self) -> None:
         try:
-            fileformat.write_atomic(self.path, json.dumps({"files": self._items}, indent=2) + "\n", make_folder=True)
+            write_atomic(self.path, json.dumps({"files": self._items}, indent=2) + "\n", make_folder=True)
         except OSError:
             pass  # a read-only config folder must not stop saving the graph itself
 
@@ -123,9 +124,9 @@ class Recovery:
     def write(self, doc: Document) -> Path:
         """Write the autosave copy of ``doc`` (atomically) and return its path."""
         text = fileformat.dumps(doc)
-        fileformat.write_atomic(self.path, text, make_folder=True)
+        write_atomic(self.path, text, make_folder=True)
         meta = {"source": str(doc.path) if doc.path else None, "time": time.time(), "name": doc.name}
-        fileformat.write_atomic(self._meta(self.path), json.dumps(meta, indent=2) + "\n", make_folder=True)
+        write_atomic(self._meta(self.path), json.dumps(meta, indent=2) + "\n", make_folder=True)
         return self.path
 
     def clear(self) -> None:

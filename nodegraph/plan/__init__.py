@@ -37,7 +37,7 @@ from pathlib import Path
 
 from codegen.ir import Effect
 from codegen.targets import DEFAULT_TARGET
-from nodegraph.fileformat import format_json
+from nodegraph.json_text import format_json
 from nodegraph.plan.passes import LIGHT_LAYOUT, MATERIAL_LAYOUT, pass_entry
 from nodegraph.plan.scenes import Scenes, camera_entries, light_entry, scene_entry, used_cameras
 from nodegraph.plan.values import sampling, texture_entry, uniform_data

@@ -16,6 +16,7 @@ from codegen.diagnostics import PassgraphError
 from nodegraph import fileformat
 from nodegraph.checks import check_document
 from nodegraph.compiler import compile_document
+from nodegraph.json_text import format_json
 from nodegraph.plan import build_plan
 
 
@@ -45,7 +46,7 @@ def _through_the_pipeline(text: str) -> str:
     except PassgraphError as exc:  # a model or image file the plan cannot read
         assert_well_formed(exc.diagnostics)
         return "compiled, plan refused"
-    fileformat.format_json(plan.data).encode("utf-8")
+    format_json(plan.data).encode("utf-8")
     return "compiled"
 
 

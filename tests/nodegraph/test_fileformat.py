@@ -15,9 +15,11 @@ import pytest
 
 from codegen.names import IDENTIFIER_PATTERN
 from codegen.targets import target_names
-from nodegraph import fileformat, jsondata, migrations
+from nodegraph import atomic_write, fileformat, jsondata, migrations
+from nodegraph.atomic_write import write_atomic
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import dumps, load, loads, save, write_atomic
+from nodegraph.fileformat import dumps, load, loads, save
+from nodegraph.json_text import jsonable
 from nodes.errors import GraphFormatError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -105,7 +107,7 @@ def test_tuples_are_written_as_lists():
     doc = Document("t")
     doc.add_node(Node("light", "light", {"position": (10, 10.5, 10), "attenuation": [1, (0, 0)]}))
     assert json.loads(dumps(doc))["nodes"]["light"]["params"] == {"position": [10, 10.5, 10], "attenuation": [1, [0, 0]]}
-    assert fileformat.jsonable((1, (2.5, 3))) == [1, [2.5, 3]]
+    assert jsonable((1, (2.5, 3))) == [1, [2.5, 3]]
 
 
 def test_values_json_cannot_hold_are_refused_naming_the_node():
@@ -600,8 +602,8 @@ def test_the_temporary_file_of_a_save_names_the_target_and_the_writer(tmp_path, 
 
 def test_a_save_removes_the_leftovers_of_dead_writers_and_old_ones_but_not_a_live_writers(tmp_path):
     dead = _leftover(tmp_path, "g.json", _dead_pid())
-    old = _leftover(tmp_path, "g.json", os.getpid(), age=fileformat.STALE_TEMP_SECONDS + 60)
-    old_unnumbered = _leftover(tmp_path, "g.json", None, age=fileformat.STALE_TEMP_SECONDS + 60)
+    old = _leftover(tmp_path, "g.json", os.getpid(), age=atomic_write.STALE_TEMP_SECONDS + 60)
+    old_unnumbered = _leftover(tmp_path, "g.json", None, age=atomic_write.STALE_TEMP_SECONDS + 60)
     live = _leftover(tmp_path, "g.json", os.getppid())            # a concurrent writer, still at work
     fresh_unnumbered = _leftover(tmp_path, "g.json", None)        # no pid to ask: only its age counts
     other_file = _leftover(tmp_path, "h.json", _dead_pid(), age=3600)  # another file's: not this save's business
@@ -617,9 +619,9 @@ def test_a_save_killed_before_its_rename_leaves_a_file_the_next_save_removes(tmp
     # a writer that dies (SIGKILL: no cleanup runs) after writing its temporary file
     script = (
         "import os, signal, sys\n"
-        "from nodegraph import fileformat\n"
+        "from nodegraph import atomic_write\n"
         "os.replace = lambda src, dst: os.kill(os.getpid(), signal.SIGKILL)\n"
-        "fileformat.write_atomic(sys.argv[1], 'half written')\n"
+        "atomic_write.write_atomic(sys.argv[1], 'half written')\n"
     )
     proc = subprocess.run([sys.executable, "-c", script, str(target)], cwd=ROOT, capture_output=True,
                           env={**os.environ, "PYTHONPATH": str(ROOT)})
