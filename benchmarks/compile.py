@@ -13,10 +13,12 @@ nodes); and 10 000 and 100 000 loose nodes (linked to nothing) through the
 document checks and the whole compile. Last, three shapes that once cost
 time growing with the square of their size: 1 000 blur macros in a chain
 (macro expansion), 1 000 passes blending onto one texture (scheduling) and
-a 10 000-node chain read from its file (loading). A figure of which one run
-takes longer than 60 s is reported as not finished, and larger sizes are
-not tried (so the figures of an older, slower version can be printed too:
-run this file with that version first on ``PYTHONPATH``).
+a 10 000-node chain read from its file (loading). These figures give wall
+and CPU time (on a shared machine the wall clock counts other jobs too). A
+figure of which one run takes more than 60 s of CPU time is reported as not
+finished, and larger sizes are not tried, so the figures of an older,
+slower version can be printed too: run this file with that version first
+on ``PYTHONPATH``.
 
 The compile path caches what it reads from a piece of GLSL by the code
 itself (a function's signature, the words it uses, its layout), as an
@@ -172,7 +174,7 @@ def blending_graph(lights: int) -> Document:
     return doc
 
 
-#: seconds one run of a size may take before that size and the larger ones are given up
+#: CPU seconds one run may take before that figure (and those of larger sizes) is given up
 SCALE_LIMIT_S = 60.0
 
 
@@ -181,79 +183,89 @@ class _TooSlow(Exception):
 
 
 def _limited(fn, limit_s: float):
-    """``fn()``, or raise _TooSlow once it has run ``limit_s`` seconds."""
+    """``fn()``, or raise _TooSlow once it has used ``limit_s`` seconds of CPU time.
+
+    CPU time rather than wall time: on a shared machine the wall clock also
+    counts the other jobs' turns.
+    """
     def stop(signum, frame):
         raise _TooSlow
 
-    previous = signal.signal(signal.SIGALRM, stop)
-    signal.setitimer(signal.ITIMER_REAL, limit_s)
+    previous = signal.signal(signal.SIGPROF, stop)
+    signal.setitimer(signal.ITIMER_PROF, limit_s)
     try:
         return fn()
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
 
 
-def _seconds(make, run, repeat: int) -> list[float] | None:
-    """Wall times in seconds of ``run(make(k))`` for k in range(repeat), each graph made untimed;
+def _seconds(make, run, repeat: int) -> tuple[float, float] | None:
+    """Median (wall, CPU) seconds of ``run(make(k))`` for k in range(repeat), each subject made untimed;
     None when a run passes :data:`SCALE_LIMIT_S`."""
-    runs = []
+    walls, cpus = [], []
     for k in range(repeat):
         subject = make(k)
         gc.collect()  # the last run's garbage is not this run's cost
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         try:
             _limited(lambda: run(subject), SCALE_LIMIT_S)
         except _TooSlow:
             return None
-        runs.append(time.perf_counter() - start)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
         del subject
-    return runs
+    return statistics.median(walls), statistics.median(cpus)
 
 
-def _growth(sizes, medians) -> list[str]:
-    """Each median's line tail: how many times the previous size's it is."""
-    tails = []
-    for i, (n, med) in enumerate(zip(sizes, medians)):
-        prev = medians[i - 1] if i else None
-        tails.append("" if prev is None or med is None else
-                     f"  ({med / prev:.1f}x for {n // sizes[i - 1]}x the nodes)")
+def _figure(found: tuple[float, float] | None) -> str:
+    if found is None:
+        return f"did not finish in {SCALE_LIMIT_S:g} s of CPU time"
+    return f"{found[0]:8.3f} s wall, {found[1]:8.3f} s CPU"
+
+
+def _growth(sizes, found) -> list[str]:
+    """Each figure's line tail: how many times the previous size's it is, in wall and CPU time."""
+    tails = [""]
+    for i in range(1, len(sizes)):
+        prev, now = found[i - 1], found[i]
+        tails.append("" if prev is None or now is None else
+                     f"  ({now[0] / prev[0]:.1f}x wall, {now[1] / prev[1]:.1f}x CPU "
+                     f"for {sizes[i] // sizes[i - 1]}x the nodes)")
     return tails
 
 
 def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 100_000)) -> None:
-    """Print how compile time grows with the size of the graph, and the loose-node figures."""
-    print(f"scaling: the generated chain, 10 nodes a pass, new code every run (median of {'/'.join(map(str, repeats))}):")
-    medians: list[float | None] = []
-    gave_up = False
+    """Print how compile time grows with the size of the graph, the loose-node figures and the
+    shapes that once grew quadratically."""
+    print(f"scaling: the generated chain, 10 nodes a pass, new code every run "
+          f"(medians of {'/'.join(map(str, repeats))} runs):")
+    found: list[tuple[float, float] | None] = []
     for n, repeat in zip(sizes, repeats):
-        runs = None if gave_up else _seconds(lambda k, n=n: big_graph(n // 10, tag=f"scale{k}_"), compile_document, repeat)
-        gave_up = runs is None
-        medians.append(None if runs is None else statistics.median(runs))
-    for n, med, tail in zip(sizes, medians, _growth(sizes, medians)):
-        figure = "did not finish in 60 s" if med is None else f"median {med:8.3f} s"
-        print(f"  {n:>7} nodes, {n // 10:>6} passes: {figure}{tail}")
+        gave_up = bool(found) and found[-1] is None
+        found.append(None if gave_up else _seconds(lambda k, n=n: big_graph(n // 10, tag=f"scale{k}_"),
+                                                   compile_document, repeat))
+    for n, figure, tail in zip(sizes, found, _growth(sizes, found)):
+        print(f"  {n:>7} nodes, {n // 10:>6} passes: {_figure(figure)}{tail}")
     print("  goal: at most 12x per 10x the nodes; 100000 nodes under 10 s")
-    print("loose nodes (a one-pass effect and nodes linked to nothing), median of 3:")
-    for name, fn in (("checks (check_document)", check_document), ("whole compile", compile_document)):
-        meds: list[float | None] = []
+    print("loose nodes (a one-pass effect and nodes linked to nothing), medians of 3 runs:")
+    for name, fn in (("checks (check_document)", check_document), ("whole compile (compile_document)", compile_document)):
+        found = []
         for n in loose:
             graph = loose_graph(n)  # the same graph every run: its two pieces of code are read once anyway
-            runs = None if meds and meds[-1] is None else _seconds(lambda k: graph, fn, 3)
-            meds.append(None if runs is None else statistics.median(runs))
+            found.append(None if found and found[-1] is None else _seconds(lambda k: graph, fn, 3))
             del graph
-        parts = [f"{n} nodes " + ("did not finish in 60 s" if m is None else f"{m:.3f} s") + tail
-                 for n, m, tail in zip(loose, meds, _growth(list(loose), meds))]
-        print(f"  {name}: " + ", ".join(parts))
-    print("shapes once quadratic, median of 3:")
+        print(f"  {name}:")
+        for n, figure, tail in zip(loose, found, _growth(list(loose), found)):
+            print(f"    {n:>7} nodes: {_figure(figure)}{tail}")
+    print("shapes once quadratic, medians of 3 runs:")
     with tempfile.TemporaryDirectory() as tmp:
         chain_file = save(big_graph(1000), Path(tmp) / "chain.json")
         for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
                                ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
                                 schedule),
                                ("a 10000-node chain, loading its file", lambda k: chain_file, load)):
-            runs = _seconds(make, fn, 3)
-            print(f"  {name}: " + ("did not finish in 60 s" if runs is None else f"{statistics.median(runs):.3f} s"))
+            print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
 
 
 def _time(fn, repeat: int) -> tuple[float, float]:
