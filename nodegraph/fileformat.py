@@ -8,7 +8,11 @@ Right after parsing, every value is checked for what no graph can hold
 that are not finite or too large, text that is not Unicode), before anything
 recursive reads it.
 Saving writes sorted keys with a two-space indent and a trailing newline,
-atomically. Params are kept exactly as the user gave them: no defaults are
+atomically (``nodegraph.atomic_write``, text by ``nodegraph.json_text``).
+
+A little over 500 lines, on purpose: every key and value of the format is
+checked here, each with the message a user sees, and the reading and the
+writing of one key stay side by side so they cannot drift apart. Params are kept exactly as the user gave them: no defaults are
 written, and paths stay relative to the graph file as written.
 
 No OpenGL, no GUI and no jsonschema here: ``schema.json`` beside this module
