@@ -5,7 +5,10 @@ exit status: 0 when all is well, 1 for problems in the input (printed as
 ``FILE: node 'ID' (TYPE): error: MESSAGE``, one a line, on stderr), 2 for
 wrong usage (argparse's own status). Bad input never prints a traceback: every
 :class:`codegen.diagnostics.PassgraphError` becomes diagnostics and every
-``OSError`` on a file one line naming it.
+``OSError`` on a file one line naming it (:mod:`nodegraph.cli_report`).
+``validate`` lives in :mod:`nodegraph.validation` and ``render --scene``'s
+model placement in :mod:`nodegraph.scene_file`; this module holds the
+parser, the other commands and the dispatch.
 
 ``compile`` and ``validate`` need no OpenGL: the renderer (moderngl), the
 effect combiner and the editor (Dear PyGui) are imported inside the commands
@@ -17,67 +20,19 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import re
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 from codegen import glslang
 from codegen.diagnostics import Diagnostic, PassgraphError
-from codegen.ir import Effect, ModelSpec
-from codegen.paths import BUILTIN_PREFIX, PathPolicy, file_problem
 from codegen.targets import TARGETS, get_target, target_names
-from nodegraph import fileformat, limits
-from nodegraph.document import Document, with_node_types
+from nodegraph import limits
+from nodegraph.cli_report import load_and_compile, os_error, report
 from nodegraph.examples import example_path
+from nodegraph.scene_file import drop_models, show_scene_file
+from nodegraph.validation import cmd_validate, merge_passes
 
 DEFAULT_EXAMPLE = "shadow_mapping"
-
-
-# ---------------------------------------------------------------------------
-# printing problems
-
-def _report(file: str, diagnostics, doc: Document | None = None) -> int:
-    """Print diagnostics on stderr; return 1 when one of them is an error."""
-    status = 0
-    for d in with_node_types(diagnostics, doc):
-        print(d.format(file), file=sys.stderr)
-        if d.severity == "error":
-            status = 1
-    return status
-
-
-def _os_error(exc: OSError, file=None) -> int:
-    """One line naming the file the OSError is about (else ``file``); status 1."""
-    name = exc.filename or file or "passgraph"
-    reason = exc.strerror or str(exc)
-    print(f"{name}: error: {reason}", file=sys.stderr)
-    return 1
-
-
-def _load_and_compile(path: str, target: str | None, adjust: Callable[[Document], None] | None = None):
-    """Load, ``adjust`` (on this copy) and compile one graph, printing what stops it.
-
-    Returns
-    -------
-    (Document or None, CompileResult or None, int)
-        The document (None when it could not be read), the result (None when
-        loading or compiling failed: its problems are printed) and the exit
-        status for that failure. The result's own diagnostics are not
-        printed: callers add theirs to them.
-    """
-    from nodegraph.compiler import compile_document  # checks, schedule, lowering, GLSL
-
-    doc = None
-    try:
-        doc = fileformat.load(path)
-        if adjust is not None:
-            adjust(doc)
-        return doc, compile_document(doc, target=target), 0
-    except PassgraphError as exc:
-        return doc, None, _report(path, exc.diagnostics, doc)
-    except OSError as exc:
-        return doc, None, _os_error(exc, path)
 
 
 # ---------------------------------------------------------------------------
@@ -126,7 +81,7 @@ def _write_spirv(out_dir: Path, sources, target: str) -> tuple[list[Path], list[
             if not any(d.severity == "error" for d in found):
                 written.append(path)
         problems.append((s.name, in_pass))
-    return written, _merge_passes(problems)
+    return written, merge_passes(problems)
 
 
 def cmd_compile(args) -> int:
@@ -142,10 +97,10 @@ def cmd_compile(args) -> int:
               f"glslang-tools", file=sys.stderr)
         return 1
     glsl = args.glsl or (_spirv_target() if spirv else None)
-    doc, result, status = _load_and_compile(args.graph, glsl)
+    doc, result, status = load_and_compile(args.graph, glsl)
     if result is None:
         return status
-    status = _report(args.graph, result.diagnostics, doc)
+    status = report(args.graph, result.diagnostics, doc)
     if status:
         return status
     target = glsl or result.effect.glsl
@@ -159,12 +114,12 @@ def cmd_compile(args) -> int:
             if spirv:
                 modules, problems = _write_spirv(Path(args.output), result.sources, target)
                 written += modules
-                if _report(args.graph, problems, doc):
+                if report(args.graph, problems, doc):
                     return 1
         except PassgraphError as exc:
-            return _report(args.graph, exc.diagnostics, doc)
+            return report(args.graph, exc.diagnostics, doc)
         except OSError as exc:
-            return _os_error(exc)
+            return os_error(exc)
         culled = f", culled: {', '.join(culled_passes)}" if culled_passes else ""
         print(f"{args.graph}: {len(result.sources)} passes{culled}; wrote {len(written)} files to {args.output}")
     else:
@@ -172,196 +127,6 @@ def cmd_compile(args) -> int:
         order = ", ".join(p.name for p in result.effect.passes)
         _print_sources(result.sources, f"{args.graph}: GLSL {target}, passes in order: {order}{culled}")
     return 0
-
-
-# "fragment shader line 57" in a mapped glslang message (codegen.linemap): the same
-# error of a shared function sits on a different generated line in each pass
-_SHADER_LINE = re.compile(r"^((?:vertex|fragment) shader) line \d+")
-
-
-def _merge_passes(found: list[tuple[str, list[Diagnostic]]]) -> list[Diagnostic]:
-    """One diagnostic per node, line and message, naming the passes it was found in.
-
-    Parameters
-    ----------
-    found : list of (str, list of Diagnostic)
-        Each pass's name with the problems its shaders gave, in pass order.
-
-    Returns
-    -------
-    list of Diagnostic
-        In order of first appearance, each message ending ``(in pass A)`` or
-        ``(in passes A, B)``. Problems that differ only in the generated
-        shader's line number (a shared function sits lower in one pass than
-        in another) are one problem; their message then names the stage but
-        no shader line.
-    """
-    groups: dict[tuple, list[tuple[str, Diagnostic]]] = {}
-    for name, diagnostics in found:
-        for d in diagnostics:
-            key = (d.severity, d.node, d.line, _SHADER_LINE.sub(r"\1", d.message))
-            groups.setdefault(key, []).append((name, d))
-    merged = []
-    for key, hits in groups.items():
-        passes = list(dict.fromkeys(name for name, _ in hits))
-        first = hits[0][1]
-        message = first.message if all(d.message == first.message for _, d in hits) else key[3]
-        where = f"pass {passes[0]}" if len(passes) == 1 else f"passes {', '.join(passes)}"
-        merged.append(dataclasses.replace(first, message=f"{message} (in {where})"))
-    return merged
-
-
-def _shader_problems(result) -> list[Diagnostic]:
-    """The generated shaders compiled by glslangValidator, problems mapped to nodes, one per node and message."""
-    return _merge_passes([(source.name, glslang.check_pass(source, result.target)) for source in result.sources])
-
-
-def _image_problem(path: str) -> str | None:
-    """Why Pillow cannot read the image file at ``path`` (None when it can): no OpenGL needed."""
-    from PIL import Image, UnidentifiedImageError
-
-    try:
-        with Image.open(path) as image:
-            image.verify()
-    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
-        # verify() raises SyntaxError for a broken chunk, as Pillow's parsers do
-        return f"cannot be read as an image: {exc}"
-    return None
-
-
-def _model_problem(model: ModelSpec) -> str | None:
-    """Why the model file cannot be loaded (None when it can), in words naming the file.
-
-    It is read whole, as a render reads it, by
-    :func:`renderer.model_files.load_model_file` (trimesh, no OpenGL),
-    with the model's path policy for the files it names.
-    """
-    from renderer.errors import RenderError
-    from renderer.model_files import load_model_file
-
-    try:
-        load_model_file(model.source, model.paths)
-    except RenderError as exc:
-        return exc.message
-    return None
-
-
-def _file_problems(effect: Effect) -> list[Diagnostic]:
-    """The image and model files of ``effect`` that a render could not open: missing, folders, or unreadable.
-
-    Files that are there are also read (Pillow for images, trimesh for
-    models: no OpenGL), so a corrupt PNG or a broken OBJ is found before a
-    render.
-    """
-    found = []
-    for tex in effect.textures.values():
-        if tex.image is None:
-            continue
-        problem = file_problem(tex.image) or _image_problem(tex.image)
-        if problem is not None:
-            found.append(Diagnostic(f"image path '{tex.image}' of node '{tex.origin}' {problem}", node=tex.origin))
-    for scene in effect.scenes.values():
-        for i, model in enumerate(scene.models):
-            if model.source.startswith(BUILTIN_PREFIX):
-                continue
-            problem = file_problem(model.source)
-            if problem is not None:
-                found.append(Diagnostic(f"model {i} source '{model.source}' of node '{scene.id}' {problem}",
-                                        node=scene.id))
-            elif (reason := _model_problem(model)) is not None:
-                found.append(Diagnostic(f"model {i} of node '{scene.id}' cannot be loaded: {reason}", node=scene.id))
-    return found
-
-
-def cmd_validate(args) -> int:
-    """``passgraph validate [--glsl T] GRAPH...``: file format, graph checks, files, scheduling and code generation.
-
-    The files the graph names must be there (no folders) and load (images
-    by Pillow, models by trimesh), and the generated shaders are also
-    compiled by glslangValidator when it is installed, so GLSL mistakes
-    inside function code are found with no OpenGL. ``--glsl`` generates and
-    checks for that target instead of each graph's ``settings.glsl``.
-    """
-    status = 0
-    compile_shaders = not args.no_glslang and glslang.available()
-    if not args.no_glslang and not compile_shaders:
-        print("passgraph: note: glslangValidator not found, so the generated GLSL is not compiled "
-              "(install Debian's glslang-tools)", file=sys.stderr)
-    for path in args.graphs:
-        doc, result, failed = _load_and_compile(path, args.glsl)
-        if result is None:
-            status = max(status, failed)
-            continue
-        diagnostics = list(result.diagnostics) + _file_problems(result.effect)
-        if compile_shaders:
-            diagnostics += _shader_problems(result)
-        if _report(path, diagnostics, doc):
-            status = 1
-            continue
-        culled = f", {len(result.schedule.culled)} culled" if result.schedule and result.schedule.culled else ""
-        checked = ", GLSL compiled by glslangValidator" if compile_shaders else ""
-        count = len(result.effect.passes)
-        print(f"{path}: ok ({count} pass{'' if count == 1 else 'es'}{culled}{checked})")
-    return status
-
-
-def _drop_models(doc: Document, scene_file: str) -> None:
-    """Empty the models of every scene node (on this copy only): ``--scene`` puts ``scene_file`` there."""
-    if not Path(scene_file).is_file():
-        raise FileNotFoundError(2, "no such file", scene_file)
-    for node in doc.nodes.values():
-        if node.type == "scene":
-            node.params["models"] = []
-
-
-def _show_scene_file(effect: Effect, scene_file: str, allow_outside: bool, scale: float | None) -> Effect:
-    """``effect`` with every scene showing ``scene_file`` on the built-in scene's ground.
-
-    Each scene becomes the ground of ``builtin:default`` with the model
-    standing where the built-in objects stood (:func:`renderer.fitting.fit_placement`):
-    base on the ground, centred over their box, and ``scale`` times its own
-    size, or (``scale`` None) as large as fits inside their box. The cameras
-    and lights of the graph keep looking at that place. The model is read
-    here (no OpenGL) to measure it.
-
-    The user named this one file on the command line, so it may lie outside
-    the graph's folder; the files it names may lie in its own folder (or
-    anywhere, when the graph allows outside paths). The graph's own paths
-    keep the graph's policy.
-
-    Raises
-    ------
-    RenderError
-        The model cannot be read, has no vertices, or cannot be scaled.
-    """
-    from renderer.errors import RenderError
-    from renderer.fitting import builtin_stage, fit_placement, meshes_bounds  # trimesh: only --scene reads models
-    from renderer.model_files import load_model_file
-
-    path = Path(scene_file).resolve()
-    paths = PathPolicy(None if allow_outside else str(path.parent), where="the folder of the --scene model",
-                       remedy="keep the files it names in that folder")
-    stage = builtin_stage()
-    try:
-        placed = fit_placement(*meshes_bounds(load_model_file(str(path), paths)), stage, scale)
-    except RenderError as exc:
-        # said as the renderer says a scene's failed model: on the (first) scene node showing it
-        scene = next(iter(effect.scenes), None)
-        if scene is None:
-            raise
-        raise RenderError(f"scene node '{scene}': {exc.message}", node=scene) from None
-    model = ModelSpec(str(path), translate=placed.translate, scale=(placed.scale,) * 3, paths=paths)
-    # builtin:plane is the unit XZ square at y = 0: stretched to the built-in ground's size and height
-    size = stage.ground_hi - stage.ground_lo
-    middle = (stage.ground_lo + stage.ground_hi) / 2.0
-    ground = ModelSpec(f"{BUILTIN_PREFIX}plane", translate=(float(middle[0]), stage.ground_height, float(middle[2])),
-                       scale=(float(size[0]), 1.0, float(size[2])))
-    models = (ground, model)
-    scenes = {sid: dataclasses.replace(scene, models=models) for sid, scene in effect.scenes.items()}
-    passes = tuple(p if p.scene is None else
-                   dataclasses.replace(p, scene=scenes.get(p.scene.id) or dataclasses.replace(p.scene, models=models))
-                   for p in effect.passes)
-    return dataclasses.replace(effect, scenes=scenes, passes=passes)
 
 
 def _graph_or_default(graph: str | None) -> str:
@@ -373,24 +138,24 @@ def cmd_render(args) -> int:
     try:
         graph = _graph_or_default(args.graph)
     except PassgraphError as exc:
-        return _report("passgraph", exc.diagnostics)
+        return report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
-    adjust = (lambda doc: _drop_models(doc, args.scene)) if args.scene else None
-    doc, result, status = _load_and_compile(graph, None, adjust)
+    adjust = (lambda doc: drop_models(doc, args.scene)) if args.scene else None
+    doc, result, status = load_and_compile(graph, None, adjust)
     if result is None:
         return status
-    if _report(graph, result.diagnostics, doc):
+    if report(graph, result.diagnostics, doc):
         return 1
     effect = result.effect
     if args.scene:
         try:
-            effect = _show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True,
-                                      args.scene_scale)
+            effect = show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True,
+                                     args.scene_scale)
         except PassgraphError as exc:
-            return _report(graph, exc.diagnostics, doc)
+            return report(graph, exc.diagnostics, doc)
     size = args.size or tuple(effect.size)
     # compile checked the graph's own size; --size may ask for more
-    if _report(graph, limits.effect_problems(effect, size, doc.settings), doc):
+    if report(graph, limits.effect_problems(effect, size, doc.settings), doc):
         return 1
     try:
         import renderer  # moderngl: only this command and demo need it
@@ -401,9 +166,9 @@ def cmd_render(args) -> int:
                                       profile=args.profile, base_dir=Path(graph).resolve().parent,
                                       sources=result.sources)
     except PassgraphError as exc:
-        return _report(graph, exc.diagnostics, doc)
+        return report(graph, exc.diagnostics, doc)
     except OSError as exc:
-        return _os_error(exc)
+        return os_error(exc)
     if args.profile:
         print(renderer.format_profile(timings))
     print(f"wrote {output}")
@@ -428,10 +193,10 @@ def cmd_combine(args) -> int:
     """
     effects, paths, settings = [], [], None
     for path in args.graphs:
-        doc, result, status = _load_and_compile(path, args.glsl)
+        doc, result, status = load_and_compile(path, args.glsl)
         if result is None:
             return status
-        if _report(path, result.diagnostics, doc):
+        if report(path, result.diagnostics, doc):
             return 1
         if args.glsl is None and effects and result.effect.glsl != effects[0].glsl:
             print(f"{path}: error: its settings.glsl is {result.effect.glsl} but {paths[0]}'s is "
@@ -466,7 +231,7 @@ def cmd_combine(args) -> int:
             print(f"wrote {len(written)} files to {args.output}")
         if args.render:
             size = args.size or tuple(effect.size)
-            if _report(label, limits.effect_problems(effect, size, settings)):
+            if report(label, limits.effect_problems(effect, size, settings)):
                 return 1
             import renderer  # moderngl: only when an image is asked for
 
@@ -477,9 +242,9 @@ def cmd_combine(args) -> int:
                                 base_dir=Path(paths[0]).resolve().parent)
             print(f"wrote {out}")
     except PassgraphError as exc:
-        return _report(label, exc.diagnostics)
+        return report(label, exc.diagnostics)
     except OSError as exc:
-        return _os_error(exc)
+        return os_error(exc)
     return 0
 
 
@@ -493,9 +258,9 @@ def cmd_edit(args) -> int:
 
         status = run(args.graph)
     except PassgraphError as exc:
-        return _report(args.graph or "passgraph", exc.diagnostics)
+        return report(args.graph or "passgraph", exc.diagnostics)
     except OSError as exc:
-        return _os_error(exc)
+        return os_error(exc)
     return int(status or 0)
 
 
@@ -504,7 +269,7 @@ def cmd_demo(args) -> int:
     try:
         graph = str(example_path(DEFAULT_EXAMPLE))
     except PassgraphError as exc:
-        return _report("passgraph", exc.diagnostics)
+        return report("passgraph", exc.diagnostics)
     if os.environ.get("DISPLAY"):
         return cmd_edit(argparse.Namespace(graph=graph))
     print("no display: rendering the example instead of opening the editor")

@@ -37,7 +37,8 @@ def _imported_in_subprocess(code: str) -> set[str]:
 # The road from a graph file to GLSL, and the command line that drives it:
 # none of it may need OpenGL (nodegraph modules that drive the renderer may).
 HEADLESS_NODEGRAPH = ("document", "fileformat", "migrations", "checks", "expand", "schedule", "lower",
-                      "compiler", "builder", "examples", "cli", "commands", "clipboard")
+                      "compiler", "builder", "examples", "cli", "cli_report", "validation", "scene_file",
+                      "commands", "clipboard")
 
 
 def _headless_nodegraph_modules() -> list[str]:

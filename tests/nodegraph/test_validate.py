@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 from codegen.targets import target_names
-from nodegraph import cli
+from nodegraph import cli, validation
 
 ROOT = Path(__file__).resolve().parents[2]
 SHADOW = ROOT / "examples" / "shadow_mapping.json"
@@ -150,7 +150,7 @@ def test_merging_keeps_problems_apart_that_differ_in_node_line_or_message():
     a = Diagnostic("fragment shader line 20, line 3 of its code: 'x' : undeclared", node="f", line=3)
     moved = Diagnostic("fragment shader line 31, line 3 of its code: 'x' : undeclared", node="f", line=3)
     other = Diagnostic("fragment shader line 21, line 4 of its code: 'y' : undeclared", node="f", line=4)
-    merged = cli._merge_passes([("p", [a, other]), ("q", [moved]), ("r", [a])])
+    merged = validation.merge_passes([("p", [a, other]), ("q", [moved]), ("r", [a])])
     assert [d.message for d in merged] == [
         "fragment shader, line 3 of its code: 'x' : undeclared (in passes p, q, r)",
         "fragment shader line 21, line 4 of its code: 'y' : undeclared (in pass p)"]
