@@ -279,19 +279,26 @@ def place(path: tuple) -> tuple[str | None, str]:
         named = node_id if set(node_id) <= _IDENT_CHARS and node_id and not node_id[0].isdigit() else None
         rest = path[2:]
         if named is None:
-            return None, f"node {shown_key(node_id)}" + (f" at '{_suffix(rest)[1:]}'" if rest else "")
-        if len(rest) >= 2 and rest[0] == "params":
-            return named, f"parameter '{_quoted_free(rest[1])}{_suffix(rest[2:])}'"
+            return None, f"node {shown_key(node_id)}" + (f" at '{_dotted(rest)}'" if rest else "")
+        if len(rest) >= 2 and rest[0] == "params" and isinstance(rest[1], str):
+            return named, f"parameter '{_dotted(rest[1:])}'"
         if rest:
-            return named, f"'{_suffix(rest)[1:]}'"
+            return named, f"'{_dotted(rest)}'"
         return named, "the node"
     if len(path) >= 2 and path[0] == "settings" and isinstance(path[1], str):
-        return None, f"settings '{_quoted_free(path[1])}{_suffix(path[2:])}'"
+        return None, f"settings '{_dotted(path[1:])}'"
     if len(path) >= 2 and path[0] == "links" and isinstance(path[1], int):
-        return None, f"link {path[1]}" + (f" at '{_suffix(path[2:])[1:]}'" if len(path) > 2 else "")
+        return None, f"link {path[1]}" + (f" at '{_dotted(path[2:])}'" if len(path) > 2 else "")
     if path:
-        return None, f"'{_suffix(path)[1:]}'"
+        return None, f"'{_dotted(path)}'"
     return None, "the data"
+
+
+def _dotted(path: tuple) -> str:
+    """``models[0].source`` for the path ("models", 0, "source"); ``[0][1]`` for (0, 1)."""
+    first = path[0]
+    head = _quoted_free(first) if isinstance(first, str) else f"[{first}]"
+    return head + _suffix(path[1:])
 
 
 def _quoted_free(key: str) -> str:

@@ -136,7 +136,7 @@ def test_deep_nesting_is_refused_before_the_shape_is_looked_at():
     text = '{"passgraph_clipboard": 1, "nodes": {"a": {"type": "uniform", "pos": [%s, 0]}}}' % deep
     with pytest.raises(GraphFormatError) as info:
         clipboard.from_text(text)
-    assert info.value.message == ("clipboard 'pos[0][0][0][0][0]...' is nested too deeply: graph data nests at "
+    assert info.value.message == ("clipboard 'pos[0][0][0][0][0][0]...' is nested too deeply: graph data nests at "
                                   "most 64 levels, counted from the outermost object")
     assert info.value.diagnostics[0].node == "a"
 
@@ -168,7 +168,7 @@ def test_clipboard_nodes_that_are_a_deep_list_are_refused_with_the_place():
     text = '{"passgraph_clipboard": 1, "nodes": %s}' % ("[" * 900 + "]" * 900)
     with pytest.raises(GraphFormatError) as info:
         clipboard.from_text(text)
-    assert info.value.message.startswith("clipboard 'nodes[0][0][0][0][0]...' is nested too deeply")
+    assert info.value.message.startswith("clipboard 'nodes[0][0][0][0][0][0]...' is nested too deeply")
 
 
 @pytest.mark.parametrize("at", [(float("nan"), 0.0), (0.0, float("inf")), (1, 2, 3)])

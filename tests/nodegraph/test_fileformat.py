@@ -616,3 +616,11 @@ def test_a_save_killed_before_its_rename_leaves_a_file_the_next_save_removes(tmp
     save(doc, target)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
     assert load(target).name == "saved again"
+
+
+def test_deep_nesting_where_params_should_be_names_the_place():
+    # found by fuzzing: the place of a problem below "params" that is a list, not an object
+    text = '{"passgraph": 1, "nodes": {"b": {"type": "bloom", "params": %s}}}' % _nested(900)
+    diag = _only_diagnostic(text)
+    assert (diag.node, diag.message) == ("b", "'params[0][0][0][0][0][0]...' is nested too deeply: graph data nests "
+                                              "at most 64 levels, counted from the outermost object")
