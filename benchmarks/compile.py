@@ -6,19 +6,19 @@ composed output of nested functions, uniforms and constants), and the
 thesis tutorial ``examples/shadow_mapping.json``. Goals: under 100 ms and
 under 5 ms. Headless: no OpenGL.
 
-Then how compile time grows: the same kind of graph at 1 000, 10 000 and
-100 000 nodes, each compiled with new code every run, and the growth
-factor per tenfold size (goal: at most 12x, and under 10 s for 100 000
-nodes); and 10 000 and 100 000 loose nodes (linked to nothing) through the
-document checks and the whole compile. Last, three shapes that once cost
-time growing with the square of their size: 1 000 blur macros in a chain
-(macro expansion), 1 000 passes blending onto one texture (scheduling) and
-a 10 000-node chain read from its file (loading). These figures give wall
-and CPU time (on a shared machine the wall clock counts other jobs too). A
-figure of which one run takes more than 60 s of CPU time is reported as not
-finished, and larger sizes are not tried, so the figures of an older,
-slower version can be printed too: run this file with that version first
-on ``PYTHONPATH``.
+Then 10 000 and 100 000 loose nodes (linked to nothing) through the
+document checks and the whole compile; three shapes that once cost time
+growing with the square of their size: 1 000 blur macros in a chain (macro
+expansion), 1 000 passes blending onto one texture (scheduling) and a
+10 000-node chain read from its file (loading); and last how compile time
+grows: the generated graph at 1 000, 10 000 and 100 000 nodes, each
+compiled with new code every run, and the growth factor per tenfold size
+(goal: at most 12x, and under 10 s for 100 000 nodes). These figures give
+wall and CPU time (on a shared machine the wall clock counts other jobs
+too). A figure of which one run takes more than 60 s of CPU time is
+reported as not finished, and larger sizes are not tried, so the figures of
+an older, slower version can be printed too: run this file with that
+version first on ``PYTHONPATH``.
 
 The compile path caches what it reads from a piece of GLSL by the code
 itself (a function's signature, the words it uses, its layout), as an
@@ -236,8 +236,26 @@ def _growth(sizes, found) -> list[str]:
 
 
 def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 100_000)) -> None:
-    """Print how compile time grows with the size of the graph, the loose-node figures and the
-    shapes that once grew quadratically."""
+    """Print the loose-node figures, the shapes that once grew quadratically, and how compile time
+    grows with the size of the graph (last: its biggest graph leaves the most behind)."""
+    print("loose nodes (a one-pass effect and nodes linked to nothing), medians of 3 runs:")
+    for name, fn in (("checks (check_document)", check_document), ("whole compile (compile_document)", compile_document)):
+        figures = []
+        for n in loose:
+            graph = loose_graph(n)  # the same graph every run: its two pieces of code are read once anyway
+            figures.append(None if figures and figures[-1] is None else _seconds(lambda k: graph, fn, 3))
+            del graph
+        print(f"  {name}:")
+        for n, figure, tail in zip(loose, figures, _growth(list(loose), figures)):
+            print(f"    {n:>7} nodes: {_figure(figure)}{tail}")
+    print("shapes once quadratic, medians of 3 runs:")
+    with tempfile.TemporaryDirectory() as tmp:
+        chain_file = save(big_graph(1000), Path(tmp) / "chain.json")
+        for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
+                               ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
+                                schedule),
+                               ("a 10000-node chain, loading its file", lambda k: chain_file, load)):
+            print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
     print(f"scaling: the generated chain, 10 nodes a pass, new code every run "
           f"(medians of {'/'.join(map(str, repeats))} runs):")
     found: list[tuple[float, float] | None] = []
@@ -248,24 +266,6 @@ def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 10
     for n, figure, tail in zip(sizes, found, _growth(sizes, found)):
         print(f"  {n:>7} nodes, {n // 10:>6} passes: {_figure(figure)}{tail}")
     print("  goal: at most 12x per 10x the nodes; 100000 nodes under 10 s")
-    print("loose nodes (a one-pass effect and nodes linked to nothing), medians of 3 runs:")
-    for name, fn in (("checks (check_document)", check_document), ("whole compile (compile_document)", compile_document)):
-        found = []
-        for n in loose:
-            graph = loose_graph(n)  # the same graph every run: its two pieces of code are read once anyway
-            found.append(None if found and found[-1] is None else _seconds(lambda k: graph, fn, 3))
-            del graph
-        print(f"  {name}:")
-        for n, figure, tail in zip(loose, found, _growth(list(loose), found)):
-            print(f"    {n:>7} nodes: {_figure(figure)}{tail}")
-    print("shapes once quadratic, medians of 3 runs:")
-    with tempfile.TemporaryDirectory() as tmp:
-        chain_file = save(big_graph(1000), Path(tmp) / "chain.json")
-        for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
-                               ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
-                                schedule),
-                               ("a 10000-node chain, loading its file", lambda k: chain_file, load)):
-            print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
 
 
 def _time(fn, repeat: int) -> tuple[float, float]:
