@@ -14,6 +14,7 @@ a traceback for these errors.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 
@@ -50,7 +51,12 @@ class Diagnostic:
     owner: str | None = None
 
     def format(self, file: str | None = None) -> str:
-        """Return the one-line form ``FILE: node 'ID' (TYPE): error: MESSAGE``."""
+        """Return the one-line form ``FILE: node 'ID' (TYPE): error: MESSAGE``.
+
+        A line break or a lone surrogate inside the message (user text a
+        message quotes: a key, a name) is written as its escape, so the form
+        stays one printable line whatever the graph holds.
+        """
         parts = []
         if file:
             parts.append(f"{file}:")
@@ -62,7 +68,15 @@ class Diagnostic:
                 where += f" line {self.line}"
             parts.append(f"{where}:")
         parts.append(f"{self.severity}: {self.message}")
-        return " ".join(parts)
+        return _one_line(" ".join(parts))
+
+
+# Characters str.splitlines breaks at, and the UTF-16 surrogates no UTF-8 terminal can print.
+_BREAKS = re.compile("[\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029\ud800-\udfff]")
+
+
+def _one_line(text: str) -> str:
+    return _BREAKS.sub(lambda m: m.group().encode("unicode_escape", "backslashreplace").decode("ascii"), text)
 
 
 class PassgraphError(Exception):

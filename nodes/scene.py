@@ -130,13 +130,15 @@ class Light(NodeType):
     def direction_of(cls, params: dict) -> tuple[float, float, float]:
         """The normalised direction from the light into the scene."""
         p = cls.resolved_params(params)
+        # Halves of floats: a difference of two graph numbers (up to 1.8e308)
+        # then stays finite, and hypot never squares, so no step overflows.
         if p.get("target") is not None:
-            d = [t - s for t, s in zip(p["target"], p["position"], strict=True)]
+            d = [float(t) / 2 - float(s) / 2 for t, s in zip(p["target"], p["position"], strict=True)]
         elif p.get("direction") is not None:
-            d = list(p["direction"])
+            d = [float(v) for v in p["direction"]]
         else:
-            d = [-v for v in p["position"]]  # aim at the origin
-        n = math.sqrt(sum(v * v for v in d))
+            d = [0.0 - float(v) for v in p["position"]]  # aim at the origin (0.0 - 0.0 is 0.0, not -0.0)
+        n = math.hypot(*d)
         if n == 0:
             return (0.0, -1.0, 0.0)
         return (d[0] / n, d[1] / n, d[2] / n)

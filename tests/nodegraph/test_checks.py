@@ -8,7 +8,7 @@ import pytest
 
 from nodegraph.checks import check_document, check_link, check_params, link_error
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import load
+from nodegraph.fileformat import load, loads
 from nodes.errors import GraphFormatError, PinTypeError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -310,3 +310,12 @@ def test_a_path_holding_a_nul_character_raises_nothing_in_the_checks():
     doc.add_node(Node("img", "image", {"path": "tex\0.png"}))
     doc.add_node(Node("s", "scene", {"models": [{"source": "model\0.obj"}]}))
     assert [d.message for d in check_document(doc) if d.node in ("img", "s") and "NUL" in d.message] == []
+
+
+def test_a_diagnostic_quoting_a_line_break_or_a_surrogate_still_prints_on_one_line():
+    # found by fuzzing: a node type's message quoted a model key holding a newline
+    doc = loads('{"passgraph": 1, "nodes": {"scene": {"type": "scene", '
+                     '"params": {"models": [{"source": "builtin:cube", "line\\nbreak\\u2028": 1}]}}}}')
+    (diag,) = [d for d in check_document(doc) if d.node == "scene"]
+    assert diag.format("g.json") == ("g.json: node 'scene' (scene): error: models[0] has unknown key "
+                                     "'line\\nbreak\\u2028' (expected source, translate, rotate_deg, scale)")

@@ -132,6 +132,15 @@ def test_light_direction_points_from_position_to_target_normalised():
     assert t.direction_of({"direction": [2, 0, 0]}) == (1.0, 0.0, 0.0)
 
 
+def test_light_direction_of_the_largest_graph_numbers_does_not_overflow():
+    # found by fuzzing: squaring a position of 1e308 (an integer, or a float) raised OverflowError; the
+    # loader refuses such numbers now, and the direction stays right for any the node may be given
+    t = get_type("light")
+    assert t.direction_of({"position": [10**308, 0, 0]}) == (-1.0, 0.0, 0.0)
+    assert t.direction_of({"position": [-1.7e308, 0, 0], "target": [1.7e308, 0, 0]}) == (1.0, 0.0, 0.0)
+    assert t.direction_of({"position": [0, 5, 0]}) == (0.0, -1.0, 0.0)
+
+
 def test_output_checks_blend_and_mask():
     t = get_type("output")
     problems = t.check(t.resolved_params({"blend": {"src": "one", "dst": "bogus"}, "color_mask": [True]}))
