@@ -197,7 +197,12 @@ def light_camera(light: LightSpec, spec: CameraSpec | None = None,
                               f"a shadow camera needs a cutoff between 0 and 90°", node=light.id)
     else:
         fov = 90.0 if spec.fov_deg is None else float(spec.fov_deg)
-    return Camera(eye=position, target=position + direction, up=up, projection="perspective",
+    # One unit along the direction is lost in the rounding of a position far
+    # from the origin (position + direction == position at 1e17); step as far
+    # as the position is large there, so the view keeps its direction.
+    far_out = float(np.max(np.abs(position)))
+    reach = far_out if far_out > 2.0 ** 20 else 1.0
+    return Camera(eye=position, target=position + direction * reach, up=up, projection="perspective",
                   fov_deg=fov, near=spec.near, far=spec.far, aspect=1.0)
 
 

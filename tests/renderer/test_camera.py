@@ -96,6 +96,13 @@ def test_spot_light_camera_has_twice_the_cutoff_and_looks_along_direction():
     np.testing.assert_allclose(cam.projection_matrix(2.0), cam.projection_matrix(1.0))
 
 
+def test_spot_light_camera_far_from_the_origin_keeps_its_direction():
+    # found by fuzzing: at x = 2**63 one unit along the direction was lost in rounding, a zero view direction
+    light = LightSpec(id="l", kind="spot", position=(2.0**63, 10, 10), direction=(-1.0, 0.0, 0.0), cutoff_deg=30)
+    cam = light_camera(light, CameraSpec(id="c", mode="light", fov_deg=None, near=1, far=31, light="l"))
+    np.testing.assert_allclose(cam.view()[2, :3], [1.0, 0.0, 0.0])  # the view looks down -z: -f in row 2
+
+
 def test_spot_light_camera_refuses_cutoff_over_90():
     light = LightSpec(id="wide", kind="spot", cutoff_deg=120)
     with pytest.raises(RenderError, match="light 'wide'.*cutoff 120"):
