@@ -462,7 +462,7 @@ def generate_pass(p: Pass, target: str = DEFAULT_TARGET, effect_name: str = "",
 
 def _generate(p: Pass, target: GlslTarget, effect_name: str) -> PassSource:
     gen = _PassGenerator(p, target, effect_name)
-    return PassSource(p.name, gen.vertex(), gen.fragment(), gen.bindings)
+    return PassSource(p.name, gen.vertex(), gen.fragment(), gen.bindings, target.name)
 
 
 def _summary(where: str, problems) -> str:

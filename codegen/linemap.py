@@ -74,13 +74,17 @@ class PassSource:
 
     ``bindings`` holds the texture units, block bindings and locations of
     the program (:class:`codegen.bindings.Bindings`); a source made by hand
-    has an empty table.
+    has an empty table. ``target`` is the name of the GLSL target it was
+    generated for (:data:`codegen.targets.TARGETS`), None for a source made
+    by hand: a renderer that cannot draw a target tells by it whether the
+    sources it is given are ones it can draw.
     """
 
     name: str
     vertex: ShaderSource
     fragment: ShaderSource
     bindings: Bindings = field(default_factory=Bindings)
+    target: str | None = None
 
     def stage(self, stage: str) -> ShaderSource:
         """The shader of ``stage`` (``"vertex"`` or ``"fragment"``)."""

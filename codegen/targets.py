@@ -119,6 +119,26 @@ def target_names() -> tuple[str, ...]:
     return tuple(_BY_NAME)
 
 
+def drawn_target(name: str) -> str:
+    """The name of the target an OpenGL renderer draws for target ``name``: its ``drawn_as``, else ``name``.
+
+    A caller that generates GLSL only to draw it generates for this target,
+    so the renderer draws what it was handed and generates nothing again.
+
+    Raises
+    ------
+    CodegenError
+        When no target has that name.
+
+    Examples
+    --------
+    >>> drawn_target("vulkan"), drawn_target("300es")
+    ('450', '300es')
+    """
+    target = get_target(name)
+    return target.drawn_as or target.name
+
+
 def get_target(name: str) -> GlslTarget:
     """The target called ``name``.
 

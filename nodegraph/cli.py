@@ -141,7 +141,8 @@ def cmd_render(args) -> int:
         return report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
     adjust = (lambda doc: drop_models(doc, args.scene)) if args.scene else None
-    doc, result, status = load_and_compile(graph, None, adjust)
+    # compiled for the target OpenGL draws (450 for vulkan): the renderer draws these sources as they are
+    doc, result, status = load_and_compile(graph, None, adjust, draw=True)
     if result is None:
         return status
     if report(graph, result.diagnostics, doc):
@@ -220,8 +221,11 @@ def cmd_combine(args) -> int:
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
               f"{', '.join(p.name for p in effect.passes)}")
+        from codegen.glsl import generate_effect
+        from codegen.targets import drawn_target
+
+        sources = None
         if args.output:
-            from codegen.glsl import generate_effect
             from nodegraph.plan import build_plan
 
             sources = generate_effect(effect, target=target)
@@ -235,11 +239,16 @@ def cmd_combine(args) -> int:
                 return 1
             import renderer  # moderngl: only when an image is asked for
 
+            # the shaders written above when OpenGL draws them, else those of the target drawn in
+            # their place: generated once here, so the renderer generates nothing
+            drawn = drawn_target(target)
+            if sources is None or drawn != target:
+                sources = generate_effect(effect, target=drawn)
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
             renderer.render_png(dataclasses.replace(effect, glsl=target), out,
                                 size=size, frames=1, time=0.0, profile=False,
-                                base_dir=Path(paths[0]).resolve().parent)
+                                base_dir=Path(paths[0]).resolve().parent, sources=sources)
             print(f"wrote {out}")
     except PassgraphError as exc:
         return report(label, exc.diagnostics)

@@ -34,8 +34,14 @@ def os_error(exc: OSError, file=None) -> int:
     return 1
 
 
-def load_and_compile(path: str, target: str | None, adjust: Callable[[Document], None] | None = None):
+def load_and_compile(path: str, target: str | None, adjust: Callable[[Document], None] | None = None,
+                     draw: bool = False):
     """Load, ``adjust`` (on this copy) and compile one graph, printing what stops it.
+
+    ``draw`` compiles for the target an OpenGL renderer draws in place of
+    ``target`` (else of the graph's ``settings.glsl``): GLSL 450 for
+    ``vulkan`` (:func:`codegen.targets.drawn_target`), so that rendering
+    generates the passes once. The effect keeps its own target.
 
     Returns
     -------
@@ -52,8 +58,19 @@ def load_and_compile(path: str, target: str | None, adjust: Callable[[Document],
         doc = fileformat.load(path)
         if adjust is not None:
             adjust(doc)
+        if draw:
+            target = _drawn(target if target is not None else doc.settings.get("glsl"))
         return doc, compile_document(doc, target=target), 0
     except PassgraphError as exc:
         return doc, None, report(path, exc.diagnostics, doc)
     except OSError as exc:
         return doc, None, os_error(exc, path)
+
+
+def _drawn(name) -> str | None:
+    """The target drawn for ``name``; ``name`` itself when it names no target (the compile reports that)."""
+    from codegen.targets import TARGETS, drawn_target
+
+    if not any(name == t.name for t in TARGETS):
+        return name
+    return drawn_target(name)

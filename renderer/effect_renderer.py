@@ -11,7 +11,9 @@ pass's framebuffer, texture units, uniform buffers and vertex arrays
 came with each source. A phase log reports each step, one line per pass and
 phase. An effect whose target OpenGL cannot compile (``vulkan``) is drawn
 from the GLSL of the target its record names instead
-(:attr:`codegen.targets.GlslTarget.drawn_as`, ``450``), generated here.
+(:attr:`codegen.targets.GlslTarget.drawn_as`, ``450``): from the given
+sources when they were generated for that target
+(:func:`codegen.targets.drawn_target`), else generated here.
 
 Drawing a frame: resolve the cameras for it (:mod:`renderer.frame_cameras`)
 and draw every pass in order (:func:`renderer.pass_runtime.run_pass`).
@@ -141,8 +143,10 @@ class EffectRenderer:
             validated) by :func:`codegen.glsl.generate_pass` for this effect's
             target, with their binding tables; the renderer then generates
             nothing. By default each pass is generated here. For a target
-            OpenGL cannot compile the sources are checked and set aside, and
-            the passes are generated for the target that draws in its place.
+            OpenGL cannot compile, give the sources of the target that draws
+            in its place (:func:`codegen.targets.drawn_target`); sources of
+            the target itself are checked and set aside, and the passes are
+            generated for the target that draws.
 
         Raises
         ------
@@ -386,9 +390,10 @@ class EffectRenderer:
         target = get_target(effect.glsl)
         drawn = target.name
         if target.drawn_as is not None:
-            # OpenGL cannot compile this target's GLSL: draw the one its record names in its place
+            # OpenGL cannot compile this target's GLSL: draw the one its record names in its place,
+            # from the given sources when they were generated for it (the command line's render does)
             drawn = target.drawn_as
-            given = [None] * len(effect.passes)
+            given = [s if s is not None and s.target == drawn else None for s in given]
         # 1. Generate and compile: nothing the current effect uses is touched.
         generated = []
         for p, source in zip(effect.passes, given):

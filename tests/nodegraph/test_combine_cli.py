@@ -174,8 +174,11 @@ def test_render_option_passes_the_combination_to_the_renderer(tmp_path, capsys, 
 
     calls = []
 
-    def render_png(effect, path, size, frames, time, profile, base_dir):
+    def render_png(effect, path, size, frames, time, profile, base_dir, sources):
         calls.append((effect, Path(path), tuple(size), base_dir))
+        # the combination's own sources, generated once by the command: the renderer generates nothing
+        assert [s.name for s in sources] == [p.name for p in effect.passes]
+        assert {s.target for s in sources} == {effect.glsl}
         Path(path).write_bytes(b"\x89PNG stand-in")
         return {"passes": [], "path": str(path)}
 

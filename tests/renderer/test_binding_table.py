@@ -116,3 +116,22 @@ def test_render_png_draws_the_sources_it_is_given_without_generating(tmp_path, m
     monkeypatch.setattr(effect_renderer_module, "generate_pass", refuse)
     render_png(effect, tmp_path / "mix.png", size=(4, 4), sources=sources)
     assert (tmp_path / "mix.png").is_file()
+
+
+def test_a_vulkan_effect_given_the_sources_of_its_stand_in_draws_them_without_generating(ctx, monkeypatch):
+    import renderer.effect_renderer as effect_renderer_module
+    from codegen.targets import drawn_target
+
+    reference, _, _ = draw(ctx, shadow_effect("330"))
+    effect = shadow_effect("vulkan")
+    sources = generate_effect(effect, target=drawn_target("vulkan"))
+    assert {s.target for s in sources} == {"450"}
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("generate_pass called although the sources of the target drawn were given")
+
+    monkeypatch.setattr(effect_renderer_module, "generate_pass", refuse)
+    log = []
+    image, _, _ = draw(ctx, effect, sources, log.append)
+    np.testing.assert_array_equal(image, reference)
+    assert "pass 'surface_pass': processing definitions ... given" in log
