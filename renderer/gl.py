@@ -3,7 +3,8 @@
 moderngl covers buffers, programs, vertex arrays, colour textures, queries
 and framebuffers; it has no stencil state, no per-attachment blending, no
 depth-stencil or 32-bit float depth textures and no per-stage shader
-compile. This module resolves exactly those functions from the driver (via
+compile, and no way to give vertex inputs their locations before a program
+links. This module resolves exactly those functions from the driver (via
 ``eglGetProcAddress``, falling back to ``libGL``'s ``glXGetProcAddressARB``)
 and nothing else. The pointers are glvnd dispatch stubs, so they act on
 whatever context is current on the calling thread — the same one moderngl
@@ -63,6 +64,7 @@ BLEND_DST_RGB = 0x80C8
 VERTEX_SHADER = 0x8B31
 FRAGMENT_SHADER = 0x8B30
 COMPILE_STATUS = 0x8B81
+LINK_STATUS = 0x8B82
 INFO_LOG_LENGTH = 0x8B84
 SRGB8_ALPHA8 = 0x8C43
 
@@ -134,6 +136,13 @@ _SIGNATURES: dict[str, tuple] = {
     "glGetShaderiv": (None, (c_uint, c_uint, POINTER(c_int))),
     "glGetShaderInfoLog": (None, (c_uint, c_int, POINTER(c_int), c_char_p)),
     "glDeleteShader": (None, (c_uint,)),
+    "glBindAttribLocation": (None, (c_uint, c_uint, c_char_p)),
+    "glLinkProgram": (None, (c_uint,)),
+    "glGetProgramiv": (None, (c_uint, c_uint, POINTER(c_int))),
+    "glGetProgramInfoLog": (None, (c_uint, c_int, POINTER(c_int), c_char_p)),
+    "glGetUniformLocation": (c_int, (c_uint, c_char_p)),
+    "glGetAttribLocation": (c_int, (c_uint, c_char_p)),
+    "glGetUniformBlockIndex": (c_uint, (c_uint, c_char_p)),
 }
 
 
@@ -239,3 +248,37 @@ class GL:
             log = buf.value.decode(errors="replace")
         self.glDeleteShader(shader)
         return bool(status.value), log
+
+    def relink_with_attribute_locations(self, program: int, locations: dict[str, int]) -> tuple[bool, str]:
+        """Bind vertex inputs to ``locations`` (``glBindAttribLocation``) and link ``program`` again.
+
+        The bindings take effect at the next link, so the program is linked
+        once more; its uniforms' values are reset by that, which is why only
+        a program no value was set in yet is relinked. Returns (ok, info log).
+        """
+        for name, location in locations.items():
+            self.glBindAttribLocation(program, location, name.encode())
+        self.glLinkProgram(program)
+        status = c_int()
+        self.glGetProgramiv(program, LINK_STATUS, ctypes.byref(status))
+        log = ""
+        if not status.value:
+            length = c_int()
+            self.glGetProgramiv(program, INFO_LOG_LENGTH, ctypes.byref(length))
+            if length.value > 1:
+                buf = ctypes.create_string_buffer(length.value)
+                self.glGetProgramInfoLog(program, length.value, None, buf)
+                log = buf.value.decode(errors="replace")
+        return bool(status.value), log
+
+    def uniform_location(self, program: int, name: str) -> int:
+        """``glGetUniformLocation``: -1 when the program has no such active uniform."""
+        return int(self.glGetUniformLocation(program, name.encode()))
+
+    def uniform_block_index(self, program: int, name: str) -> int:
+        """``glGetUniformBlockIndex`` (``0xFFFFFFFF`` when there is no such block)."""
+        return int(self.glGetUniformBlockIndex(program, name.encode()))
+
+    def attribute_location(self, program: int, name: str) -> int:
+        """``glGetAttribLocation``: where the linked ``program`` reads vertex input ``name`` (-1: nowhere)."""
+        return int(self.glGetAttribLocation(program, name.encode()))

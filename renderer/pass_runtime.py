@@ -170,7 +170,8 @@ def make_pass(ctx, index: int, p: Pass, source: PassSource, program: moderngl.Pr
     rt = PassRuntime(index, p, source, program, key, size, binding, camera=p.camera)
     if p.kind == "3d":
         rt.scene = scene
-        rt.groups = [(material, [(scene.vertex_array(program, mesh), mesh) for mesh in meshes])
+        rt.groups = [(material, [(scene.vertex_array(program, mesh, source.bindings.attributes), mesh)
+                                for mesh in meshes])
                      for material, meshes in scene.groups]
     else:
         rt.vao = ctx.vertex_array(program, [])

@@ -1,7 +1,8 @@
 """Shader programs: compiled once per distinct source, with a compile log per phase.
 
 :class:`ProgramCache` keys programs by a SHA-256 of their vertex and
-fragment text, so rebuilding an effect after an edit compiles only the
+fragment text (and the attribute locations of their binding table, which
+every program is linked with: :func:`apply_attribute_locations`), so rebuilding an effect after an edit compiles only the
 passes whose generated source changed. Every build reports the thesis's
 phases, one line each, through a ``log`` callable::
 
@@ -28,17 +29,88 @@ import moderngl
 from codegen.diagnostics import Diagnostic, ShaderCompileError
 from codegen.linemap import PassSource, map_log, map_program_log, split_program_log
 from renderer import gl as G
+from renderer.errors import RenderError
 
 Log = Callable[[str], None] | None
 
 
-def source_key(vertex: str, fragment: str) -> str:
-    """The cache key of a program: SHA-256 over both stages' text."""
+def source_key(vertex: str, fragment: str, attributes: dict[str, int] | None = None) -> str:
+    """The cache key of a program: SHA-256 over both stages' text and the attribute locations it is linked with."""
     h = hashlib.sha256()
     h.update(vertex.encode())
     h.update(b"\0--fragment--\0")
     h.update(fragment.encode())
+    if attributes:
+        h.update(b"\0--attributes--\0")
+        h.update(repr(sorted(attributes.items())).encode())
     return h.hexdigest()
+
+
+def apply_attribute_locations(program, locations: dict[str, int], name: str, node: str | None = None) -> bool:
+    """Give ``program``'s vertex inputs the locations of the binding table ``locations``.
+
+    A target with explicit locations wrote them into the GLSL, so the linked
+    program has them already. For the others (330, 410, 300es) the driver
+    chose its own at the link; the program is then linked again with the
+    table's locations bound by name (``glBindAttribLocation``), which every
+    uniform and block keeps its place through (checked). moderngl's record of
+    the program's inputs follows, so vertex arrays made for it bind the
+    buffers at the table's locations.
+
+    Parameters
+    ----------
+    program : moderngl.Program
+        Just linked: no uniform value set yet (linking again resets them).
+    locations : dict of str to int
+        ``PassSource.bindings.attributes``.
+    name : str
+        The pass, for messages.
+    node : str, optional
+        The pass's node, for diagnostics.
+
+    Returns
+    -------
+    bool
+        True when the program was linked again, False when its inputs
+        already stood at the table's locations.
+
+    Raises
+    ------
+    RenderError
+        The program reads a vertex input the table gives no location, or
+        linking again fails or moves a uniform.
+    """
+    # gl_VertexID and its kin are listed as inputs too, but no buffer feeds them
+    inputs = {n: m for n, m in program._members.items()
+              if isinstance(m, moderngl.Attribute) and not n.startswith("gl_")}
+    for input_name in inputs:
+        if input_name not in locations:
+            raise RenderError(f"pass '{name}': its source gives no location to vertex input '{input_name}'; "
+                              f"render the sources the generator made for it", node=node)
+    if all(m.location == locations[n] for n, m in inputs.items()):
+        return False
+    gl = G.GL.get()
+    glo = program.glo
+    ok, info = gl.relink_with_attribute_locations(glo, dict(locations))
+    if not ok:
+        raise RenderError(f"pass '{name}': the program does not link with the table's attribute locations "
+                          f"{dict(locations)}: {info.strip()}", node=node)
+    for member_name, member in program._members.items():
+        if isinstance(member, moderngl.Uniform):
+            moved = gl.uniform_location(glo, member_name) != member.location
+        elif isinstance(member, moderngl.UniformBlock):
+            moved = gl.uniform_block_index(glo, member_name) != member.index
+        else:
+            continue
+        if moved:
+            raise RenderError(f"pass '{name}': linking again with the table's attribute locations moved "
+                              f"'{member_name}'; this driver cannot take the table's locations after the "
+                              f"first link", node=node)
+    for input_name, member in inputs.items():
+        member.location = locations[input_name]
+    program._attribute_locations = {n: locations[n] for n in inputs}
+    program._attribute_types = {locations[n]: m for n, m in inputs.items()}
+    return True
 
 
 def phase(log: Log, name: str, what: str, status: str, detail: str = "") -> None:
@@ -89,7 +161,7 @@ class ProgramCache:
         """
         # moderngl strips the sources; strip here too so log line numbers match the text mapped.
         vertex, fragment = source.vertex.text.strip(), source.fragment.text.strip()
-        key = source_key(vertex, fragment)
+        key = source_key(vertex, fragment, source.bindings.attributes)
         program = self.programs.get(key)
         name = source.name
         if program is not None:
@@ -105,7 +177,14 @@ class ProgramCache:
             raise self._failure(source, str(exc), log, node) from None
         phase(log, name, "compiling vertex shader", "OK")
         phase(log, name, "compiling fragment shader", "OK")
-        phase(log, name, "linking program", "OK")
+        try:
+            relinked = apply_attribute_locations(program, source.bindings.attributes, name, node)
+        except RenderError:
+            phase(log, name, "linking program", "FAILED")
+            program.release()
+            raise
+        phase(log, name, "linking program", "OK (relinked with the table's attribute locations)" if relinked
+              else "OK")
         self.programs[key] = program
         return program, key
 

@@ -5,8 +5,8 @@ model files through :mod:`renderer.model_files`, or built-in through
 :mod:`renderer.primitives`), each with its model's transform.
 :class:`GpuScene` uploads every mesh as one interleaved vertex buffer and
 one index buffer (``renderer.mesh.LAYOUT``), and makes a vertex array per
-(program, mesh) binding only the attributes the program reads, by the names
-of docs/generated-glsl.md.
+(program, mesh) binding only the attributes the program reads, at the
+locations of the pass's binding table (docs/generated-glsl.md).
 
 No GUI here. Only :class:`GpuMesh` and :class:`GpuScene` touch OpenGL (the
 one module of the scene loading that does; mesh data, primitives and model
@@ -98,19 +98,24 @@ class GpuMesh:
         self.ibo = ctx.buffer(np.ascontiguousarray(item.mesh.indices, dtype=np.uint32).tobytes())
         self.count = item.mesh.indices.size
 
-    def layout(self, program) -> tuple[str, list[str]]:
-        """moderngl buffer format and attribute names: what the program reads, padding for the rest."""
-        import moderngl
+    def layout(self, program, locations: dict[str, int]) -> tuple[str, list[int]]:
+        """moderngl buffer format and the locations it feeds: the program's inputs, padding for the rest.
 
+        ``locations`` is the pass's binding table (``bindings.attributes``):
+        each attribute of the vertex layout goes to the location the table
+        gives it, when the program reads one there.
+        """
         attrs = LAYOUT + ((TANGENT,) if self.with_tangents else ())
-        fmt, names = [], []
+        active = program._attribute_types   # location -> the input the linked program reads there
+        fmt, fed = [], []
         for name, count in attrs:
-            if isinstance(program.get(name, None), moderngl.Attribute):
+            location = locations.get(name)
+            if location is not None and location in active:
                 fmt.append(f"{count}f")
-                names.append(name)
+                fed.append(location)
             else:
                 fmt.append(f"{4 * count}x")
-        return " ".join(fmt), names
+        return " ".join(fmt), fed
 
     def release(self) -> None:
         self.vbo.release()
@@ -148,13 +153,13 @@ class GpuScene:
     def bounds(self):
         return self.scene.bounds()
 
-    def vertex_array(self, program, mesh: GpuMesh):
-        """The vertex array binding ``mesh``'s buffers to ``program``'s inputs (cached)."""
+    def vertex_array(self, program, mesh: GpuMesh, locations: dict[str, int]):
+        """The vertex array binding ``mesh``'s buffers to ``program``'s inputs at the table's ``locations`` (cached)."""
         key = (program.glo, id(mesh))
         vao = self._vaos.get(key)
         if vao is None:
-            fmt, names = mesh.layout(program)
-            content = [(mesh.vbo, fmt, *names)] if names else []
+            fmt, fed = mesh.layout(program, locations)
+            content = [(mesh.vbo, fmt, *fed)] if fed else []
             vao = self.ctx.vertex_array(program, content, index_buffer=mesh.ibo, index_element_size=4)
             self._vaos[key] = vao
         return vao

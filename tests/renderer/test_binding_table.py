@@ -1,8 +1,8 @@
 """The renderer binds every program by the generator's binding table and renders the sources it is given.
 
-Texture units and block bindings are the table's, not the renderer's choice:
-a table with other numbers (for a target that does not write them) draws
-the same picture bound by those numbers. Given sources are drawn without
+Texture units, block bindings and vertex input locations are the table's,
+not the renderer's choice: a table with other numbers (for a target that
+does not write them) draws the same picture bound by those numbers. Given sources are drawn without
 generating again, on the command line's path too; a Vulkan effect is drawn
 from the GLSL of the target its record names.
 """
@@ -135,3 +135,58 @@ def test_a_vulkan_effect_given_the_sources_of_its_stand_in_draws_them_without_ge
     image, _, _ = draw(ctx, effect, sources, log.append)
     np.testing.assert_array_equal(image, reference)
     assert "pass 'surface_pass': processing definitions ... given" in log
+
+
+def _input_locations(r) -> dict:
+    """Per pass: where the linked program reads each vertex input, asked of OpenGL itself."""
+    from renderer import gl as G
+
+    gl = G.GL.get()
+    return {rt.spec.name: {name: gl.attribute_location(rt.program.glo, name) for name in rt.source.bindings.attributes
+                           if name in rt.program} for rt in r._passes}
+
+
+@pytest.mark.parametrize("target", ["330", "300es", "450"])
+def test_vertex_inputs_are_read_at_the_locations_of_the_table(ctx, target):
+    effect = shadow_effect(target)
+    sources = generate_effect(effect)
+    r = EffectRenderer(ctx, effect)
+    try:
+        r.build(sources=sources)
+        r.frame(0.0)
+        locations = _input_locations(r)
+    finally:
+        r.release()
+    # texcoord is at 3 (2 is tangent's) although the pass reads no tangent: a driver choosing would put it at 2
+    assert locations["surface_pass"] == {"position": 0, "normal": 1, "texcoord": 3}
+    assert locations["shadow_pass"] == {"position": 0}
+
+
+def test_a_table_with_other_input_locations_binds_by_them_and_draws_the_same(ctx):
+    effect = shadow_effect("330")
+    sources = generate_effect(effect)
+    image, _, _ = draw(ctx, effect, sources)
+    moved = {"position": 4, "normal": 0, "texcoord": 2}
+    i = [s.name for s in sources].index("surface_pass")
+    table = dataclasses.replace(sources[i].bindings, attributes=moved)
+    changed = [*sources[:i], dataclasses.replace(sources[i], bindings=table), *sources[i + 1:]]
+    r = EffectRenderer(ctx, effect)
+    try:
+        r.build(sources=changed)
+        r.frame(0.0)
+        again = r.read()
+        assert _input_locations(r)["surface_pass"] == moved
+    finally:
+        r.release()
+    np.testing.assert_array_equal(again, image)
+
+
+def test_a_source_whose_table_has_no_location_for_an_input_is_refused_naming_it(ctx):
+    effect = shadow_effect("330")
+    sources = generate_effect(effect)
+    i = [s.name for s in sources].index("surface_pass")
+    table = dataclasses.replace(sources[i].bindings, attributes={"position": 0, "normal": 1})
+    changed = [*sources[:i], dataclasses.replace(sources[i], bindings=table), *sources[i + 1:]]
+    with pytest.raises(RenderError, match="pass 'surface_pass': its source gives no location to vertex input "
+                                          "'texcoord'"):
+        draw(ctx, effect, changed)

@@ -52,14 +52,17 @@ def test_gpu_scene_groups_by_material_and_binds_only_used_attributes(ctx):
         assert len(gpu.groups) == 7
         assert sum(len(meshes) for _, meshes in gpu.groups) == 8
         program = ctx.program(
-            vertex_shader="#version 330 core\nin vec3 position; in vec4 tangent; out float t;\n"
+            vertex_shader="#version 330 core\nlayout(location = 0) in vec3 position;\n"
+                          "layout(location = 2) in vec4 tangent; out float t;\n"
                           "void main() { t = tangent.w; gl_Position = vec4(position, 1.0); }",
             fragment_shader="#version 330 core\nin float t; out vec4 c; void main() { c = vec4(t); }")
         mesh = gpu.meshes[0]
-        fmt, names = mesh.layout(program)
-        assert names == ["position", "tangent"]
+        # the table's locations; normal has one but the program does not read it: padding
+        table = {"position": 0, "normal": 1, "tangent": 2}
+        fmt, fed = mesh.layout(program, table)
+        assert fed == [0, 2]
         assert fmt == "3f 12x 8x 16x 4f"
-        assert gpu.vertex_array(program, mesh) is gpu.vertex_array(program, mesh)
+        assert gpu.vertex_array(program, mesh, table) is gpu.vertex_array(program, mesh, table)
         gpu.forget_program(program)
         program.release()
     finally:
