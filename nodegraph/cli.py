@@ -148,13 +148,14 @@ def cmd_render(args) -> int:
     if report(graph, result.diagnostics, doc):
         return 1
     effect = result.effect
+    size = args.size or tuple(effect.size)
     if args.scene:
         try:
+            # the viewer cameras are fitted to the model in the frame drawn, of this size
             effect = show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True,
-                                     args.scene_scale)
+                                     args.scene_scale, aspect=size[0] / size[1])
         except PassgraphError as exc:
             return report(graph, exc.diagnostics, doc)
-    size = args.size or tuple(effect.size)
     # compile checked the graph's own size; --size may ask for more
     if report(graph, limits.effect_problems(effect, size, doc.settings), doc):
         return 1
@@ -381,7 +382,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="image size (default: the graph's settings.size)")
     p.add_argument("--scene", metavar="FILE",
                    help="a model file (OBJ, glTF/GLB, PLY, STL, OFF) to show on the built-in ground instead of "
-                        "the graph's scene")
+                        "the graph's scene; the viewer camera is moved to frame it")
     p.add_argument("--scene-scale", type=_scene_scale, default=None, metavar="fit|S",
                    help="size of the --scene model: 'fit' (default) scales it to the built-in objects' extent, "
                         "a number scales its own size by that factor (1: as it is)")

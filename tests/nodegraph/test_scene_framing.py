@@ -1,15 +1,17 @@
 """``passgraph render --scene FILE``: a model file of any size and place stands on the built-in ground,
-fills a fair share of the frame and casts its shadow where the light says.
+fills a good part of the frame and casts its shadow where the light says.
 
-Each test writes a tiny model far from the origin (the worst case for a
-model shown at its own size) and renders the shadow-mapping example with it,
-in its own process as a user runs it. "Model pixels" are those that differ
-from the same render with the model shrunk to nothing (``--scene-scale``
-1e-9): same ground, same cameras, same light. The shadow is found by
-geometry: ground points whose way to the spot light passes through the
-inner half of the fitted model's box are in its shadow; those the viewer
-sees past the model must be clearly darker than without it, and lit ground
-points away from the model must stay as they were.
+Each test writes a model far from the origin, in units of its own (tiny
+boxes, and a bunny-like figure of spheres a hundred units tall), and renders
+the shadow-mapping example with it, in its own process as a user runs it.
+"Model pixels" are those that differ from a render of the same ground seen
+by the same fitted camera and lit by the same light without the model (a
+copy of the example whose scene is that ground and whose viewer camera
+stands where the fitting put it). The shadow is found by geometry: ground
+points whose way to the spot light passes through the inner half of the
+fitted model's box are in its shadow; those the viewer sees past the model
+must be clearly darker than without it, and lit ground points away from the
+model must stay as they were.
 """
 
 from __future__ import annotations
@@ -23,8 +25,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from codegen.ir import CameraSpec
 from renderer.camera import Camera
-from renderer.fitting import builtin_stage, fit_placement
+from renderer.fitting import builtin_stage, fit_placement, fit_viewer
 
 pytestmark = pytest.mark.gl
 
@@ -80,7 +83,7 @@ def write_obj(folder: Path) -> tuple[Path, np.ndarray]:
     lines += ["f " + " ".join(f"{i + 1}/{i + 1}/{i + 1}" for i in face) for face in faces]
     path = folder / "cube.obj"
     path.write_text("\n".join(lines) + "\n")
-    return path, _box_bounds(pos)
+    return path, _box_bounds(_far_and_tiny(pos))
 
 
 def write_gltf(folder: Path) -> tuple[Path, np.ndarray]:
@@ -142,22 +145,56 @@ def write_stl(folder: Path) -> tuple[Path, np.ndarray]:
     return path, _box_bounds(np.asarray(mesh.vertices))
 
 
+#: The bunny-like figure: (radius, centre, stretch, subdivisions) of each ellipsoid, in its own units before
+#: BUNNY_SIZE: body, head, tail and two ears.
+BUNNY_PARTS = (
+    (1.0, (0.0, 1.0, 0.0), (1.3, 1.0, 1.0), 3),
+    (0.6, (1.1, 1.8, 0.0), (1.0, 1.0, 1.0), 3),
+    (0.3, (-1.35, 1.2, 0.0), (1.0, 1.0, 1.0), 2),
+    (0.3, (1.05, 2.55, -0.22), (0.45, 1.3, 0.6), 2),
+    (0.3, (1.05, 2.55, 0.22), (0.45, 1.3, 0.6), 2),
+)
+BUNNY_SIZE, BUNNY_AT = 37.0, FAR * 10
+
+
+def write_bunny(folder: Path) -> tuple[Path, np.ndarray]:
+    """A bunny-like figure of ellipsoids (:data:`BUNNY_PARTS`), about 110 units tall and far away, OBJ."""
+    import trimesh
+
+    parts = []
+    for radius, centre, stretch, subdivisions in BUNNY_PARTS:
+        part = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
+        part.apply_scale(stretch)
+        part.apply_translation(centre)
+        parts.append(part)
+    mesh = trimesh.util.concatenate(parts)
+    mesh.apply_scale(BUNNY_SIZE)
+    mesh.apply_translation(BUNNY_AT)
+    path = folder / "bunny.obj"
+    mesh.export(path)
+    return path, _box_bounds(np.asarray(mesh.vertices))
+
+
 def _box_bounds(points) -> np.ndarray:
     points = np.asarray(points, np.float64)
     return np.stack([points.min(axis=0), points.max(axis=0)])
 
 
-WRITERS = {"obj": write_obj, "gltf": write_gltf, "ply": write_ply, "stl": write_stl}
+WRITERS = {"obj": write_obj, "gltf": write_gltf, "ply": write_ply, "stl": write_stl, "bunny": write_bunny}
 
 
 # ---------------------------------------------------------------- rendering and looking
 
-def _render_all(jobs: dict[str, list[str]], folder: Path) -> dict[str, np.ndarray]:
-    """Render the example once per job (name -> extra arguments) in one process of its own, as a user runs it."""
+def _render_all(jobs: dict[str, list[str]], folder: Path, graphs: dict[str, Path]) -> dict[str, np.ndarray]:
+    """Render the example once per job (name -> extra arguments), and each of ``graphs`` (name -> graph file),
+    in one process of their own, as a user runs them."""
     from PIL import Image
 
-    argv = {name: ["render", str(SHADOW), "--size", f"{SIZE[0]}x{SIZE[1]}", "-o", str(folder / f"{name}.png"),
-                   *extra] for name, extra in jobs.items()}
+    size = ["--size", f"{SIZE[0]}x{SIZE[1]}"]
+    argv = {name: ["render", str(SHADOW), *size, "-o", str(folder / f"{name}.png"), *extra]
+            for name, extra in jobs.items()}
+    argv.update({name: ["render", str(graph), *size, "-o", str(folder / f"{name}.png")]
+                 for name, graph in graphs.items()})
     # one process for all: starting Python and the renderer once keeps the test quick
     script = ("import json, sys\nfrom nodegraph import cli\n"
               "sys.exit(max(cli.main(a) for a in json.loads(sys.argv[1]).values()))")
@@ -165,25 +202,10 @@ def _render_all(jobs: dict[str, list[str]], folder: Path) -> dict[str, np.ndarra
                           capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert proc.returncode == 0, proc.stderr
     images = {}
-    for name in jobs:
+    for name in argv:
         with Image.open(folder / f"{name}.png") as im:
             images[name] = np.asarray(im.convert("RGB"), np.float64) / 255.0
     return images
-
-
-@pytest.fixture(scope="module")
-def renders(tmp_path_factory):
-    """Each model file written to a folder of its own, and the renders: fitted, ground alone, OBJ at its own size."""
-    root = tmp_path_factory.mktemp("framing")
-    models, jobs = {}, {}
-    for kind, write in WRITERS.items():
-        folder = root / kind
-        folder.mkdir()
-        models[kind] = write(folder)
-        jobs[kind] = ["--scene", str(models[kind][0])]
-    jobs["ground"] = ["--scene", str(models["obj"][0]), "--scene-scale", "1e-9"]
-    jobs["own_size"] = ["--scene", str(models["obj"][0]), "--scene-scale", "1"]
-    return models, _render_all(jobs, root)
 
 
 def _example_node(kind: str) -> dict:
@@ -191,6 +213,57 @@ def _example_node(kind: str) -> dict:
     (params,) = [n.get("params", {}) for n in nodes.values() if n["type"] == kind and
                  n.get("params", {}).get("mode", "viewer") == "viewer"]
     return params
+
+
+def _viewer_spec() -> CameraSpec:
+    viewer = _example_node("camera")
+    return CameraSpec("viewer", position=tuple(viewer["position"]), target=tuple(viewer.get("target", (0, 0, 0))),
+                      fov_deg=viewer["fov_deg"], near=viewer["near"], far=viewer["far"])
+
+
+def fitted(bounds, scale=None):
+    """Where ``render --scene`` puts a model of these bounds: its placed box and the fitted viewer camera."""
+    placement = fit_placement(bounds[0], bounds[1], builtin_stage(), scale)
+    lo = bounds[0] * placement.scale + placement.translate
+    hi = bounds[1] * placement.scale + placement.translate
+    return lo, hi, fit_viewer(_viewer_spec(), lo, hi, SIZE[0] / SIZE[1])
+
+
+def write_reference(folder: Path, camera: CameraSpec) -> Path:
+    """The example with the built-in ground alone for its scene and its viewer camera where ``camera`` stands."""
+    stage = builtin_stage()
+    middle, size = (stage.ground_lo + stage.ground_hi) / 2, stage.ground_hi - stage.ground_lo
+    graph = json.loads(SHADOW.read_text())
+    graph["nodes"]["scene"]["params"]["models"] = [
+        {"source": "builtin:plane", "translate": [float(middle[0]), stage.ground_height, float(middle[2])],
+         "scale": [float(size[0]), 1.0, float(size[2])]}]
+    viewer = next(n for n in graph["nodes"].values() if n["type"] == "camera" and n["params"].get("mode") == "viewer")
+    viewer["params"].update(position=list(camera.position), target=list(camera.target), near=camera.near,
+                            far=camera.far)
+    path = folder / "reference.json"
+    path.write_text(json.dumps(graph))
+    return path
+
+
+@pytest.fixture(scope="module")
+def renders(tmp_path_factory):
+    """Each model file written to a folder of its own; per model the render and its reference without the model.
+
+    The OBJ cube is also rendered at its own size (``--scene-scale 1``).
+    """
+    root = tmp_path_factory.mktemp("framing")
+    models, jobs, graphs = {}, {}, {}
+    for kind, write in WRITERS.items():
+        folder = root / kind
+        folder.mkdir()
+        models[kind] = write(folder)
+        jobs[kind] = ["--scene", str(models[kind][0])]
+        graphs[f"{kind}_ground"] = write_reference(folder, fitted(models[kind][1])[2])
+    jobs["own_size"] = ["--scene", str(models["obj"][0]), "--scene-scale", "1"]
+    own = root / "own_size"
+    own.mkdir()
+    graphs["own_size_ground"] = write_reference(own, fitted(models["obj"][1], 1.0)[2])
+    return models, _render_all(jobs, root, graphs)
 
 
 def _hits_box(start, end, lo, hi) -> np.ndarray:
@@ -207,6 +280,37 @@ def _hits_box(start, end, lo, hi) -> np.ndarray:
     return within & (near <= far) & (far > 1e-6) & (near < 1.0 - 1e-6)
 
 
+def _hits_ellipsoid(start, end, centre, axes) -> np.ndarray:
+    """Per row: whether the segment start -> end passes through the ellipsoid (centre, semi-axes)."""
+    q0 = (np.asarray(start, np.float64) - centre) / axes
+    dq = (np.asarray(end, np.float64) - np.asarray(start, np.float64)) / axes
+    a, b, c = np.sum(dq * dq, axis=1), 2 * np.sum(q0 * dq, axis=1), np.sum(q0 * q0, axis=1) - 1
+    disc = b * b - 4 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    t0, t1 = (-b - root) / (2 * a), (-b + root) / (2 * a)
+    return (disc >= 0) & (t1 > 1e-6) & (t0 < 1.0 - 1e-6)
+
+
+def solids(kind: str, bounds, grow: float = 1.0):
+    """The fitted model as solids, each grown about its centre by ``grow``: a test ``(start, end) -> hits``.
+
+    The boxes fill their box, so the box stands for them; the ball is the sphere in its box; the bunny
+    is its ellipsoids, placed as the fitting places the mesh written from them.
+    """
+    placement = fit_placement(bounds[0], bounds[1], builtin_stage())
+    scale, translate = placement.scale, np.asarray(placement.translate)
+    lo, hi = bounds[0] * scale + translate, bounds[1] * scale + translate
+    middle, half = (lo + hi) / 2, (hi - lo) / 2 * grow
+    if kind == "ply":
+        return lambda start, end: _hits_ellipsoid(start, end, middle, half)
+    if kind != "bunny":
+        return lambda start, end: _hits_box(start, end, middle - half, middle + half)
+    parts = [((np.asarray(centre) * BUNNY_SIZE + BUNNY_AT) * scale + translate,
+              np.asarray(stretch) * radius * BUNNY_SIZE * scale * grow)
+             for radius, centre, stretch, _ in BUNNY_PARTS]
+    return lambda start, end: np.any([_hits_ellipsoid(start, end, c, a) for c, a in parts], axis=0)
+
+
 def _to_pixels(points, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
     clip = np.c_[points, np.ones(len(points))] @ camera.view_projection(SIZE[0] / SIZE[1]).T
     ndc = clip[:, :3] / clip[:, 3:4]
@@ -216,34 +320,35 @@ def _to_pixels(points, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
     return keep, np.stack([y, x], 1)
 
 
+def coverage(images, kind: str) -> float:
+    """The share of the frame where the render with the model differs from its reference without it."""
+    return float(np.mean(np.max(np.abs(images[kind] - images[f"{kind}_ground"]), axis=2) > 8 / 255))
+
+
 @pytest.mark.parametrize("kind", sorted(WRITERS))
-def test_a_far_tiny_model_is_framed_on_the_ground_and_casts_its_shadow(kind, renders):
+def test_a_far_model_is_framed_on_the_ground_and_casts_its_shadow(kind, renders):
     models, images = renders
     _, bounds = models[kind]
-    shown, ground = images[kind], images["ground"]
+    shown, ground = images[kind], images[f"{kind}_ground"]
 
-    # the model covers a fair share of the frame
-    differs = np.max(np.abs(shown - ground), axis=2) > 8 / 255
-    # (the slender STL tower, 0.8 wide, is the smallest at about 3%; kept at its own size a model
-    # covers under 0.5%, and a model too large for the frame would cover most of it)
-    assert 0.02 < differs.mean() < 0.6, f"{differs.mean():.1%} of the pixels show the model or its shadow"
+    # the model (and its shadow) fill a good part of the frame, and leave the ground around them in view
+    # (measured: the bunny 22%, the ball 24%, the tower 28%, the cube 53%, the glTF box 56%)
+    share = coverage(images, kind)
+    assert 0.2 < share < 0.6, f"{share:.1%} of the pixels show the model or its shadow"
 
     # where the light says the shadow falls, the ground the viewer sees past the model got darker
-    placement = fit_placement(bounds[0], bounds[1], builtin_stage())
-    lo = bounds[0] * placement.scale + placement.translate
-    hi = bounds[1] * placement.scale + placement.translate
-    middle, half = (lo + hi) / 2, (hi - lo) / 2
+    _, _, viewer = fitted(bounds)
     light = np.array(json.loads(SHADOW.read_text())["nodes"]["light"]["params"]["position"], np.float64)
-    viewer = _example_node("camera")
-    eye = np.array(viewer["position"], np.float64)
-    camera = Camera(eye=eye, target=np.array(viewer.get("target", (0, 0, 0)), np.float64),
-                    up=np.array([0.0, 1.0, 0.0]), fov_deg=viewer["fov_deg"], near=viewer["near"], far=viewer["far"])
+    camera = Camera.from_spec(viewer)
+    eye = camera.eye
     gx, gz = np.meshgrid(np.linspace(-4, 4, 321), np.linspace(-5, 3, 321))
     points = np.stack([gx.ravel(), np.zeros(gx.size), gz.ravel()], 1)
     towards_light = np.broadcast_to(light, points.shape)
-    shadowed = _hits_box(points, towards_light, middle - half / 2, middle + half / 2)
-    lit = ~_hits_box(points, towards_light, middle - half * 1.5, middle + half * 1.5)
-    seen = ~_hits_box(np.broadcast_to(eye, points.shape), points, lo, hi)
+    # in the shadow of the model shrunk by a fifth (the shadow map's edges are soft); lit past it grown by a
+    # third; seen past the model grown by a tenth
+    shadowed = solids(kind, bounds, 0.8)(points, towards_light)
+    lit = ~solids(kind, bounds, 4 / 3)(points, towards_light)
+    seen = ~solids(kind, bounds, 1.1)(np.broadcast_to(eye, points.shape), points)
     on_screen, pixels = _to_pixels(points, camera)
 
     def brightness(image, chosen):
@@ -260,7 +365,21 @@ def test_a_far_tiny_model_is_framed_on_the_ground_and_casts_its_shadow(kind, ren
     assert np.mean(np.abs(lit_with - lit_without)) < 0.02
 
 
-def test_an_obj_kept_at_its_own_size_covers_next_to_nothing(renders):
-    _, images = renders
-    differs = np.max(np.abs(images["own_size"] - images["ground"]), axis=2) > 8 / 255
-    assert differs.mean() < 0.005  # 0.01 units across, seen from 5 units away
+def test_the_viewer_camera_looks_at_the_model_from_the_examples_direction(renders):
+    models, _ = renders
+    lo, hi, viewer = fitted(models["bunny"][1])
+    example = _viewer_spec()
+    np.testing.assert_allclose(viewer.target, (lo + hi) / 2)
+    before = np.subtract(example.position, example.target)
+    after = np.subtract(viewer.position, viewer.target)
+    np.testing.assert_allclose(after / np.linalg.norm(after), before / np.linalg.norm(before), atol=1e-12)
+    assert viewer.fov_deg == example.fov_deg
+
+
+def test_an_obj_kept_at_its_own_size_is_framed_as_closely(renders):
+    models, images = renders
+    lo, hi, _ = fitted(models["obj"][1], 1.0)
+    np.testing.assert_allclose(hi - lo, [0.01, 0.01, 0.01], rtol=1e-5)  # 0.01 units across, as written
+    # the camera frames the tiny cube as it frames the fitted one: about the same share of the frame
+    own, fit = coverage(images, "own_size"), coverage(images, "obj")
+    assert 0.5 * fit < own < 1.5 * fit, (own, fit)

@@ -108,3 +108,44 @@ def test_the_format_page_gives_every_built_in_model_with_its_measured_extent():
     stage = builtin_stage()
     objects = stage.objects_hi - stage.objects_lo
     assert f"span {objects[0]:.2f} × {objects[1]:.1f} × {objects[2]:.1f}" in page
+
+
+def _corners_in_frame(spec, lo, hi, aspect):
+    from renderer.camera import Camera
+
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    clip = np.c_[corners, np.ones(8)] @ Camera.from_spec(spec).view_projection(aspect).T
+    return clip[:, :3] / clip[:, 3:4]
+
+
+@pytest.mark.parametrize("aspect", [4 / 3, 0.5])
+@pytest.mark.parametrize("box", [((-0.5, 0.0, -0.5), (0.5, 1.0, 0.5)), ((10.0, 0.0, 3.0), (10.4, 3.0, 3.1)),
+                                 ((-2.0, 0.0, -0.01), (2.0, 0.02, 0.01))])
+def test_a_fitted_viewer_frames_the_box_from_its_own_direction(box, aspect):
+    from codegen.ir import CameraSpec
+    from renderer.fitting import FRAME_FILL, fit_viewer
+
+    lo, hi = np.array(box[0]), np.array(box[1])
+    spec = CameraSpec("viewer", position=(0.0, 1.5, 5.0), target=(0.0, 0.0, 0.0), fov_deg=60.0)
+    fitted = fit_viewer(spec, lo, hi, aspect)
+    np.testing.assert_allclose(fitted.target, (lo + hi) / 2)
+    before, after = np.subtract(spec.position, spec.target), np.subtract(fitted.position, fitted.target)
+    np.testing.assert_allclose(after / np.linalg.norm(after), before / np.linalg.norm(before), atol=1e-12)
+    ndc = _corners_in_frame(fitted, lo, hi, aspect)
+    # every corner inside FRAME_FILL of the frame, one on that line, all between near and far
+    assert np.max(np.abs(ndc[:, :2])) == pytest.approx(FRAME_FILL, abs=0.02)
+    assert np.all(np.abs(ndc[:, :2]) <= FRAME_FILL + 1e-9)
+    assert np.all(np.abs(ndc[:, 2]) < 1.0)
+
+
+def test_a_fitted_orthographic_viewer_sizes_its_view_to_the_box():
+    from codegen.ir import CameraSpec
+    from renderer.fitting import FRAME_FILL, fit_viewer
+
+    lo, hi = np.array([-1.0, 0.0, -1.0]), np.array([1.0, 0.5, 1.0])
+    spec = CameraSpec("viewer", position=(0.0, 0.0, 5.0), projection="orthographic", ortho_size=20.0)
+    fitted = fit_viewer(spec, lo, hi, 1.0)
+    assert fitted.ortho_size == pytest.approx(1.0 / FRAME_FILL)   # the box's half width, seen from the front
+    ndc = _corners_in_frame(fitted, lo, hi, 1.0)
+    assert np.max(np.abs(ndc[:, :2])) == pytest.approx(FRAME_FILL)
+    assert np.all(np.abs(ndc[:, 2]) < 1.0)
