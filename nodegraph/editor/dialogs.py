@@ -13,6 +13,9 @@ from collections.abc import Callable
 
 import dearpygui.dearpygui as dpg
 
+#: The model files the preview's scene picker offers (what renderer.model_files reads).
+MODEL_EXTENSIONS = (".obj", ".gltf", ".glb", ".ply", ".stl", ".off")
+
 
 class FileDialogs:
     """Open/save dialogs and modal questions, in Dear PyGui.
@@ -97,6 +100,12 @@ class FileDialogs:
         folder = str(doc.path.parent) if doc and doc.path else os.getcwd()
         self._open_dialog(title, on_chosen, extensions=(".png", ".jpg", ".obj", ".glb", ".gltf", ".ply", ".stl"),
                           folder=folder)
+
+    def choose_model(self, title: str, on_chosen: Callable[[str], None]) -> None:
+        """Ask for a model file (OBJ, glTF/GLB, PLY, STL, OFF), starting in the graph's folder."""
+        doc = self.ed.doc
+        folder = str(doc.path.parent) if doc and doc.path and not self.ed.session.example else os.getcwd()
+        self._open_dialog(title, on_chosen, extensions=MODEL_EXTENSIONS, folder=folder)
 
     # ---- questions ------------------------------------------------------------
     def ask(self, title: str, text: str, answers: dict[str, Callable[[], None]]) -> None:

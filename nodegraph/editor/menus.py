@@ -59,6 +59,10 @@ class MenuBar:
                 dpg.add_separator()
                 dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(editor.placement.arrange))
                 dpg.add_menu_item(label="Rebuild now", callback=g(lambda: editor.schedule_build(0.0)))
+                dpg.add_separator()
+                # the model is shown as `passgraph render --scene FILE` shows it; the graph is unchanged
+                dpg.add_menu_item(label="Preview scene file...", callback=g(lambda: editor.preview.choose_scene()))
+                dpg.add_menu_item(label="Preview the graph's scenes", callback=g(lambda: editor.preview.set_scene(None)))
             with dpg.menu(label="Help"):
                 for keys, what in SHORTCUTS:
                     dpg.add_menu_item(label=f"{keys:<24} {what}", enabled=False)

@@ -10,6 +10,12 @@ float RGBA. The UI thread picks up results and frames without waiting.
 :class:`PreviewPanel` is the Dear PyGui side: a raw float texture, the frame
 time, and orbit / zoom / pan by mouse on the image.
 
+A scene file chosen for the preview (View > Preview scene file...,
+:meth:`PreviewPanel.choose_scene`) is shown as ``passgraph render --scene``
+shows it (:mod:`nodegraph.scene_file`): the graph's models dropped from the
+worker's copy, the file on the built-in ground, fitted, and the viewer
+camera fitted to it. The document itself is never changed.
+
 The worker never touches Dear PyGui or the editor's document: it gets copies
 (``nodegraph.expand.copy_document``) and hands back plain results.
 """
@@ -20,12 +26,14 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from codegen.diagnostics import Diagnostic, PassgraphError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document
+from nodegraph.scene_file import drop_models, show_scene_file
 
 
 @dataclass
@@ -111,6 +119,10 @@ class PreviewWorker:
         self._ctx = None
         self._renderer = None
         self._render_ok = False
+        self._scene_file: str | None = None
+        self._renderer_scene: str | None = None   # the scene file the renderer was made for
+        #: The effect the preview draws now (after a scene file replaced the graph's scenes), or None.
+        self.effect = None
         self._t0 = time.monotonic()
         self._thread = threading.Thread(target=self._run, name="passgraph-preview", daemon=True)
         self._thread.start()
@@ -127,6 +139,21 @@ class PreviewWorker:
         with self._cv:
             self._camera.append((action, float(a), float(b)))
             self._cv.notify()
+
+    def set_scene_file(self, path: str | None) -> None:
+        """Show the model file ``path`` in the preview, as ``render --scene`` does, from the next build on.
+
+        None shows the graph's own scenes again. Submit a document to see it:
+        the scene is applied when a build starts.
+        """
+        with self._cv:
+            self._scene_file = None if path is None else str(path)
+
+    @property
+    def scene_file(self) -> str | None:
+        """The model file the preview shows instead of the graph's scenes, or None."""
+        with self._cv:
+            return self._scene_file
 
     def set_animate(self, on: bool) -> None:
         """Render continuously (for effects that use ``time``) or only after changes."""
@@ -192,15 +219,29 @@ class PreviewWorker:
         log: list[str] = [f"graph '{doc.name}': {len(doc.nodes)} nodes, {len(doc.links)} links"]
         effect = None
         sources = None
+        scene_file = self.scene_file
         try:
+            if scene_file is not None:
+                drop_models(doc, scene_file)   # the worker's own copy
+                log.append(f"scene file {scene_file}: shown on the built-in ground instead of the graph's scenes")
             compiled = self.compile_fn(doc)
+            effect = getattr(compiled, "effect", None)
+            if scene_file is not None and effect is not None:
+                effect = show_scene_file(effect, scene_file, doc.settings.get("allow_outside_paths") is True, None,
+                                         aspect=self.size[0] / self.size[1])
         except PassgraphError as exc:
+            effect = None   # not the one compiled either, when showing the scene file failed
             res.diagnostics = list(exc.diagnostics)
             log.append("generating GLSL ... FAILED")
             if self.render_enabled:
                 self.status = ("the graph has errors: showing the last good image" if self._frame is not None
                                else "no image until the problems are fixed")
             log.extend(f"  {d.format()}" for d in res.diagnostics)
+        except OSError as exc:   # the scene file went away since it was chosen
+            effect = None
+            res.diagnostics = [Diagnostic(f"preview scene file '{scene_file}': {exc.strerror or exc}")]
+            log.append(f"showing the scene file ... FAILED ({exc.strerror or exc})")
+            self.status = f"scene file: {exc.strerror or exc}"
         except Exception as exc:  # a compiler bug must not stop the worker: report it as a problem
             res.diagnostics = [Diagnostic(f"internal error while compiling: {type(exc).__name__}: {exc}")]
             log.append(f"generating GLSL ... FAILED ({type(exc).__name__}: {exc})")
@@ -208,7 +249,6 @@ class PreviewWorker:
             self.status = f"build failed: {exc}"
         else:
             res.compiled = True
-            effect = getattr(compiled, "effect", None)
             sources = getattr(compiled, "sources", None)
             res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
             res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
@@ -218,13 +258,14 @@ class PreviewWorker:
                 log.append(f"  {d.format()}")
         if effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
-            self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None))
+            self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None),
+                                 scene_file)
         res.log = "\n".join(log)
         res.seconds = time.perf_counter() - t0
         return res
 
     def _build_renderer(self, effect, res: BuildResult, log: list[str], base_dir=None, sources=None,
-                        document_node=None) -> None:
+                        document_node=None, scene_file=None) -> None:
         # the compiler's own sources go to the renderer: the GLSL panel shows exactly what runs
         kw = {"sources": list(sources)} if sources else {}
         self._render_ok = False
@@ -232,7 +273,9 @@ class PreviewWorker:
         try:
             if self._ctx is None:
                 self._ctx = self.context_fn()
-            if self._renderer is None or getattr(self._renderer, "base_dir", None) != base_dir:
+            # a new scene file gets a new renderer: its viewer camera starts where the fitting put it
+            if (self._renderer is None or getattr(self._renderer, "base_dir", None) != base_dir
+                    or scene_file != self._renderer_scene):
                 if self._renderer is not None:
                     self._renderer.release()
                     self._renderer = None
@@ -243,11 +286,13 @@ class PreviewWorker:
                     r.release()
                     raise
                 self._renderer = r
+                self._renderer_scene = scene_file
                 rebuilt = "all passes"
             else:
                 names = self._renderer.update(effect, log=phases.append, **kw)
                 rebuilt = ", ".join(names) if names else "no pass changed"
             self._render_ok = True
+            self.effect = effect
             log.extend(f"  {line}" for line in phases)
             log.append(f"building programs ... OK (recompiled: {rebuilt})")
             res.rendered = True
@@ -350,9 +395,37 @@ class PreviewPanel:
             with dpg.group(horizontal=True):
                 self.animate = dpg.add_checkbox(label="animate", callback=editor.guard(self._on_animate))
                 dpg.add_text("drag: orbit  wheel: zoom  right-drag: pan", color=(120, 124, 136))
+            with dpg.group(horizontal=True):
+                self.scene_text = dpg.add_text("scene: the graph's", color=(150, 154, 166))
+                self.scene_button = dpg.add_button(label="model file...", small=True,
+                                                   callback=editor.guard(lambda *a: self.choose_scene()))
+                self.scene_clear = dpg.add_button(label="graph's scenes", small=True, show=False,
+                                                  callback=editor.guard(lambda *a: self.set_scene(None)))
         self._drag: tuple[int, tuple[float, float]] | None = None
         self._status_text = ""
         self.frames = 0
+
+    # ---- the scene picker -------------------------------------------------------
+    def choose_scene(self) -> None:
+        """Ask for a model file to show in the preview instead of the graph's scenes (View > Preview scene file...)."""
+        self.ed.files.choose_model("Preview scene file", self.set_scene)
+
+    def set_scene(self, path: str | None) -> None:
+        """Show the model file ``path`` in the preview as ``passgraph render --scene`` shows it; None: the graph's scenes.
+
+        The model stands on the built-in ground, fitted where the built-in
+        objects stand, and the viewer camera is fitted to it
+        (:func:`nodegraph.scene_file.show_scene_file`); the graph is not
+        changed, so saving it keeps its own models.
+        """
+        if self.worker is None:
+            return
+        self.worker.set_scene_file(path)
+        name = Path(path).name if path else None
+        self.dpg.set_value(self.scene_text, f"scene: {name} (fitted)" if name else "scene: the graph's")
+        self.dpg.configure_item(self.scene_clear, show=path is not None)
+        self.ed.log(f"preview: showing {path} on the built-in ground" if path else "preview: the graph's own scenes")
+        self.ed.schedule_build(0.0)
 
     def _on_animate(self, sender, app_data, user_data=None) -> None:
         if self.worker:
