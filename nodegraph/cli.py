@@ -141,19 +141,21 @@ def cmd_render(args) -> int:
         return report("passgraph", exc.diagnostics)
     output = Path(args.output) if args.output else Path("out") / f"{Path(graph).stem}.png"
     adjust = (lambda doc: drop_models(doc, args.scene)) if args.scene else None
-    doc, result, status = load_and_compile(graph, None, adjust)
+    # compiled for the target OpenGL draws (450 for vulkan): the renderer draws these sources as they are
+    doc, result, status = load_and_compile(graph, None, adjust, draw=True)
     if result is None:
         return status
     if report(graph, result.diagnostics, doc):
         return 1
     effect = result.effect
+    size = args.size or tuple(effect.size)
     if args.scene:
         try:
+            # the viewer cameras are fitted to the model in the frame drawn, of this size
             effect = show_scene_file(effect, args.scene, doc.settings.get("allow_outside_paths") is True,
-                                     args.scene_scale)
+                                     args.scene_scale, aspect=size[0] / size[1])
         except PassgraphError as exc:
             return report(graph, exc.diagnostics, doc)
-    size = args.size or tuple(effect.size)
     # compile checked the graph's own size; --size may ask for more
     if report(graph, limits.effect_problems(effect, size, doc.settings), doc):
         return 1
@@ -220,8 +222,11 @@ def cmd_combine(args) -> int:
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
               f"{', '.join(p.name for p in effect.passes)}")
+        from codegen.glsl import generate_effect
+        from codegen.targets import drawn_target
+
+        sources = None
         if args.output:
-            from codegen.glsl import generate_effect
             from nodegraph.plan import build_plan
 
             sources = generate_effect(effect, target=target)
@@ -235,11 +240,16 @@ def cmd_combine(args) -> int:
                 return 1
             import renderer  # moderngl: only when an image is asked for
 
+            # the shaders written above when OpenGL draws them, else those of the target drawn in
+            # their place: generated once here, so the renderer generates nothing
+            drawn = drawn_target(target)
+            if sources is None or drawn != target:
+                sources = generate_effect(effect, target=drawn)
             out = Path(args.render)
             out.parent.mkdir(parents=True, exist_ok=True)
             renderer.render_png(dataclasses.replace(effect, glsl=target), out,
                                 size=size, frames=1, time=0.0, profile=False,
-                                base_dir=Path(paths[0]).resolve().parent)
+                                base_dir=Path(paths[0]).resolve().parent, sources=sources)
             print(f"wrote {out}")
     except PassgraphError as exc:
         return report(label, exc.diagnostics)
@@ -372,7 +382,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="image size (default: the graph's settings.size)")
     p.add_argument("--scene", metavar="FILE",
                    help="a model file (OBJ, glTF/GLB, PLY, STL, OFF) to show on the built-in ground instead of "
-                        "the graph's scene")
+                        "the graph's scene; the viewer camera is moved to frame it")
     p.add_argument("--scene-scale", type=_scene_scale, default=None, metavar="fit|S",
                    help="size of the --scene model: 'fit' (default) scales it to the built-in objects' extent, "
                         "a number scales its own size by that factor (1: as it is)")
