@@ -31,6 +31,7 @@ from codegen.functions import identifiers
 from codegen.glsl_writer import Writer, aligned, comment_text, function_prototype, origin_at, zero
 from codegen.ir import ATTRIBUTES, Effect, FunctionSpec, Pass, VaryingSpec
 from codegen.linemap import LineOrigin, PassSource, ShaderSource
+from codegen.samplers import sampler_type
 from codegen.targets import DEFAULT_TARGET, GlslTarget, get_target
 from codegen.validate import errors_of, validate_effect, validate_pass
 
@@ -237,7 +238,12 @@ class _PassGenerator:
             node = _node(i.origin or t.origin, self.p)
             what = "depth" if t.is_depth else t.format
             layout = self.binding_layout(self.bindings.samplers[t.name])
-            rows.append((f"{layout}uniform sampler2D {t.name};", what + (f", node {node}" if node else ""),
+            kind = sampler_type(t)
+            # GLSL ES gives sampler2DShadow no default precision: say it on the declaration
+            precision = "highp " if self.target.es and kind != "sampler2D" else ""
+            if kind != "sampler2D":
+                what += f", compare {t.compare}"
+            rows.append((f"{layout}uniform {precision}{kind} {t.name};", what + (f", node {node}" if node else ""),
                          origin_at(node)))
         aligned(w, rows)
 

@@ -91,9 +91,13 @@ class TextureSpec:
     size: Size = Size()
     samples: int = 0
     semantic: str = ""
-    filter: str = "linear"          # "linear" or "nearest"
-    wrap: str = "clamp"             # "clamp", "repeat" or "mirror"
+    filter: str = "linear"          # "linear" or "nearest": magnification, and minification when min_filter is "auto"
+    wrap: str = "clamp"             # "clamp", "repeat", "mirror" or "border" (codegen.samplers.WRAPS)
     mipmaps: bool = False
+    min_filter: str = "auto"        # codegen.samplers.MIN_FILTERS
+    border_color: tuple = (0.0, 0.0, 0.0, 0.0)   # RGBA read outside [0, 1] with wrap "border"
+    anisotropy: float = 1.0         # max anisotropy (1: none)
+    compare: str = "none"           # depth textures: the compare function of a sampler2DShadow
     image: str | None = None
     srgb: bool = False
     keep: bool = False
@@ -102,6 +106,12 @@ class TextureSpec:
     @property
     def channels(self) -> int:
         return TEXTURE_FORMATS[self.format][0]
+
+    @property
+    def sampler_key(self) -> tuple:
+        """Every field of the sampler state: two textures sample alike when their keys are equal."""
+        return (self.filter, self.wrap, self.mipmaps, self.min_filter, tuple(self.border_color), self.anisotropy,
+                self.compare)
 
     @property
     def is_depth(self) -> bool:

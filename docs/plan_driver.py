@@ -54,10 +54,14 @@ DEPTH_FORMATS = {
     "depth16": (0x81A5, 0x1902, 0x1406), "depth24": (0x81A6, 0x1902, 0x1406),
     "depth32f": (0x8CAC, 0x1902, 0x1406), "depth24_stencil8": (0x88F0, 0x84F9, 0x84FA),
 }
-WRAPS = {"clamp_to_edge": 0x812F, "repeat": 0x2901, "mirrored_repeat": 0x8370}
+WRAPS = {"clamp_to_edge": 0x812F, "repeat": 0x2901, "mirrored_repeat": 0x8370, "clamp_to_border": 0x812D}
 MIN_FILTERS = {"nearest": moderngl.NEAREST, "linear": moderngl.LINEAR,
                "linear_mipmap_linear": moderngl.LINEAR_MIPMAP_LINEAR,
-               "nearest_mipmap_nearest": moderngl.NEAREST_MIPMAP_NEAREST}
+               "nearest_mipmap_nearest": moderngl.NEAREST_MIPMAP_NEAREST,
+               "linear_mipmap_nearest": moderngl.LINEAR_MIPMAP_NEAREST,
+               "nearest_mipmap_linear": moderngl.NEAREST_MIPMAP_LINEAR}
+COMPARE_FUNCS = {"lequal": "<=", "less": "<", "gequal": ">=", "greater": ">", "equal": "==", "notequal": "!=",
+                 "always": "1", "never": "0"}
 TEXTURE_2D, TEXTURE_2D_MULTISAMPLE = 0x0DE1, 0x9100
 COLOR_BIT, DEPTH_BIT, STENCIL_BIT = 0x4000, 0x0100, 0x0400
 
@@ -76,7 +80,8 @@ class GL:
         "glClearStencil": (c_int,), "glClearBufferfv": (c_uint, c_int, ctypes.POINTER(c_float)),
         "glTexImage2D": (c_uint, c_int, c_int, c_int, c_int, c_int, c_uint, c_uint, c_void_p),
         "glTexImage2DMultisample": (c_uint, c_int, c_uint, c_int, c_int, ctypes.c_ubyte),
-        "glTexParameteri": (c_uint, c_uint, c_int), "glBindFramebuffer": (c_uint, c_uint),
+        "glTexParameteri": (c_uint, c_uint, c_int), "glTexParameterfv": (c_uint, c_uint, ctypes.POINTER(c_float)),
+        "glBindFramebuffer": (c_uint, c_uint),
         "glFramebufferTexture2D": (c_uint, c_uint, c_uint, c_uint, c_int),
         "glBlitFramebuffer": (c_int,) * 8 + (c_uint, c_uint),
     }
@@ -213,9 +218,15 @@ class PlanDriver:
         tex.filter = (MIN_FILTERS[s["min_filter"]], MIN_FILTERS[s["mag_filter"]])
         if s["compare_mode"] == "none":
             tex.compare_func = ""          # a depth texture is read as a plain sampler2D
+        elif s["compare_mode"] == "compare_ref_to_texture":
+            tex.compare_func = COMPARE_FUNCS[s["compare_func"]]      # read as a sampler2DShadow
+        if s.get("max_anisotropy", 1.0) > 1.0:
+            tex.anisotropy = s["max_anisotropy"]
         tex.use(0)
         self.gl.glTexParameteri(TEXTURE_2D, 0x2802, WRAPS[s["wrap_s"]])
         self.gl.glTexParameteri(TEXTURE_2D, 0x2803, WRAPS[s["wrap_t"]])
+        if s.get("border_color") is not None:
+            self.gl.glTexParameterfv(TEXTURE_2D, 0x1004, (c_float * 4)(*s["border_color"]))   # GL_TEXTURE_BORDER_COLOR
 
     def load_image(self, tex: dict):
         from PIL import Image

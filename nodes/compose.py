@@ -73,6 +73,8 @@ def implicit_uniform_name(node_id: str, pin: str) -> str:
 
 
 _UNDERSCORES = re.compile(r"__+")
+# the parameter types a texture's read pin feeds
+_SAMPLER_TYPES = ("sampler2D", "sampler2DShadow")
 
 
 class GeneratedNames:
@@ -277,10 +279,16 @@ class _Composer:
         code, have = self.source(src, link.src_pin, link)
         if want is None or want == "any":
             return code, have
-        if want == "sampler2D" and have == "texture":
+        if want in _SAMPLER_TYPES and have == "texture":
+            # a depth texture with a compare function is declared sampler2DShadow, any other sampler2D
+            shadow = src.params.get("compare", "none") not in ("none", None)
+            if shadow != (want == "sampler2DShadow"):
+                read_as = "sampler2DShadow (it has a compare function)" if shadow else "sampler2D (compare is none)"
+                raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects {want}, got texture "
+                                   f"'{link.src}', which is read as {read_as}", node=link.dst, pin=link.dst_pin)
             return code, want
-        # a texture fits only a sampler2D, and a sampler2D takes nothing but a texture
-        fits = (want != "sampler2D" and have != "texture" and glsl_types.is_value_type(have)
+        # a texture fits only a sampler, and a sampler takes nothing but a texture
+        fits = (want not in _SAMPLER_TYPES and have != "texture" and glsl_types.is_value_type(have)
                 and glsl_types.conversion(have, want) is not None)
         if not fits:
             raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects {want}, "

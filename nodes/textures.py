@@ -9,14 +9,43 @@ by the lowering context (``nodes.hooks.LoweringContext.resolve_path``).
 from __future__ import annotations
 
 from codegen.ir import TEXTURE_FORMATS, Size, TextureSpec
+from codegen.samplers import COMPARES, FILTERS, MAX_ANISOTROPY, MIN_FILTERS, WRAPS
 from nodes.errors import GraphFormatError, ParamValueError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems, parse_size
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 KINDS = ("color", "depth", "depth_stencil")
-FILTERS = ("linear", "nearest")
-WRAPS = ("clamp", "repeat", "mirror")
+
+
+def sampling_params(wrap: str) -> tuple[ParamSpec, ...]:
+    """The sampler-state parameters every sampled texture node has, ``wrap`` defaulting to ``wrap``."""
+    return (
+        ParamSpec("filter", "enum", "linear", choices=FILTERS,
+                  doc="magnification filter, and minification when min_filter is auto"),
+        ParamSpec("min_filter", "enum", "auto", choices=MIN_FILTERS,
+                  doc="auto: filter, trilinear with mipmaps; a *_mipmap_* filter needs mipmaps"),
+        ParamSpec("wrap", "enum", wrap, choices=WRAPS, doc="border: clamp to border_color outside [0, 1]"),
+        ParamSpec("border_color", "vec4", [0.0, 0.0, 0.0, 0.0], doc="RGBA read outside [0, 1] with wrap border"),
+        ParamSpec("mipmaps", "bool", False),
+        ParamSpec("anisotropy", "float", 1.0, minimum=1.0, maximum=MAX_ANISOTROPY,
+                  doc="max anisotropy; 1: none (ignored where the driver has no anisotropic filtering)"),
+    )
+
+
+def sampling_problems(params: dict) -> list[str]:
+    """Why the sampler-state parameters do not go together (a mipmapped min_filter without mipmaps)."""
+    chosen = params.get("min_filter", "auto")
+    if isinstance(chosen, str) and "mipmap" in chosen and params.get("mipmaps") is not True:
+        return [f"min_filter '{chosen}' reads mip levels: set mipmaps to true, or choose nearest or linear"]
+    return []
+
+
+def sampling_fields(p: dict) -> dict:
+    """The :class:`codegen.ir.TextureSpec` fields of the sampler-state parameters ``p`` (resolved)."""
+    return {"filter": p["filter"], "min_filter": p["min_filter"], "wrap": p["wrap"],
+            "border_color": tuple(float(c) for c in p["border_color"]), "mipmaps": bool(p["mipmaps"]),
+            "anisotropy": float(p["anisotropy"])}
 
 
 def format_kind(fmt: str) -> str:
@@ -57,9 +86,9 @@ class Texture(_Sampled):
         ParamSpec("size", "size", "viewport", doc="[w, h], \"viewport\" or {\"scale\": s}"),
         ParamSpec("samples", "int", 0, minimum=0, maximum=16),
         ParamSpec("semantic", "str", "", doc="the thesis's texture semantic: surface, shadow, normal ..."),
-        ParamSpec("filter", "enum", "linear", choices=FILTERS),
-        ParamSpec("wrap", "enum", "clamp", choices=WRAPS),
-        ParamSpec("mipmaps", "bool", False),
+        *sampling_params("clamp"),
+        ParamSpec("compare", "enum", "none", choices=COMPARES,
+                  doc="depth textures: compare with this function, read as sampler2DShadow (hardware PCF)"),
         ParamSpec("keep", "bool", False, doc="keep the passes that write it even when nothing shown reads it"),
     )
     input_pins = (PinSpec("write", "target", multi=True, doc="from an output's target or a pass3d's depth"),)
@@ -79,7 +108,14 @@ class Texture(_Sampled):
             parse_size(params.get("size"))
         except ParamValueError as exc:
             problems.append(exc.message)
-        return problems
+        compare = params.get("compare", "none")
+        if compare != "none" and compare in COMPARES and fmt in TEXTURE_FORMATS:
+            if not TEXTURE_FORMATS[fmt][1]:
+                problems.append(f"compare '{compare}' needs a depth texture (kind depth), got format '{fmt}'")
+            elif params.get("samples"):
+                problems.append(f"compare '{compare}' needs a single-sampled texture (samples 0), "
+                                f"got samples {params.get('samples')}")
+        return problems + sampling_problems(params)
 
     @classmethod
     def lower(cls, node, ctx) -> TextureSpec:
@@ -89,8 +125,8 @@ class Texture(_Sampled):
         except ParamValueError as exc:
             raise ctx.fail(GraphFormatError, f"texture '{node.id}': {exc}", node.id) from None
         return TextureSpec(name=glsl_name(node), kind=p["kind"], format=p["format"], size=size,
-                           samples=int(p["samples"]), semantic=p["semantic"] or "", filter=p["filter"],
-                           wrap=p["wrap"], mipmaps=bool(p["mipmaps"]), keep=bool(p["keep"]), origin=node.id)
+                           samples=int(p["samples"]), semantic=p["semantic"] or "", **sampling_fields(p),
+                           compare=p["compare"], keep=bool(p["keep"]), origin=node.id)
 
 
 @register
@@ -105,9 +141,7 @@ class Image(_Sampled):
         ParamSpec("name", "str", None, doc="GLSL name (default: the node id)"),
         ParamSpec("path", "path", "", doc="image file, relative to the graph file"),
         ParamSpec("srgb", "bool", False),
-        ParamSpec("filter", "enum", "linear", choices=FILTERS),
-        ParamSpec("wrap", "enum", "repeat", choices=WRAPS),
-        ParamSpec("mipmaps", "bool", False),
+        *sampling_params("repeat"),
     )
     output_pins = (PinSpec("read", "texture", multi=True),)
 
@@ -117,13 +151,12 @@ class Image(_Sampled):
         path = params.get("path")
         if not isinstance(path, str) or not path.strip():
             problems.append(f"path must name an image file, got {path!r}")
-        return problems
+        return problems + sampling_problems(params)
 
     @classmethod
     def lower(cls, node, ctx) -> TextureSpec:
         p = ctx.params(node.id)
         if not isinstance(p["path"], str) or not p["path"].strip():
             raise ctx.fail(GraphFormatError, f"image node '{node.id}' has no path", node.id)
-        return TextureSpec(name=glsl_name(node), kind="color", format="rgba8", filter=p["filter"], wrap=p["wrap"],
-                           mipmaps=bool(p["mipmaps"]), image=ctx.resolve_path(node.id, p["path"], "image path"),
+        return TextureSpec(name=glsl_name(node), kind="color", format="rgba8", **sampling_fields(p), image=ctx.resolve_path(node.id, p["path"], "image path"),
                            srgb=bool(p["srgb"]), origin=node.id)

@@ -37,6 +37,8 @@ TEXTURE0 = 0x84C0
 TEXTURE_WRAP_S = 0x2802
 TEXTURE_WRAP_T = 0x2803
 MIRRORED_REPEAT = 0x8370
+CLAMP_TO_BORDER = 0x812D
+TEXTURE_BORDER_COLOR = 0x1004
 TEXTURE_2D_MULTISAMPLE = 0x9100
 FRAMEBUFFER = 0x8D40
 READ_FRAMEBUFFER = 0x8CA8
@@ -122,6 +124,8 @@ _SIGNATURES: dict[str, tuple] = {
     "glTexImage2D": (None, (c_uint, c_int, c_int, c_int, c_int, c_int, c_uint, c_uint, c_void_p)),
     "glTexImage2DMultisample": (None, (c_uint, c_int, c_uint, c_int, c_int, c_ubyte)),
     "glTexParameteri": (None, (c_uint, c_uint, c_int)),
+    "glTexParameterfv": (None, (c_uint, c_uint, POINTER(c_float))),
+    "glGetTexParameterfv": (None, (c_uint, c_uint, POINTER(c_float))),
     "glGetTexLevelParameteriv": (None, (c_uint, c_int, c_uint, POINTER(c_int))),
     "glGetTexParameteriv": (None, (c_uint, c_uint, POINTER(c_int))),
     "glBindFramebuffer": (None, (c_uint, c_uint)),

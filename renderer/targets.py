@@ -37,7 +37,8 @@ from codegen.ir import Effect, Pass, TextureSpec
 from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_depth_spec, texture_bytes
 from renderer import gl as G
 from renderer.errors import RenderError
-from renderer.materials import load_image, set_sampling, upload_texture
+from renderer.materials import load_image, upload_texture
+from renderer.samplers import apply_sampler
 
 _DTYPES = {"8": "f1", "16f": "f2", "32f": "f4"}
 _DEPTH_FORMATS = {  # format -> (internal format, pixel format, pixel type)
@@ -46,9 +47,9 @@ _DEPTH_FORMATS = {  # format -> (internal format, pixel format, pixel type)
     "depth32f": (G.DEPTH_COMPONENT32F, G.DEPTH_COMPONENT, G.FLOAT),
     "depth24_stencil8": (G.DEPTH24_STENCIL8, G.DEPTH_STENCIL, G.UNSIGNED_INT_24_8),
 }
-# A GPU target's key starts with its shape (format, size, samples, filter, wrap,
-# mipmaps): a texture of that shape can be reused by another allocation.
-_SHAPE_KEY = 6
+# A GPU target's key starts with its shape (format, size, samples, sampler state):
+# a texture of that shape can be reused by another allocation.
+_SHAPE_KEY = 4
 
 
 def _color_dtype(fmt: str) -> str:
@@ -126,7 +127,7 @@ def rebuild_mipmaps(tex: moderngl.Texture, spec: TextureSpec) -> None:
     override ``spec.filter`` ("nearest") after the first frame.
     """
     tex.build_mipmaps()
-    set_sampling(tex, spec.filter, True, spec.wrap)
+    apply_sampler(tex, spec)
 
 
 def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int | None = None):
@@ -156,8 +157,8 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
             if spec.format != "depth24":
                 _respecify_depth(ctx, tex, spec.format, size, n)
             if not n:
-                # Shaders read depth as a plain sampler2D (docs/generated-glsl.md):
-                # no comparison mode.
+                # Shaders read depth as a plain sampler2D (docs/generated-glsl.md) unless
+                # the texture asks for a compare function (apply_sampler below sets it).
                 tex.compare_func = ""
         else:
             tex = ctx.texture(size, spec.channels, samples=n, dtype=_color_dtype(spec.format))
@@ -167,7 +168,7 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
                 # texture whose chain the first glGenerateMipmap only then allocates stops
                 # reaching level 0 on Mesa, so later frames would read the first one.
                 tex.build_mipmaps()
-            set_sampling(tex, spec.filter, spec.mipmaps, spec.wrap)
+            apply_sampler(tex, spec)
         return tex
 
     try:
@@ -390,7 +391,7 @@ class Targets:
         items = []
         for name, spec in all_specs.items():
             size = spec.size.resolve(viewport)
-            key = (spec.format, size, spec.samples, spec.filter, spec.wrap, spec.mipmaps)
+            key = (spec.format, size, spec.samples, spec.sampler_key)
             w, r = writers.get(name, []), readers.get(name, [])
             first, last = min(w), max(w + r)
             aliasable = self.aliasing and (name in private or (
@@ -437,7 +438,7 @@ class Targets:
             path = Path(spec.image)
             if not path.is_absolute() and self.base_dir is not None:
                 path = Path(self.base_dir) / path
-            key = (str(path), spec.mipmaps, spec.filter, spec.wrap, spec.srgb)
+            key = (str(path), spec.sampler_key, spec.srgb)
             if self._image_keys.get(name) == key:
                 keep[name] = self.images.pop(name)
                 continue
@@ -447,7 +448,8 @@ class Targets:
                 raise RenderError(f"image node '{spec.origin or name}': {exc.message}",
                                   node=spec.origin or name) from None
             keep[name] = upload_texture(self.ctx, pixels, mipmaps=spec.mipmaps, filter=spec.filter,
-                                        wrap=spec.wrap, srgb=spec.srgb)
+                                        wrap=spec.wrap if spec.wrap != "border" else "clamp", srgb=spec.srgb)
+            apply_sampler(keep[name], spec)
             self._image_keys[name] = key
         for name, tex in self.images.items():
             tex.release()

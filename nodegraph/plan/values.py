@@ -20,6 +20,7 @@ import numpy as np
 
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import Size, TextureSpec
+from codegen.samplers import sampler_state
 from renderer.errors import RenderError
 
 #: GL internal format of each texture format of the IR.
@@ -31,7 +32,6 @@ GL_FORMATS = {
     "depth32f": "GL_DEPTH_COMPONENT32F", "depth24_stencil8": "GL_DEPTH24_STENCIL8",
 }
 
-_WRAPS = {"clamp": "clamp_to_edge", "repeat": "repeat", "mirror": "mirrored_repeat"}
 
 
 # ---------------------------------------------------------------------------
@@ -78,21 +78,16 @@ def relative(path: str, directory: Path) -> str:
 
 
 def sampling(filter: str, mipmaps: bool, wrap: str, depth: bool = False) -> dict:
-    """The GL sampler state the renderer gives a texture (``renderer.materials.set_sampling``).
+    """The GL sampler state of a texture given only filter, mipmaps and wrap (a material's texture, say).
 
     Examples
     --------
     >>> sampling("linear", True, "repeat")["min_filter"]
     'linear_mipmap_linear'
     """
-    one = "nearest" if filter == "nearest" else "linear"
-    if mipmaps:
-        minify = "nearest_mipmap_nearest" if one == "nearest" else "linear_mipmap_linear"
-    else:
-        minify = one
-    wrap_gl = _WRAPS.get(wrap, "clamp_to_edge")
-    return {"min_filter": minify, "mag_filter": one, "wrap_s": wrap_gl, "wrap_t": wrap_gl,
-            "mipmaps": bool(mipmaps), "compare_mode": "none" if depth else None}
+    spec = TextureSpec("t", kind="depth" if depth else "color", format="depth24" if depth else "rgba8",
+                       filter=filter, mipmaps=mipmaps, wrap=wrap)
+    return sampler_state(spec).as_dict()
 
 
 def uniform_data(type_name: str, array: int, value) -> list | None:
@@ -161,7 +156,7 @@ def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, 
              "filter": tex.filter, "wrap": tex.wrap, "mipmaps": tex.mipmaps, "srgb": tex.srgb, "keep": tex.keep,
              "gl_format": GL_FORMATS.get(tex.format), "scale": tex.size.scale if tex.size.relative else None,
              "pixels": list(tex.size.resolve(viewport)),
-             "sampling": sampling(tex.filter, tex.mipmaps, tex.wrap, tex.is_depth)}
+             "sampling": sampler_state(tex).as_dict()}
     if tex.image is not None:
         # An image is uploaded as 8-bit RGBA at the file's own size, whatever the node said.
         width, height = _image_size(tex, image_sizes)

@@ -183,7 +183,8 @@ def test_the_tutorials_passes_state_inputs_builtins_and_blocks(tmp_path):
     (shadow_map,) = surface["inputs"]
     assert shadow_map["uniform"] == "shadow_map" and shadow_map["stages"] == ["fragment"]
     assert shadow_map["sampling"] == {"min_filter": "linear", "mag_filter": "linear", "wrap_s": "clamp_to_edge",
-                                      "wrap_t": "clamp_to_edge", "mipmaps": False, "compare_mode": "none"}
+                                      "wrap_t": "clamp_to_edge", "mipmaps": False, "border_color": None,
+                                      "max_anisotropy": 1.0, "compare_mode": "none", "compare_func": None}
     assert [(b["name"], b["stages"], b["per"]) for b in surface["builtins"]] == [
         ("model_matrix", ["vertex"], "mesh"), ("mvp_matrix", ["vertex"], "mesh"),
         ("normal_matrix", ["vertex"], "mesh"), ("light_count", ["fragment"], "pass")]

@@ -1,0 +1,52 @@
+"""The effect catalogue, part C: the examples of sampler state, data textures and repeated passes.
+
+Each is rendered headless at 160x120 and compared with its golden image
+(``tests/golden_images.py``: llvmpipe only; ``--regen-golden`` rewrites
+them). Each also gets a check measured on the image: hardware PCF's shadow
+matches the shader-side PCF example's within a few levels.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import golden_images
+from catalogue import luminance, render
+import numpy as np
+import pytest
+
+from nodegraph.fileformat import dumps, load
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+GOLDEN = Path(__file__).resolve().parent / "golden"
+CATALOGUE = ("shadow_hw_pcf",)
+
+MEAN_TOLERANCE = 1.0
+PIXEL_TOLERANCE = 24
+BAD_SHARE = 0.005
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_new_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
+    golden_images.skip_unless_llvmpipe(ctx)
+    image, _ = render(ctx, load(EXAMPLES / f"{name}.json"))
+    assert image[..., :3].max() > 100, f"{name} renders almost black"
+    golden_images.compare(image, GOLDEN / f"{name}.png", tmp_path, regen=regen_golden,
+                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
+
+
+@pytest.mark.parametrize("name", CATALOGUE)
+def test_new_example_file_is_in_the_canonical_saved_form(name):
+    path = EXAMPLES / f"{name}.json"
+    assert dumps(load(path)) == path.read_text()
+
+
+@pytest.mark.gl
+def test_hardware_pcf_shadows_where_shader_pcf_does(ctx):
+    hw, _ = render(ctx, load(EXAMPLES / "shadow_hw_pcf.json"))
+    sw, _ = render(ctx, load(EXAMPLES / "shadow_pcf.json"))
+    difference = np.abs(luminance(hw) - luminance(sw))
+    # the same light, scene and bias: only the filter differs (3x3 bilinear taps against 4x4)
+    assert difference.mean() < 2.0
+    assert (difference > 40).mean() < 0.01
