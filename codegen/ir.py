@@ -75,6 +75,22 @@ class Size:
 
 
 @dataclass(frozen=True)
+class DataSource:
+    """Where a data texture's texels come from (``codegen.data_textures`` makes them).
+
+    ``kind`` is ``"noise"`` (``seed``, ``distribution`` ``"uniform"`` or
+    ``"signed"``), ``"ssao_kernel"`` (``samples`` points, ``seed``) or
+    ``"file"`` (``path``, absolute, of a ``.npy`` array).
+    """
+
+    kind: str
+    seed: int = 0
+    distribution: str = "uniform"
+    samples: int = 0
+    path: str | None = None
+
+
+@dataclass(frozen=True)
 class TextureSpec:
     """A texture: a render target written by passes, or an image file.
 
@@ -99,6 +115,7 @@ class TextureSpec:
     anisotropy: float = 1.0         # max anisotropy (1: none)
     compare: str = "none"           # depth textures: the compare function of a sampler2DShadow
     image: str | None = None
+    data: DataSource | None = None  # texels made from data (noise, a kernel, a .npy file), not rendered
     srgb: bool = False
     keep: bool = False
     origin: str = ""
@@ -106,6 +123,11 @@ class TextureSpec:
     @property
     def channels(self) -> int:
         return TEXTURE_FORMATS[self.format][0]
+
+    @property
+    def loaded(self) -> bool:
+        """True for a texture no pass renders: an image file or data."""
+        return self.image is not None or self.data is not None
 
     @property
     def sampler_key(self) -> tuple:

@@ -82,7 +82,7 @@ def render_targets(effect: Effect, viewport: tuple[int, int]) -> list[tuple[Text
         for spec in touched:
             if spec.name not in specs:
                 specs[spec.name] = effect.textures.get(spec.name, spec)
-    found = [(spec, spec.size.resolve(viewport)) for spec in specs.values() if spec.image is None]
+    found = [(spec, spec.size.resolve(viewport)) for spec in specs.values() if not spec.loaded]
     for index, p in enumerate(effect.passes):
         if pass_needs_private_depth(p):
             spec = private_depth_spec(p, index)

@@ -189,6 +189,8 @@ class PlanDriver:
     def make_texture(self, tex: dict) -> tuple:
         if tex["image"] is not None:
             return (self.load_image(tex),) * 2
+        if tex.get("data") is not None:
+            return (self.load_data(tex),) * 2
         size = pixels(tex, self.size)
         samples = tex["samples"]
         drawn = self.new_texture(tex["format"], size, samples)
@@ -227,6 +229,17 @@ class PlanDriver:
         self.gl.glTexParameteri(TEXTURE_2D, 0x2803, WRAPS[s["wrap_t"]])
         if s.get("border_color") is not None:
             self.gl.glTexParameterfv(TEXTURE_2D, 0x1004, (c_float * 4)(*s["border_color"]))   # GL_TEXTURE_BORDER_COLOR
+
+    def load_data(self, tex: dict):
+        d = tex["data"]
+        h, w, c = d["shape"]
+        blob = (self.folder / d["file"]).read_bytes()       # rows bottom first, as OpenGL takes them
+        dtype = {"uint8": "f1", "float16": "f2", "float32": "f4"}[d["type"]]
+        texture = self.ctx.texture((w, h), c, blob, dtype=dtype)
+        if tex["sampling"]["mipmaps"]:
+            texture.build_mipmaps()
+        self.set_sampling(texture, tex["sampling"])
+        return texture
 
     def load_image(self, tex: dict):
         from PIL import Image

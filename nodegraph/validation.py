@@ -14,6 +14,7 @@ import re
 import sys
 
 from codegen import glslang
+from codegen.data_textures import DataTextureError, texels
 from codegen.diagnostics import Diagnostic
 from codegen.ir import Effect, ModelSpec
 from codegen.paths import BUILTIN_PREFIX, file_problem
@@ -100,6 +101,11 @@ def file_problems(effect: Effect) -> list[Diagnostic]:
     """
     found = []
     for tex in effect.textures.values():
+        if tex.data is not None and tex.data.kind == "file":
+            try:
+                texels(tex)
+            except DataTextureError as exc:
+                found.append(Diagnostic(f"data path of node '{tex.origin}': {exc}", node=tex.origin))
         if tex.image is None:
             continue
         problem = file_problem(tex.image) or _image_problem(tex.image)

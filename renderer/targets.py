@@ -38,6 +38,7 @@ from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_dept
 from renderer import gl as G
 from renderer.errors import RenderError
 from renderer.materials import load_image, upload_texture
+from renderer.data_textures import upload_data_texture
 from renderer.samplers import apply_sampler
 
 _DTYPES = {"8": "f1", "16f": "f2", "32f": "f4"}
@@ -296,7 +297,7 @@ def texture_users(effect: Effect) -> tuple[dict[str, TextureSpec], dict[str, lis
 
 
 def _shape(spec: TextureSpec) -> tuple:
-    return (spec.format, spec.size, spec.samples, spec.image)
+    return (spec.format, spec.size, spec.samples, spec.image, spec.data)
 
 
 def _first_writer_clears(p: Pass, name: str) -> bool:
@@ -374,8 +375,8 @@ class Targets:
         self.effect = effect
         self.viewport = viewport
         specs, writers, readers = texture_users(effect)
-        rendered = {n: s for n, s in specs.items() if s.image is None}
-        self._load_images({n: s for n, s in specs.items() if s.image is not None})
+        rendered = {n: s for n, s in specs.items() if not s.loaded}
+        self._load_images({n: s for n, s in specs.items() if s.loaded})
         for name in rendered:
             if name not in writers:
                 raise RenderError(f"texture '{name}' is read but no pass writes it and it has no image file",
@@ -435,6 +436,14 @@ class Targets:
     def _load_images(self, specs: dict[str, TextureSpec]) -> None:
         keep = {}
         for name, spec in specs.items():
+            if spec.data is not None:
+                key = ("data", spec.data, spec.format, spec.size, spec.sampler_key)
+                if self._image_keys.get(name) == key:
+                    keep[name] = self.images.pop(name)
+                else:
+                    keep[name] = upload_data_texture(self.ctx, spec)
+                    self._image_keys[name] = key
+                continue
             path = Path(spec.image)
             if not path.is_absolute() and self.base_dir is not None:
                 path = Path(self.base_dir) / path

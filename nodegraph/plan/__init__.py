@@ -40,7 +40,7 @@ from codegen.targets import DEFAULT_TARGET
 from nodegraph.json_text import format_json
 from nodegraph.plan.passes import LIGHT_LAYOUT, MATERIAL_LAYOUT, pass_entry
 from nodegraph.plan.scenes import Scenes, camera_entries, light_entry, scene_entry, used_cameras
-from nodegraph.plan.values import sampling, texture_entry, uniform_data
+from nodegraph.plan.values import data_file, data_texels, sampling, texture_entry, uniform_data
 from renderer.lights import LIGHT_SIZE
 from renderer.materials import MATERIAL_SIZE
 
@@ -59,7 +59,7 @@ class Plan:
     """A compiled effect's plan: the content of ``plan.json`` and the files it names.
 
     ``files`` maps a file name (beside ``plan.json``) to its bytes: one
-    ``scene_ID.bin`` per scene a pass draws.
+    ``scene_ID.bin`` per scene a pass draws, one ``data_NAME.bin`` per data texture.
     """
 
     data: dict
@@ -123,6 +123,9 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         entry, blob = scene_entry(name, spec, scenes.arrays(spec), directory)
         scene_entries[name] = entry
         blobs[entry["geometry"]] = blob
+    for tex in effect.textures.values():
+        if tex.data is not None:
+            blobs[data_file(tex)] = data_texels(tex).tobytes()
     lifetimes = effect.lifetimes if lifetimes is None else lifetimes
     data = {
         "format": PLAN_FORMAT,

@@ -20,6 +20,7 @@ import numpy as np
 
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import Size, TextureSpec
+from codegen.data_textures import DataTextureError, texels
 from codegen.samplers import sampler_state
 from renderer.errors import RenderError
 
@@ -156,13 +157,46 @@ def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, 
              "filter": tex.filter, "wrap": tex.wrap, "mipmaps": tex.mipmaps, "srgb": tex.srgb, "keep": tex.keep,
              "gl_format": GL_FORMATS.get(tex.format), "scale": tex.size.scale if tex.size.relative else None,
              "pixels": list(tex.size.resolve(viewport)),
-             "sampling": sampler_state(tex).as_dict()}
+             "sampling": sampler_state(tex).as_dict(), "data": None}
+    if tex.data is not None:
+        entry.update(data_entry(tex))
     if tex.image is not None:
         # An image is uploaded as 8-bit RGBA at the file's own size, whatever the node said.
         width, height = _image_size(tex, image_sizes)
         entry.update(image=relative(tex.image, directory), format="rgba8", size=[width, height], scale=None,
                      pixels=[width, height], samples=0, gl_format="GL_SRGB8_ALPHA8" if tex.srgb else "GL_RGBA8")
     return entry
+
+
+def data_file(tex: TextureSpec) -> str:
+    """The file beside ``plan.json`` holding the texels of data texture ``tex``."""
+    return f"data_{tex.name}.bin"
+
+
+def data_texels(tex: TextureSpec) -> np.ndarray:
+    """The texels of data texture ``tex``, bottom row first (``codegen.data_textures.texels``).
+
+    Raises
+    ------
+    RenderError
+        They cannot be made (a missing or malformed ``.npy`` file).
+    """
+    try:
+        return texels(tex)
+    except DataTextureError as exc:
+        raise RenderError(f"data_texture '{tex.origin or tex.name}': {exc}", node=tex.origin or tex.name) from None
+
+
+def data_entry(tex: TextureSpec) -> dict:
+    """The keys of a data texture's entry: its texel file, their type and shape, and the size they give."""
+    array = data_texels(tex)
+    h, w, c = array.shape
+    src = tex.data
+    data = {"file": data_file(tex), "type": array.dtype.name, "shape": [h, w, c], "source": src.kind,
+            "seed": src.seed if src.kind != "file" else None,
+            "distribution": src.distribution if src.kind == "noise" else None,
+            "samples": src.samples if src.kind == "ssao_kernel" else None}
+    return {"data": data, "size": [w, h], "pixels": [w, h], "scale": None}
 
 
 def _image_size(tex: TextureSpec, known: dict) -> tuple[int, int]:
