@@ -3,7 +3,9 @@
 Each is rendered headless at 160x120 and compared with its golden image
 (``tests/golden_images.py``: llvmpipe only; ``--regen-golden`` rewrites
 them). Each also gets a check measured on the image: hardware PCF's shadow
-matches the shader-side PCF example's within a few levels.
+matches the shader-side PCF example's within a few levels; the ping-pong
+bloom is one repeat node whose ten runs share two GPU textures and spread
+the lamps' light around them.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from nodegraph.fileformat import dumps, load
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
-CATALOGUE = ("shadow_hw_pcf",)
+CATALOGUE = ("shadow_hw_pcf", "bloom_repeat")
 
 MEAN_TOLERANCE = 1.0
 PIXEL_TOLERANCE = 24
@@ -50,3 +52,36 @@ def test_hardware_pcf_shadows_where_shader_pcf_does(ctx):
     # the same light, scene and bias: only the filter differs (3x3 bilinear taps against 4x4)
     assert difference.mean() < 2.0
     assert (difference > 40).mean() < 0.01
+
+
+@pytest.mark.gl
+def test_ping_pong_bloom_is_one_repeat_node_whose_ten_runs_share_two_textures(ctx):
+    from nodegraph.compiler import compile_document
+    from renderer.effect_renderer import EffectRenderer
+
+    doc = load(EXAMPLES / "bloom_repeat.json")
+    repeats = [n for n in doc.nodes.values() if n.type == "repeat"]
+    assert len(repeats) == 1 and repeats[0].params["iterations"] == 10
+    effect = compile_document(doc).effect
+    runs = [p.name for p in effect.passes if p.name.startswith("ping_pong_run")]
+    assert runs == [f"ping_pong_run{i}" for i in range(10)]
+    r = EffectRenderer(ctx, effect, size=(160, 120), base_dir=EXAMPLES)
+    try:
+        r.build()
+        r.frame(0.0)
+        names = [f"ping_pong_{i}" for i in range(9)] + ["ping_pong"]
+        assert len({id(r.targets.by_name[n]) for n in names}) == 2
+    finally:
+        r.release()
+
+
+@pytest.mark.gl
+def test_ping_pong_bloom_spreads_light_around_the_lamps(ctx):
+    doc = load(EXAMPLES / "bloom_repeat.json")
+    bloomed, _ = render(ctx, doc)
+    doc.nodes["bloom_strength"].params["value"] = 0.0
+    plain, _ = render(ctx, doc)
+    added = luminance(bloomed) - luminance(plain)
+    assert added.min() >= -1.0                 # bloom only adds light
+    assert added.max() > 40                   # and a lot of it near the lamps
+    assert (added > 5).mean() < 0.25          # but not over the whole frame
