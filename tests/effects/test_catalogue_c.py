@@ -5,7 +5,9 @@ Each is rendered headless at 160x120 and compared with its golden image
 them). Each also gets a check measured on the image: hardware PCF's shadow
 matches the shader-side PCF example's within a few levels; the ping-pong
 bloom is one repeat node whose ten runs share two GPU textures and spread
-the lamps' light around them.
+the lamps' light around them; SSAO with its kernel and noise from data
+textures darkens the feet of walls and leaves open ground alone, as the
+ssao node does.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import golden_images
-from catalogue import luminance, render
+from catalogue import luminance, occlusion_regions, render
 import numpy as np
 import pytest
 
@@ -21,7 +23,7 @@ from nodegraph.fileformat import dumps, load
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GOLDEN = Path(__file__).resolve().parent / "golden"
-CATALOGUE = ("shadow_hw_pcf", "bloom_repeat")
+CATALOGUE = ("shadow_hw_pcf", "bloom_repeat", "ssao_data")
 
 MEAN_TOLERANCE = 1.0
 PIXEL_TOLERANCE = 24
@@ -85,3 +87,17 @@ def test_ping_pong_bloom_spreads_light_around_the_lamps(ctx):
     assert added.min() >= -1.0                 # bloom only adds light
     assert added.max() > 40                   # and a lot of it near the lamps
     assert (added > 5).mean() < 0.25          # but not over the whole frame
+
+
+@pytest.mark.gl
+def test_ssao_from_data_textures_darkens_the_corner_at_a_wall_foot_but_not_open_ground(ctx):
+    doc = load(EXAMPLES / "ssao_data.json")
+    assert not any(n.type == "ssao" for n in doc.nodes.values())
+    assert {n.params.get("data") for n in doc.nodes.values() if n.type == "data_texture"} == {"noise", "ssao_kernel"}
+    _, tex = render(ctx, doc, textures=("ao", "view_position", "view_normal"))
+    o = occlusion_regions(tex)
+    assert o.wall_foot_pixels > 30
+    assert len(o.corner) > 20 and len(o.open_ground) > 1000
+    assert o.open_ground.mean() > 0.95
+    assert o.corner.mean() < o.open_ground.mean() - 0.12
+    assert o.wall_foot.mean() < o.open_ground.mean() - 0.12
