@@ -489,7 +489,7 @@ class Targets:
                 "bytes_unaliased": self.unaliased_bytes,
                 "textures": len(self.by_name),
                 "gpu_textures": len(self.targets),
-                "bytes_images": sum(t.width * t.height * 4 for t in self.images.values())}
+                "bytes_images": sum(t.width * t.height * t.components * int(t.dtype[1]) for t in self.images.values())}
 
     def release(self) -> None:
         for target in self.targets:
