@@ -1,4 +1,4 @@
-"""Texels made from data instead of rendered: seeded noise, an SSAO sample kernel, a ``.npy`` array.
+"""Texels made from data instead of rendered: seeded noise, an SSAO sample kernel, a ``.npy`` or ``.exr`` file.
 
 A ``data_texture`` node lowers to a :class:`codegen.ir.TextureSpec` whose
 ``data`` is a :class:`codegen.ir.DataSource`; :func:`texels` turns that
@@ -17,7 +17,9 @@ The rules the numbers follow (docs/format.md, "Data textures"):
   denser near the centre (scaled by lerp(0.1, 1, (i/N)^2)), one a texel in
   a row N texels wide.
 * ``file``: a ``.npy`` array of shape (h, w) or (h, w, c), top row first,
-  loaded without pickles.
+  loaded without pickles, or an OpenEXR ``.exr`` image (through the
+  ``openexr`` package, the Academy Software Foundation's own bindings, when
+  it is installed).
 
 Rows are returned bottom row first, as OpenGL stores them. NumPy only: no
 OpenGL here.
@@ -98,24 +100,70 @@ def ssao_kernel(samples: int, seed: int) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def load_npy(path, channels: int) -> np.ndarray:
-    """A ``.npy`` array as texels ``(h, w, channels)``, top row first, float32.
+#: the file types a ``file`` data texture reads
+FILE_SUFFIXES = (".npy", ".exr")
+# OpenEXR channel names in the order they fill a texel's r, g, b, a
+_EXR_ORDER = ("R", "G", "B", "A")
+
+
+def load_exr(path) -> np.ndarray:
+    """An OpenEXR image as float32 ``(h, w, c)``, top row first, through the ``openexr`` package.
+
+    The channels are taken as RGBA, RGB, or else R, G, B, A (then Y, then
+    whatever single channel the file has) in that order.
 
     Raises
     ------
     DataTextureError
-        The file is missing, is not a plain ``.npy`` array of numbers, has
-        the wrong shape or more channels than ``channels``.
+        ``openexr`` is not installed, or the file is missing or not an
+        image OpenEXR reads.
+    """
+    try:
+        import OpenEXR
+    except ImportError:
+        raise DataTextureError("reading .exr files needs the openexr package (pip install openexr, or "
+                               "passgraph's [exr] extra); or save the image as .npy") from None
+    path = Path(path)
+    if not path.is_file():
+        raise DataTextureError(f"file '{path}' does not exist")
+    try:
+        with OpenEXR.File(str(path)) as f:
+            found = {name: np.asarray(ch.pixels) for name, ch in f.channels().items()}
+    except Exception as exc:   # the binding raises plain Exception subclasses for every kind of bad file
+        raise DataTextureError(f"file '{path.name}' is not an OpenEXR image: {exc}") from None
+    for grouped in ("RGBA", "RGB"):
+        if grouped in found:
+            return found[grouped].astype(np.float32)
+    planes = [found[c] for c in _EXR_ORDER if c in found] or [found[c] for c in ("Y",) if c in found]
+    if not planes and len(found) == 1:
+        planes = list(found.values())
+    if not planes:
+        raise DataTextureError(f"file '{path.name}' has channels {', '.join(sorted(found))}; expected R, G, B, A "
+                               f"or Y")
+    return np.stack([np.asarray(plane, np.float32) for plane in planes], axis=-1)
+
+
+def load_npy(path, channels: int) -> np.ndarray:
+    """A ``.npy`` array (or an ``.exr`` image, :func:`load_exr`) as texels ``(h, w, channels)``, top row first, float32.
+
+    Raises
+    ------
+    DataTextureError
+        The file is missing, is not a plain ``.npy`` array of numbers (or an
+        OpenEXR image), has the wrong shape or more channels than ``channels``.
     """
     path = Path(path)
-    if path.suffix.lower() != ".npy":
-        raise DataTextureError(f"'{path.name}' is not a .npy file (data textures read NumPy .npy arrays)")
-    try:
-        array = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise DataTextureError(f"file '{path}' does not exist") from None
-    except (OSError, ValueError) as exc:
-        raise DataTextureError(f"file '{path}' is not a NumPy array: {exc}") from None
+    if path.suffix.lower() not in FILE_SUFFIXES:
+        raise DataTextureError(f"'{path.name}' is neither a .npy nor an .exr file")
+    if path.suffix.lower() == ".exr":
+        array = load_exr(path)
+    else:
+        try:
+            array = np.load(path, allow_pickle=False)
+        except FileNotFoundError:
+            raise DataTextureError(f"file '{path}' does not exist") from None
+        except (OSError, ValueError) as exc:
+            raise DataTextureError(f"file '{path}' is not a NumPy array: {exc}") from None
     if array.dtype.kind not in "fiub":
         raise DataTextureError(f"file '{path.name}' holds {array.dtype} values; expected numbers")
     if array.ndim == 2:
@@ -164,16 +212,3 @@ def texels(tex) -> np.ndarray:
         array = array.astype(dtype)
     return np.ascontiguousarray(array)
 
-
-def data_size(tex) -> tuple[int, int]:
-    """The ``(width, height)`` of data texture ``tex``: its size, ``(samples, 1)`` for a kernel, a file's own."""
-    src = tex.data
-    if src.kind == "ssao_kernel":
-        return (src.samples, 1)
-    if src.kind == "file":
-        try:
-            shape = np.load(src.path, mmap_mode="r", allow_pickle=False).shape
-        except (OSError, ValueError) as exc:
-            raise DataTextureError(f"file '{src.path}' is not a NumPy array: {exc}") from None
-        return (int(shape[1]), int(shape[0])) if len(shape) >= 2 else (0, 0)
-    return (tex.size.width, tex.size.height)

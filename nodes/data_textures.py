@@ -1,15 +1,15 @@
 """The ``data_texture`` node: a texture made from data, with no image file and no pass.
 
 Seeded noise (a 4x4 signed RGBA32F rotation texture for SSAO, say), an SSAO
-hemisphere kernel of N samples as an N x 1 texture, or a float array from a
-``.npy`` file. The texels themselves are made by ``codegen.data_textures``
+hemisphere kernel of N samples as an N x 1 texture, or a float image from a
+``.npy`` or ``.exr`` file. The texels themselves are made by ``codegen.data_textures``
 (the renderer and ``plan.json`` call it); this module only checks the
 parameters and lowers the node. No OpenGL and no file reading here.
 """
 
 from __future__ import annotations
 
-from codegen.data_textures import DISTRIBUTIONS, KINDS, MAX_TEXELS
+from codegen.data_textures import DISTRIBUTIONS, FILE_SUFFIXES, KINDS, MAX_TEXELS
 from codegen.ir import TEXTURE_FORMATS, DataSource, Size, TextureSpec
 from nodes.errors import GraphFormatError, ParamValueError
 from nodes.hooks import glsl_name
@@ -46,9 +46,10 @@ def _data_problems(p: dict) -> list[str]:
     elif kind == "file":
         path = p.get("path")
         if not isinstance(path, str) or not path.strip():
-            problems.append(f"data 'file' needs path naming a .npy file, got {path!r}")
-        elif not path.lower().endswith(".npy"):
-            problems.append(f"path '{path}' is not a .npy file (data textures read NumPy .npy arrays)")
+            problems.append(f"data 'file' needs path naming a .npy or .exr file, got {path!r}")
+        elif not path.lower().endswith(FILE_SUFFIXES):
+            problems.append(f"path '{path}' is neither a .npy nor an .exr file (data textures read NumPy arrays "
+                            f"and OpenEXR images)")
     return problems
 
 
@@ -59,7 +60,7 @@ class DataTexture(_Sampled):
     type_name = "data_texture"
     category = "textures"
     role = "texture"
-    doc = "A texture made from data: seeded noise, an SSAO sample kernel or a .npy array."
+    doc = "A texture made from data: seeded noise, an SSAO sample kernel or a .npy or .exr file."
     params = (
         ParamSpec("name", "str", None, doc="GLSL name (default: the node id)"),
         ParamSpec("data", "enum", "noise", choices=KINDS,
@@ -70,7 +71,7 @@ class DataTexture(_Sampled):
                   doc="noise: uniform in [0, 1), signed in [-1, 1)"),
         ParamSpec("seed", "int", 0, minimum=0, maximum=2**31 - 1, doc="noise, ssao_kernel: the same seed, the same texels"),
         ParamSpec("samples", "int", 64, minimum=1, maximum=MAX_KERNEL, doc="ssao_kernel: how many points"),
-        ParamSpec("path", "path", "", doc="file: a .npy array (h, w) or (h, w, c), top row first"),
+        ParamSpec("path", "path", "", doc="file: a .npy array (h, w) or (h, w, c), top row first, or an .exr image"),
         *sampling_params("repeat"),
     )
     output_pins = (PinSpec("read", "texture", multi=True),)

@@ -142,6 +142,37 @@ def test_a_npy_file_reads_back_exactly_on_the_gpu(ctx, tmp_path):
     assert (got[::-1, :, :2] == arr).all()
 
 
+@pytest.mark.gl
+def test_an_exr_image_reads_back_exactly_on_the_gpu(ctx, tmp_path):
+    OpenEXR = pytest.importorskip("OpenEXR")
+    rgb = (np.random.default_rng(2).random((3, 5, 3)) * 40.0).astype(np.float32)   # HDR: far above 1
+    with OpenEXR.File({"type": OpenEXR.scanlineimage, "compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": rgb}) as f:
+        f.write(str(tmp_path / "sky.exr"))
+    params = {"data": "file", "format": "rgba32f", "path": "sky.exr"}
+    got, _ = _render_copy(ctx, _copy_graph(params, "rgba32f", (5, 3)), tmp_path)
+    assert (got[::-1, :, :3] == rgb).all() and (got[..., 3] == 0).all()
+
+
+def test_exr_channels_written_one_by_one_are_taken_in_rgba_order(tmp_path):
+    OpenEXR = pytest.importorskip("OpenEXR")
+    r, g = np.full((2, 2), 0.25, np.float32), np.full((2, 2), 3.5, np.float32)
+    with OpenEXR.File({"type": OpenEXR.scanlineimage}, {"G": g, "R": r}) as f:
+        f.write(str(tmp_path / "rg.exr"))
+    spec = TextureSpec("f", format="rg32f", data=DataSource("file", path=str(tmp_path / "rg.exr")))
+    got = texels(spec)
+    assert got.shape == (2, 2, 2) and (got[..., 0] == 0.25).all() and (got[..., 1] == 3.5).all()
+
+
+def test_without_the_openexr_package_an_exr_file_says_what_to_install(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "OpenEXR", None)      # import OpenEXR now raises ImportError
+    (tmp_path / "sky.exr").write_bytes(b"not read")
+    spec = TextureSpec("f", format="rgba32f", data=DataSource("file", path=str(tmp_path / "sky.exr")))
+    with pytest.raises(DataTextureError, match=r"reading \.exr files needs the openexr package"):
+        texels(spec)
+
+
 def test_plan_json_names_the_texel_file_and_it_holds_the_texels(tmp_path):
     params = {"data": "noise", "format": "rgba16f", "size": [4, 4], "distribution": "signed", "seed": 9}
     doc = loads(json.dumps(_copy_graph(params, "rgba32f", (4, 4))))
@@ -166,8 +197,9 @@ def test_the_node_refuses_what_its_data_cannot_be():
     assert problems(data="noise", size="viewport") == ["noise needs a size in texels [w, h], got 'viewport'"]
     assert problems(data="ssao_kernel", format="rg32f") == [
         "an SSAO kernel needs three channels (rgb16f, rgb32f, rgba16f, rgba32f), got 'rg32f'"]
-    assert problems(data="file", path="x.exr") == [
-        "path 'x.exr' is not a .npy file (data textures read NumPy .npy arrays)"]
+    assert problems(data="file", path="sky.hdr") == [
+        "path 'sky.hdr' is neither a .npy nor an .exr file (data textures read NumPy arrays and OpenEXR images)"]
+    assert problems(data="file", path="sky.exr") == []
     assert problems(data="noise", format="rgba8", distribution="signed") == [
         "signed noise needs a float format (r16f ... rgba32f); 'rgba8' holds 0..1"]
     assert problems(data="noise", format="rgba32f", distribution="signed", wrap="repeat") == []
