@@ -52,8 +52,9 @@ def test_every_example_compiles_to_spirv_beside_its_vulkan_sources(path, glslang
     # a SPIR-V module starts with the magic number 0x07230203 (little-endian here)
     assert all(m.read_bytes()[:4] == bytes.fromhex("03022307") for m in modules)
     _spirv_val(modules)
-    # shaders, modules, plan.json and the geometry file of each scene the plan names
-    assert out.endswith(f"wrote {2 * len(live) + len(live) * 2 + 1 + len(plan['scenes'])} files to {tmp_path}\n")
+    # shaders, modules, plan.json, the geometry file of each scene the plan names and the texels of each data texture
+    data = sum(1 for t in plan["textures"].values() if t["data"] is not None)
+    assert out.endswith(f"wrote {2 * len(live) + len(live) * 2 + 1 + len(plan['scenes']) + data} files to {tmp_path}\n")
 
 
 def test_spirv_implies_the_vulkan_target(glslang, tmp_path, capsys):
