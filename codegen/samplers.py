@@ -106,5 +106,5 @@ def sampler_state(tex) -> SamplerState:
 
 
 def sampler_type(tex) -> str:
-    """The GLSL type a shader reads ``tex`` with: ``sampler2DShadow`` for a compared depth texture, else ``sampler2D``."""
+    """The GLSL type that reads ``tex``: ``sampler2DShadow`` for a compared depth texture, else ``sampler2D``."""
     return "sampler2DShadow" if tex.is_depth and tex.compare != "none" else "sampler2D"

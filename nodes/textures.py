@@ -158,5 +158,6 @@ class Image(_Sampled):
         p = ctx.params(node.id)
         if not isinstance(p["path"], str) or not p["path"].strip():
             raise ctx.fail(GraphFormatError, f"image node '{node.id}' has no path", node.id)
-        return TextureSpec(name=glsl_name(node), kind="color", format="rgba8", **sampling_fields(p), image=ctx.resolve_path(node.id, p["path"], "image path"),
-                           srgb=bool(p["srgb"]), origin=node.id)
+        return TextureSpec(name=glsl_name(node), kind="color", format="rgba8", **sampling_fields(p),
+                           image=ctx.resolve_path(node.id, p["path"], "image path"), srgb=bool(p["srgb"]),
+                           origin=node.id)

@@ -36,9 +36,9 @@ import moderngl
 from codegen.ir import Effect, Pass, TextureSpec
 from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_depth_spec, texture_bytes
 from renderer import gl as G
+from renderer.data_textures import upload_data_texture
 from renderer.errors import RenderError
 from renderer.materials import load_image, upload_texture
-from renderer.data_textures import upload_data_texture
 from renderer.samplers import apply_sampler
 
 _DTYPES = {"8": "f1", "16f": "f2", "32f": "f4"}
