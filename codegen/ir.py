@@ -75,6 +75,22 @@ class Size:
 
 
 @dataclass(frozen=True)
+class DataSource:
+    """Where a data texture's texels come from (``codegen.data_textures`` makes them).
+
+    ``kind`` is ``"noise"`` (``seed``, ``distribution`` ``"uniform"`` or
+    ``"signed"``), ``"ssao_kernel"`` (``samples`` points, ``seed``) or
+    ``"file"`` (``path``, absolute, of a ``.npy`` array).
+    """
+
+    kind: str
+    seed: int = 0
+    distribution: str = "uniform"
+    samples: int = 0
+    path: str | None = None
+
+
+@dataclass(frozen=True)
 class TextureSpec:
     """A texture: a render target written by passes, or an image file.
 
@@ -91,10 +107,15 @@ class TextureSpec:
     size: Size = Size()
     samples: int = 0
     semantic: str = ""
-    filter: str = "linear"          # "linear" or "nearest"
-    wrap: str = "clamp"             # "clamp", "repeat" or "mirror"
+    filter: str = "linear"          # "linear" or "nearest": magnification, and minification when min_filter is "auto"
+    wrap: str = "clamp"             # "clamp", "repeat", "mirror" or "border" (codegen.samplers.WRAPS)
     mipmaps: bool = False
+    min_filter: str = "auto"        # codegen.samplers.MIN_FILTERS
+    border_color: tuple = (0.0, 0.0, 0.0, 0.0)   # RGBA read outside [0, 1] with wrap "border"
+    anisotropy: float = 1.0         # max anisotropy (1: none)
+    compare: str = "none"           # depth textures: the compare function of a sampler2DShadow
     image: str | None = None
+    data: DataSource | None = None  # texels made from data (noise, a kernel, a .npy file), not rendered
     srgb: bool = False
     keep: bool = False
     origin: str = ""
@@ -102,6 +123,17 @@ class TextureSpec:
     @property
     def channels(self) -> int:
         return TEXTURE_FORMATS[self.format][0]
+
+    @property
+    def loaded(self) -> bool:
+        """True for a texture no pass renders: an image file or data."""
+        return self.image is not None or self.data is not None
+
+    @property
+    def sampler_key(self) -> tuple:
+        """Every field of the sampler state: two textures sample alike when their keys are equal."""
+        return (self.filter, self.wrap, self.mipmaps, self.min_filter, tuple(self.border_color), self.anisotropy,
+                self.compare)
 
     @property
     def is_depth(self) -> bool:
