@@ -159,6 +159,30 @@ class EditActions:
         self.feedback.set_status(f"added {type_name} '{node_id}'")
         return node_id
 
+    def add_linked_node(self, type_name: str, pos, node: str, side: str, pin: str, new_pin: str) -> str | None:
+        """Add a node of ``type_name`` at ``pos`` linked to pin ``node.pin`` as one undoable step.
+
+        ``side`` is the side of the existing pin (``"out"``: the new node's
+        input ``new_pin`` is fed from it; ``"in"``: its output ``new_pin``
+        feeds it, replacing a link into a one-link pin). Returns the new id,
+        or None (and the reason shown) when refused.
+        """
+        get_type(type_name)
+        node_id = self.doc.unique_id(type_name)
+        new = Node(node_id, type_name, starter_params(type_name, node_id), (round(pos[0]), round(pos[1])))
+        link = Link(node, pin, node_id, new_pin) if side == "out" else Link(node_id, new_pin, node, pin)
+        cmds: list[Command] = [AddNode(new)]
+        if side == "in":
+            dst = self.doc.nodes.get(node)
+            spec = get_type(dst.type).input_pin(dst.params, pin) if dst is not None else None
+            if spec is not None and not spec.multi:
+                cmds += [RemoveLink(k) for k in self.doc.links_into(node, pin)]
+        cmds.append(AddLink(link))
+        if self.execute(Macro(f"add {type_name} '{node_id}' linked to {node}.{pin}", cmds)) is None:
+            return None
+        self.feedback.set_status(f"added {type_name} '{node_id}', linked {link}")
+        return node_id
+
     def place_new_node(self, node_id: str, pos) -> None:
         """Move a node just added to ``pos`` as part of adding it (else as a move step of its own)."""
         top = self.stack.top

@@ -43,10 +43,12 @@ from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
+from nodegraph.editor.navigation import Navigator
 from nodegraph.editor.palette import Palette
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
 from nodegraph.editor.problems import ProblemsPanel, owner_node
+from nodegraph.editor.quick_add import LinkDrag, QuickAdd
 from nodegraph.editor.session import AUTOSAVE_EVERY, DocumentSession
 from nodegraph.editor.shortcuts import Shortcuts
 from nodegraph.editor.theme import TEXT_DIM, Theme
@@ -119,6 +121,9 @@ class Editor:
         self.texture_registry = dpg.add_texture_registry()
         self.worker = worker if worker is not None else PreviewWorker(size=preview_size, render=preview)
         self._build_ui()
+        self.navigator = Navigator(self, self.theme.font_path, self.theme.font_size)
+        self.quick_add = QuickAdd(self)
+        self.link_drag = LinkDrag(self)
         self._connect(self.doc)
         self.canvas.attach(self.doc)
         self.stack.changed.connect(self._on_stack_changed)
@@ -173,7 +178,9 @@ class Editor:
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
         dpg.set_exit_callback(self.guard(self.session.request_quit))
         with dpg.handler_registry() as self.handlers:
-            dpg.add_key_press_handler(callback=self.guard(self.shortcuts.on_key))
+            dpg.add_key_press_handler(callback=self.guard(self._on_key))
+            dpg.add_mouse_click_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_left_click))
+            dpg.add_mouse_click_handler(button=dpg.mvMouseButton_Right, callback=self.guard(self._on_right_click))
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_mouse_release))
             dpg.add_mouse_wheel_handler(callback=self.guard(self._on_wheel))
 
@@ -238,6 +245,7 @@ class Editor:
         self._last_sel = []
         self.diagnostics = []
         self.canvas.set_errors({})
+        self.navigator.show_new_document()  # no pan or zoom carried over from the previous one
         self.canvas.attach(doc)
         self.inspector.show(None)
         self.problems.set([])
@@ -275,8 +283,11 @@ class Editor:
 
     # ---- what the edit actions ask of the window (their Feedback) --------------------------
     def selection(self) -> list[str]:
-        """The selected nodes: the canvas's selection, else the node a problem pointed at."""
+        """The selected nodes: the canvas's selection, else the nodes the editor picked (new ones, copies),
+        else the node a problem pointed at."""
         sel = self.canvas.selected_nodes()
+        if not sel and self.canvas.picked:
+            return [n for n in self.doc.nodes if n in self.canvas.picked]
         if not sel and self.canvas.focus in self.doc.nodes:
             return [self.canvas.focus]
         return sel
@@ -289,6 +300,7 @@ class Editor:
         """Select nothing on the canvas and outline no node."""
         self.canvas.clear_selection()
         self.canvas.set_focus(None)
+        self.canvas.set_picked([])
 
     def moved_nodes(self) -> dict[str, tuple[float, float]]:
         """Nodes dragged on the canvas since the document last heard of their positions."""
@@ -299,6 +311,7 @@ class Editor:
         if node_id not in self.doc.nodes:
             return
         self.canvas.clear_selection()
+        self.canvas.set_picked([])
         self.canvas.set_focus(node_id)
         self._last_sel = []
         self.inspector.show(node_id)
@@ -319,14 +332,21 @@ class Editor:
     # ---- requests from the panels -----------------------------------------------------
     def drop_type(self, type_name: str, screen_pos) -> str | None:
         """A palette item dropped at ``screen_pos``: add the node with its corner under the mouse."""
-        return self.placement.drop(type_name, screen_pos)
+        node_id = self.placement.drop(type_name, screen_pos)
+        if node_id:
+            self.select_new_node(node_id)
+        return node_id
 
     def add_type_at_centre(self, type_name: str) -> str | None:
         """Add a node in the middle of the visible canvas (a palette double-click)."""
-        return self.placement.at_centre(type_name)
+        node_id = self.placement.at_centre(type_name)
+        if node_id:
+            self.select_new_node(node_id)
+        return node_id
 
     def request_link(self, link: Link) -> bool:
         """Link two pins (a drag on the canvas): see :meth:`EditActions.request_link`."""
+        self.link_drag.on_link_made()
         return self.actions.request_link(link)
 
     def request_unlink(self, link: Link) -> None:
@@ -363,9 +383,65 @@ class Editor:
 
     def _on_mouse_release(self, sender, app_data=None, user_data=None) -> None:
         self.actions.record_moves()  # a drag on the canvas ended
+        self.link_drag.on_release()
+
+    def _on_key(self, sender, key, user_data=None) -> None:
+        key = int(key)
+        if self.quick_add.on_key(key):
+            return
+        if key in (dpg.mvKey_Tab, dpg.mvKey_Spacebar) and self._over_free_canvas():
+            self.quick_add.open()
+            return
+        self.shortcuts.on_key(sender, key, user_data)
+
+    def _over_free_canvas(self) -> bool:
+        """The mouse is over the canvas, no text is being typed and no question is open."""
+        mx, my = dpg.get_mouse_pos(local=False)
+        return (self.canvas.contains_screen_point(mx, my) and not self.shortcuts.text_field_active()
+                and not self.files.asking and not self.quick_add.is_open)
+
+    def _on_left_click(self, sender, app_data=None, user_data=None) -> None:
+        self.quick_add.on_click()
+        self.link_drag.on_press()
+
+    def _on_right_click(self, sender, app_data=None, user_data=None) -> None:
+        if self.quick_add.is_open:
+            self.quick_add.on_click()
+        elif self._over_free_canvas():
+            self.quick_add.open()
+
+    def select_new_node(self, node_id: str) -> None:
+        """Make a node just added the selection: outlined, in the inspector, what Delete deletes."""
+        self.pick([node_id])
+
+    def pick(self, node_ids) -> None:
+        """Make ``node_ids`` the selection (new nodes, copies): Dear PyGui cannot select from code, so the
+        canvas outlines them and :meth:`selection` answers with them until the user selects on the canvas."""
+        ids = [n for n in node_ids if n in self.doc.nodes]
+        self.canvas.clear_selection()
+        self.canvas.set_focus(None)
+        self.canvas.set_picked(ids)
+        self._last_sel = []
+        self.inspector.show(ids[0] if len(ids) == 1 else None, count=len(ids))
+
+    def duplicate(self) -> dict[str, str]:
+        """Duplicate the selection and select the copies (so a following Delete deletes those)."""
+        ids = self.actions.duplicate()
+        if ids:
+            self.pick(list(ids.values()))
+        return ids
+
+    def paste(self) -> dict[str, str]:
+        """Paste under the mouse, select what came and bring it into view."""
+        ids = self.placement.paste()
+        if ids:
+            self.pick(list(ids.values()))
+            self.navigator.ensure_visible(list(ids.values()))
+        return ids
 
     def _on_wheel(self, sender, app_data, user_data=None) -> None:
-        self.preview.on_wheel(app_data)
+        if not self.navigator.on_wheel(app_data):  # over the canvas the wheel zooms
+            self.preview.on_wheel(app_data)
 
     def shutdown(self) -> None:
         """Stop the preview worker and remove the recovery copy (a clean exit)."""
@@ -400,11 +476,14 @@ class Editor:
             except Exception as exc:  # drawing fails again: report it once and keep the editor running
                 self.report_exception(exc)
         self.placement.on_frame()
+        self.navigator.on_frame()
+        self.link_drag.on_frame()
         sel = self.canvas.selected_nodes()
         if sel != self._last_sel:
             self._last_sel = sel
             if sel:
                 self.canvas.set_focus(None)
+                self.canvas.set_picked([])
                 self.inspector.show(sel[0] if len(sel) == 1 else None, count=len(sel))
             elif self.canvas.focus is None:
                 self.inspector.show(None)

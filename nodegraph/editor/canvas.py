@@ -20,6 +20,7 @@ import dearpygui.dearpygui as dpg
 
 from codegen.diagnostics import PassgraphError
 from nodegraph.document import Document, Link, Node
+from nodegraph.editor.navigation import View
 from nodes.registry import PinSpec, get_type
 
 PAYLOAD_TYPE = "passgraph_node_type"
@@ -107,13 +108,16 @@ class Canvas:
         self.error_items: dict[str, int] = {}
         self.errors: dict[str, str] = {}
         self.focus: str | None = None
+        self.picked: list[str] = []        # nodes the editor chose (new ones, copies): outlined like a selection
         self._pin_sig: dict[str, tuple] = {}
         self._drawn: set[str] = set()      # nodes drawn at least once: usable as references
         self._fresh: set[str] = set()      # nodes created since the last frame
         self._slots: dict = {}
+        self.view = View()                 # document -> grid positions (zoom and framing: navigation.py)
+        self._indents: dict[int, int] = {}  # output pin label -> its indent at zoom 1
         self.window = dpg.add_child_window(parent=parent, width=width, height=height, border=False,
                                            drop_callback=editor.guard(self._on_drop), payload_type=PAYLOAD_TYPE,
-                                           no_scrollbar=True)
+                                           no_scrollbar=True, no_scroll_with_mouse=True)
         self.editor = dpg.add_node_editor(parent=self.window, callback=editor.guard(self._on_link),
                                           delink_callback=editor.guard(self._on_delink), minimap=True,
                                           minimap_location=dpg.mvNodeMiniMap_Location_BottomRight,
@@ -156,7 +160,9 @@ class Canvas:
         self._pin_sig.clear()
         self._drawn.clear()
         self._fresh.clear()
+        self._indents.clear()
         self.focus = None
+        self.picked = []
         self.doc = None
 
     def _node_added(self, node: Node) -> None:
@@ -177,12 +183,14 @@ class Canvas:
         self._fresh.discard(node.id)
         if self.focus == node.id:
             self.focus = None
+        if node.id in self.picked:
+            self.picked.remove(node.id)
         dpg.delete_item(item)
 
     def _node_moved(self, node_id: str, pos) -> None:
         item = self.node_items.get(node_id)
-        if item is not None and tuple(dpg.get_item_pos(item)) != (round(pos[0]), round(pos[1])):
-            dpg.set_item_pos(item, [round(pos[0]), round(pos[1])])
+        if item is not None and tuple(dpg.get_item_pos(item)) != self.view.to_grid(pos):
+            dpg.set_item_pos(item, list(self.view.to_grid(pos)))
 
     def _param_changed(self, node_id: str, key, old, new) -> None:
         node = self.doc.nodes.get(node_id)
@@ -235,7 +243,7 @@ class Canvas:
         extra_in = [k.dst_pin for k in self.doc.links_into(node.id) if k.dst_pin not in {p.name for p in ins}]
         extra_out = [k.src_pin for k in self.doc.links_from(node.id) if k.src_pin not in {p.name for p in outs}]
         kwargs = {"before": before} if before else {}
-        item = dpg.add_node(label=node.id, parent=self.editor, pos=[round(node.pos[0]), round(node.pos[1])],
+        item = dpg.add_node(label=node.id, parent=self.editor, pos=list(self.view.to_grid(node.pos)),
                             user_data=node.id, **kwargs)
         self.node_items[node.id] = item
         self.item_nodes[item] = node.id
@@ -266,7 +274,10 @@ class Canvas:
         kind = dpg.mvNode_Attr_Input if ref.side == "in" else dpg.mvNode_Attr_Output
         shape = dpg.mvNode_PinShape_QuadFilled if multi else dpg.mvNode_PinShape_CircleFilled
         with dpg.node_attribute(parent=node_item, attribute_type=kind, shape=shape, user_data=ref) as attr:
-            txt = dpg.add_text(label, indent=max(indent, 0) or -1)
+            z = self.view.zoom
+            txt = dpg.add_text(label, indent=max(round(indent * z), 0) or -1)
+            if indent > 0:
+                self._indents[txt] = indent
             if missing:
                 dpg.bind_item_theme(txt, self.ed.theme.error_text)
             with dpg.tooltip(txt):
@@ -321,7 +332,8 @@ class Canvas:
             return
         if category is None:
             category = node_category(self.doc.nodes[node_id])
-        state = "error" if node_id in self.errors else "focus" if node_id == self.focus else "normal"
+        focused = node_id == self.focus or node_id in self.picked
+        state = "error" if node_id in self.errors else "focus" if focused else "normal"
         dpg.bind_item_theme(item, self.ed.theme.node(category, state))
         text = self.error_items.pop(node_id, None)
         if text is not None and dpg.does_item_exist(text):
@@ -343,6 +355,13 @@ class Canvas:
         """Outline one node (the one a problem points at); None removes the outline."""
         old, self.focus = self.focus, node_id
         for nid in {old, node_id} - {None}:
+            if nid in self.node_items:
+                self._apply_state(nid)
+
+    def set_picked(self, node_ids) -> None:
+        """Outline ``node_ids`` as the editor's own selection (Dear PyGui cannot select nodes from code)."""
+        old, self.picked = set(self.picked), [n for n in node_ids if n in self.node_items]
+        for nid in old ^ set(self.picked):
             if nid in self.node_items:
                 self._apply_state(nid)
 
@@ -394,11 +413,35 @@ class Canvas:
         moved = {}
         for nid, item in self.node_items.items():
             x, y = dpg.get_item_pos(item)
-            px, py = self.doc.nodes[nid].pos
-            # canvas positions are whole pixels; a file may hold fractions
-            if abs(x - px) >= 1.0 or abs(y - py) >= 1.0:
-                moved[nid] = (float(x), float(y))
+            # compared in grid pixels: a file may hold fractions, and the view rounds
+            gx, gy = self.view.to_grid(self.doc.nodes[nid].pos)
+            if abs(x - gx) >= 1.0 or abs(y - gy) >= 1.0:
+                moved[nid] = self.view.to_doc((x, y))
         return moved
+
+    def place_all(self) -> None:
+        """Put every node where the view now draws its document position (a zoom or a pan)."""
+        for nid, item in self.node_items.items():
+            dpg.set_item_pos(item, list(self.view.to_grid(self.doc.nodes[nid].pos)))
+
+    def scale_indents(self, zoom: float) -> None:
+        """Scale the output pins' right-aligning indents to the zoom."""
+        for txt, indent in list(self._indents.items()):
+            if dpg.does_item_exist(txt):
+                dpg.configure_item(txt, indent=max(round(indent * zoom), 1))
+            else:
+                del self._indents[txt]
+
+    def grid_origin(self) -> tuple[float, float] | None:
+        """Where grid position (0, 0) is on screen now (the panning), or None before any node was drawn."""
+        for nid in self._drawn:
+            item = self.node_items.get(nid)
+            if item is None:
+                continue
+            rx, ry = dpg.get_item_rect_min(item)
+            gx, gy = dpg.get_item_pos(item)
+            return (rx - gx, ry - gy)
+        return None
 
     def after_frame(self) -> None:
         """Call after each rendered frame: nodes drawn now can serve as references."""
@@ -407,19 +450,17 @@ class Canvas:
             self._fresh.clear()
 
     def screen_to_grid(self, x: float, y: float) -> tuple[float, float] | None:
-        """Grid position under the screen point (x, y), or None before any node was drawn."""
-        for nid in self._drawn:
-            item = self.node_items.get(nid)
-            if item is None:
-                continue
-            rx, ry = dpg.get_item_rect_min(item)
-            gx, gy = dpg.get_item_pos(item)
-            return (x - rx + gx, y - ry + gy)
-        return None
+        """Document position under the screen point (x, y), or None before any node was drawn."""
+        origin = self.grid_origin()
+        if origin is None:
+            return None
+        return self.view.to_doc((x - origin[0], y - origin[1]))
 
     def drawn_sizes(self) -> dict[str, tuple[float, float]]:
-        """(width, height) on screen of every node drawn at least once."""
-        return {nid: tuple(dpg.get_item_rect_size(item)) for nid, item in self.node_items.items() if nid in self._drawn}
+        """(width, height) in document units of every node drawn at least once."""
+        z = self.view.zoom
+        return {nid: (w / z, h / z) for nid, item in self.node_items.items() if nid in self._drawn
+                for w, h in (dpg.get_item_rect_size(item),)}
 
     def node_screen_origin(self, node_id: str) -> tuple[float, float] | None:
         """Where a drawn node's top-left corner is on screen, or None if not drawn yet."""

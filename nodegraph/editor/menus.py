@@ -14,6 +14,7 @@ import dearpygui.dearpygui as dpg
 
 from nodegraph.editor.shortcuts import SHORTCUTS
 from nodegraph.examples import list_examples
+from nodegraph.templates import list_templates, template_label
 from nodegraph.undo import UndoStack
 
 
@@ -33,6 +34,10 @@ class MenuBar:
         with dpg.menu_bar():
             with dpg.menu(label="File"):
                 dpg.add_menu_item(label="New", shortcut="Ctrl+N", callback=g(session.new_document))
+                with dpg.menu(label="New from template"):
+                    for name in list_templates():
+                        dpg.add_menu_item(label=template_label(name), user_data=name,
+                                          callback=g(lambda s, a, u: session.new_from_template(u)))
                 dpg.add_menu_item(label="Open...", shortcut="Ctrl+O", callback=g(session.open_dialog))
                 with dpg.menu(label="Open example") as self.examples_menu:
                     pass
@@ -49,13 +54,19 @@ class MenuBar:
                 dpg.add_separator()
                 dpg.add_menu_item(label="Cut", shortcut="Ctrl+X", callback=g(actions.cut))
                 dpg.add_menu_item(label="Copy", shortcut="Ctrl+C", callback=g(actions.copy))
-                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(editor.placement.paste))
-                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(actions.duplicate))
+                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(editor.paste))
+                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(editor.duplicate))
                 dpg.add_menu_item(label="Delete", shortcut="Del", callback=g(actions.delete_selection))
             with dpg.menu(label="View"):
                 dpg.add_menu_item(label="Problems", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.problems_tab)))
                 dpg.add_menu_item(label="GLSL", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.glsl_tab)))
                 dpg.add_menu_item(label="Log", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.log_tab)))
+                dpg.add_separator()
+                dpg.add_menu_item(label="Frame selection", shortcut="F", callback=g(lambda: editor.navigator.frame_selection()))
+                dpg.add_menu_item(label="Frame all", shortcut="Home", callback=g(lambda: editor.navigator.frame_all()))
+                dpg.add_menu_item(label="Zoom in", shortcut="Ctrl+plus", callback=g(lambda: editor.navigator.zoom_in()))
+                dpg.add_menu_item(label="Zoom out", shortcut="Ctrl+minus", callback=g(lambda: editor.navigator.zoom_out()))
+                dpg.add_menu_item(label="Zoom 100%", shortcut="Ctrl+0", callback=g(lambda: editor.navigator.reset_zoom()))
                 dpg.add_separator()
                 dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(editor.placement.arrange))
                 dpg.add_menu_item(label="Rebuild now", callback=g(lambda: editor.schedule_build(0.0)))

@@ -59,15 +59,12 @@ class Placement:
         if not self.pending:
             return
         node_id, (sx, sy) = self.pending
-        origin = self.ed.canvas.node_screen_origin(node_id)
-        if origin is None:
+        if self.ed.canvas.node_screen_origin(node_id) is None:
             return
         self.pending = None
-        node = self.ed.doc.nodes.get(node_id)
-        if node is None:
-            return
-        self.ed.actions.place_new_node(node_id, (round(node.pos[0] + sx - origin[0]),
-                                                 round(node.pos[1] + sy - origin[1])))
+        pos = self.ed.canvas.screen_to_grid(sx, sy)
+        if node_id in self.ed.doc.nodes and pos is not None:
+            self.ed.actions.place_new_node(node_id, (round(pos[0]), round(pos[1])))
 
     def paste(self) -> dict[str, str]:
         """Paste the clipboard under the mouse (or beside the originals); return old -> new ids."""

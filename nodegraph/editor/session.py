@@ -24,6 +24,7 @@ from nodegraph.document import Document
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.files import Recovery, RecentFiles
 from nodegraph.examples import example_path, examples_dir
+from nodegraph.templates import load_template
 from nodes.errors import GraphFormatError
 
 AUTOSAVE_EVERY = 20.0  # seconds between recovery copies while there are unsaved changes
@@ -132,7 +133,12 @@ class DocumentSession:
         if self.example:
             name += " (example)"
         mark = " *" if self.actions.stack.dirty else ""
-        return f"{name}{mark} - {doc.name} - passgraph"
+        # the graph's name only when it says more than the file name ("untitled - untitled" said nothing)
+        shown = doc.name.strip()
+        stems = {"untitled", doc.path.stem.lower() if doc.path else "untitled"}
+        if not shown or shown.lower() in stems:
+            return f"{name}{mark} - passgraph"
+        return f"{name}{mark} - {shown} - passgraph"
 
     def replace(self, doc: Document, dirty: bool = False) -> None:
         """Edit ``doc`` in place of the open document (no question asked: see :meth:`ensure_saved`).
@@ -165,6 +171,20 @@ class DocumentSession:
             self.example = False
             self.window.show_title(self.title())
             self.window.set_status("new graph")
+        self.ensure_saved(then, "start a new graph")
+
+    def new_from_template(self, name: str) -> None:
+        """Start a new, untitled graph from template ``name`` (asking about unsaved changes first)."""
+        def then():
+            try:
+                doc = load_template(name)
+            except PassgraphError as exc:
+                self.window.refuse(exc.message)
+                return
+            self.replace(doc)
+            self.example = False
+            self.window.show_title(self.title())
+            self.window.set_status(f"new graph from the template '{name}': {len(doc.nodes)} nodes", "ok")
         self.ensure_saved(then, "start a new graph")
 
     def open_dialog(self) -> None:

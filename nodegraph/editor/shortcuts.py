@@ -13,14 +13,17 @@ from operator import attrgetter
 
 import dearpygui.dearpygui as dpg
 
+# Dear PyGui names no "=" key (the unshifted plus); its Dear ImGui key number
+_KEY_EQUAL = getattr(dpg, "mvKey_Equal", 602)
 NUDGE = 10  # grid pixels an arrow key moves the selected nodes (Shift: five times that)
 TEXT_FIELDS_KEPT = 400  # beyond this many noted fields, forget the ones that no longer exist
 
 # What the Help menu lists.
 SHORTCUTS = (
-    ("Ctrl+N", "new graph"), ("Ctrl+O", "open"), ("Ctrl+S", "save"), ("Ctrl+Shift+S", "save as"),
+    ("Ctrl+N", "new graph"), ("Tab / Space / right-click", "quick add at the mouse"), ("Ctrl+O", "open"), ("Ctrl+S", "save"), ("Ctrl+Shift+S", "save as"),
     ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z / Ctrl+Y", "redo"), ("Ctrl+X / C / V", "cut, copy, paste"),
-    ("Ctrl+D", "duplicate"), ("Ctrl+L", "arrange nodes in columns"), ("arrows (+Shift)", "nudge selected nodes"), ("Delete", "delete selected nodes and links"),
+    ("Ctrl+D", "duplicate"), ("F / .", "frame the selection (all when none)"), ("Home", "frame all nodes"),
+    ("wheel, Ctrl+plus / minus", "zoom around the mouse"), ("Ctrl+0", "zoom 100%"), ("Ctrl+L", "arrange nodes in columns"), ("arrows (+Shift)", "nudge selected nodes"), ("Delete / Backspace", "delete selected nodes and links"),
     ("Ctrl+drag a link end", "detach a link"), ("middle drag", "pan the canvas"),
 )
 
@@ -32,14 +35,26 @@ KEY_BINDINGS: dict[tuple[int, bool, bool], tuple[str, str, tuple]] = {
     (dpg.mvKey_Y, True, False): ("redo", "actions.redo", ()),
     (dpg.mvKey_C, True, False): ("copy", "actions.copy", ()),
     (dpg.mvKey_X, True, False): ("cut", "actions.cut", ()),
-    (dpg.mvKey_V, True, False): ("paste", "placement.paste", ()),
-    (dpg.mvKey_D, True, False): ("duplicate", "actions.duplicate", ()),
+    (dpg.mvKey_V, True, False): ("paste", "paste", ()),
+    (dpg.mvKey_D, True, False): ("duplicate", "duplicate", ()),
     (dpg.mvKey_S, True, False): ("save", "session.save", ()),
     (dpg.mvKey_S, True, True): ("save as", "session.save_as", ()),
     (dpg.mvKey_O, True, False): ("open", "session.open_dialog", ()),
     (dpg.mvKey_N, True, False): ("new", "session.new_document", ()),
     (dpg.mvKey_L, True, False): ("arrange", "placement.arrange", ()),
+    (dpg.mvKey_Back, False, False): ("delete", "actions.delete_selection", ()),
+    (dpg.mvKey_F, False, False): ("frame selection", "navigator.frame_selection", ()),
+    (dpg.mvKey_Period, False, False): ("frame selection", "navigator.frame_selection", ()),
+    (dpg.mvKey_Home, False, False): ("frame all", "navigator.frame_all", ()),
+    (dpg.mvKey_0, True, False): ("zoom 100%", "navigator.reset_zoom", ()),
 }
+# Ctrl with plus or minus, on the main keys (with or without Shift, as keyboards differ) or the keypad
+KEY_BINDINGS.update({
+    (key, True, shift): (name, f"navigator.{name.replace(' ', '_')}", ())
+    for name, keys in (("zoom in", (dpg.mvKey_Plus, _KEY_EQUAL, dpg.mvKey_Add, dpg.mvKey_NumPadEqual)),
+                       ("zoom out", (dpg.mvKey_Minus, dpg.mvKey_Subtract)))
+    for key in keys for shift in (False, True)
+})
 KEY_BINDINGS.update({
     (key, False, shift): ("nudge", "actions.nudge", (dx * step, dy * step))
     for key, dx, dy in ((dpg.mvKey_Left, -1, 0), (dpg.mvKey_Right, 1, 0), (dpg.mvKey_Up, 0, -1), (dpg.mvKey_Down, 0, 1))

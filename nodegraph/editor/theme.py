@@ -90,6 +90,8 @@ class Theme:
 
     def __init__(self, font_size: int = 15):
         self.font = None
+        self.font_path = None  # the UI font's file: the canvas loads it at other sizes to zoom
+        self.font_size = font_size
         self.mono = None
         self._nodes: dict[tuple[str, str], int] = {}
         self._pins: dict[tuple[int, int, int], int] = {}
@@ -106,6 +108,7 @@ class Theme:
         with dpg.font_registry():
             if sans:
                 self.font = _add_font(sans, size)
+                self.font_path = sans
             if mono:
                 self.mono = _add_font(mono, size - 1)
         if self.font is not None:

@@ -196,7 +196,7 @@ def test_open_dialog_opens_the_chosen_file_and_remembers_it(editor, tmp_path):
                             "current_path": str(tmp_path), "selections": {"other.json": str(tmp_path / "other.json")}})
     assert ed.doc.name == "other" and ed.doc.nodes["screen"].pos == (70.0, 80.0)
     assert ed.session.recent.items()[0] == (tmp_path / "other.json").resolve()
-    assert ed.session.title().startswith("other.json - other")
+    assert ed.session.title() == "other.json - passgraph"  # the name says no more than the file
 
 
 def test_a_recovery_copy_that_is_not_utf8_is_refused_and_kept(editor):

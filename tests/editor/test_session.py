@@ -36,12 +36,12 @@ def setup(tmp_path):
 def test_save_to_writes_the_file_marks_it_saved_and_remembers_it(setup, tmp_path):
     session, actions, win, _ = setup
     actions.add_node("screen", (30, 60))
-    assert session.title() == "untitled * - untitled - passgraph"
+    assert session.title() == "untitled * - passgraph"
     win.moved = {"screen": (35.0, 65.0)}  # a drag not recorded yet is saved too
     assert session.save_to(tmp_path / "g")
     saved = tmp_path / "g.json"
     assert json.loads(saved.read_text())["nodes"] == {"screen": {"pos": [35, 65], "type": "screen"}}
-    assert not actions.stack.dirty and win.titles[-1] == "g.json - untitled - passgraph"
+    assert not actions.stack.dirty and win.titles[-1] == "g.json - passgraph"
     assert win.recent == [saved.resolve()] and (f"saved {saved}", "ok") in win.logged
     assert json.loads((tmp_path / "config" / "recent.json").read_text())["files"] == [str(saved.resolve())]
 
