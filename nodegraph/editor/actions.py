@@ -20,6 +20,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from codegen.diagnostics import PassgraphError
+from codegen.names import glsl_owner, project_owner
 from nodegraph import clipboard
 from nodegraph.checks import check_link
 from nodegraph.commands import (
@@ -45,6 +46,19 @@ STARTERS = {
     "function": {"code": "vec3 {id}()\n{{\n    return vec3(1.0, 0.5, 0.2);\n}}"},
     "varying": {"type": "vec3", "vertex": "vec3 tout_{id}()\n{{\n    return position;\n}}"},
 }
+
+
+# First choice of id for a new node of these types: the type's own name is a GLSL word, and a
+# texture's, uniform's or varying's id becomes a GLSL name, so ``texture`` would be refused.
+STARTER_IDS = {"texture": "tex", "uniform": "param", "varying": "vary", "output": "out_color"}
+
+
+def new_node_id(doc: Document, type_name: str) -> str:
+    """The id a new node of ``type_name`` gets: a free name GLSL does not own (``tex``, ``tex_2`` ...)."""
+    base = STARTER_IDS.get(type_name, type_name)
+    if glsl_owner(base) is not None or project_owner(base) is not None:
+        base = f"{base}_node"
+    return doc.unique_id(base)
 
 
 def starter_params(type_name: str, node_id: str) -> dict:
@@ -152,7 +166,7 @@ class EditActions:
         Without ``params`` the node starts with :func:`starter_params`.
         """
         get_type(type_name)  # refuse unknown types before making an id
-        node_id = self.doc.unique_id(type_name)
+        node_id = new_node_id(self.doc, type_name)
         p = starter_params(type_name, node_id) if params is None else dict(params)
         if self.execute(AddNode(Node(node_id, type_name, p, (round(pos[0]), round(pos[1]))))) is None:
             return None
@@ -168,7 +182,7 @@ class EditActions:
         or None (and the reason shown) when refused.
         """
         get_type(type_name)
-        node_id = self.doc.unique_id(type_name)
+        node_id = new_node_id(self.doc, type_name)
         new = Node(node_id, type_name, starter_params(type_name, node_id), (round(pos[0]), round(pos[1])))
         link = Link(node, pin, node_id, new_pin) if side == "out" else Link(node_id, new_pin, node, pin)
         cmds: list[Command] = [AddNode(new)]

@@ -36,7 +36,7 @@ from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
 from nodegraph.editor.dialogs import FileDialogs
-from nodegraph.editor.display import display_problem
+from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
@@ -110,6 +110,7 @@ class Editor:
         self._inspector_problems: tuple = ()
         self._title = ""
         self._counts: tuple[int, int] | None = None
+        self._was_typing = False
 
         self.actions = EditActions(self)
         self.files = FileDialogs(self)
@@ -403,6 +404,14 @@ class Editor:
     def _on_left_click(self, sender, app_data=None, user_data=None) -> None:
         self.quick_add.on_click()
         self.link_drag.on_press()
+        mx, my = dpg.get_mouse_pos(local=False)
+        if self._was_typing and self.canvas.contains_screen_point(mx, my) and not self.quick_add.is_open:
+            # imnodes ignores a click made while a text field is still active (it deactivates later in
+            # the same frame), so that first click would be lost: select the node it was on ourselves
+            hovered = self.canvas.nodes_at(mx, my)  # imnodes does no hovering on that frame either
+            self.pick(hovered[-1:])
+            if not hovered:
+                self.inspector.show(None)
 
     def _on_right_click(self, sender, app_data=None, user_data=None) -> None:
         if self.quick_add.is_open:
@@ -421,7 +430,8 @@ class Editor:
         self.canvas.clear_selection()
         self.canvas.set_focus(None)
         self.canvas.set_picked(ids)
-        self._last_sel = []
+        # the canvas reports its old selection until it has drawn a frame: not a new choice by the user
+        self._last_sel = self.canvas.selected_nodes()
         self.inspector.show(ids[0] if len(ids) == 1 else None, count=len(ids))
 
     def duplicate(self) -> dict[str, str]:
@@ -485,7 +495,7 @@ class Editor:
                 self.canvas.set_focus(None)
                 self.canvas.set_picked([])
                 self.inspector.show(sel[0] if len(sel) == 1 else None, count=len(sel))
-            elif self.canvas.focus is None:
+            elif self.canvas.focus is None and not self.canvas.picked:
                 self.inspector.show(None)
         elif self._inspector_stale:
             self._inspector_stale = False
@@ -501,6 +511,7 @@ class Editor:
         self.preview.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
+        self._was_typing = self.shortcuts.text_field_active()  # for the next frame's first click
         counts = (len(self.doc.nodes), len(self.doc.links))
         if counts != self._counts:
             self._counts = counts
@@ -555,7 +566,10 @@ def run(path=None) -> int:
         return 1
     dpg.create_context()
     dpg.configure_app(manual_callback_management=True)
-    dpg.create_viewport(title="passgraph", width=1560, height=940, disable_close=True,
+    # fit the screen (a window taller than the screen hid the status bar), and let a
+    # window manager's title bar keep the window's top on the screen
+    x, y, w, h = window_geometry(screen_size(), margin=24)
+    dpg.create_viewport(title="passgraph", width=w, height=h, x_pos=x, y_pos=y, disable_close=True,
                         clear_color=(24, 26, 31, 255))
     editor = Editor(path)
     dpg.setup_dearpygui()

@@ -468,6 +468,17 @@ class Canvas:
             return None
         return tuple(dpg.get_item_rect_min(self.node_items[node_id]))
 
+    def nodes_at(self, x: float, y: float) -> list[str]:
+        """Ids of the drawn nodes whose box holds the screen point (x, y), in drawing order."""
+        found = []
+        for nid, item in self.node_items.items():
+            if nid in self._drawn:
+                rx, ry = dpg.get_item_rect_min(item)
+                w, h = dpg.get_item_rect_size(item)
+                if rx <= x < rx + w and ry <= y < ry + h:
+                    found.append(nid)
+        return found
+
     def screen_rect(self) -> tuple[float, float, float, float]:
         """The canvas's (x, y, width, height) on screen."""
         x, y = window_screen_pos(self.window)

@@ -50,3 +50,45 @@ def display_problem(environ=None) -> str | None:
         return f"cannot open the display {display!r} (DISPLAY is set, but no X server there accepts a connection)"
     xlib.XCloseDisplay(handle)
     return None
+
+
+def screen_size(environ=None) -> tuple[int, int] | None:
+    """(width, height) in pixels of the X display's default screen, or None when it cannot be asked.
+
+    The editor's window is made to fit it: a fixed size larger than the
+    screen put the status bar and the bottom panels out of reach.
+    """
+    environ = os.environ if environ is None else environ
+    display = environ.get("DISPLAY")
+    name = ctypes.util.find_library("X11") if display else None
+    if name is None:
+        return None
+    try:
+        xlib = ctypes.CDLL(name)
+    except OSError:
+        return None
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    xlib.XDefaultScreen.argtypes = [ctypes.c_void_p]
+    xlib.XDisplayWidth.argtypes = xlib.XDisplayHeight.argtypes = [ctypes.c_void_p, ctypes.c_int]
+    handle = xlib.XOpenDisplay(display.encode())
+    if not handle:
+        return None
+    try:
+        screen = xlib.XDefaultScreen(handle)
+        return (int(xlib.XDisplayWidth(handle, screen)), int(xlib.XDisplayHeight(handle, screen)))
+    finally:
+        xlib.XCloseDisplay(handle)
+
+
+def window_geometry(screen: tuple[int, int] | None, wanted=(1560, 940), margin: int = 0) -> tuple[int, int, int, int]:
+    """(x, y, width, height) of the editor's window: ``wanted`` shrunk to fit ``screen``, centred on it.
+
+    Without a known screen size the window gets ``wanted`` at (0, 0).
+    """
+    if screen is None:
+        return (0, 0, wanted[0], wanted[1])
+    w = max(640, min(wanted[0], screen[0] - 2 * margin))
+    h = max(480, min(wanted[1], screen[1] - 2 * margin))
+    return (max(0, (screen[0] - w) // 2), max(0, (screen[1] - h) // 2), w, h)

@@ -41,10 +41,12 @@ import math
 
 import dearpygui.dearpygui as dpg
 
-# Zoom factors the wheel and Ctrl+plus/minus step through. Below 0.25 the
-# font would be under 4 px: nodes become unreadable boxes and imnodes'
-# hit-testing of pins gets unreliable.
-ZOOM_STEPS = (0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.15, 1.3, 1.5, 1.75, 2.0)
+# Zoom factors the wheel and Ctrl+plus/minus step through. Below about 0.3
+# the text is unreadable (a 4 px font) and the nodes are boxes with their
+# links: an overview, still good for selecting, moving and framing. The
+# smallest steps let a tall graph (examples/zprepass.json, 2 400 units high)
+# fit a 600-pixel canvas.
+ZOOM_STEPS = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.15, 1.3, 1.5, 1.75, 2.0)
 FRAME_MARGIN = 40          # screen pixels kept free around framed nodes
 DEFAULT_NODE_SIZE = (170.0, 90.0)  # document units assumed for a node not drawn yet
 
@@ -287,7 +289,7 @@ class Navigator:
     def _font(self, size: int) -> int:
         if self.font_path is None:
             return 0
-        size = max(size, 4)
+        size = max(size, 2)
         if size not in self._fonts:
             registry = dpg.add_font_registry()
             self._fonts[size] = dpg.add_font(str(self.font_path), size, parent=registry)

@@ -8,11 +8,15 @@ the document.
 
 from __future__ import annotations
 
+import time
+
 import dearpygui.dearpygui as dpg
 
 from nodegraph.editor.canvas import PAYLOAD_TYPE
 from nodegraph.editor.theme import TEXT_DIM, category_color
 from nodes.registry import all_types
+
+DOUBLE_CLICK_S = 0.45  # at most this long between the two clicks of a double-click (Dear ImGui's own: 0.3 s)
 
 # Categories in the order a user builds an effect; unknown ones follow alphabetically.
 CATEGORY_ORDER = ("passes", "textures", "values", "outputs", "scene", "effects", "groups")
@@ -56,8 +60,11 @@ class Palette:
             self.body = dpg.add_group()
             dpg.add_spacer(height=6)
             dpg.add_text("drag onto the canvas,\nor double-click to add", color=TEXT_DIM)
+        # Dear PyGui's double-click handler never fires on these buttons (they are drag sources),
+        # so two clicks on one entry in quick succession are timed here
+        self._last_click: tuple[int, float, int] | None = None
         with dpg.item_handler_registry() as self.handlers:
-            dpg.add_item_double_clicked_handler(callback=editor.guard(self._on_double_click))
+            dpg.add_item_clicked_handler(button=dpg.mvMouseButton_Left, callback=editor.guard(self._on_click))
         self.refresh()
 
     def refresh(self) -> None:
@@ -99,6 +106,15 @@ class Palette:
         return [t for t, b in self.buttons.items()
                 if dpg.get_item_configuration(b)["show"]
                 and dpg.get_item_configuration(dpg.get_item_parent(b))["show"]]
+
+    def _on_click(self, sender, app_data, user_data=None) -> None:
+        item = app_data[1] if isinstance(app_data, (list, tuple)) else app_data
+        now, frame = time.monotonic(), dpg.get_frame_count()
+        last, self._last_click = self._last_click, (item, now, frame)
+        # quick in seconds, or in frames when the frames themselves are slow (a busy machine)
+        if last is not None and last[0] == item and (now - last[1] <= DOUBLE_CLICK_S or frame - last[2] <= 3):
+            self._last_click = None
+            self._on_double_click(sender, app_data)
 
     def _on_double_click(self, sender, app_data, user_data=None) -> None:
         item = app_data[1] if isinstance(app_data, (list, tuple)) else app_data

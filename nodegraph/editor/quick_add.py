@@ -26,7 +26,7 @@ import dearpygui.dearpygui as dpg
 from codegen.diagnostics import PassgraphError
 from nodegraph.checks import check_link
 from nodegraph.document import Document, Link, Node
-from nodegraph.editor.actions import starter_params
+from nodegraph.editor.actions import new_node_id, starter_params
 from nodegraph.editor.theme import TEXT_DIM
 from nodes.registry import all_types
 
@@ -113,7 +113,7 @@ def fitting_pins(doc: Document, end: PinEnd, types=None) -> dict[str, str]:
     for name, cls in types.items():
         scratch = Document()
         scratch.add_node(Node(here.id, here.type, dict(here.params), here.pos))
-        new_id = scratch.unique_id(name)
+        new_id = new_node_id(scratch, name)
         params = starter_params(name, new_id)
         scratch.add_node(Node(new_id, name, params, (0.0, 0.0)))
         try:

@@ -83,18 +83,18 @@ def test_a_refused_command_is_reported_and_changes_nothing(linked, win):
 
 def test_placing_a_new_node_is_part_of_adding_it_and_later_a_move_of_its_own(actions):
     actions.add_node("texture", (0, 0))
-    actions.place_new_node("texture", (120, 80))
-    assert actions.doc.nodes["texture"].pos == (120.0, 80.0) and len(actions.stack) == 1
+    actions.place_new_node("tex", (120, 80))
+    assert actions.doc.nodes["tex"].pos == (120.0, 80.0) and len(actions.stack) == 1
     actions.add_node("screen", (0, 0))
-    actions.place_new_node("texture", (10, 10))
-    assert len(actions.stack) == 3 and actions.stack.undo_label == "move 'texture'"
+    actions.place_new_node("tex", (10, 10))
+    assert len(actions.stack) == 3 and actions.stack.undo_label == "move 'tex'"
     actions.undo()
-    assert actions.doc.nodes["texture"].pos == (120.0, 80.0)
+    assert actions.doc.nodes["tex"].pos == (120.0, 80.0)
     actions.undo()
     actions.undo()
     assert actions.doc.nodes == {}
     actions.redo()
-    assert actions.doc.nodes["texture"].pos == (120.0, 80.0)  # redone where it was placed
+    assert actions.doc.nodes["tex"].pos == (120.0, 80.0)  # redone where it was placed
 
 
 def test_request_link_links_fitting_pins_and_refuses_others_with_the_reason(linked, win):
@@ -200,10 +200,10 @@ def test_copy_then_paste_adds_renamed_copies_with_their_links_as_one_step(linked
 def test_paste_falls_back_on_its_own_copy_and_says_when_there_is_nothing(actions, win):
     assert actions.paste() == {} and win.statuses[-1] == "the clipboard holds no nodes"
     actions.add_node("texture", (0, 0))
-    win.selected = ["texture"]
+    win.selected = ["tex"]
     actions.copy()
     win.clipboard = "some text copied elsewhere"
-    assert actions.paste() == {"texture": "texture_2"}
+    assert actions.paste() == {"tex": "tex_2"}
 
 
 def test_cut_copies_then_deletes_and_paste_brings_the_same_ids_back(linked, win):

@@ -35,18 +35,18 @@ def test_palette_double_click_adds_a_node_at_the_view_centre_and_undo_removes_it
     ed = editor
     button = ed.palette.buttons["texture"]
     ed.palette._on_double_click(ed.palette.handlers, (0, button))
-    assert list(ed.doc.nodes) == ["texture"]
+    assert list(ed.doc.nodes) == ["tex"]
     ed.step(3)  # the first node is placed once it has been drawn
     x, y, w, h = ed.canvas.screen_rect()
-    rx, ry = dpg.get_item_rect_min(ed.canvas.node_items["texture"])
+    rx, ry = dpg.get_item_rect_min(ed.canvas.node_items["tex"])
     assert abs(rx - (x + w / 2 - 70)) <= 1 and abs(ry - (y + h / 2 - 40)) <= 1
     assert len(ed.stack) == 1  # placing it is part of adding it
     ed.shortcuts.press(dpg.mvKey_Z, ctrl=True)
     assert ed.doc.nodes == {} and ed.canvas.node_items == {}
     ed.shortcuts.press(dpg.mvKey_Y, ctrl=True)
     ed.step()
-    assert "texture" in ed.canvas.node_items
-    assert tuple(dpg.get_item_pos(ed.canvas.node_items["texture"])) == tuple(round(v) for v in ed.doc.nodes["texture"].pos)
+    assert "tex" in ed.canvas.node_items
+    assert tuple(dpg.get_item_pos(ed.canvas.node_items["tex"])) == tuple(round(v) for v in ed.doc.nodes["tex"].pos)
 
 
 def test_drop_puts_the_node_corner_under_the_mouse(editor):
@@ -335,9 +335,9 @@ def test_a_failing_view_is_redrawn_and_the_edit_stands(editor, monkeypatch):
     monkeypatch.setattr(ed.canvas, "_build_node", fail_once)
     ed.guard(lambda: ed.actions.add_node("texture", (0, 0)))()
     assert "boom while drawing" in ed.messages.log_text()
-    assert "texture" in ed.doc.nodes and len(ed.stack) == 1
+    assert "tex" in ed.doc.nodes and len(ed.stack) == 1
     ed.step(2)
-    assert "texture" in ed.canvas.node_items  # redrawn from the document
+    assert "tex" in ed.canvas.node_items  # redrawn from the document
     ed.actions.undo()
     assert ed.doc.nodes == {} and ed.canvas.node_items == {}
 
@@ -353,7 +353,7 @@ def test_a_view_that_keeps_failing_is_reported_and_the_editor_keeps_running(edit
     reported = ed.messages.errors_logged
     ed.step(3)  # the redraw from the document fails as well: reported once, not raised out of the frame
     assert ed.messages.errors_logged == reported + 1
-    assert "texture" in ed.doc.nodes and len(ed.stack) == 1
+    assert "tex" in ed.doc.nodes and len(ed.stack) == 1
 
 
 def test_problem_click_selects_its_node(editor):

@@ -20,9 +20,9 @@ def build_graph(ed):
     ed.actions.add_node("texture", (20, 40))
     ed.actions.add_node("screen", (320, 40))
     ed.actions.add_node("function", (20, 240))
-    ed.set_param("texture", "format", "rgba16f")
-    ed.set_param("texture", "size", {"scale": 0.5})
-    ed.request_link(Link.parse("texture.read", "screen.image"))
+    ed.set_param("tex", "format", "rgba16f")
+    ed.set_param("tex", "size", {"scale": 0.5})
+    ed.request_link(Link.parse("tex.read", "screen.image"))
     ed.step()
 
 
@@ -38,8 +38,8 @@ def test_save_then_reopen_gives_the_same_document(editor, tmp_path):
     assert ed.doc.nodes == {}
     assert ed.session.open_path(tmp_path / "g.json")
     assert ed.doc.snapshot() == original
-    assert set(ed.canvas.node_items) == {"texture", "screen", "function"}
-    assert Link.parse("texture.read", "screen.image") in ed.canvas.link_items
+    assert set(ed.canvas.node_items) == {"tex", "screen", "function"}
+    assert Link.parse("tex.read", "screen.image") in ed.canvas.link_items
 
 
 def test_unsaved_mark_follows_edits_saves_and_undo(editor, tmp_path):
@@ -47,7 +47,7 @@ def test_unsaved_mark_follows_edits_saves_and_undo(editor, tmp_path):
     ed.actions.add_node("texture", (0, 0))
     ed.session.save_to(tmp_path / "a.json")
     assert "*" not in ed.session.title()
-    ed.set_param("texture", "format", "r32f")
+    ed.set_param("tex", "format", "r32f")
     assert ed.session.title().startswith("a.json *")
     assert dpg.get_viewport_title() == ed.session.title()
     ed.actions.undo()
@@ -86,11 +86,11 @@ def test_unsaved_changes_are_asked_about_before_they_are_discarded(editor, tmp_p
     assert ed.doc.nodes == {} and not ed.stack.dirty
     build_graph(ed)
     ed.session.save_to(tmp_path / "kept.json")
-    ed.set_param("texture", "format", "r8")
+    ed.set_param("tex", "format", "r8")
     ed.session.request_quit()
     ed.files.answer("Save")
     assert ed.session.quit_requested
-    assert fileformat.load(tmp_path / "kept.json").nodes["texture"].params["format"] == "r8"
+    assert fileformat.load(tmp_path / "kept.json").nodes["tex"].params["format"] == "r8"
 
 
 def test_recent_files_are_remembered_in_the_config_folder(editor, tmp_path, monkeypatch):

@@ -29,22 +29,22 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
 
     # 1. drag two node types from the palette: each lands with its corner under the mouse
     d.drag(centre(ed.palette.buttons["texture"]), (cx + 80, cy + 60))
-    assert list(ed.doc.nodes) == ["texture"]
+    assert list(ed.doc.nodes) == ["tex"]
     ed.step(2)
-    assert tuple(dpg.get_item_rect_min(ed.canvas.node_items["texture"])) == (cx + 80, cy + 60)
+    assert tuple(dpg.get_item_rect_min(ed.canvas.node_items["tex"])) == (cx + 80, cy + 60)
     d.drag(centre(ed.palette.buttons["screen"]), (cx + 420, cy + 90))
     assert "screen" in ed.doc.nodes
 
     # 2. connect texture.read to screen.image
-    d.drag(pin_point(ed, "texture", "out", "read"), pin_point(ed, "screen", "in", "image"))
-    assert ed.doc.links == [Link.parse("texture.read", "screen.image")]
+    d.drag(pin_point(ed, "tex", "out", "read"), pin_point(ed, "screen", "in", "image"))
+    assert ed.doc.links == [Link.parse("tex.read", "screen.image")]
 
     # 3. move the texture node by its title bar: one Move step with the exact offset
-    before = ed.doc.nodes["texture"].pos
-    start = title_point(ed, "texture")
+    before = ed.doc.nodes["tex"].pos
+    start = title_point(ed, "tex")
     d.drag(start, (start[0] + 60, start[1] + 140))
-    assert ed.doc.nodes["texture"].pos == (before[0] + 60, before[1] + 140)
-    assert ed.stack.undo_label == "move 'texture'"
+    assert ed.doc.nodes["tex"].pos == (before[0] + 60, before[1] + 140)
+    assert ed.stack.undo_label == "move 'tex'"
 
     # 4. pan the canvas (middle button) and drop again: still under the mouse
     d.drag((cx + 600, cy + 400), (cx + 500, cy + 330), button=2)
@@ -83,11 +83,11 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
     ed.step(3)
     assert ed.canvas.selected_nodes() == ["screen", "light"]
     d.key("Delete")
-    assert set(ed.doc.nodes) == {"texture"} and ed.doc.links == []
+    assert set(ed.doc.nodes) == {"tex"} and ed.doc.links == []
     d.key("ctrl+shift+z")  # nothing to redo: no change
     d.key("ctrl+z")
-    assert set(ed.doc.nodes) == {"texture", "screen", "light"}
-    assert ed.doc.links == [Link.parse("texture.read", "screen.image")]
+    assert set(ed.doc.nodes) == {"tex", "screen", "light"}
+    assert ed.doc.links == [Link.parse("tex.read", "screen.image")]
 
     # 7. save with Ctrl+S: the file dialog's answer is given as Dear PyGui would give it
     d.click(cx + 600, cy + 480)
@@ -97,11 +97,11 @@ def test_drag_drop_connect_move_delete_and_save_with_real_input(editor, tmp_path
     ed.files.dialog_result({"file_path_name": str(out), "file_name": out.name,
                             "current_path": str(tmp_path), "selections": {out.name: str(out)}})
     data = json.loads(out.read_text())
-    assert sorted(data["nodes"]) == ["light", "screen", "texture"]
-    assert data["links"] == [{"from": "texture.read", "to": "screen.image"}]
-    moved = ed.doc.nodes["texture"].pos
-    assert data["nodes"]["texture"]["pos"] == [moved[0], moved[1]]
-    assert data["nodes"]["texture"]["type"] == "texture"
+    assert sorted(data["nodes"]) == ["light", "screen", "tex"]
+    assert data["links"] == [{"from": "tex.read", "to": "screen.image"}]
+    moved = ed.doc.nodes["tex"].pos
+    assert data["nodes"]["tex"]["pos"] == [moved[0], moved[1]]
+    assert data["nodes"]["tex"]["type"] == "texture"
     assert "*" not in ed.session.title() and ed.session.title().startswith("scene.json")
 
 
