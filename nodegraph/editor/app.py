@@ -35,6 +35,7 @@ from codegen.diagnostics import Diagnostic
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
+from nodegraph.editor.canvas_input import CanvasInput
 from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
@@ -45,6 +46,7 @@ from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
 from nodegraph.editor.navigation import Navigator
 from nodegraph.editor.palette import Palette
+from nodegraph.editor.picking import Picking
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
 from nodegraph.editor.problems import ProblemsPanel, owner_node
@@ -110,13 +112,14 @@ class Editor:
         self._inspector_problems: tuple = ()
         self._title = ""
         self._counts: tuple[int, int] | None = None
-        self._was_typing = False
 
         self.actions = EditActions(self)
         self.files = FileDialogs(self)
         self.session = DocumentSession(self, self.files, self.actions,
                                        Path(config) if config is not None else config_dir(), autosave_every)
         self.shortcuts = Shortcuts(self)
+        self.input = CanvasInput(self)
+        self.picking = Picking(self)
         self.placement = Placement(self)
         self.theme = Theme()
         self.texture_registry = dpg.add_texture_registry()
@@ -179,11 +182,7 @@ class Editor:
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
         dpg.set_exit_callback(self.guard(self.session.request_quit))
         with dpg.handler_registry() as self.handlers:
-            dpg.add_key_press_handler(callback=self.guard(self._on_key))
-            dpg.add_mouse_click_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_left_click))
-            dpg.add_mouse_click_handler(button=dpg.mvMouseButton_Right, callback=self.guard(self._on_right_click))
-            dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_mouse_release))
-            dpg.add_mouse_wheel_handler(callback=self.guard(self._on_wheel))
+            self.input.install()
 
     def show_recent(self, paths: list[Path]) -> None:
         """List ``paths`` under File > Open recent."""
@@ -382,76 +381,17 @@ class Editor:
         """The diagnostics that belong to node ``node_id`` (inner nodes of a macro count for it)."""
         return [d for d in self.diagnostics if owner_node(self.doc, d) == node_id]
 
-    def _on_mouse_release(self, sender, app_data=None, user_data=None) -> None:
-        self.actions.record_moves()  # a drag on the canvas ended
-        self.link_drag.on_release()
-
-    def _on_key(self, sender, key, user_data=None) -> None:
-        key = int(key)
-        if self.quick_add.on_key(key):
-            return
-        if key in (dpg.mvKey_Tab, dpg.mvKey_Spacebar) and self._over_free_canvas():
-            self.quick_add.open()
-            return
-        self.shortcuts.on_key(sender, key, user_data)
-
-    def _over_free_canvas(self) -> bool:
-        """The mouse is over the canvas, no text is being typed and no question is open."""
-        mx, my = dpg.get_mouse_pos(local=False)
-        return (self.canvas.contains_screen_point(mx, my) and not self.shortcuts.text_field_active()
-                and not self.files.asking and not self.quick_add.is_open)
-
-    def _on_left_click(self, sender, app_data=None, user_data=None) -> None:
-        self.quick_add.on_click()
-        self.link_drag.on_press()
-        mx, my = dpg.get_mouse_pos(local=False)
-        if self._was_typing and self.canvas.contains_screen_point(mx, my) and not self.quick_add.is_open:
-            # imnodes ignores a click made while a text field is still active (it deactivates later in
-            # the same frame), so that first click would be lost: select the node it was on ourselves
-            hovered = self.canvas.nodes_at(mx, my)  # imnodes does no hovering on that frame either
-            self.pick(hovered[-1:])
-            if not hovered:
-                self.inspector.show(None)
-
-    def _on_right_click(self, sender, app_data=None, user_data=None) -> None:
-        if self.quick_add.is_open:
-            self.quick_add.on_click()
-        elif self._over_free_canvas():
-            self.quick_add.open()
-
     def select_new_node(self, node_id: str) -> None:
         """Make a node just added the selection: outlined, in the inspector, what Delete deletes."""
-        self.pick([node_id])
+        self.picking.pick([node_id])
 
     def pick(self, node_ids) -> None:
-        """Make ``node_ids`` the selection (new nodes, copies): Dear PyGui cannot select from code, so the
-        canvas outlines them and :meth:`selection` answers with them until the user selects on the canvas."""
-        ids = [n for n in node_ids if n in self.doc.nodes]
-        self.canvas.clear_selection()
-        self.canvas.set_focus(None)
-        self.canvas.set_picked(ids)
-        # the canvas reports its old selection until it has drawn a frame: not a new choice by the user
-        self._last_sel = self.canvas.selected_nodes()
-        self.inspector.show(ids[0] if len(ids) == 1 else None, count=len(ids))
+        """Make ``node_ids`` the selection (see ``nodegraph.editor.picking``)."""
+        self.picking.pick(node_ids)
 
-    def duplicate(self) -> dict[str, str]:
-        """Duplicate the selection and select the copies (so a following Delete deletes those)."""
-        ids = self.actions.duplicate()
-        if ids:
-            self.pick(list(ids.values()))
-        return ids
-
-    def paste(self) -> dict[str, str]:
-        """Paste under the mouse, select what came and bring it into view."""
-        ids = self.placement.paste()
-        if ids:
-            self.pick(list(ids.values()))
-            self.navigator.ensure_visible(list(ids.values()))
-        return ids
-
-    def _on_wheel(self, sender, app_data, user_data=None) -> None:
-        if not self.navigator.on_wheel(app_data):  # over the canvas the wheel zooms
-            self.preview.on_wheel(app_data)
+    def note_canvas_selection(self, sel: list[str]) -> None:
+        """Take ``sel`` as the canvas's selection already seen (not a new choice to show)."""
+        self._last_sel = list(sel)
 
     def shutdown(self) -> None:
         """Stop the preview worker and remove the recovery copy (a clean exit)."""
@@ -511,7 +451,7 @@ class Editor:
         self.preview.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
-        self._was_typing = self.shortcuts.text_field_active()  # for the next frame's first click
+        self.input.after_frame()
         counts = (len(self.doc.nodes), len(self.doc.links))
         if counts != self._counts:
             self._counts = counts

@@ -114,7 +114,7 @@ class Canvas:
         self._fresh: set[str] = set()      # nodes created since the last frame
         self._slots: dict = {}
         self.view = View()                 # document -> grid positions (zoom and framing: navigation.py)
-        self._indents: dict[int, int] = {}  # output pin label -> its indent at zoom 1
+        self.indents: dict[int, int] = {}   # output pin label -> its indent at zoom 1 (the zoom scales it)
         self.window = dpg.add_child_window(parent=parent, width=width, height=height, border=False,
                                            drop_callback=editor.guard(self._on_drop), payload_type=PAYLOAD_TYPE,
                                            no_scrollbar=True, no_scroll_with_mouse=True)
@@ -160,7 +160,7 @@ class Canvas:
         self._pin_sig.clear()
         self._drawn.clear()
         self._fresh.clear()
-        self._indents.clear()
+        self.indents.clear()
         self.focus = None
         self.picked = []
         self.doc = None
@@ -277,7 +277,7 @@ class Canvas:
             z = self.view.zoom
             txt = dpg.add_text(label, indent=max(round(indent * z), 0) or -1)
             if indent > 0:
-                self._indents[txt] = indent
+                self.indents[txt] = indent
             if missing:
                 dpg.bind_item_theme(txt, self.ed.theme.error_text)
             with dpg.tooltip(txt):
@@ -419,19 +419,6 @@ class Canvas:
                 moved[nid] = self.view.to_doc((x, y))
         return moved
 
-    def place_all(self) -> None:
-        """Put every node where the view now draws its document position (a zoom or a pan)."""
-        for nid, item in self.node_items.items():
-            dpg.set_item_pos(item, list(self.view.to_grid(self.doc.nodes[nid].pos)))
-
-    def scale_indents(self, zoom: float) -> None:
-        """Scale the output pins' right-aligning indents to the zoom."""
-        for txt, indent in list(self._indents.items()):
-            if dpg.does_item_exist(txt):
-                dpg.configure_item(txt, indent=max(round(indent * zoom), 1))
-            else:
-                del self._indents[txt]
-
     def grid_origin(self) -> tuple[float, float] | None:
         """Where grid position (0, 0) is on screen now (the panning), or None before any node was drawn."""
         for nid in self._drawn:
@@ -467,17 +454,6 @@ class Canvas:
         if node_id not in self._drawn or node_id not in self.node_items:
             return None
         return tuple(dpg.get_item_rect_min(self.node_items[node_id]))
-
-    def nodes_at(self, x: float, y: float) -> list[str]:
-        """Ids of the drawn nodes whose box holds the screen point (x, y), in drawing order."""
-        found = []
-        for nid, item in self.node_items.items():
-            if nid in self._drawn:
-                rx, ry = dpg.get_item_rect_min(item)
-                w, h = dpg.get_item_rect_size(item)
-                if rx <= x < rx + w and ry <= y < ry + h:
-                    found.append(nid)
-        return found
 
     def screen_rect(self) -> tuple[float, float, float, float]:
         """The canvas's (x, y, width, height) on screen."""

@@ -54,8 +54,8 @@ class MenuBar:
                 dpg.add_separator()
                 dpg.add_menu_item(label="Cut", shortcut="Ctrl+X", callback=g(actions.cut))
                 dpg.add_menu_item(label="Copy", shortcut="Ctrl+C", callback=g(actions.copy))
-                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(editor.paste))
-                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(editor.duplicate))
+                dpg.add_menu_item(label="Paste", shortcut="Ctrl+V", callback=g(lambda: editor.picking.paste()))
+                dpg.add_menu_item(label="Duplicate", shortcut="Ctrl+D", callback=g(lambda: editor.picking.duplicate()))
                 dpg.add_menu_item(label="Delete", shortcut="Del", callback=g(actions.delete_selection))
             with dpg.menu(label="View"):
                 dpg.add_menu_item(label="Problems", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.problems_tab)))

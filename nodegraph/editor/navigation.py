@@ -270,10 +270,16 @@ class Navigator:
         restyle = abs(zoom - v.zoom) > 1e-9 or not self._themes
         # whole grid pixels: at zoom 1 document positions then stay whole numbers
         v.zoom, v.offset = zoom, (float(round(offset[0])), float(round(offset[1])))
-        canvas = self.ed.canvas
         if restyle:
             self._style(zoom)
-        canvas.place_all()
+        self._place_all()
+
+    def _place_all(self) -> None:
+        """Put every node where the view now draws its document position."""
+        canvas = self.ed.canvas
+        nodes = canvas.doc.nodes if canvas.doc is not None else {}
+        for nid, item in canvas.node_items.items():
+            dpg.set_item_pos(item, list(self.view.to_grid(nodes[nid].pos)))
 
     def restyle(self) -> None:
         """Give a canvas just rebuilt (a new document) the look of the current zoom."""
@@ -284,7 +290,12 @@ class Navigator:
         font = self._font(round(self.base_font_size * zoom)) if abs(zoom - 1.0) > 1e-9 else 0
         dpg.bind_item_font(canvas.window, font)
         dpg.bind_item_theme(canvas.window, self._theme(zoom))
-        canvas.scale_indents(zoom)
+        # the output pins are right-aligned by an indent in pixels
+        for txt, indent in list(canvas.indents.items()):
+            if dpg.does_item_exist(txt):
+                dpg.configure_item(txt, indent=max(round(indent * zoom), 1))
+            else:
+                del canvas.indents[txt]
 
     def _font(self, size: int) -> int:
         if self.font_path is None:

@@ -30,7 +30,7 @@ from nodegraph.editor.actions import new_node_id, starter_params
 from nodegraph.editor.theme import TEXT_DIM
 from nodes.registry import all_types
 
-BOX_W, BOX_H = 400, 330   # the box's width, and the height it may take at most (kept on screen)
+BOX_W, BOX_H = 400, 400   # the box's width, and the height it may take at most (kept on screen)
 ROW_NAME_W = 96
 SHOWN = 12           # rows listed at most
 DRAG_MIN = 12.0      # screen pixels the mouse must travel for a pin press to count as a link drag
@@ -211,14 +211,18 @@ class QuickAdd:
         self.chosen = 0
         dpg.delete_item(self.list, children_only=True)
         self._rows = []
-        for name in self.results[:SHOWN]:
-            cls = types[name]
-            doc = " ".join((cls.doc or "").split())
-            with dpg.group(horizontal=True, parent=self.list):
-                row = dpg.add_selectable(label=name, width=ROW_NAME_W, user_data=name,
-                                         callback=self.ed.guard(lambda s, a, u: self.add(u)))
-                dpg.add_text(f"{cls.category}  {doc[:32]}{'…' if len(doc) > 32 else ''}", color=TEXT_DIM)
-            self._rows.append(row)
+        with dpg.table(parent=self.list, header_row=False, policy=dpg.mvTable_SizingFixedFit):
+            dpg.add_table_column(width_fixed=True, init_width_or_weight=ROW_NAME_W)
+            dpg.add_table_column(width_stretch=True)
+            for name in self.results[:SHOWN]:
+                cls = types[name]
+                doc = " ".join((cls.doc or "").split())
+                with dpg.table_row():
+                    # span_columns: the whole row is the choice, and the two columns share one line
+                    row = dpg.add_selectable(label=name, span_columns=True, user_data=name,
+                                             callback=self.ed.guard(lambda s, a, u: self.add(u)))
+                    dpg.add_text(f"{cls.category}  {doc[:32]}{'…' if len(doc) > 32 else ''}", color=TEXT_DIM)
+                self._rows.append(row)
         if not self.results:
             dpg.add_text("no node type matches", parent=self.list, color=TEXT_DIM)
         self._show_choice()

@@ -163,7 +163,7 @@ def test_drag_is_recorded_as_a_move_on_mouse_release(editor):
     item = ed.canvas.node_items["tex"]
     dpg.set_item_pos(item, [110, 70])          # what a drag leaves behind
     dpg.set_item_pos(ed.canvas.node_items["screen"], [400, 20])
-    ed._on_mouse_release(ed.handlers, 0)
+    ed.input.on_left_release(ed.handlers, 0)
     assert ed.doc.nodes["tex"].pos == (110.0, 70.0)
     assert ed.stack.undo_label == "move 2 nodes"
     ed.actions.undo()

@@ -140,3 +140,28 @@ def test_wheel_zooms_around_the_mouse_and_keys_frame(editor):
     ed.step(2)
     assert sorted(visible(ed)) == sorted(ed.doc.nodes)
     assert ed.doc == fileformat.load(example_path("blur"))
+
+
+def test_pasted_nodes_that_land_off_screen_are_brought_into_view_and_selected(editor):
+    ed = editor
+    ed.session.open_example("blur")
+    ed.step(5)
+    ed.pick(["screen"])
+    assert ed.actions.copy() == 1
+    # the view far away from the nodes, the mouse off the canvas: the paste goes beside the originals
+    ed.navigator.apply(1.0, (5000.0, 5000.0))
+    ed.step(2)
+    assert visible(ed) == []
+    ids = ed.picking.paste()
+    ed.step(5)
+    (new,) = ids.values()
+    assert ed.selection() == [new] and new in visible(ed)
+
+
+def test_a_restored_recovery_copy_opens_framed(editor):
+    ed = editor
+    doc = fileformat.load(example_path("shadow_mapping"))
+    ed.navigator.apply(0.5, (-3000.0, 900.0))
+    ed.set_document(doc, dirty=True)  # what restoring a recovery copy does
+    ed.step(5)
+    assert sorted(visible(ed)) == sorted(ed.doc.nodes) and ed.stack.dirty
