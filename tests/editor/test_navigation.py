@@ -165,3 +165,25 @@ def test_a_restored_recovery_copy_opens_framed(editor):
     ed.set_document(doc, dirty=True)  # what restoring a recovery copy does
     ed.step(5)
     assert sorted(visible(ed)) == sorted(ed.doc.nodes) and ed.stack.dirty
+
+
+@needs_xdotool
+def test_a_node_dragged_while_zoomed_out_moves_by_the_mouse_scaled_back_to_document_units(editor):
+    ed = editor
+    ed.session.open_example("blur")
+    ed.step(5)
+    ed.navigator.zoom_to(0.5, ed.canvas.view_centre())
+    ed.step(3)
+    d = Driver(ed)
+    before = ed.doc.nodes["screen"].pos
+    start = title_point(ed, "screen")
+    start = (start[0] - 6, start[1] - 4)  # the title bar is half as tall at 50 %
+    d.drag(start, (start[0] - 60, start[1] + 40))
+    after = ed.doc.nodes["screen"].pos
+    assert abs(after[0] - (before[0] - 120)) <= 2 and abs(after[1] - (before[1] + 80)) <= 2
+    assert ed.stack.undo_label == "move 'screen'"
+    # zooming back in shows it where the document now has it, and changes nothing
+    ed.navigator.zoom_to(1.0, ed.canvas.view_centre())
+    ed.step(2)
+    ed.actions.record_moves()
+    assert ed.doc.nodes["screen"].pos == after and ed.stack.undo_label == "move 'screen'"
