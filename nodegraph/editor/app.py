@@ -35,18 +35,22 @@ from codegen.diagnostics import Diagnostic
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
 from nodegraph.editor.canvas import Canvas
+from nodegraph.editor.canvas_input import CanvasInput
 from nodegraph.editor.dialogs import FileDialogs
-from nodegraph.editor.display import display_problem
+from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
+from nodegraph.editor.navigation import Navigator
 from nodegraph.editor.palette import Palette
+from nodegraph.editor.picking import Picking
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
 from nodegraph.editor.problems import ProblemsPanel, owner_node
+from nodegraph.editor.quick_add import LinkDrag, QuickAdd
 from nodegraph.editor.session import AUTOSAVE_EVERY, DocumentSession
 from nodegraph.editor.shortcuts import Shortcuts
 from nodegraph.editor.theme import TEXT_DIM, Theme
@@ -114,11 +118,16 @@ class Editor:
         self.session = DocumentSession(self, self.files, self.actions,
                                        Path(config) if config is not None else config_dir(), autosave_every)
         self.shortcuts = Shortcuts(self)
+        self.input = CanvasInput(self)
+        self.picking = Picking(self)
         self.placement = Placement(self)
         self.theme = Theme()
         self.texture_registry = dpg.add_texture_registry()
         self.worker = worker if worker is not None else PreviewWorker(size=preview_size, render=preview)
         self._build_ui()
+        self.navigator = Navigator(self, self.theme.font_path, self.theme.font_size)
+        self.quick_add = QuickAdd(self)
+        self.link_drag = LinkDrag(self)
         self._connect(self.doc)
         self.canvas.attach(self.doc)
         self.stack.changed.connect(self._on_stack_changed)
@@ -173,9 +182,7 @@ class Editor:
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
         dpg.set_exit_callback(self.guard(self.session.request_quit))
         with dpg.handler_registry() as self.handlers:
-            dpg.add_key_press_handler(callback=self.guard(self.shortcuts.on_key))
-            dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self.guard(self._on_mouse_release))
-            dpg.add_mouse_wheel_handler(callback=self.guard(self._on_wheel))
+            self.input.install()
 
     def show_recent(self, paths: list[Path]) -> None:
         """List ``paths`` under File > Open recent."""
@@ -238,6 +245,7 @@ class Editor:
         self._last_sel = []
         self.diagnostics = []
         self.canvas.set_errors({})
+        self.navigator.show_new_document()  # no pan or zoom carried over from the previous one
         self.canvas.attach(doc)
         self.inspector.show(None)
         self.problems.set([])
@@ -275,8 +283,11 @@ class Editor:
 
     # ---- what the edit actions ask of the window (their Feedback) --------------------------
     def selection(self) -> list[str]:
-        """The selected nodes: the canvas's selection, else the node a problem pointed at."""
+        """The selected nodes: the canvas's selection, else the nodes the editor picked (new ones, copies),
+        else the node a problem pointed at."""
         sel = self.canvas.selected_nodes()
+        if not sel and self.canvas.picked:
+            return [n for n in self.doc.nodes if n in self.canvas.picked]
         if not sel and self.canvas.focus in self.doc.nodes:
             return [self.canvas.focus]
         return sel
@@ -289,6 +300,7 @@ class Editor:
         """Select nothing on the canvas and outline no node."""
         self.canvas.clear_selection()
         self.canvas.set_focus(None)
+        self.canvas.set_picked([])
 
     def moved_nodes(self) -> dict[str, tuple[float, float]]:
         """Nodes dragged on the canvas since the document last heard of their positions."""
@@ -299,6 +311,7 @@ class Editor:
         if node_id not in self.doc.nodes:
             return
         self.canvas.clear_selection()
+        self.canvas.set_picked([])
         self.canvas.set_focus(node_id)
         self._last_sel = []
         self.inspector.show(node_id)
@@ -319,14 +332,21 @@ class Editor:
     # ---- requests from the panels -----------------------------------------------------
     def drop_type(self, type_name: str, screen_pos) -> str | None:
         """A palette item dropped at ``screen_pos``: add the node with its corner under the mouse."""
-        return self.placement.drop(type_name, screen_pos)
+        node_id = self.placement.drop(type_name, screen_pos)
+        if node_id:
+            self.select_new_node(node_id)
+        return node_id
 
     def add_type_at_centre(self, type_name: str) -> str | None:
         """Add a node in the middle of the visible canvas (a palette double-click)."""
-        return self.placement.at_centre(type_name)
+        node_id = self.placement.at_centre(type_name)
+        if node_id:
+            self.select_new_node(node_id)
+        return node_id
 
     def request_link(self, link: Link) -> bool:
         """Link two pins (a drag on the canvas): see :meth:`EditActions.request_link`."""
+        self.link_drag.on_link_made()
         return self.actions.request_link(link)
 
     def request_unlink(self, link: Link) -> None:
@@ -361,11 +381,17 @@ class Editor:
         """The diagnostics that belong to node ``node_id`` (inner nodes of a macro count for it)."""
         return [d for d in self.diagnostics if owner_node(self.doc, d) == node_id]
 
-    def _on_mouse_release(self, sender, app_data=None, user_data=None) -> None:
-        self.actions.record_moves()  # a drag on the canvas ended
+    def select_new_node(self, node_id: str) -> None:
+        """Make a node just added the selection: outlined, in the inspector, what Delete deletes."""
+        self.picking.pick([node_id])
 
-    def _on_wheel(self, sender, app_data, user_data=None) -> None:
-        self.preview.on_wheel(app_data)
+    def pick(self, node_ids) -> None:
+        """Make ``node_ids`` the selection (see ``nodegraph.editor.picking``)."""
+        self.picking.pick(node_ids)
+
+    def note_canvas_selection(self, sel: list[str]) -> None:
+        """Take ``sel`` as the canvas's selection already seen (not a new choice to show)."""
+        self._last_sel = list(sel)
 
     def shutdown(self) -> None:
         """Stop the preview worker and remove the recovery copy (a clean exit)."""
@@ -400,13 +426,16 @@ class Editor:
             except Exception as exc:  # drawing fails again: report it once and keep the editor running
                 self.report_exception(exc)
         self.placement.on_frame()
+        self.navigator.on_frame()
+        self.link_drag.on_frame()
         sel = self.canvas.selected_nodes()
         if sel != self._last_sel:
             self._last_sel = sel
             if sel:
                 self.canvas.set_focus(None)
+                self.canvas.set_picked([])
                 self.inspector.show(sel[0] if len(sel) == 1 else None, count=len(sel))
-            elif self.canvas.focus is None:
+            elif self.canvas.focus is None and not self.canvas.picked:
                 self.inspector.show(None)
         elif self._inspector_stale:
             self._inspector_stale = False
@@ -422,6 +451,7 @@ class Editor:
         self.preview.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
+        self.input.after_frame()
         counts = (len(self.doc.nodes), len(self.doc.links))
         if counts != self._counts:
             self._counts = counts
@@ -476,7 +506,10 @@ def run(path=None) -> int:
         return 1
     dpg.create_context()
     dpg.configure_app(manual_callback_management=True)
-    dpg.create_viewport(title="passgraph", width=1560, height=940, disable_close=True,
+    # fit the screen (a window taller than the screen hid the status bar), and let a
+    # window manager's title bar keep the window's top on the screen
+    x, y, w, h = window_geometry(screen_size(), margin=24)
+    dpg.create_viewport(title="passgraph", width=w, height=h, x_pos=x, y_pos=y, disable_close=True,
                         clear_color=(24, 26, 31, 255))
     editor = Editor(path)
     dpg.setup_dearpygui()
