@@ -1,8 +1,22 @@
-"""Editor frame time against graph size: 20, 200 and 500 nodes, measured side by side in one run.
+"""The editor's cost: frame time against graph size, CPU use when idle, and edit-to-image latency.
 
 ``python -m benchmarks editor`` (or ``make bench``). Needs an X display; with
-none it starts Xvfb itself. The goal: a frame with 200 nodes takes at most
-1.5 times a frame with 20 nodes.
+none it starts Xvfb itself. Three figures:
+
+* **frame time** at 20, 200 and 500 nodes, side by side in one run. The goal:
+  a frame with 200 nodes takes at most 1.5 times a frame with 20 nodes.
+* **idle CPU**: CPU seconds per wall second of the whole editor process (Dear
+  PyGui's GL threads and the preview worker's included) over 30 s with the
+  tutorial (``examples/shadow_mapping.json``) open, the live preview on and
+  the mouse still. Goal: at most 0.05.
+* **edit to image**: from a GLSL edit of the tutorial's ``shading_fn`` (the
+  inspector's own call, made while the editor idles) until the frame that
+  shows the new preview image has been drawn. Goal: at most 300 ms on an
+  idle machine.
+
+The last two run twice, each in a fresh process: with the editor's frame
+pacing (``nodegraph.editor.pacing``) and, for comparison, the loop the
+editor had before it (a frame after a frame, 0.3 s build delay).
 
 Each graph is generated from one repeated group of five nodes (uniform ->
 function -> output <- pass2d, output -> texture) with four links, laid out on
@@ -27,6 +41,10 @@ from nodegraph.document import Document, Link, Node
 SIZES = (20, 200, 500)
 WARMUP = 30
 FRAMES = 120
+IDLE_SECONDS = float(os.environ.get("PASSGRAPH_BENCH_IDLE", 30.0))
+EDITS = 5
+OLD_BUILD_DELAY = 0.3   # the editor's build delay before it paced its frames
+TUTORIAL = Path(__file__).resolve().parent.parent / "examples" / "shadow_mapping.json"
 
 
 def make_graph(n_nodes: int) -> Document:
@@ -81,6 +99,12 @@ def measure(ed, doc: Document) -> list[float]:
 
 
 def main() -> None:
+    """Measure and print frame times at 20, 200 and 500 nodes, then idle CPU and edit latency."""
+    frame_times()
+    pacing_figures()
+
+
+def frame_times() -> None:
     """Measure and print the editor's frame times at 20, 200 and 500 nodes."""
     import tempfile
 
@@ -136,6 +160,123 @@ def main() -> None:
           f"{'met' if max(ratio, fast_ratio) <= 1.5 else 'NOT met'}")
 
 
+def pacing_figures() -> None:
+    """Idle CPU and edit-to-image latency, paced and unpaced, each in its own process."""
+    import json
+    import sys
+
+    xvfb = _display()
+    try:
+        runs = {}
+        for mode in ("unpaced", "paced"):
+            out = subprocess.run([sys.executable, "-m", "benchmarks.editor", "--pacing", mode],
+                                 capture_output=True, text=True, timeout=300, check=False)
+            line = [t for t in out.stdout.splitlines() if t.startswith("{")]
+            if out.returncode != 0 or not line:
+                raise SystemExit(f"the {mode} editor run failed:\n{out.stdout}\n{out.stderr}")
+            runs[mode] = json.loads(line[-1])
+    finally:
+        if xvfb is not None:
+            xvfb.terminate()
+            xvfb.wait(timeout=10)
+    print(f"editor on {TUTORIAL.name}, live preview on, mouse still; {IDLE_SECONDS:.0f} s idle, {EDITS} edits")
+    print(f"{'loop':<28}{'idle CPU s/s':>13}{'frames/s':>10}{'edit→image ms (median, max)':>30}")
+    names = {"unpaced": "before (a frame after a frame)", "paced": "paced"}
+    for mode, r in runs.items():
+        lat = r["latency_ms"]
+        print(f"{names[mode]:<28}{r['cpu_per_s']:>13.3f}{r['fps']:>10.1f}"
+              f"{statistics.median(lat):>20.0f}, {max(lat):.0f}")
+    paced = runs["paced"]
+    print(f"goals: idle <= 0.05 CPU s/s: {paced['cpu_per_s']:.3f} "
+          f"{'met' if paced['cpu_per_s'] <= 0.05 else 'NOT met'}; edit to image <= 300 ms: "
+          f"{statistics.median(paced['latency_ms']):.0f} ms "
+          f"{'met' if statistics.median(paced['latency_ms']) <= 300 else 'NOT met'}")
+
+
+def _pacing_run(mode: str) -> dict:
+    """One editor process: ``mode`` "paced" or "unpaced"; returns idle CPU and edit latencies."""
+    import resource
+    import tempfile
+
+    import dearpygui.dearpygui as dpg
+
+    from nodegraph.editor.app import BUILD_DELAY, Editor
+    from nodegraph.editor.pacing import FramePacer
+
+    paced = mode == "paced"
+
+    def cpu() -> float:
+        r = resource.getrusage(resource.RUSAGE_SELF)
+        return r.ru_utime + r.ru_stime
+
+    dpg.create_context()
+    dpg.configure_app(manual_callback_management=True)
+    dpg.create_viewport(title="passgraph benchmark", width=1560, height=940, x_pos=0, y_pos=0,
+                        disable_close=True)
+    with tempfile.TemporaryDirectory() as cfg:
+        ed = Editor(TUTORIAL, config=Path(cfg), offer_recovery=False,
+                    build_delay=BUILD_DELAY if paced else OLD_BUILD_DELAY)
+        dpg.setup_dearpygui()
+        dpg.show_viewport()
+        frames = [0]
+        drawn = [0.0]      # when the last frame was drawn
+        result: dict = {}
+
+        def script():
+            """Runs between the loop's frames (``run_loop``'s ``until``): one yield per frame."""
+            yield from wait_for(lambda: ed.preview.frames > 0, 60.0)
+            if shutil.which("xdotool"):
+                cx, cy = ed.canvas.view_centre()
+                subprocess.run(["xdotool", "mousemove", str(int(cx)), str(int(cy))], check=False)
+            yield from wait_for(lambda: False, 3.0)
+            c0, f0, t0 = cpu(), frames[0], time.monotonic()
+            yield from wait_for(lambda: False, IDLE_SECONDS)
+            wall = time.monotonic() - t0
+            result.update(cpu_per_s=(cpu() - c0) / wall, fps=(frames[0] - f0) / wall, latency_ms=[])
+            code = ed.doc.nodes["shading_fn"].params["code"]
+            for k in range(EDITS):
+                yield from wait_for(lambda: False, 1.5)   # idle again: the edit finds the loop asleep
+                shown = ed.preview.frames
+                t_edit = time.monotonic()
+                ed.set_param("shading_fn", "code", code.replace("0.1 * color", f"0.{k + 2} * color"),
+                             from_inspector=True)
+                if pacer is not None:
+                    pacer.note_activity()   # what the edit's key press does to the paced loop
+                # the step that takes the new image draws it (new images are taken before drawing)
+                yield from wait_for(lambda: ed.preview.frames != shown, 20.0)
+                result["latency_ms"].append((drawn[0] - t_edit) * 1000.0)
+
+        def wait_for(cond, seconds):
+            end = time.monotonic() + seconds
+            while not cond() and time.monotonic() < end:
+                yield
+
+        steps = script()
+
+        def until() -> bool:
+            return next(steps, True) is True
+
+        step = ed.step
+
+        def timed_step(n: int = 1) -> None:
+            step(n)
+            drawn[0] = time.monotonic()
+            frames[0] += n
+
+        ed.step = timed_step   # run_loop calls it: note when each frame was drawn
+
+        if paced:
+            pacer = FramePacer()
+            ed.run_loop(pacer, until)
+        else:
+            pacer = None
+            while not until():      # the loop as it was: a frame after a frame
+                timed_step()
+        ed.shutdown()
+    dpg.destroy_context()
+    return result
+
+
 def _fast(times: list[float]) -> float:
     """Mean of the fastest tenth of the frames."""
     t = sorted(times)
@@ -144,4 +285,10 @@ def _fast(times: list[float]) -> float:
 
 
 if __name__ == "__main__":
-    main()
+    import json
+    import sys
+
+    if len(sys.argv) == 3 and sys.argv[1] == "--pacing":
+        print(json.dumps(_pacing_run(sys.argv[2])))
+    else:
+        main()

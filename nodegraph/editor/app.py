@@ -3,7 +3,7 @@
 :class:`Editor` is the window's shell. It puts the panels together
 (palette, canvas, inspector, problems, GLSL, log, preview) and the menu bar;
 each frame it runs the callbacks, keeps the inspector on the selection,
-rebuilds the graph on the preview worker a moment after the last edit and
+rebuilds the graph on the preview worker after an edit (paced: see ``pacing``) and
 shows the result. What it does lives beside it, one concept a module:
 
 * ``actions``: every edit of the document (:class:`EditActions`); the window
@@ -43,6 +43,7 @@ from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
+from nodegraph.editor.pacing import FramePacer
 from nodegraph.editor.palette import Palette
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
@@ -56,7 +57,7 @@ from nodegraph.undo import UndoStack
 PALETTE_W = 210
 SIDE_W = 430
 BOTTOM_H = 210
-BUILD_DELAY = 0.3      # seconds of quiet after an edit before the graph is rebuilt
+BUILD_DELAY = 0.0      # seconds of quiet after an edit before the graph is rebuilt (the worker drops stale builds)
 
 
 class Editor:
@@ -108,6 +109,9 @@ class Editor:
         self._inspector_problems: tuple = ()
         self._title = ""
         self._counts: tuple[int, int] | None = None
+        self._mouse: tuple | None = None
+        self.changed = True        # whether the last frame handled or showed something new (for pacing)
+        self._image_serial = 0     # the build whose preview image is on screen
 
         self.actions = EditActions(self)
         self.files = FileDialogs(self)
@@ -381,12 +385,62 @@ class Editor:
     def step(self, frames: int = 1) -> None:
         """Render ``frames`` frames, running callbacks and the editor's per-frame work after each."""
         for _ in range(frames):
+            shown = self.shown_serial
+            # a preview image that came while the loop waited is drawn by this very frame
+            took = self.preview.take_frame()
             dpg.render_dearpygui_frame()
             self.canvas.after_frame()
             jobs = dpg.get_callback_queue()
             if jobs:
                 dpg.run_callbacks(jobs)
+            frames_seen = self.preview.frames
             self.tick()
+            took = took or frames_seen != self.preview.frames
+            if took:
+                self._image_serial = self.shown_serial
+            self.changed = bool(jobs) or took or shown != self.shown_serial or self._busy()
+
+    def _busy(self) -> bool:
+        """Whether something under way needs the next frames (input, a camera drag, a node to place)."""
+        mouse = tuple(dpg.get_mouse_pos(local=False))
+        moved, self._mouse = mouse != self._mouse, mouse
+        return (moved or self.worker.animate or self.placement.pending is not None or self._redraw_canvas
+                or self._inspector_stale or any(dpg.is_mouse_button_down(b) for b in (0, 1, 2)))
+
+    def awaiting_preview(self) -> bool:
+        """Whether the preview worker is building or rendering what the window will show next.
+
+        The paced loop draws no frames meanwhile (unless input comes): on a
+        software GL they would take the cores the worker renders with.
+        """
+        if self._build_due is not None or self.build_serial != self.shown_serial:
+            return True
+        result = self.last_result
+        return bool(result is not None and result.rendered and self._image_serial != result.serial)
+
+    def next_due(self) -> float | None:
+        """When (``time.monotonic()``) a timer of the window needs a frame: a build, autosave, a toast."""
+        times = [t for t in (self._build_due, self.session.autosave_due, self.messages.toast_until) if t]
+        return min(times) if times else None
+
+    def run_loop(self, pacer: FramePacer | None = None, until=None) -> None:
+        """Step frames until the window closes (or ``until()`` is true), paced by ``pacer``.
+
+        The pacer draws at the display rate while something changes and about
+        once a second when nothing does; input and a new preview image end
+        its wait at once (see ``nodegraph.editor.pacing``).
+        """
+        pacer = pacer or FramePacer()
+        self.worker.on_ready = pacer.wake
+        try:
+            while dpg.is_dearpygui_running() and not self.session.quit_requested:
+                if until is not None and until():
+                    break
+                self.step()
+                pacer.frame_done(self.changed, self.next_due(), hold=self.awaiting_preview())
+                pacer.wait()
+        finally:
+            self.worker.on_ready = None
 
     def tick(self) -> None:
         """The editor's per-frame work, kept small: big graphs need the frame time."""
@@ -482,8 +536,7 @@ def run(path=None) -> int:
     dpg.setup_dearpygui()
     dpg.show_viewport()
     try:
-        while dpg.is_dearpygui_running() and not editor.session.quit_requested:
-            editor.step()
+        editor.run_loop()
     finally:
         editor.shutdown()
         dpg.destroy_context()

@@ -79,6 +79,11 @@ class Messages:
             self.log(f"    {line}", "dim")
         self.set_status(f"internal error: {type(exc).__name__}: {exc} (details in the Log tab)", "error")
 
+    @property
+    def toast_until(self) -> float | None:
+        """When (``time.monotonic()``) the toast shown goes away; None when none is shown."""
+        return self._toast_until or None
+
     def on_frame(self, now: float) -> None:
         """Take a toast away once its time (``time.monotonic()``) is over."""
         if self._toast_until and now > self._toast_until:

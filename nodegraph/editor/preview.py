@@ -112,6 +112,8 @@ class PreviewWorker:
         self._renderer = None
         self._render_ok = False
         self._t0 = time.monotonic()
+        # called (on the worker thread) when a result or a frame is ready: wakes a paced UI loop
+        self.on_ready = None
         self._thread = threading.Thread(target=self._run, name="passgraph-preview", daemon=True)
         self._thread.start()
 
@@ -179,10 +181,13 @@ class PreviewWorker:
                         self._results.append(result)
                 if moves and self._render_ok:
                     self._apply_camera(moves)
-                if self._render_ok and (job is not None or moves or self.animate):
+                rendering = self._render_ok and (job is not None or moves or self.animate)
+                if rendering:
                     self._render()
-                    if self.animate and not moves and job is None:
-                        time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
+                if job is not None or moves or self.animate:
+                    self._notify()   # once per job: the result and its image are shown by one UI frame
+                if rendering and self.animate and not moves and job is None:
+                    time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
         finally:
             self._release()
 
@@ -310,6 +315,11 @@ class PreviewWorker:
             self._frame = np.ascontiguousarray(img)
             self._frame_serial += 1
 
+    def _notify(self) -> None:
+        callback = self.on_ready
+        if callback is not None:
+            callback()
+
     def _release(self) -> None:
         if self._renderer is not None:
             try:
@@ -363,13 +373,19 @@ class PreviewPanel:
         if self.worker and self.dpg.is_item_hovered(self.image):
             self.worker.camera("zoom", float(delta))
 
+    def take_frame(self) -> bool:
+        """Copy a new image from the worker into the texture (before a frame draws it); True if one came."""
+        if self.worker is not None and self.worker.take_frame(self.buffer.reshape(self.size[1], self.size[0], 4)):
+            self.frames += 1
+            return True
+        return False
+
     def on_frame(self) -> None:
         """Per frame: take a new image from the worker, follow mouse drags on the image."""
         dpg = self.dpg
         if self.worker is None:
             return
-        if self.worker.take_frame(self.buffer.reshape(self.size[1], self.size[0], 4)):
-            self.frames += 1
+        self.take_frame()
         # a drag that starts on the image orbits (left) or pans (right) until the button is released
         if self._drag is None:
             for button in (dpg.mvMouseButton_Left, dpg.mvMouseButton_Right):
