@@ -33,7 +33,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from codegen.diagnostics import CodegenError, PassgraphError
+from codegen.diagnostics import CodegenError, PassgraphError, ShaderCompileError
 from codegen.glsl import generate_pass
 from codegen.ir import CameraSpec, Effect
 from codegen.linemap import PassSource
@@ -194,13 +194,17 @@ class EffectRenderer:
             for rt in self._passes:
                 attach_targets(self.ctx, rt, self.targets, self.size)
 
-    def frame(self, time: float | None = None) -> None:
-        """Draw one frame of every pass.
+    def frame(self, time: float | None = None, last: int | None = None) -> None:
+        """Draw one frame of every pass (or of the first ones).
 
         Parameters
         ----------
         time : float, optional
             The ``time`` uniform in seconds; by default the seconds since the renderer was made.
+        last : int, optional
+            Draw passes ``0..last`` only: the targets then hold what they hold
+            right after pass ``last``, before later passes overwrite them or
+            reuse their memory (a frame inspector's view, ``renderer.capture``).
         """
         check_thread(self.ctx)
         if not self.built:
@@ -214,13 +218,20 @@ class EffectRenderer:
                              self._white_texture)
         timer = self.timer
         timer.begin_frame()
-        for rt in self._passes:
+        for rt in self._passes if last is None else self._passes[: last + 1]:
             timer.begin(rt.index, rt.spec.name, rt.spec.origin)
             run_pass(rt, frame)
             timer.end()
         self.timings = timer.end_frame()
-        self.frame_index += 1
+        if last is None:
+            self.frame_index += 1
         self._left_bound = getattr(self.ctx, "fbo", None)
+
+    def pass_projection(self, index: int) -> np.ndarray | None:
+        """The projection matrix pass ``index`` drew with in the last frame (None for a 2D pass)."""
+        self._require_built()
+        spec = self._passes[index].spec
+        return None if spec.camera is None else self._cameras.of(spec.camera).projection
 
     @property
     def screen_name(self) -> str:
@@ -391,6 +402,7 @@ class EffectRenderer:
             given = [None] * len(effect.passes)
         # 1. Generate and compile: nothing the current effect uses is touched.
         generated = []
+        failed: list[tuple[str, ShaderCompileError]] = []
         for p, source in zip(effect.passes, given):
             if source is None:
                 try:
@@ -401,8 +413,16 @@ class EffectRenderer:
                 phase(log, p.name, "processing definitions", "OK")
             else:
                 phase(log, p.name, "processing definitions", "given")
-            program, key = self.programs.get(source, log, node=p.origin or p.name)
+            try:
+                program, key = self.programs.get(source, log, node=p.origin or p.name)
+            except ShaderCompileError as exc:
+                # go on: a mistake in a function several passes share shows in each of them,
+                # and the error names them all (see ShaderCompileError.by_pass)
+                failed.append((p.name, exc))
+                continue
             generated.append((p, source, program, key))
+        if failed:
+            raise _compile_failure(failed)
         # 2. Scenes (kept across rebuilds while their models are unchanged).
         scenes = self._scenes.load(effect, log)
         cameras = all_cameras(effect)
@@ -457,3 +477,19 @@ class EffectRenderer:
         self.targets.allocate(self.effect, self.size)
         for rt in self._passes:
             attach_targets(self.ctx, rt, self.targets, self.size)
+
+
+def _compile_failure(failed: list[tuple[str, ShaderCompileError]]) -> ShaderCompileError:
+    """One error for the passes whose programs failed; ``by_pass`` keeps each pass's diagnostics.
+
+    A caller that knows how to merge them (the same mistake in a function
+    that several passes share) reads ``by_pass``; ``diagnostics`` has them all.
+    """
+    if len(failed) == 1:
+        exc = failed[0][1]
+    else:
+        names = ", ".join(name for name, _ in failed)
+        exc = ShaderCompileError(f"{len(failed)} passes do not compile: {names}",
+                                 [d for _, e in failed for d in e.diagnostics])
+    exc.by_pass = [(name, list(e.diagnostics)) for name, e in failed]
+    return exc
