@@ -20,6 +20,7 @@ import dearpygui.dearpygui as dpg
 
 from codegen.diagnostics import PassgraphError
 from nodegraph.document import Document, Link, Node
+from nodegraph.editor.node_text import ERROR_CHARS_MAX, ERROR_CHARS_MIN, message_lines
 from nodes.registry import PinSpec, get_type
 
 PAYLOAD_TYPE = "passgraph_node_type"
@@ -105,6 +106,7 @@ class Canvas:
         self.item_links: dict[int, Link] = {}
         self.summary_items: dict[str, int] = {}
         self.error_items: dict[str, int] = {}
+        self.text_chars: dict[str, int] = {}   # node id -> characters a line of a message in it may take
         self.errors: dict[str, str] = {}
         self.focus: str | None = None
         self._pin_sig: dict[str, tuple] = {}
@@ -239,14 +241,16 @@ class Canvas:
                             user_data=node.id, **kwargs)
         self.node_items[node.id] = item
         self.item_nodes[item] = node.id
-        with dpg.node_attribute(parent=item, attribute_type=dpg.mvNode_Attr_Static):
-            self.summary_items[node.id] = dpg.add_text(node_summary(node))
-            dpg.bind_item_theme(dpg.last_item(), theme.dim_text)
-            if problem:
-                dpg.add_text(_clip(problem, 48))
-                dpg.bind_item_theme(dpg.last_item(), theme.error_text)
         labels = [p.name for p in ins] + [p.name for p in outs] + extra_in + extra_out
         width = max((len(s) for s in labels), default=0) + 2
+        summary = node_summary(node)
+        # messages shown in the node wrap at about the width its pins and summary give it
+        self.text_chars[node.id] = min(ERROR_CHARS_MAX, max(ERROR_CHARS_MIN, 2 * width, len(summary), len(node.id) + 4))
+        with dpg.node_attribute(parent=item, attribute_type=dpg.mvNode_Attr_Static):
+            self.summary_items[node.id] = dpg.add_text(summary)
+            dpg.bind_item_theme(dpg.last_item(), theme.dim_text)
+            if problem:
+                self._add_message(problem, self.text_chars[node.id])
         for p in ins:
             self._add_pin(item, PinRef(node.id, "in", p.name), p.name, p.type, p.multi, 0)
         for name in dict.fromkeys(extra_in):
@@ -328,8 +332,16 @@ class Canvas:
             dpg.delete_item(dpg.get_item_parent(text))
         if node_id in self.errors:
             with dpg.node_attribute(parent=item, attribute_type=dpg.mvNode_Attr_Static):
-                self.error_items[node_id] = dpg.add_text(_clip(self.errors[node_id], 56))
-                dpg.bind_item_theme(self.error_items[node_id], self.ed.theme.error_text)
+                self.error_items[node_id] = self._add_message(self.errors[node_id],
+                                                              self.text_chars.get(node_id, ERROR_CHARS_MIN))
+
+    def _add_message(self, message: str, chars: int) -> int:
+        """A red message inside a node: a few lines no wider than the node, the whole text in a tooltip."""
+        text = dpg.add_text(message_lines(message, chars))
+        dpg.bind_item_theme(text, self.ed.theme.error_text)
+        with dpg.tooltip(text):
+            dpg.add_text(" ".join(str(message).split()), wrap=460)
+        return text
 
     def set_errors(self, errors: dict[str, str]) -> None:
         """Mark the nodes in ``errors`` (id -> first message) red; clear the others."""
@@ -479,8 +491,3 @@ def _next_sibling(item) -> int | None:
     except ValueError:
         return None
     return kids[i + 1] if i + 1 < len(kids) else None
-
-
-def _clip(text: str, n: int) -> str:
-    text = " ".join(str(text).split())
-    return text if len(text) <= n else text[: n - 1] + "…"

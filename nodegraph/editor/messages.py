@@ -46,9 +46,13 @@ class Messages:
         color = {"error": TEXT_ERROR, "warning": TEXT_WARNING, "ok": TEXT_OK, "dim": TEXT_DIM}.get(level)
         kw = {"color": color} if color else {}
         stamp = time.strftime("%H:%M:%S")
-        self._items.append(dpg.add_text(f"{stamp}  {message}", parent=self.log_window, **kw))
+        # follow the last line unless the user scrolled up to read an older one
+        following = dpg.get_y_scroll(self.log_window) >= dpg.get_y_scroll_max(self.log_window) - 2.0
+        self._items.append(dpg.add_text(f"{stamp}  {message}", parent=self.log_window, wrap=0, **kw))
         while len(self._items) > LOG_LINES:
             dpg.delete_item(self._items.pop(0))
+        if following:
+            dpg.set_y_scroll(self.log_window, -1.0)   # -1: to the bottom once the new line is laid out
 
     def log_text(self) -> str:
         """Everything in the Log tab, one line each (for tests and bug reports)."""

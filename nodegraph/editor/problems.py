@@ -1,4 +1,4 @@
-"""The problems panel: the current graph's diagnostics, one a line, and the node each belongs to.
+"""The problems panel: the current graph's diagnostics, one a row (wrapped), and the node each belongs to.
 
 Clicking a problem asks the editor to select the node it names
 (:func:`owner_node`: a macro's inner nodes belong to the macro). The panel
@@ -45,6 +45,11 @@ class ProblemsPanel:
         self.rows: list[int] = []
         self.summary = dpg.add_text("no problems", parent=parent, color=TEXT_OK)
         self.body = dpg.add_group(parent=parent)
+        self._row_index: dict[int, int] = {}
+        # rows are wrapped text (a long message must not run off the panel's edge); a click on one
+        # comes through this handler, with the row's item in app_data
+        with dpg.item_handler_registry() as self.click_handler:
+            dpg.add_item_clicked_handler(button=dpg.mvMouseButton_Left, callback=editor.guard(self._on_click))
 
     def set(self, diagnostics: list[Diagnostic]) -> None:
         """Show ``diagnostics`` (errors first, then warnings, each in the order given)."""
@@ -54,6 +59,7 @@ class ProblemsPanel:
         self.diagnostics = ordered
         dpg.delete_item(self.body, children_only=True)
         self.rows.clear()
+        self._row_index.clear()
         errors = sum(d.severity == "error" for d in ordered)
         warnings = len(ordered) - errors
         if not ordered:
@@ -67,8 +73,9 @@ class ProblemsPanel:
             with dpg.group(horizontal=True, parent=self.body):
                 dpg.add_text("error  " if d.severity == "error" else "warning",
                              color=TEXT_ERROR if d.severity == "error" else TEXT_WARNING)
-                row = dpg.add_selectable(label=describe(d), user_data=i, span_columns=True,
-                                         callback=self.ed.guard(self._on_click))
+                row = dpg.add_text(describe(d), wrap=0)
+            dpg.bind_item_handler_registry(row, self.click_handler)
+            self._row_index[row] = i
             self.rows.append(row)
         if len(ordered) > MAX_ROWS:
             dpg.add_text(f"... and {len(ordered) - MAX_ROWS} more", parent=self.body, color=TEXT_DIM)
@@ -80,5 +87,6 @@ class ProblemsPanel:
             self.ed.focus_node(owner)
 
     def _on_click(self, sender, app_data, user_data=None) -> None:
-        dpg.set_value(sender, False)  # rows act as buttons, not as a lasting selection
-        self.click(int(user_data))
+        index = self._row_index.get(app_data[1]) if isinstance(app_data, (list, tuple)) else None
+        if index is not None:
+            self.click(index)

@@ -60,8 +60,8 @@ def test_broken_function_signature_turns_the_node_red_and_fixing_it_clears_it(sh
     assert is_red(ed, "shadow_fn")
     messages = [d.message for d in ed.problems.diagnostics]
     assert any("no closing ')'" in m for m in messages)
-    assert any("no closing ')'" in dpg.get_item_label(r) for r in ed.problems.rows)
-    assert "no closing ')'" in dpg.get_value(ed.canvas.error_items["shadow_fn"])
+    assert any("no closing ')'" in dpg.get_value(r) for r in ed.problems.rows)
+    assert "no closing ')'" in " ".join(dpg.get_value(ed.canvas.error_items["shadow_fn"]).split())
     ed.problems.click(0)
     assert ed.inspector.node_id == "shadow_fn"
     code_widget_edit(ed, "shadow_fn", good)
