@@ -38,12 +38,13 @@ from nodegraph.editor.canvas import Canvas
 from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem
 from nodegraph.editor.files import config_dir
+from nodegraph.editor.frame_inspector import FrameInspector
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
-from nodegraph.editor.pacing import FramePacer
+from nodegraph.editor.frame_loop import FrameLoop
 from nodegraph.editor.palette import Palette
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
@@ -109,9 +110,6 @@ class Editor:
         self._inspector_problems: tuple = ()
         self._title = ""
         self._counts: tuple[int, int] | None = None
-        self._mouse: tuple | None = None
-        self.changed = True        # whether the last frame handled or showed something new (for pacing)
-        self._image_serial = 0     # the build whose preview image is on screen
 
         self.actions = EditActions(self)
         self.files = FileDialogs(self)
@@ -173,6 +171,8 @@ class Editor:
                 dpg.add_spacer(width=30)
                 self.counts = dpg.add_text("", color=TEXT_DIM)
         self.messages = Messages(self.status, self.hint, self.log_window)
+        self.frame_inspector = FrameInspector(self)
+        self.loop = FrameLoop(self)
         dpg.set_primary_window(self.window, True)
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
         dpg.set_exit_callback(self.guard(self.session.request_quit))
@@ -385,62 +385,20 @@ class Editor:
     def step(self, frames: int = 1) -> None:
         """Render ``frames`` frames, running callbacks and the editor's per-frame work after each."""
         for _ in range(frames):
-            shown = self.shown_serial
-            # a preview image that came while the loop waited is drawn by this very frame
-            took = self.preview.take_frame()
-            dpg.render_dearpygui_frame()
-            self.canvas.after_frame()
-            jobs = dpg.get_callback_queue()
-            if jobs:
-                dpg.run_callbacks(jobs)
-            frames_seen = self.preview.frames
-            self.tick()
-            took = took or frames_seen != self.preview.frames
-            if took:
-                self._image_serial = self.shown_serial
-            self.changed = bool(jobs) or took or shown != self.shown_serial or self._busy()
+            self.loop.step()
 
-    def _busy(self) -> bool:
-        """Whether something under way needs the next frames (input, a camera drag, a node to place)."""
-        mouse = tuple(dpg.get_mouse_pos(local=False))
-        moved, self._mouse = mouse != self._mouse, mouse
-        return (moved or self.worker.animate or self.placement.pending is not None or self._redraw_canvas
-                or self._inspector_stale or any(dpg.is_mouse_button_down(b) for b in (0, 1, 2)))
+    def run_loop(self, pacer=None, until=None) -> None:
+        """Step frames, paced, until the window closes or ``until()`` is true (see ``frame_loop``)."""
+        self.loop.run(pacer, until)
 
-    def awaiting_preview(self) -> bool:
-        """Whether the preview worker is building or rendering what the window will show next.
+    @property
+    def build_due(self) -> float | None:
+        """When (``time.monotonic()``) the next build starts; None when none is scheduled."""
+        return self._build_due
 
-        The paced loop draws no frames meanwhile (unless input comes): on a
-        software GL they would take the cores the worker renders with.
-        """
-        if self._build_due is not None or self.build_serial != self.shown_serial:
-            return True
-        result = self.last_result
-        return bool(result is not None and result.rendered and self._image_serial != result.serial)
-
-    def next_due(self) -> float | None:
-        """When (``time.monotonic()``) a timer of the window needs a frame: a build, autosave, a toast."""
-        times = [t for t in (self._build_due, self.session.autosave_due, self.messages.toast_until) if t]
-        return min(times) if times else None
-
-    def run_loop(self, pacer: FramePacer | None = None, until=None) -> None:
-        """Step frames until the window closes (or ``until()`` is true), paced by ``pacer``.
-
-        The pacer draws at the display rate while something changes and about
-        once a second when nothing does; input and a new preview image end
-        its wait at once (see ``nodegraph.editor.pacing``).
-        """
-        pacer = pacer or FramePacer()
-        self.worker.on_ready = pacer.wake
-        try:
-            while dpg.is_dearpygui_running() and not self.session.quit_requested:
-                if until is not None and until():
-                    break
-                self.step()
-                pacer.frame_done(self.changed, self.next_due(), hold=self.awaiting_preview())
-                pacer.wait()
-        finally:
-            self.worker.on_ready = None
+    def pending_work(self) -> bool:
+        """Whether the next frame has per-frame work to do (a redraw, the inspector, a node to place)."""
+        return self._redraw_canvas or self._inspector_stale or self.placement.pending is not None
 
     def tick(self) -> None:
         """The editor's per-frame work, kept small: big graphs need the frame time."""
@@ -460,6 +418,8 @@ class Editor:
             if sel:
                 self.canvas.set_focus(None)
                 self.inspector.show(sel[0] if len(sel) == 1 else None, count=len(sel))
+                if len(sel) == 1:
+                    self.frame_inspector.select(sel[0])
             elif self.canvas.focus is None:
                 self.inspector.show(None)
         elif self._inspector_stale:
@@ -474,6 +434,7 @@ class Editor:
             if result.serial == self.build_serial:
                 self._show_result(result)
         self.preview.on_frame()
+        self.frame_inspector.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
         counts = (len(self.doc.nodes), len(self.doc.links))
@@ -493,6 +454,8 @@ class Editor:
                 errors[owner] = d.message
         self.canvas.set_errors(errors)
         self.glsl.set(result.sources, result.log)
+        self.frame_inspector.on_result(result)
+        self.frame_inspector.badges.show(result.passes)
         n_err = sum(d.severity == "error" for d in self.diagnostics)
         if n_err:
             self.log(f"build {result.serial}: {n_err} error{'s' * (n_err != 1)}", "error")

@@ -56,6 +56,7 @@ class MenuBar:
                 dpg.add_menu_item(label="Problems", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.problems_tab)))
                 dpg.add_menu_item(label="GLSL", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.glsl_tab)))
                 dpg.add_menu_item(label="Log", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.log_tab)))
+                dpg.add_menu_item(label="Frame inspector", callback=g(lambda: editor.frame_inspector.open()))
                 dpg.add_separator()
                 dpg.add_menu_item(label="Arrange nodes", shortcut="Ctrl+L", callback=g(editor.placement.arrange))
                 dpg.add_menu_item(label="Rebuild now", callback=g(lambda: editor.schedule_build(0.0)))

@@ -26,6 +26,8 @@ import numpy as np
 from codegen.diagnostics import Diagnostic, PassgraphError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document
+from nodegraph.editor.frame_probe import FrameProbe, pass_list
+from nodegraph.validation import merge_passes
 
 
 @dataclass
@@ -43,6 +45,7 @@ class BuildResult:
     compiled: bool = False
     rendered: bool = False
     seconds: float = 0.0
+    passes: list = field(default_factory=list)   # frame_probe.PassInfo of the built effect, in frame order
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,7 @@ class PreviewWorker:
         self._t0 = time.monotonic()
         # called (on the worker thread) when a result or a frame is ready: wakes a paced UI loop
         self.on_ready = None
+        self.probe = FrameProbe()   # the frame inspector's captures and per-pass times
         self._thread = threading.Thread(target=self._run, name="passgraph-preview", daemon=True)
         self._thread.start()
 
@@ -135,6 +139,13 @@ class PreviewWorker:
         with self._cv:
             self.animate = bool(on)
             self._cv.notify()
+
+    def inspect(self, pass_index: int | None, textures: tuple[str, ...] | None = None) -> int:
+        """Capture pass ``pass_index``'s textures right after it (None: stop); see ``frame_probe``."""
+        with self._cv:
+            serial = self.probe.ask(pass_index, textures)
+            self._cv.notify()
+        return serial
 
     def results(self) -> list[BuildResult]:
         """Build results finished since the last call, oldest first."""
@@ -169,7 +180,8 @@ class PreviewWorker:
         try:
             while True:
                 with self._cv:
-                    while not (self._stop or self._pending or self._camera or (self.animate and self._render_ok)):
+                    while not (self._stop or self._pending or self._camera or (self.animate and self._render_ok)
+                               or (self.probe.pending and self._render_ok)):
                         self._cv.wait()
                     if self._stop:
                         break
@@ -183,8 +195,9 @@ class PreviewWorker:
                     self._apply_camera(moves)
                 rendering = self._render_ok and (job is not None or moves or self.animate)
                 if rendering:
-                    self._render()
-                if job is not None or moves or self.animate:
+                    self._render(timed=job is not None)
+                probed = self._render_ok and self._probe(rendering)
+                if job is not None or moves or self.animate or probed:
                     self._notify()   # once per job: the result and its image are shown by one UI frame
                 if rendering and self.animate and not moves and job is None:
                     time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
@@ -216,6 +229,7 @@ class PreviewWorker:
             effect = getattr(compiled, "effect", None)
             sources = getattr(compiled, "sources", None)
             res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
+            res.passes = pass_list(effect) if effect is not None else []
             res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
                            for s in sources or []]
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
@@ -260,14 +274,16 @@ class PreviewWorker:
         except PassgraphError as exc:
             # a driver's compile error names the node and the line in that node's code; the
             # compile result knows which document node (a macro, say) that node belongs to
-            found = list(exc.diagnostics)
+            by_pass = getattr(exc, "by_pass", None)
+            # a mistake in a function that several passes share: one problem naming the passes
+            found = merge_passes(by_pass) if by_pass else list(exc.diagnostics)
             if document_node is not None:
                 found = [d if d.owner is not None or d.node is None else replace(d, owner=document_node(d.node))
                          for d in found]
             res.diagnostics = res.diagnostics + found
             log.extend(f"  {line}" for line in phases)
             log.append("building programs ... FAILED")
-            log.extend(f"  {d.format()}" for d in exc.diagnostics)
+            log.extend(f"  {d.format()}" for d in found)
             self.status = "shader error: see problems"
             # the renderer keeps the last effect that built; keep showing it
             self._render_ok = self._renderer is not None and getattr(self._renderer, "built", True)
@@ -294,10 +310,20 @@ class PreviewWorker:
             elif action == "pan":
                 ctl.pan(a, b)
 
-    def _render(self) -> None:
+    def _probe(self, rendered: bool) -> bool:
+        try:
+            return self.probe.answer(self._renderer, time.monotonic() - self._t0, rendered)
+        except Exception as exc:  # the inspector's capture must not stop the preview
+            self.status = f"frame capture failed: {exc}"
+            return False
+
+    def _render(self, timed: bool = False) -> None:
         try:
             t0 = time.perf_counter()
-            self._renderer.frame(time.monotonic() - self._t0)
+            if timed:   # the first frame of a build is timed pass by pass, for the frame inspector
+                self.probe.time_frame(self._renderer, time.monotonic() - self._t0)
+            else:
+                self._renderer.frame(time.monotonic() - self._t0)
             img = np.asarray(self._renderer.read_float(), dtype=np.float32)
             self.frame_ms = (time.perf_counter() - t0) * 1000.0
         except Exception as exc:  # keep the last good frame; tell the user why there is no new one

@@ -131,7 +131,7 @@ def test_a_glsl_edit_reaches_the_preview_while_the_loop_waits_for_the_worker(edi
 
         def until() -> bool:
             now = time.monotonic()
-            if state["edited"] is None and ed.preview.frames > 0 and not ed.awaiting_preview():
+            if state["edited"] is None and ed.preview.frames > 0 and not ed.loop.awaiting_preview():
                 state["edited"], state["frames_at_edit"] = now, ed.preview.frames
                 ed.set_param("shading_fn", "code", code.replace("0.1 * color", "0.3 * color"), from_inspector=True)
                 pacer.note_activity()
