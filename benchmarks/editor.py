@@ -180,12 +180,16 @@ def pacing_figures() -> None:
             xvfb.terminate()
             xvfb.wait(timeout=10)
     print(f"editor on {TUTORIAL.name}, live preview on, mouse still; {IDLE_SECONDS:.0f} s idle, {EDITS} edits")
-    print(f"{'loop':<28}{'idle CPU s/s':>13}{'frames/s':>10}{'edit→image ms (median, max)':>30}")
+    print(f"{'loop':<32}{'idle CPU s/s':>13}{'frames/s':>10}{'edit→image ms':>15}{'min':>6}"
+          f"{'UI frames':>10}{'worker ms':>10}")
     names = {"unpaced": "before (a frame after a frame)", "paced": "paced"}
     for mode, r in runs.items():
         lat = r["latency_ms"]
-        print(f"{names[mode]:<28}{r['cpu_per_s']:>13.3f}{r['fps']:>10.1f}"
-              f"{statistics.median(lat):>20.0f}, {max(lat):.0f}")
+        print(f"{names[mode]:<32}{r['cpu_per_s']:>13.3f}{r['fps']:>10.1f}{statistics.median(lat):>15.0f}"
+              f"{min(lat):>6.0f}{statistics.median(r['frames_between']):>10.0f}"
+              f"{statistics.median(r['worker_ms']):>10.0f}")
+    print("edit→image: median of the edits; UI frames: drawn from the edit to the image (medians); "
+          "worker ms: its build and the frame it rendered")
     paced = runs["paced"]
     print(f"goals: idle <= 0.05 CPU s/s: {paced['cpu_per_s']:.3f} "
           f"{'met' if paced['cpu_per_s'] <= 0.05 else 'NOT met'}; edit to image <= 300 ms: "
@@ -201,7 +205,6 @@ def _pacing_run(mode: str) -> dict:
     import dearpygui.dearpygui as dpg
 
     from nodegraph.editor.app import BUILD_DELAY, Editor
-    from nodegraph.editor.pacing import FramePacer
 
     paced = mode == "paced"
 
@@ -232,7 +235,8 @@ def _pacing_run(mode: str) -> dict:
             c0, f0, t0 = cpu(), frames[0], time.monotonic()
             yield from wait_for(lambda: False, IDLE_SECONDS)
             wall = time.monotonic() - t0
-            result.update(cpu_per_s=(cpu() - c0) / wall, fps=(frames[0] - f0) / wall, latency_ms=[])
+            result.update(cpu_per_s=(cpu() - c0) / wall, fps=(frames[0] - f0) / wall, latency_ms=[],
+                          frames_between=[], worker_ms=[])
             code = ed.doc.nodes["shading_fn"].params["code"]
             for k in range(EDITS):
                 yield from wait_for(lambda: False, 1.5)   # idle again: the edit finds the loop asleep
@@ -243,8 +247,12 @@ def _pacing_run(mode: str) -> dict:
                 if pacer is not None:
                     pacer.note_activity()   # what the edit's key press does to the paced loop
                 # the step that takes the new image draws it (new images are taken before drawing)
+                f_edit = frames[0]
                 yield from wait_for(lambda: ed.preview.frames != shown, 20.0)
                 result["latency_ms"].append((drawn[0] - t_edit) * 1000.0)
+                # UI frames drawn from the edit to the image, and the worker's build plus its frame
+                result["frames_between"].append(frames[0] - f_edit)
+                result["worker_ms"].append(ed.last_result.seconds * 1000.0 + (ed.worker.frame_ms or 0.0))
 
         def wait_for(cond, seconds):
             end = time.monotonic() + seconds
@@ -266,6 +274,8 @@ def _pacing_run(mode: str) -> dict:
         ed.step = timed_step   # run_loop calls it: note when each frame was drawn
 
         if paced:
+            from nodegraph.editor.pacing import FramePacer
+
             pacer = FramePacer()
             ed.run_loop(pacer, until)
         else:
