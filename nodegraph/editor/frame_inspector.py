@@ -104,7 +104,7 @@ class FrameInspector:
 
     def passes_of(self, node_id: str) -> list:
         """The passes of the last build that node ``node_id`` made (a macro makes several)."""
-        return [p for p in self.passes if p.origin == node_id or p.name == node_id]
+        return [p for p in self.passes if p.origin == node_id]
 
     def select(self, node_id: str | None) -> bool:
         """Show node ``node_id``'s contents if it is a texture or a pass of the frame; True if it is."""

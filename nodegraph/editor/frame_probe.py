@@ -31,15 +31,23 @@ class PassInfo:
     kinds: tuple[str, ...]      # "color" or "depth" for each of ``writes``
 
 
-def pass_list(effect) -> list[PassInfo]:
-    """The passes of a compiled effect (``codegen.ir.Effect``) in frame order."""
+def pass_list(effect, document_node=None) -> list[PassInfo]:
+    """The passes of a compiled effect (``codegen.ir.Effect``) in frame order.
+
+    ``document_node`` (``CompileResult.document_node``) maps the node a pass
+    came from to the document's node: the passes a macro expands into
+    belong to the macro's node.
+    """
     from renderer.capture import written_by
 
     out = []
     for i, p in enumerate(getattr(effect, "passes", ())):
         names = tuple(written_by(effect, i))
         kinds = tuple("color" if effect.textures[n].kind == "color" else "depth" for n in names)
-        out.append(PassInfo(i, p.name, p.origin or p.name, names, kinds))
+        origin = p.origin or p.name
+        if document_node is not None:
+            origin = document_node(origin) or origin
+        out.append(PassInfo(i, p.name, origin, names, kinds))
     return out
 
 

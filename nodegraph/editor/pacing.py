@@ -4,6 +4,9 @@ Dear PyGui draws its whole window with OpenGL every frame. Under Xvfb or a
 software GL (Mesa llvmpipe) there is no vsync to slow the loop down, so a
 loop that simply calls ``render_dearpygui_frame`` keeps the CPU busy
 (measured: 1.9 of 2 cores with an idle editor, docs/performance.md).
+Dear PyGui's own ``vsync`` (on by default in ``create_viewport``) does not
+help there: with and without it, a frame of an empty window took the same
+time under Xvfb.
 
 :class:`FramePacer` decides after each frame how long to wait before the
 next one:

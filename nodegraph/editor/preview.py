@@ -229,7 +229,7 @@ class PreviewWorker:
             effect = getattr(compiled, "effect", None)
             sources = getattr(compiled, "sources", None)
             res.diagnostics = list(getattr(compiled, "diagnostics", []) or [])
-            res.passes = pass_list(effect) if effect is not None else []
+            res.passes = pass_list(effect, getattr(compiled, "document_node", None)) if effect is not None else []
             res.sources = [PassText(s.name, _text(getattr(s, "vertex", "")), _text(getattr(s, "fragment", "")))
                            for s in sources or []]
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")

@@ -151,3 +151,21 @@ def test_a_pass_node_shows_what_it_wrote_and_the_capture_follows_edits(rendering
     assert red.mean() > 0.3            # every surface the viewer sees is now plain red
     assert not fi.select("light")      # neither a texture nor a pass: the window keeps what it shows
     assert fi.capture.texture == "color_buffer"
+
+
+def test_the_passes_a_macro_makes_belong_to_its_node_and_its_badge_spans_them():
+    from nodegraph.compiler import compile_document
+    from nodegraph.editor.frame_probe import pass_list
+    from nodegraph.editor.pass_badges import badge_text
+    from nodegraph.examples import example_path
+    from nodegraph.fileformat import load
+
+    compiled = compile_document(load(example_path("bloom")))
+    passes = pass_list(compiled.effect, compiled.document_node)
+    owners = [p.origin for p in passes]
+    assert owners[0] == "surface" and owners[-1] == "tonemap"
+    bloom = [p.index for p in passes if p.origin == "bloom"]
+    assert bloom == list(range(1, len(passes) - 1)) and len(bloom) > 3
+    assert passes[0].writes == ("hdr_buffer",) and passes[0].kinds == ("color",)
+    assert badge_text(bloom, len(passes), 12.345) == f"passes 2-{len(passes) - 1} of {len(passes)} · 12.35 ms"
+    assert badge_text([0], len(passes), None) == f"pass 1 of {len(passes)}"
