@@ -3,8 +3,9 @@
 :class:`Editor` is the window's shell. It puts the panels together
 (palette, canvas, inspector, problems, GLSL, log, preview) and the menu bar;
 each frame it runs the callbacks, keeps the inspector on the selection,
-rebuilds the graph on the preview worker after an edit (paced: see ``pacing``) and
-shows the result. What it does lives beside it, one concept a module:
+rebuilds the graph on the preview worker after each edit and shows the
+result; ``frame_loop`` draws the frames, paced (``pacing``). What it does
+lives beside it, one concept a module:
 
 * ``actions``: every edit of the document (:class:`EditActions`); the window
   is its :class:`~nodegraph.editor.actions.Feedback`;
@@ -39,12 +40,12 @@ from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem
 from nodegraph.editor.files import config_dir
 from nodegraph.editor.frame_inspector import FrameInspector
+from nodegraph.editor.frame_loop import FrameLoop
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
-from nodegraph.editor.frame_loop import FrameLoop
 from nodegraph.editor.palette import Palette
 from nodegraph.editor.placement import Placement
 from nodegraph.editor.preview import PreviewPanel, PreviewWorker
@@ -455,7 +456,6 @@ class Editor:
         self.canvas.set_errors(errors)
         self.glsl.set(result.sources, result.log)
         self.frame_inspector.on_result(result)
-        self.frame_inspector.badges.show(result.passes)
         n_err = sum(d.severity == "error" for d in self.diagnostics)
         if n_err:
             self.log(f"build {result.serial}: {n_err} error{'s' * (n_err != 1)}", "error")

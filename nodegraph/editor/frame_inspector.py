@@ -181,8 +181,9 @@ class FrameInspector:
 
     # ---- per frame and per build ----------------------------------------------
     def on_result(self, result) -> None:
-        """A build was shown: its passes (the node of a pass may now be another index)."""
+        """A build was shown: its passes (the node of a pass may now be another index), on the nodes too."""
         self.passes = list(result.passes)
+        self.badges.show(self.passes)
         if self.node_id is not None:
             target = self._target(self.node_id)
             if target is not None:
