@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import shutil
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,6 @@ from renderer.capture import Capture, linear_depth
 from renderer.camera import perspective
 
 dpg = pytest.importorskip("dearpygui.dearpygui")
-
-DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 # ---- the views, without a window ---------------------------------------------------
@@ -83,7 +80,7 @@ def _until(ed, cond, timeout=30.0):
 
 @pytest.mark.gui
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
-def test_clicking_the_shadow_map_shows_its_depth_and_the_texel_under_the_mouse(rendering):
+def test_clicking_the_shadow_map_shows_its_depth_and_the_texel_under_the_mouse(rendering, tmp_path):
     from nodegraph.examples import example_path
     from xinput import Driver, centre, title_point
 
@@ -116,9 +113,14 @@ def test_clicking_the_shadow_map_shows_its_depth_and_the_texel_under_the_mouse(r
     assert f"depth {depth:.6f}" in text
     assert f"distance {float(linear_depth(np.array([depth]), cap.projection)[0]):.4g}" in text
 
-    DOCS.mkdir(exist_ok=True)
-    dpg.output_frame_buffer(str(DOCS / "frame_inspector.png"))
+    shot = tmp_path / "frame_inspector.png"
+    dpg.output_frame_buffer(str(shot))
     ed.step(3)
+    from PIL import Image
+
+    with Image.open(shot) as im:    # the window as drawn, inspector included: not blank
+        pixels = np.asarray(im.convert("L"))
+    assert pixels.std() > 10
 
     # the scrubber: pass 2 writes the colour buffer
     fi.step_pass(1)
