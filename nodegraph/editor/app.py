@@ -3,8 +3,9 @@
 :class:`Editor` is the window's shell. It puts the panels together
 (palette, canvas, inspector, problems, GLSL, log, preview) and the menu bar;
 each frame it runs the callbacks, keeps the inspector on the selection,
-rebuilds the graph on the preview worker a moment after the last edit and
-shows the result. What it does lives beside it, one concept a module:
+rebuilds the graph on the preview worker after each edit and shows the
+result; ``frame_loop`` draws the frames, paced (``pacing``). What it does
+lives beside it, one concept a module:
 
 * ``actions``: every edit of the document (:class:`EditActions`); the window
   is its :class:`~nodegraph.editor.actions.Feedback`;
@@ -39,6 +40,8 @@ from nodegraph.editor.canvas_input import CanvasInput
 from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
+from nodegraph.editor.frame_inspector import FrameInspector
+from nodegraph.editor.frame_loop import FrameLoop
 from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
 from nodegraph.editor.inspector import Inspector
@@ -60,7 +63,7 @@ from nodegraph.undo import UndoStack
 PALETTE_W = 210
 SIDE_W = 430
 BOTTOM_H = 210
-BUILD_DELAY = 0.3      # seconds of quiet after an edit before the graph is rebuilt
+BUILD_DELAY = 0.0      # seconds of quiet after an edit before the graph is rebuilt (the worker drops stale builds)
 
 
 class Editor:
@@ -178,6 +181,8 @@ class Editor:
                 dpg.add_spacer(width=30)
                 self.counts = dpg.add_text("", color=TEXT_DIM)
         self.messages = Messages(self.status, self.hint, self.log_window)
+        self.frame_inspector = FrameInspector(self)
+        self.loop = FrameLoop(self)
         dpg.set_primary_window(self.window, True)
         # closing the window asks about unsaved changes (the viewport is made with disable_close)
         dpg.set_exit_callback(self.guard(self.session.request_quit))
@@ -407,12 +412,20 @@ class Editor:
     def step(self, frames: int = 1) -> None:
         """Render ``frames`` frames, running callbacks and the editor's per-frame work after each."""
         for _ in range(frames):
-            dpg.render_dearpygui_frame()
-            self.canvas.after_frame()
-            jobs = dpg.get_callback_queue()
-            if jobs:
-                dpg.run_callbacks(jobs)
-            self.tick()
+            self.loop.step()
+
+    def run_loop(self, pacer=None, until=None) -> None:
+        """Step frames, paced, until the window closes or ``until()`` is true (see ``frame_loop``)."""
+        self.loop.run(pacer, until)
+
+    @property
+    def build_due(self) -> float | None:
+        """When (``time.monotonic()``) the next build starts; None when none is scheduled."""
+        return self._build_due
+
+    def pending_work(self) -> bool:
+        """Whether the next frame has per-frame work to do (a redraw, the inspector, a node to place)."""
+        return self._redraw_canvas or self._inspector_stale or self.placement.pending is not None
 
     def tick(self) -> None:
         """The editor's per-frame work, kept small: big graphs need the frame time."""
@@ -435,6 +448,8 @@ class Editor:
                 self.canvas.set_focus(None)
                 self.canvas.set_picked([])
                 self.inspector.show(sel[0] if len(sel) == 1 else None, count=len(sel))
+                if len(sel) == 1:
+                    self.frame_inspector.select(sel[0])
             elif self.canvas.focus is None and not self.canvas.picked:
                 self.inspector.show(None)
         elif self._inspector_stale:
@@ -449,6 +464,7 @@ class Editor:
             if result.serial == self.build_serial:
                 self._show_result(result)
         self.preview.on_frame()
+        self.frame_inspector.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
         self.input.after_frame()
@@ -469,6 +485,7 @@ class Editor:
                 errors[owner] = d.message
         self.canvas.set_errors(errors)
         self.glsl.set(result.sources, result.log)
+        self.frame_inspector.on_result(result)
         n_err = sum(d.severity == "error" for d in self.diagnostics)
         if n_err:
             self.log(f"build {result.serial}: {n_err} error{'s' * (n_err != 1)}", "error")
@@ -515,8 +532,7 @@ def run(path=None) -> int:
     dpg.setup_dearpygui()
     dpg.show_viewport()
     try:
-        while dpg.is_dearpygui_running() and not editor.session.quit_requested:
-            editor.step()
+        editor.run_loop()
     finally:
         editor.shutdown()
         dpg.destroy_context()
