@@ -421,5 +421,7 @@ class Effect:
     lifetimes: dict[str, tuple[int, int]] = field(default_factory=dict)
     culled: tuple[str, ...] = ()
     size: tuple[int, int] = (800, 600)
+    #: combining's diagnostics of effects that no longer reach the screen (empty alone)
+    lost: tuple[str, ...] = ()
     glsl: str = DEFAULT_TARGET
     description: str = ""

@@ -29,7 +29,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from codegen.combine import MergeLogEntry, combine_into
+from codegen.combine import MergeLogEntry, combine_into, finish
 from codegen.ir import Effect, Pass
 
 #: what ``Action.cache`` says about the cache for one action
@@ -72,11 +72,13 @@ class Action:
 
 @dataclass
 class _Entry:
-    effect: Effect
+    effect: Effect                      # as combined: later effects fold into this
     labels: dict[str, str]
     log: list[MergeLogEntry]
     built: Any = None
     order: tuple[str, ...] = ()
+    members: dict[str, tuple[str, ...]] | None = None
+    shown: Effect | None = None         # checked for lost effects and, with cull, without dead passes
 
 
 class EffectLibrary:
@@ -93,6 +95,15 @@ class EffectLibrary:
         every effect added; the result is cached with it (``current_built``).
     release : callable, optional
         ``release(object)``, called with a built object when it is dropped.
+    cull : bool
+        Show combinations without the passes nothing on screen depends on
+        (a post effect's own stand-in scene, say). ``build`` and
+        :attr:`current` get the culled combination; later effects still fold
+        into the whole one. Default False.
+
+    The order of activation is the order of combining: post effects apply
+    in that order (:meth:`move` changes it). A cached combination is
+    reused only for the same effects in the same order.
 
     Example
     -------
@@ -107,12 +118,13 @@ class EffectLibrary:
     """
 
     def __init__(self, cache_size: int = 5, build: Callable[[Effect], Any] | None = None,
-                 release: Callable[[Any], None] | None = None):
+                 release: Callable[[Any], None] | None = None, cull: bool = False):
         if cache_size < 0:
             raise ValueError(f"cache_size must be 0 or more, got {cache_size}")
         self.cache_size = cache_size
         self.build = build
         self.release = release
+        self.cull = cull
         self._effects: dict[str, Effect] = {}
         self._singles: dict[str, _Entry] = {}
         self._active: list[str] = []
@@ -146,7 +158,8 @@ class EffectLibrary:
         when the effect is active, rebuilds the current combination.
         """
         # build first: an effect the hook refuses leaves the library as it was
-        single = _Entry(effect, {p.name: effect.name for p in effect.passes}, [], self._build(effect), (effect_id,))
+        single = _Entry(effect, {p.name: effect.name for p in effect.passes}, [], self._build(effect), (effect_id,),
+                        {p.name: (effect.name,) for p in effect.passes}, effect)
         replacing = effect_id in self._effects
         if replacing:
             self._forget(effect_id)
@@ -192,8 +205,54 @@ class EffectLibrary:
 
     @property
     def current(self) -> Effect | None:
-        """The combination of the active effects (None when none is active)."""
-        return self._current.effect if self._current is not None else None
+        """The combination of the active effects as shown (None when none is active).
+
+        Its ``lost`` lists the effects that no longer reach the screen
+        (:func:`codegen.combine.finish`); with ``cull`` its dead passes are gone.
+        """
+        if self._current is None:
+            return None
+        return self._current.shown if self._current.shown is not None else self._current.effect
+
+    @property
+    def lost(self) -> tuple[str, ...]:
+        """Diagnostics of the active effects that do not reach the screen (empty when all do)."""
+        return self.current.lost if self._current is not None else ()
+
+    def pass_counts(self) -> dict[str, tuple[int, int]]:
+        """For each active effect: (its passes alone, the passes of the current combination it is in).
+
+        A merged pass counts for every effect it came from, so the second
+        figures may add up to more than the combination's passes.
+        """
+        cur = self.current
+        if cur is None:
+            return {}
+        members = self._current.members or {}
+        out = {}
+        for eid in self._active:
+            e = self._effects[eid]
+            out[eid] = (len(e.passes), sum(1 for p in cur.passes if e.name in members.get(p.name, (cur.name,))))
+        return out
+
+    def move(self, effect_id: str, index: int) -> bool:
+        """Move an active effect to position ``index`` of the active order and rebuild the combination.
+
+        Returns False (and nothing happens) when the effect is not active or already there.
+        """
+        if effect_id not in self._active:
+            return False
+        old = self._active.index(effect_id)
+        index = max(0, min(index, len(self._active) - 1))
+        if old == index:
+            return False
+        self._active.insert(index, self._active.pop(old))
+        try:
+            self._refresh(effect_id, "move")
+        except BaseException:
+            self._active.insert(old, self._active.pop(index))
+            raise
+        return True
 
     @property
     def current_built(self) -> Any:
@@ -275,6 +334,8 @@ class EffectLibrary:
         else:
             key = frozenset(wanted)
             entry = self._cache.get(key)
+            if entry is not None and entry.order != tuple(wanted):
+                entry = None  # the same effects in another order combine differently
             if entry is not None:
                 cache = HIT
                 self.stats.hits += 1
@@ -286,14 +347,16 @@ class EffectLibrary:
                     base = self._singles[wanted[0]]
                 rest = [i for i in wanted if i not in base.order]
                 c0 = time.perf_counter()
-                effect, labels, log = combine_into(base.effect, base.labels, [self._effects[i] for i in rest])
+                effect, labels, log, members = combine_into(base.effect, base.labels,
+                                                            [self._effects[i] for i in rest], members=base.members)
+                shown = finish(effect, members, [self._effects[i].name for i in wanted], cull=self.cull)
                 combine_s = time.perf_counter() - c0
                 merged_effects = len(rest)
                 merged_passes = sum(1 for e in log if e.merged)
                 b0 = time.perf_counter()
-                built = self._build(effect)
+                built = self._build(shown)
                 build_s = time.perf_counter() - b0
-                entry = _Entry(effect, labels, base.log + log, built, base.order + tuple(rest))
+                entry = _Entry(effect, labels, base.log + log, built, base.order + tuple(rest), members, shown)
                 # counted once it worked: a failed build leaves the statistics alone
                 if cache == MISS:
                     self.stats.misses += 1
@@ -306,14 +369,15 @@ class EffectLibrary:
             self._drop(previous)
         self.history.append(Action(
             effect_id, action, cache, merged_effects, merged_passes, len(wanted),
-            len(entry.effect.passes) if entry is not None else 0,
+            len(self.current.passes) if entry is not None else 0,
             combine_s, build_s, time.perf_counter() - t0))
 
     def _best_match(self, wanted: frozenset[str]) -> _Entry | None:
-        """Step 4: the cached combination of the most wanted effects and no others."""
+        """Step 4: the cached combination of the most wanted effects and no others, in the wanted order."""
         best_key = None
-        for key in self._cache:
-            if key < wanted and (best_key is None or len(key) > len(best_key)):
+        order = tuple(self._active)
+        for key, e in self._cache.items():
+            if key < wanted and e.order == order[:len(e.order)] and (best_key is None or len(key) > len(best_key)):
                 best_key = key
         if best_key is None:
             return None

@@ -133,8 +133,83 @@ def _graph_or_default(graph: str | None) -> str:
     return str(example_path(DEFAULT_EXAMPLE)) if graph is None else graph
 
 
+def _load_effects(graphs, glsl):
+    """Compile every graph for combining: (effects, paths, the first graph's settings), or an exit status."""
+    effects, paths, settings = [], [], None
+    for path in graphs:
+        doc, result, status = load_and_compile(path, glsl)
+        if result is None:
+            return status
+        if report(path, result.diagnostics, doc):
+            return 1
+        if glsl is None and effects and result.effect.glsl != effects[0].glsl:
+            print(f"{path}: error: its settings.glsl is {result.effect.glsl} but {paths[0]}'s is "
+                  f"{effects[0].glsl}; choose the target of the combination with --glsl", file=sys.stderr)
+            return 1
+        effects.append(result.effect)
+        paths.append(path)
+        if settings is None:
+            settings = doc.settings   # the first graph's, like the size rendered at
+    return effects, paths, settings
+
+
+def _report_lost(label: str, effect, allow_partial: bool) -> bool:
+    """Print the effects a combination no longer shows; True when that should stop the command."""
+    for line in effect.lost:
+        print(f"{label}: {'warning' if allow_partial else 'error'}: {line}", file=sys.stderr)
+    if effect.lost and not allow_partial:
+        print(f"{label}: the combination would lose an effect; --allow-partial keeps going", file=sys.stderr)
+        return True
+    return False
+
+
+def _render_combined(args) -> int:
+    """``passgraph render A.json B.json ...``: the effects combined on the fly, then rendered."""
+    loaded = _load_effects(args.graphs, None)
+    if isinstance(loaded, int):
+        return loaded
+    effects, paths, settings = loaded
+    label = " + ".join(paths)
+    output = Path(args.output) if args.output else Path("out") / ("+".join(Path(p).stem for p in paths) + ".png")
+    try:
+        from codegen.combine import combine_effects
+
+        effect, _ = combine_effects(effects)
+        if _report_lost(label, effect, args.allow_partial):
+            return 1
+        size = args.size or tuple(effect.size)
+        if report(label, limits.effect_problems(effect, size, settings)):
+            return 1
+        import renderer  # moderngl: only when an image is asked for
+
+        output.parent.mkdir(parents=True, exist_ok=True)
+        timings = renderer.render_png(effect, output, size=size, frames=args.frames, time=args.time,
+                                      profile=args.profile, base_dir=Path(paths[0]).resolve().parent)
+    except PassgraphError as exc:
+        return report(label, exc.diagnostics)
+    except OSError as exc:
+        return os_error(exc)
+    if args.profile:
+        print(renderer.format_profile(timings))
+    print(f"{label}: {len(effects)} effects, {sum(len(e.passes) for e in effects)} passes combined into "
+          f"{len(effect.passes)}")
+    print(f"wrote {output}")
+    return 0
+
+
 def cmd_render(args) -> int:
-    """``passgraph render [GRAPH] [-o out.png] [--size WxH] [--scene FILE] [--frames N] [--time T] [--profile]``."""
+    """``passgraph render [GRAPH...] [-o out.png] [--size WxH] [--scene FILE] [--frames N] [--time T] [--profile]``.
+
+    With several graphs their effects are combined first, in the order
+    given, as ``passgraph combine`` does (status 1 when the combination
+    loses an effect, unless ``--allow-partial``).
+    """
+    if len(args.graphs) > 1:
+        if args.scene:
+            print("passgraph: error: --scene works with one graph, not a combination", file=sys.stderr)
+            return 2
+        return _render_combined(args)
+    args.graph = args.graphs[0] if args.graphs else None
     try:
         graph = _graph_or_default(args.graph)
     except PassgraphError as exc:
@@ -191,21 +266,10 @@ def cmd_combine(args) -> int:
     with problems stops the command with status 1, and so do graphs written
     for different GLSL targets when ``--glsl`` does not choose one.
     """
-    effects, paths, settings = [], [], None
-    for path in args.graphs:
-        doc, result, status = load_and_compile(path, args.glsl)
-        if result is None:
-            return status
-        if report(path, result.diagnostics, doc):
-            return 1
-        if args.glsl is None and effects and result.effect.glsl != effects[0].glsl:
-            print(f"{path}: error: its settings.glsl is {result.effect.glsl} but {paths[0]}'s is "
-                  f"{effects[0].glsl}; choose the target of the combination with --glsl", file=sys.stderr)
-            return 1
-        effects.append(result.effect)
-        paths.append(path)
-        if settings is None:
-            settings = doc.settings   # the first graph's, like the size rendered at
+    loaded = _load_effects(args.graphs, args.glsl)
+    if isinstance(loaded, int):
+        return loaded
+    effects, paths, settings = loaded
     label = " + ".join(paths)
     target = args.glsl or effects[0].glsl
 
@@ -217,6 +281,12 @@ def cmd_combine(args) -> int:
         for entry in log:
             for decision in entry.replaced:
                 print(decision.format())
+        own_culled = {n for e in effects for n in e.culled}
+        for name in effect.culled:
+            if name not in own_culled:
+                print(f"culled '{name}': nothing shown depends on it")
+        if _report_lost(label, effect, args.allow_partial):
+            return 1
         before = sum(len(e.passes) for e in effects)
         print(f"{label}: {len(effects)} effects, {before} passes combined into {len(effect.passes)}: "
               f"{', '.join(p.name for p in effect.passes)}")
@@ -367,7 +437,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("render", help="render a graph to a PNG (headless OpenGL)")
-    p.add_argument("graph", metavar="GRAPH", nargs="?", help=f"default: examples/{DEFAULT_EXAMPLE}.json")
+    p.add_argument("graphs", metavar="GRAPH", nargs="*",
+                   help=f"default: examples/{DEFAULT_EXAMPLE}.json; several are combined in the order given")
     p.add_argument("-o", "--output", metavar="PNG", help="image to write (default: out/GRAPH.png)")
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="image size (default: the graph's settings.size)")
     p.add_argument("--scene", metavar="FILE",
@@ -379,6 +450,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive, default=1, metavar="N", help="frames to render before saving (default 1)")
     p.add_argument("--time", type=_seconds, default=0.0, metavar="T", help="value of the 'time' uniform in seconds")
     p.add_argument("--profile", action="store_true", help="print the GPU time of each pass")
+    p.add_argument("--allow-partial", action="store_true",
+                   help="with several graphs: render even when the combination loses an effect")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("combine", help="merge several effects into one and print the merge log")
@@ -387,6 +460,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--render", metavar="PNG", help="render the combined effect to this image (headless OpenGL)")
     p.add_argument("--size", type=_size_arg, metavar="WxH", help="size of the rendered image (default: the first graph's settings.size)")
     p.add_argument("--glsl", choices=target_names(), help="GLSL target (default: the graphs' settings.glsl, which must agree)")
+    p.add_argument("--allow-partial", action="store_true",
+                   help="keep going when an effect no longer reaches the screen (status 0, a warning)")
     p.set_defaults(func=cmd_combine)
 
     p = sub.add_parser("edit", help="the node editor")

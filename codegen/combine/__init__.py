@@ -11,6 +11,9 @@ The package's rooms, in the order combining uses them:
 - :mod:`~codegen.combine.effects`: whole effects (:func:`combine_effects`,
   :func:`combine_into`): one id per camera, light and scene definition,
   renamed textures, inputs resolved by semantic, lifetimes and screen;
+- :mod:`~codegen.combine.reach`: what reaches the screen once combined:
+  dead passes culled (:func:`cull`), effects that are lost reported
+  (:func:`losses`);
 - :mod:`~codegen.combine.pass_facts`: what all of them read off a pass.
 
 Everything here is pure: no OpenGL, no GUI, no files, and no argument is
@@ -27,12 +30,15 @@ merged 'surface' (shadow) + 'lit' (lighting)
 """
 
 from codegen.combine.conditions import CONDITIONS, MAX_COLOR_TARGETS, MergeCheck, can_merge
-from codegen.combine.effects import combine_effects, combine_into
+from codegen.combine.effects import Combination, combine_effects, combine_into, finish
 from codegen.combine.log import MergeLogEntry, PriorityDecision, format_log
 from codegen.combine.merging import merge, merge_ranges
+from codegen.combine.reach import Loss, cull, losses, reaching
 
 __all__ = [
     "CONDITIONS",
+    "Combination",
+    "Loss",
     "MAX_COLOR_TARGETS",
     "MergeCheck",
     "MergeLogEntry",
@@ -40,7 +46,11 @@ __all__ = [
     "can_merge",
     "combine_effects",
     "combine_into",
+    "cull",
+    "finish",
+    "losses",
     "format_log",
     "merge",
     "merge_ranges",
+    "reaching",
 ]

@@ -13,7 +13,7 @@ Pure: no OpenGL, no GUI, no files. It only reads passes; merging them is
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 from codegen.combine.pass_facts import clear_parts, declared_attributes, is_empty, samples, stages, symbols, written
 from codegen.ir import ATTRIBUTES, FunctionSpec, Pass, Size, UniformSpec
@@ -62,8 +62,12 @@ class _Pair:
 # describing things in reasons
 
 
-def _label(effect: str) -> str:
+def effect_label(effect: str) -> str:
+    """An effect's name as reasons and diagnostics quote it: in quotes when it holds a space."""
     return f"'{effect}'" if any(c.isspace() for c in effect) else effect
+
+
+_label = effect_label
 
 
 def _where(p: Pass, effect: str) -> str:
@@ -298,6 +302,12 @@ def _inputs(pr: _Pair) -> str | None:  # 10
     return None
 
 
+def _same_output(oa, ob) -> bool:
+    """Whether two outputs are one: the same texture, code, mask and priority, and neither blends."""
+    return (oa.blend is None and ob.blend is None and oa.code == ob.code and oa.color_mask == ob.color_mask
+            and replace(oa.texture, origin="") == replace(ob.texture, origin=""))
+
+
 def _outputs(pr: _Pair) -> str | None:  # 11
     a, b, A, B = pr.a, pr.b, pr.A, pr.B
     united = 0
@@ -312,7 +322,8 @@ def _outputs(pr: _Pair) -> str | None:  # 11
                     return f"{pre} have {ta.channels} and {tb.channels} channels"
                 if oa.color_mask != ob.color_mask:
                     return f"{pre} have colour masks {_mask_words(oa.color_mask)} and {_mask_words(ob.color_mask)}"
-                if oa.priority == ob.priority:
+                # the same output in both (one shared surface definition) is simply kept once
+                if oa.priority == ob.priority and not _same_output(oa, ob):
                     return f"{pre} have the same priority {oa.priority}"
                 if oa.blend is not None or ob.blend is not None:
                     return f"{pre} {'the first' if oa.blend is not None else 'the second'} blends"

@@ -21,10 +21,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
+from typing import NamedTuple
 
 from codegen.combine.log import MergeLogEntry
 from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
 from codegen.combine.pass_facts import pass_textures, unite_stage, written
+from codegen.combine.reach import cull as cull_dead
+from codegen.combine.reach import losses
 from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
 from codegen.lifetimes import pass_lifetimes
 from codegen.rename import Renaming
@@ -216,18 +219,48 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
     return out
 
 
+def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
+    """Point B's post passes at the image A shows, so post effects apply in the order given.
+
+    A post pass reads the semantic ``surface`` image. Alone, an effect's post
+    passes read the one its own surface stage draws (a stand-in scene for a
+    pure post effect). Combined after A, what they process is A's result:
+    every input of B's post passes with semantic ``surface`` that no earlier
+    post pass of B writes reads A's screen texture instead. B's stand-in then
+    has no reader and is culled (:func:`codegen.combine.reach.cull`).
+    """
+    if a.screen is None:
+        return b_passes
+    shown = _all_textures(a).get(a.screen)
+    if shown is None or shown.is_depth:
+        return b_passes
+    own_post: set[str] = set()
+    out = []
+    for p in b_passes:
+        if p.semantics == "post":
+            swap = {i.texture.name: shown for i in p.inputs
+                    if i.texture.semantic == "surface" and i.texture.name not in own_post
+                    and i.texture.name != shown.name and not i.texture.is_depth}
+            if swap:
+                p = _retexture(p, swap)
+            own_post |= set(written(p))
+        out.append(p)
+    return out
+
+
 def _lifetimes(passes: Sequence[Pass], exclude) -> dict[str, tuple[int, int]]:
     """The lifetimes (:func:`codegen.lifetimes.pass_lifetimes`) of the combination's transient textures:
     ``exclude`` (images, kept textures, the screen) is left out."""
     return {n: span for n, span in pass_lifetimes(passes).items() if n not in exclude}
 
 
-def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Effect, log: list,
-                 name: str | None) -> tuple[Effect, dict[str, str], dict[str, Mapping[Slot, str]]]:
+def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, members_a: Mapping[str, tuple[str, ...]],
+                 b: Effect, log: list, name: str | None):
     """Combine effect ``b`` into ``a`` (which may already be a combination).
 
-    Returns the combination, its pass labels and, for its merged passes,
-    which effect gave each function and semantic output (for the log).
+    Returns the combination, its pass labels, for its merged passes which
+    effect gave each function and semantic output (for the log), and the
+    effects each pass came from.
     """
     label_b = b.name
     # 1. one id for each camera, light and scene definition
@@ -247,7 +280,11 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
     if tex_renames:
         b_passes = [_retexture(p, tex_renames) for p in b_passes]
 
-    # 3. merge group by group
+    # 3. post effects chain: B's post passes read the image A shows where they
+    # read the 'surface' image of their own surface stage
+    b_passes = _chain_post(a, b_passes)
+
+    # 4. merge group by group
     drop: dict[str, TextureSpec] = {}
     placed: list[Placed] = []
     for sem in SEMANTICS:
@@ -256,7 +293,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
     placed += [Placed(p, p, None, owners_a.get(p.name, {})) for p in a.passes if p.semantics not in SEMANTICS]
     placed += [Placed(p, None, p, {}) for p in b_passes if p.semantics not in SEMANTICS]
 
-    # 4. unique pass names; 'after' follows the new names
+    # 5. unique pass names; 'after' follows the new names
     used: set[str] = set()
     names_a: dict[str, str] = {}
     names_b: dict[str, str] = {}
@@ -271,6 +308,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         named.append((final, p, src_a, src_b, owners))
     passes: list[Pass] = []
     labels: dict[str, str] = {}
+    members: dict[str, tuple[str, ...]] = {}
     owners_out: dict[str, Mapping[Slot, str]] = {}
     for final, p, src_a, src_b, owners in named:
         after = []
@@ -283,10 +321,12 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         passes.append(p)
         la = label_of(labels_a, src_a) if src_a is not None else None
         labels[final] = la if src_b is None else (label_b if la is None or la == label_b else f"{la}+{label_b}")
+        mem = members_a.get(src_a.name, (la,)) if src_a is not None else ()
+        members[final] = tuple(dict.fromkeys(mem + ((b.name,) if src_b is not None else ())))
         if owners:
             owners_out[final] = owners
 
-    # 5. readers of dropped outputs and depth buffers read the kept ones
+    # 6. readers of dropped outputs and depth buffers read the kept ones
     if drop:
         for k in list(drop):  # follow chains: x dropped for y, y dropped for z
             t, seen = drop[k], {k}
@@ -296,10 +336,10 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
             drop[k] = t
         passes = [_retexture(p, drop) for p in passes]
 
-    # 6. inputs read what an earlier pass produced under the same semantic
+    # 7. inputs read what an earlier pass produced under the same semantic
     passes = _resolve_semantics(passes)
 
-    # 7. the combined effect's tables
+    # 8. the combined effect's tables
     def kept(n: str | None) -> str | None:
         return drop[n].name if n is not None and n in drop else n
 
@@ -336,10 +376,20 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         glsl=a.glsl,
         description="; ".join(d for d in (a.description, b.description) if d),
     )
-    return effect, labels, owners_out
+    return effect, labels, owners_out, members
 
 
-def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple[Effect, list[MergeLogEntry]]:
+class Combination(NamedTuple):
+    """What :func:`combine_into` returns: the combination and what it knows of its passes."""
+
+    effect: Effect
+    labels: dict[str, str]             # pass name -> the effects it came from, joined with '+'
+    log: list[MergeLogEntry]           # this step's merge log
+    members: dict[str, tuple[str, ...]]  # pass name -> the names of the effects it came from
+
+
+def combine_effects(effects: Sequence[Effect], name: str | None = None,
+                    cull: bool = True) -> tuple[Effect, list[MergeLogEntry]]:
     """Combine several effects into one, merging their passes where the thesis allows.
 
     The effects are folded in order: the second is combined into the first,
@@ -347,11 +397,20 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     and scenes with equal definitions (ids made unique where two different
     ones share an id), renames the later effect's textures whose names the
     earlier ones use for other textures (textures with the same semantic and
-    definition are shared), merges the passes group by group with
+    definition are shared), points the later effect's post passes at the
+    image the earlier ones show (post effects chain in the order given),
+    merges the passes group by group with
     :func:`~codegen.combine.merging.merge_ranges`, points readers of
     dropped textures at the kept ones, resolves inputs by semantic against
-    what earlier passes produced, and recomputes lifetimes. The screen is whichever of the effects' screens
-    is written last (the later effect's when they tie).
+    what earlier passes produced, and recomputes lifetimes. The screen is
+    whichever of the effects' screens is written last (the later effect's
+    when they tie).
+
+    Then it checks that every effect still reaches the screen
+    (:func:`codegen.combine.reach.losses`): the diagnostics of those that do
+    not are in the result's ``lost``, and the caller decides what to do
+    (``passgraph combine`` exits 1). Last, passes nothing shown depends on
+    are culled (their names added to ``culled``).
 
     Parameters
     ----------
@@ -359,6 +418,8 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
         At least one. A single effect is returned as it is.
     name : str, optional
         Name of the result; by default the names joined with ``+``.
+    cull : bool
+        Drop the passes nothing shown depends on (default True).
 
     Returns
     -------
@@ -387,36 +448,65 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     first = effects[0]
     if len(effects) == 1:
         return (first if name is None else replace(first, name=name)), []
-    combined, _, log = combine_into(first, None, effects[1:], name)
-    return combined, log
+    combined, _, log, members = combine_into(first, None, effects[1:], name)
+    return finish(combined, members, [e.name for e in effects], cull=cull), log
+
+
+def finish(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequence[str],
+           cull: bool = True) -> Effect:
+    """A combination checked for lost effects (``lost``) and, with ``cull``, without its dead passes.
+
+    Parameters
+    ----------
+    effect : Effect
+        What :func:`combine_into` made.
+    members : mapping of pass name to tuple of str
+        :attr:`Combination.members`.
+    order : sequence of str
+        The combined effects' names, in order.
+    cull : bool
+        Drop the passes nothing shown depends on.
+    """
+    lost = tuple(loss.format() for loss in losses(effect, members, order))
+    if lost:
+        effect = replace(effect, lost=lost)
+    if cull:
+        effect = cull_dead(effect)[0]
+    return effect
 
 
 def combine_into(base: Effect, labels: Mapping[str, str] | None, more: Sequence[Effect],
-                 name: str | None = None) -> tuple[Effect, dict[str, str], list[MergeLogEntry]]:
+                 name: str | None = None, members: Mapping[str, tuple[str, ...]] | None = None) -> Combination:
     """Combine ``more`` into an existing combination ``base`` (the effect library's step 5).
 
     Parameters
     ----------
     base : Effect
-        An effect or an earlier combination.
+        An effect or an earlier combination (not culled: a later effect may
+        still read what an earlier one's culled pass would have drawn).
     labels : mapping of pass name to effect label, or None
         Which effects each pass of ``base`` came from (None: all from ``base.name``).
     more : sequence of Effect
         The effects to add, in order.
     name : str, optional
         Name of the result.
+    members : mapping of pass name to tuple of effect names, or None
+        :attr:`Combination.members` of ``base`` (None: all from ``base.name``).
 
     Returns
     -------
-    (Effect, dict, list of MergeLogEntry)
-        The combination, its pass labels, and the log of this step only.
+    Combination
+        The combination, its pass labels, the log of this step only, and
+        which effects each pass came from.
     """
     log: list[MergeLogEntry] = []
     labels = dict(labels) if labels is not None else {p.name: base.name for p in base.passes}
+    members = dict(members) if members is not None else {p.name: (labels[p.name],) for p in base.passes}
     # which effect gave each function and output of a pass merged in this call;
     # a pass of ``base`` speaks for all its elements through its label
     owners: dict[str, Mapping[Slot, str]] = {}
     acc = base
     for k, e in enumerate(more):
-        acc, labels, owners = _combine_two(acc, labels, owners, e, log, name if k == len(more) - 1 else None)
-    return acc, labels, log
+        acc, labels, owners, members = _combine_two(acc, labels, owners, members, e, log,
+                                                    name if k == len(more) - 1 else None)
+    return Combination(acc, labels, log, members)

@@ -21,9 +21,9 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
-from codegen.combine.conditions import can_merge
+from codegen.combine.conditions import can_merge, effect_label
 from codegen.combine.log import MergeLogEntry, PriorityDecision
-from codegen.combine.pass_facts import SHADER_STAGES, clear_parts, stages, unite_stage
+from codegen.combine.pass_facts import SHADER_STAGES, clear_parts, stages, unite_stage, written
 from codegen.ir import (
     ATTRIBUTES,
     Clear,
@@ -318,6 +318,24 @@ def _decisions(contests: Sequence[_Contest], first: _Side, second: _Side) -> tup
     return tuple(out)
 
 
+def _reads_later(moved: Sequence[Pass], later: Mapping[str, str], p1: Pass, labels_b, la: str) -> str | None:
+    """Why placing ``moved`` at ``p1``'s place would break an order, or None.
+
+    A merge puts the second sequence's passes up to the partner before or at
+    the first sequence's pass ``p1``; one that reads a texture ``p1`` or a
+    later pass of the first sequence writes would then run before its writer.
+    (Reading ``p1``'s own outputs is condition 10's to report.)
+    """
+    for q in moved:
+        for i in q.inputs:
+            writer = later.get(i.texture.name)
+            if writer is not None and writer != p1.name:
+                return (f"pass '{q.name}' of effect {effect_label(label_of(labels_b, q))} reads texture "
+                        f"'{i.texture.name}', which pass '{writer}' of effect {effect_label(la)} writes after "
+                        f"pass '{p1.name}'")
+    return None
+
+
 def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
                 labels_a, labels_b, drop: dict[str, TextureSpec],
                 owners_a: Owners | None = None, owners_b: Owners | None = None) -> list[Placed]:
@@ -337,12 +355,21 @@ def pair_ranges(seq_a: Sequence[Pass], seq_b: Sequence[Pass], log: list | None,
         return Placed(p, None, p, owners_b.get(p.name, {}))
 
     begin2, end2 = 0, len(seq_b)
-    for p1 in seq_a:
+    # what seq_a[i:] writes: a pass of seq_b placed at or before seq_a[i] must not read it
+    writes_from: list[dict[str, str]] = [{} for _ in range(len(seq_a) + 1)]
+    for i in range(len(seq_a) - 1, -1, -1):
+        writes_from[i] = {**writes_from[i + 1], **{n: seq_a[i].name for n in written(seq_a[i])}}
+    for i, p1 in enumerate(seq_a):
         la = label_of(labels_a, p1)
         partner = None
         for k in range(begin2, end2):
             p2 = seq_b[k]
             lb = label_of(labels_b, p2)
+            late = _reads_later(seq_b[begin2:k + 1], writes_from[i], p1, labels_b, la)
+            if late is not None:
+                if log is not None:
+                    log.append(MergeLogEntry(p1.name, la, p2.name, lb, False, "order", late))
+                continue
             # no light tables: combining has already given lights of equal definition one id
             check = can_merge(p1, p2, la, lb)
             if not check.ok:

@@ -99,7 +99,7 @@ def test_lighting_with_shadow_mapping_takes_the_shadow_function_and_map():
 def test_inputs_by_semantic_are_rewritten_in_the_code():
     lit = lighting_effect()
     lit = replace(lit, passes=(replace(lit.passes[0], mergeable=False),))
-    combined, log = combine_effects([shadow_effect(), lit])
+    combined, log = combine_effects([shadow_effect(), lit], cull=False)
     assert [(e.condition, e.merged) for e in log] == [("mergeable", False)]
     lit_pass = combined.passes[2]
     assert lit_pass.name == "lit"
@@ -124,7 +124,7 @@ def test_different_textures_of_one_name_are_renamed_with_their_code():
         )
         return Effect(name, passes, textures={"tmp": tmp, "photo": src, "final": final}, screen="final")
 
-    combined, log = combine_effects([blur("one", "float"), blur("two", "vec2")])
+    combined, log = combine_effects([blur("one", "float"), blur("two", "vec2")], cull=False)
     assert [p.name for p in combined.passes] == ["h", "v", "h_2", "v_2"]
     assert log[0].condition == "7 uniforms"
     h2, v2 = combined.passes[2], combined.passes[3]

@@ -263,10 +263,12 @@ def test_best_match_is_the_largest_cached_subset():
     assert (lib.last_action.cache, lib.last_action.merged_effects) == ("miss", 2)
     lib.deactivate("e3")   # {e0,e2}: no subset of it is cached
     assert lib.last_action.cache == "miss"
-    lib.activate("e1")     # {e0,e2,e1} equals the cached {e0,e1,e2}
-    assert lib.last_action.cache == "hit"
+    # {e0,e2,e1} is the cached {e0,e1,e2} in another order, which combines
+    # differently (post effects apply in order): the cached prefix {e0,e2} is used
+    lib.activate("e1")
+    assert (lib.last_action.cache, lib.last_action.merged_effects) == ("partial", 1)
     lib.activate("e3")
-    assert lib.last_action.cache == "hit"
+    assert (lib.last_action.cache, lib.last_action.merged_effects) == ("partial", 1)
     lib.deactivate("e0")   # {e1,e2,e3}: nothing cached is a subset
     assert lib.last_action.cache == "miss"
     lib.deactivate("e1")   # {e2,e3}: none again; then {e2,e3} is cached
