@@ -348,7 +348,7 @@ def unmerged(effects: list[Effect]) -> Effect:
     """The effects run one after another: every pass marked not mergeable, so combining
     only puts their passes in sequence (textures shared by semantic as in the merged effect)."""
     fixed = [replace(e, passes=tuple(replace(p, mergeable=False) for p in e.passes)) for e in effects]
-    return combine_effects(fixed, name="+".join(e.name for e in effects) + " (unmerged)")[0]
+    return combine_effects(fixed, name="+".join(e.name for e in effects) + " (unmerged)", cull=False)[0]
 
 
 def gpu_frame_ms(ctx, effects: dict[str, Effect], size=(800, 600), frames: int = 60, warmup: int = 5,

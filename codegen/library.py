@@ -349,7 +349,8 @@ class EffectLibrary:
                 c0 = time.perf_counter()
                 effect, labels, log, members = combine_into(base.effect, base.labels,
                                                             [self._effects[i] for i in rest], members=base.members)
-                shown = finish(effect, members, [self._effects[i].name for i in wanted], cull=self.cull)
+                shown = finish(effect, members, [self._effects[i].name for i in wanted], cull=self.cull,
+                               log=base.log + log)
                 combine_s = time.perf_counter() - c0
                 merged_effects = len(rest)
                 merged_passes = sum(1 for e in log if e.merged)

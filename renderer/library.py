@@ -129,6 +129,9 @@ class LibraryRenderer:
         GLSL target; by default each effect's own ``glsl``.
     log : callable, optional
         Receives the renderer's phase log.
+    cull : bool
+        Show combinations without the passes nothing on screen depends on
+        (:class:`~codegen.library.EffectLibrary`'s ``cull``).
 
     Examples
     --------
@@ -142,7 +145,7 @@ class LibraryRenderer:
 
     def __init__(self, ctx, size: tuple[int, int] = (800, 600), cache_size: int = 5, base_dir=None,
                  aliasing: bool = True, profile: bool = False, name: str = "effect library",
-                 target: str | None = None, log: Log = None):
+                 target: str | None = None, log: Log = None, cull: bool = False):
         self.ctx = ctx
         self.size = tuple(int(x) for x in size)
         self.base_dir = base_dir
@@ -153,7 +156,7 @@ class LibraryRenderer:
         self.log = log
         self.programs = SharedPrograms(ctx)
         self.renderer: EffectRenderer | None = None
-        self.library = EffectLibrary(cache_size=cache_size, build=self.build, release=self.release_built)
+        self.library = EffectLibrary(cache_size=cache_size, build=self.build, release=self.release_built, cull=cull)
         #: passes whose programs the last add, activation or deactivation compiled
         self.last_compiled: list[str] = []
         #: seconds the last switch spent rebuilding the renderer (textures, framebuffers, bindings)
@@ -244,6 +247,26 @@ class LibraryRenderer:
     def deactivate(self, effect_id: str) -> bool:
         """Deactivate an effect and show the combination of the others (False: it was not active)."""
         return self._switch(effect_id, self.library.deactivate, self.library.activate)
+
+    def move(self, effect_id: str, index: int) -> bool:
+        """Move an active effect to ``index`` of the active order and show the result (False: nothing moved)."""
+        old = self.library.active_ids.index(effect_id) if effect_id in self.library.active_ids else None
+        return self._switch(effect_id, lambda i: self.library.move(i, index),
+                            lambda i: self.library.move(i, old))
+
+    @property
+    def lost(self) -> tuple[str, ...]:
+        """Diagnostics of the active effects that do not reach the screen (see :attr:`EffectLibrary.lost`)."""
+        return self.library.lost
+
+    def pass_counts(self) -> dict[str, tuple[int, int]]:
+        """Each active effect's passes alone and in the combination (:meth:`EffectLibrary.pass_counts`)."""
+        return self.library.pass_counts()
+
+    @property
+    def last_log(self):
+        """The merge log of the combination on screen (:attr:`EffectLibrary.last_log`)."""
+        return self.library.last_log
 
     def _switch(self, effect_id: str, switch, undo) -> bool:
         """Switch the library and show the result; on a failure to show it, switch back."""

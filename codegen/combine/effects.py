@@ -220,27 +220,41 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
 
 
 def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
-    """Point B's post passes at the image A shows, so post effects apply in the order given.
+    """Point B's post passes at what A shows, so post effects apply in the order given.
 
-    A post pass reads the semantic ``surface`` image. Alone, an effect's post
-    passes read the one its own surface stage draws (a stand-in scene for a
-    pure post effect). Combined after A, what they process is A's result:
-    every input of B's post passes with semantic ``surface`` that no earlier
-    post pass of B writes reads A's screen texture instead. B's stand-in then
-    has no reader and is culled (:func:`codegen.combine.reach.cull`).
+    A post pass reads the semantic ``surface`` image (and, like depth of
+    field, the ``depth`` buffer). Alone, an effect's post passes read the
+    ones its own surface stage draws (a stand-in scene for a pure post
+    effect). Combined after A, what they process is A's result: every input
+    of B's post passes with semantic ``surface`` that no earlier post pass
+    of B writes reads A's screen texture instead, and every input with
+    semantic ``depth`` reads the depth buffer A's passes publish under that
+    semantic (the last one), if any. B's stand-in then has no reader and is
+    culled (:func:`codegen.combine.reach.cull`).
     """
-    if a.screen is None:
-        return b_passes
-    shown = _all_textures(a).get(a.screen)
-    if shown is None or shown.is_depth:
+    shown = _all_textures(a).get(a.screen) if a.screen is not None else None
+    if shown is not None and shown.is_depth:
+        shown = None
+    depth = None
+    for p in a.passes:
+        for t in written(p).values():
+            if t.semantic == "depth" and t.is_depth:
+                depth = t
+    if shown is None and depth is None:
         return b_passes
     own_post: set[str] = set()
     out = []
     for p in b_passes:
         if p.semantics == "post":
-            swap = {i.texture.name: shown for i in p.inputs
-                    if i.texture.semantic == "surface" and i.texture.name not in own_post
-                    and i.texture.name != shown.name and not i.texture.is_depth}
+            swap = {}
+            for i in p.inputs:
+                t = i.texture
+                if t.name in own_post:
+                    continue
+                new = shown if (t.semantic == "surface" and not t.is_depth) else (
+                    depth if (t.semantic == "depth" and t.is_depth) else None)
+                if new is not None and new.name != t.name:
+                    swap[t.name] = new
             if swap:
                 p = _retexture(p, swap)
             own_post |= set(written(p))
@@ -449,11 +463,11 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None,
     if len(effects) == 1:
         return (first if name is None else replace(first, name=name)), []
     combined, _, log, members = combine_into(first, None, effects[1:], name)
-    return finish(combined, members, [e.name for e in effects], cull=cull), log
+    return finish(combined, members, [e.name for e in effects], cull=cull, log=log), log
 
 
 def finish(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequence[str],
-           cull: bool = True) -> Effect:
+           cull: bool = True, log: Sequence[MergeLogEntry] = ()) -> Effect:
     """A combination checked for lost effects (``lost``) and, with ``cull``, without its dead passes.
 
     Parameters
@@ -466,8 +480,10 @@ def finish(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequen
         The combined effects' names, in order.
     cull : bool
         Drop the passes nothing shown depends on.
+    log : sequence of MergeLogEntry
+        The merge log, to say why a lost pass did not merge.
     """
-    lost = tuple(loss.format() for loss in losses(effect, members, order))
+    lost = tuple(loss.format() for loss in losses(effect, members, order, log))
     if lost:
         effect = replace(effect, lost=lost)
     if cull:

@@ -123,6 +123,7 @@ class Loss:
     texture: str
     overwritten_by: str | None
     overwriter_effect: str | None = None
+    why_apart: str = ""   # the merge log's reason the two passes were kept apart, when it has one
 
     def format(self) -> str:
         """One line: which effect is lost, where, and by what."""
@@ -132,12 +133,15 @@ class Loss:
         by = f"pass '{self.overwritten_by}'"
         if self.overwriter_effect:
             by += f" of effect {effect_label(self.overwriter_effect)}"
-        return (head + f"texture '{self.texture}' of its pass '{self.pass_}' is replaced by {by} "
-                f"before anything reads it (combine surface effects first, post effects after "
-                f"them in the order they apply; two complete surface passes only combine when they merge)")
+        text = head + f"texture '{self.texture}' of its pass '{self.pass_}' is replaced by {by} before anything reads it"
+        if self.why_apart:
+            return text + f"; the two passes could not merge: {self.why_apart}"
+        return text + (" (combine surface effects first, then post effects in the order they apply; "
+                       "two complete surface passes only combine when they merge)")
 
 
-def losses(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequence[str]) -> list[Loss]:
+def losses(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequence[str],
+           log: Sequence = ()) -> list[Loss]:
     """Every effect of a combination that no longer reaches its screen.
 
     Parameters
@@ -148,6 +152,9 @@ def losses(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequen
         Which effects each pass came from (a merged pass, all of them).
     order : sequence of str
         The effects' names in the order they were combined.
+    log : sequence of MergeLogEntry
+        The merge log: the reason a lost pass and the pass that replaced it
+        were kept apart is quoted from it.
 
     Returns
     -------
@@ -173,8 +180,9 @@ def losses(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequen
         outs = [o.texture for o in p.outputs] or ([p.depth] if p.depth is not None else [])
         tex = next((t for t in outs if t.semantic), outs[0])
         by = _overwriter(passes, k, tex, flags)
+        why = _why_apart(log, p.name, by.name, name, members.get(by.name, ())) if by is not None else ""
         out.append(Loss(name, p.name, tex.name, by.name if by is not None else None,
-                        "+".join(members.get(by.name, ())) if by is not None else None))
+                        "+".join(members.get(by.name, ())) if by is not None else None, why))
     return out
 
 
@@ -197,3 +205,26 @@ def _overwriter(passes: Sequence[Pass], k: int, tex, flags: Sequence[bool]) -> P
         if q.semantics == passes[k].semantics:
             return q
     return None
+
+
+def _base(name: str) -> set[str]:
+    """The names a pass had before combining made it unique or merged it (``a_2`` -> a; ``a+b`` -> a, b)."""
+    out = set()
+    for part in name.split("+"):
+        head, _, tail = part.rpartition("_")
+        out.add(head if head and tail.isdigit() else part)
+    return out
+
+
+def _why_apart(log: Sequence, lost: str, by: str, lost_effect: str, by_effects: Sequence[str]) -> str:
+    """The log's reason that the lost pass and the pass that replaced it did not merge ('' if none)."""
+    a, b = _base(lost), _base(by)
+    for entry in reversed(log):
+        if entry.merged:
+            continue
+        effects = {entry.first_effect, entry.second_effect}
+        names = _base(entry.first) | _base(entry.second)
+        if (any(lost_effect in e.split("+") for e in effects) and any(x in e.split("+") for e in effects for x in by_effects)
+                and names & a and names & b):
+            return f"{entry.condition}: {entry.reason}"
+    return ""

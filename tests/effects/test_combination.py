@@ -45,7 +45,7 @@ def render(ctx, effect) -> np.ndarray:
 def unmerged(effects):
     """The effects one after another: every pass marked not mergeable, so none merges."""
     fixed = [replace(e, passes=tuple(replace(p, mergeable=False) for p in e.passes)) for e in effects]
-    return combine_effects(fixed)[0]
+    return combine_effects(fixed, cull=False)[0]
 
 
 def assert_close(a: np.ndarray, b: np.ndarray) -> None:

@@ -46,7 +46,7 @@ def test_occlusion_pass_is_a_plain_2d_pass_with_a_function_node():
     assert doc.nodes["ao"].type == "blur"
     names = [src.name for src in compile_document(doc).sources]
     # G-buffer, the horizon pass, the two halves of the blur, then the surface
-    assert names.index("gbuffer") < names.index("hbao_pass") < names.index("surface")
+    assert names.index("gbuffer") < names.index("hbao_pass") < names.index("scene_pass")
 
 
 @pytest.mark.gl
