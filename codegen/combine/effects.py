@@ -219,7 +219,7 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
     return out
 
 
-def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
+def _chain_post(a: Effect, b_passes: list[Pass]) -> tuple[list[Pass], TextureSpec | None]:
     """Point B's post passes at what A shows, so post effects apply in the order given.
 
     A post pass reads the semantic ``surface`` image (and, like depth of
@@ -231,6 +231,8 @@ def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
     semantic ``depth`` reads the depth buffer A's passes publish under that
     semantic (the last one), if any. B's stand-in then has no reader and is
     culled (:func:`codegen.combine.reach.cull`).
+
+    Returns B's passes and A's screen texture when some input now reads it (else None).
     """
     shown = _all_textures(a).get(a.screen) if a.screen is not None else None
     if shown is not None and shown.is_depth:
@@ -241,9 +243,10 @@ def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
             if t.semantic == "depth" and t.is_depth:
                 depth = t
     if shown is None and depth is None:
-        return b_passes
+        return b_passes, None
     own_post: set[str] = set()
     out = []
+    hit = None
     for p in b_passes:
         if p.semantics == "post":
             swap = {}
@@ -255,10 +258,33 @@ def _chain_post(a: Effect, b_passes: list[Pass]) -> list[Pass]:
                     depth if (t.semantic == "depth" and t.is_depth) else None)
                 if new is not None and new.name != t.name:
                     swap[t.name] = new
+                if new is shown and shown is not None:
+                    hit = shown
             if swap:
                 p = _retexture(p, swap)
             own_post |= set(written(p))
         out.append(p)
+    return out, hit
+
+
+def _rename_stand_in(placed: list[Placed], shown: TextureSpec, taken: set[str]) -> list[Placed]:
+    """Give B's own unmerged writes of the texture A shows a name of their own.
+
+    A post effect's stand-in scene may write the very texture the effects
+    before it show (the same name and definition is one texture). When the
+    stand-in did not merge, it would draw over their image after them; its
+    post passes now read that image, so the stand-in's copy is renamed and,
+    read by nothing, culled.
+    """
+    if not any(pl.first is not None and shown.name in written(pl.pass_) for pl in placed):
+        return placed
+    new = replace(shown, name=_unique(f"{shown.name}_standin", taken))
+    taken.add(new.name)
+    out = []
+    for pl in placed:
+        if pl.first is None and pl.pass_.semantics != "post" and shown.name in written(pl.pass_):
+            pl = pl._replace(pass_=_retexture(pl.pass_, {shown.name: new}))
+        out.append(pl)
     return out
 
 
@@ -296,13 +322,15 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, membe
 
     # 3. post effects chain: B's post passes read the image A shows where they
     # read the 'surface' image of their own surface stage
-    b_passes = _chain_post(a, b_passes)
+    b_passes, chained = _chain_post(a, b_passes)
 
     # 4. merge group by group
     drop: dict[str, TextureSpec] = {}
     placed: list[Placed] = []
     for sem in SEMANTICS:
         placed += pair_ranges(_group(a.passes, sem), _group(b_passes, sem), log, labels_a, label_b, drop, owners_a)
+    if chained:
+        placed = _rename_stand_in(placed, chained, taken)
     # passes of a semantics outside the three groups stay, in order, after them
     placed += [Placed(p, p, None, owners_a.get(p.name, {})) for p in a.passes if p.semantics not in SEMANTICS]
     placed += [Placed(p, None, p, {}) for p in b_passes if p.semantics not in SEMANTICS]
