@@ -343,7 +343,7 @@ def cmd_demo(args) -> int:
     if os.environ.get("DISPLAY"):
         return cmd_edit(argparse.Namespace(graph=graph))
     print("no display: rendering the example instead of opening the editor")
-    return cmd_render(argparse.Namespace(graph=graph, output=str(Path("out") / f"{DEFAULT_EXAMPLE}.png"),
+    return cmd_render(argparse.Namespace(graphs=[graph], output=str(Path("out") / f"{DEFAULT_EXAMPLE}.png"),
                                          size=None, scene=None, frames=1, time=0.0, profile=False))
 
 

@@ -256,6 +256,8 @@ def _chain_post(a: Effect, b_passes: list[Pass]) -> tuple[list[Pass], TextureSpe
                     continue
                 new = shown if (t.semantic == "surface" and not t.is_depth) else (
                     depth if (t.semantic == "depth" and t.is_depth) else None)
+                if new is depth and new is not None and new.samples != t.samples:
+                    new = None  # a multisampled depth buffer needs another sampler: keep the stand-in's
                 if new is not None and new.name != t.name:
                     swap[t.name] = new
                 if new is shown and shown is not None:

@@ -324,12 +324,14 @@ def _reads_later(moved: Sequence[Pass], later: Mapping[str, str], p1: Pass, labe
     A merge puts the second sequence's passes up to the partner before or at
     the first sequence's pass ``p1``; one that reads a texture ``p1`` or a
     later pass of the first sequence writes would then run before its writer.
-    (Reading ``p1``'s own outputs is condition 10's to report.)
+    (The partner reading ``p1``'s own outputs is condition 10's to report.)
     """
-    for q in moved:
+    for k, q in enumerate(moved):
         for i in q.inputs:
             writer = later.get(i.texture.name)
-            if writer is not None and writer != p1.name:
+            # the partner itself reading p1's outputs is condition 10's to report; a pass
+            # skipped over would run before p1 and so before what it reads
+            if writer is not None and (writer != p1.name or k < len(moved) - 1):
                 return (f"pass '{q.name}' of effect {effect_label(label_of(labels_b, q))} reads texture "
                         f"'{i.texture.name}', which pass '{writer}' of effect {effect_label(la)} writes after "
                         f"pass '{p1.name}'")

@@ -347,8 +347,10 @@ def test_combine_prints_the_merge_log_and_writes_the_combined_shaders(tmp_path, 
     status, out, err = _run(capsys, "combine", str(SHADOW), str(BLUR), "-o", str(tmp_path))
     assert status == 0, err
     assert "'surface' (Shadow mapping) and 'surface' (Separable blur)" in out
+    # the blur reads the shadow-mapping image, so its own scene pass is culled
+    assert "culled 'surface_2': nothing shown depends on it" in out.splitlines()
     plan = json.loads((tmp_path / "plan.json").read_text())
-    assert plan["order"][0] == "shadow_pass" and len(plan["order"]) == 5
+    assert plan["order"] == ["shadow_pass", "surface", "blur_h", "blur_v"]
     for name in plan["order"]:
         assert (tmp_path / f"{name}.vert").is_file() and (tmp_path / f"{name}.frag").is_file()
 

@@ -72,8 +72,10 @@ def test_a_priority_line_names_the_effect_whose_output_won(capsys):
 
 
 def test_passes_kept_apart_are_logged_with_the_failed_condition(capsys):
-    status, out, _ = _run(capsys, "combine", LIGHTING, EXAMPLES / "shadow_mapping.json")
-    assert status == 0
+    status, out, err = _run(capsys, "combine", LIGHTING, EXAMPLES / "shadow_mapping.json")
+    # two complete surface passes that did not merge: the later one replaces the lighting's image
+    assert status == 1
+    assert "error: effect 'Spot lighting' does not reach the screen" in err
     assert out.splitlines()[0] == (
         "kept apart 'lit' (Spot lighting) and 'surface' (Shadow mapping): 9 functions: function 'shadow' is in "
         "the fragment shader of both pass 'lit' of effect 'Spot lighting' and pass 'surface' of effect "
@@ -133,11 +135,14 @@ def test_graphs_of_different_glsl_targets_need_the_glsl_option(tmp_path, capsys)
     data["settings"]["glsl"] = "410"
     other = tmp_path / "shadow410.json"
     other.write_text(json.dumps(data))
-    status, out, err = _run(capsys, "combine", LIGHTING, other)
+    # beside it, so that both scenes find their models in the same folder and stay one scene
+    lighting = tmp_path / LIGHTING.name
+    lighting.write_text(LIGHTING.read_text())
+    status, out, err = _run(capsys, "combine", lighting, other)
     assert (status, out) == (1, "")
-    assert err == (f"{other}: error: its settings.glsl is 410 but {LIGHTING}'s is 330; choose the target of "
+    assert err == (f"{other}: error: its settings.glsl is 410 but {lighting}'s is 330; choose the target of "
                    f"the combination with --glsl\n")
-    assert _run(capsys, "combine", LIGHTING, other, "--glsl", "410")[0] == 0
+    assert _run(capsys, "combine", lighting, other, "--glsl", "410")[0] == 0
 
 
 def test_a_missing_file_is_named_and_nothing_is_printed(tmp_path, capsys):
@@ -221,3 +226,54 @@ def test_render_writes_the_same_image_as_shadow_mapping_alone(tmp_path):
     assert len(np.unique(pa.reshape(-1, 3), axis=0)) > 50     # a lit scene, not a cleared target
     diff = np.abs(pa - pb)
     assert diff.mean() < 0.25 and diff.max() <= 8
+
+
+PCF, FXAA = EXAMPLES / "shadow_pcf.json", EXAMPLES / "fxaa.json"
+COOK, OREN = EXAMPLES / "cook_torrance.json", EXAMPLES / "oren_nayar.json"
+
+
+def test_two_lighting_models_are_refused_naming_both_and_the_condition(capsys):
+    status, out, err = _run(capsys, "combine", COOK, OREN)
+    assert status == 1
+    line = next(x for x in err.splitlines() if "does not reach the screen" in x)
+    assert line.startswith(f"{COOK} + {OREN}: error: effect Cook-Torrance does not reach the screen: texture "
+                           "'scene_color' of its pass 'scene_pass' is replaced by pass 'scene_pass_2' of effect "
+                           "Oren-Nayar before anything reads it; the two passes could not merge: 9 functions:")
+    assert err.splitlines()[-1] == (f"{COOK} + {OREN}: the combination would lose an effect; "
+                                    "--allow-partial keeps going")
+    assert "combined into" not in out
+
+
+def test_allow_partial_keeps_going_with_a_warning(capsys):
+    status, out, err = _run(capsys, "combine", COOK, OREN, "--allow-partial")
+    assert status == 0
+    assert "warning: effect Cook-Torrance does not reach the screen" in err
+    assert "culled 'scene_pass': nothing shown depends on it" in out
+    assert out.splitlines()[-1] == f"{COOK} + {OREN}: 2 effects, 2 passes combined into 1: scene_pass_2"
+
+
+def test_a_post_effects_stand_in_is_merged_or_culled_and_the_log_says_so(capsys):
+    status, out, _ = _run(capsys, "combine", EXAMPLES / "toon.json", FXAA)
+    assert status == 0
+    assert "culled 'scene_pass': nothing shown depends on it" in out.splitlines()
+    assert out.splitlines()[-1].endswith("2 effects, 4 passes combined into 3: toon_pass, outline_pass, fxaa_pass")
+
+
+def test_render_with_several_graphs_combines_them_like_combine_render(tmp_path):
+    from PIL import Image
+
+    on_the_fly, combined = tmp_path / "render.png", tmp_path / "combine.png"
+    for argv in (["render", str(PCF), str(FXAA), "-o", str(on_the_fly), "--size", "120x90"],
+                 ["combine", str(PCF), str(FXAA), "--render", str(combined), "--size", "120x90"]):
+        proc = subprocess.run([sys.executable, "-m", "nodegraph.cli", *argv], capture_output=True, text=True,
+                              cwd=ROOT, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == f"wrote {combined}"
+    with Image.open(on_the_fly) as a, Image.open(combined) as b:
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+
+
+def test_render_with_several_graphs_refuses_a_lost_effect(capsys, tmp_path):
+    status, _, err = _run(capsys, "render", COOK, OREN, "-o", tmp_path / "x.png")
+    assert status == 1 and not (tmp_path / "x.png").exists()
+    assert "error: effect Cook-Torrance does not reach the screen" in err
