@@ -505,6 +505,10 @@ def main(gl_build: Callable | None = None, repeat: int = 25, gl: bool = True, gl
             print_frames(f"GPU time per frame at {size[0]}x{size[1]} (timer queries, median of {frames} frames, "
                          f"merged and unmerged in alternating frames)", timed)
             figures["frames"] = {label: t for label, t in timed}
+            print()
+            from benchmarks import combine_matrix  # the catalogue's effects, pair by pair
+
+            figures["catalogue"] = combine_matrix.main(ctx)
     if ctx is not None:
         from renderer.context import release
 
