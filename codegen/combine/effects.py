@@ -27,7 +27,7 @@ from codegen.combine.log import MergeLogEntry
 from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
 from codegen.combine.pass_facts import pass_textures, unite_stage, written
 from codegen.combine.reach import cull as cull_dead
-from codegen.combine.reach import losses
+from codegen.combine.reach import losses, mixed_views
 from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
 from codegen.lifetimes import pass_lifetimes
 from codegen.rename import Renaming
@@ -451,8 +451,9 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None,
     when they tie).
 
     Then it checks that every effect still reaches the screen
-    (:func:`codegen.combine.reach.losses`): the diagnostics of those that do
-    not are in the result's ``lost``, and the caller decides what to do
+    (:func:`codegen.combine.reach.losses`) and that no pass mixes images of
+    two viewer cameras (:func:`codegen.combine.reach.mixed_views`): the
+    diagnostics are in the result's ``lost``, and the caller decides what to do
     (``passgraph combine`` exits 1). Last, passes nothing shown depends on
     are culled (their names added to ``culled``).
 
@@ -514,6 +515,7 @@ def finish(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequen
         The merge log, to say why a lost pass did not merge.
     """
     lost = tuple(loss.format() for loss in losses(effect, members, order, log))
+    lost += tuple(mixed_views(effect, members))
     if lost:
         effect = replace(effect, lost=lost)
     if cull:

@@ -228,3 +228,44 @@ def _why_apart(log: Sequence, lost: str, by: str, lost_effect: str, by_effects: 
                 and names & a and names & b):
             return f"{entry.condition}: {entry.reason}"
     return ""
+
+
+def mixed_views(effect: Effect, members: Mapping[str, tuple[str, ...]]) -> list[str]:
+    """Diagnostics of passes that read images drawn through two different viewer cameras.
+
+    A post effect given after an effect with its own camera processes that
+    effect's image, but an input only its own stand-in scene publishes (the
+    depth buffer depth of field reads, say) is still drawn through the
+    stand-in's camera: the frame then mixes two views and no merge condition
+    sees it. Light cameras (shadow maps) are left out: they are meant to
+    differ.
+
+    Returns
+    -------
+    list of str
+        One line per effect whose pass mixes views, in pass order.
+    """
+    flags = reaching(effect.passes, effect.screen, frozenset(n for n, t in effect.textures.items() if t.keep))
+    writer: dict[str, int] = {}
+    views: list[dict[str, str]] = []   # per pass: camera id -> a pass drawn through it that this one depends on
+    out, told = [], set()
+    for k, p in enumerate(effect.passes):
+        v: dict[str, str] = {}
+        if p.camera is not None and p.camera.mode != "light":
+            v[p.camera.id] = p.name
+        for i in p.inputs:
+            w = writer.get(i.texture.name)
+            if w is not None:
+                for cam, by in views[w].items():
+                    v.setdefault(cam, by)
+        views.append(v)
+        for n in written(p):
+            writer[n] = k
+        owners = members.get(p.name, ())
+        if len(v) > 1 and flags[k] and owners and owners[-1] not in told:
+            told.add(owners[-1])
+            seen = ", ".join(f"camera '{cam}' (pass '{by}' of effect "
+                             f"{effect_label('+'.join(members.get(by, ())))})" for cam, by in v.items())
+            out.append(f"effect {effect_label(owners[-1])} mixes two views: its pass '{p.name}' reads images "
+                       f"drawn through {seen}; effects that combine must draw through one camera")
+    return out

@@ -117,3 +117,21 @@ def test_cull_keeps_an_effect_whose_passes_all_count_and_one_without_a_screen():
     fx = post_effect("fxaa", "f")
     assert cull(fx) == (fx, ())
     assert cull(replace(fx, screen=None))[1] == ()
+
+
+def test_a_post_pass_reading_images_of_two_viewer_cameras_is_reported():
+    from codegen.ir import CameraSpec
+
+    other = CameraSpec("viewer", position=(3.0, 2.0, 6.0))
+    shadow = surface_effect("Shadow mapping", "shadow")
+    shadow = replace(shadow, passes=(replace(shadow.passes[0], camera=other, name="surface"),))
+    depth = tex("scene_depth", kind="depth", format="depth32f", semantic="depth")
+    dof = post_effect("Depth of field", "d")
+    stand_in = replace(dof.passes[0], scene=replace(SCENE, id="own", models=SCENE.models * 2), depth=depth)
+    post = replace(dof.passes[1], inputs=dof.passes[1].inputs + (InputSpec(depth),))
+    dof = replace(dof, passes=(stand_in, post))
+    combined, _ = combine_effects([shadow, dof])
+    assert combined.lost == (
+        "effect 'Depth of field' mixes two views: its pass 'p_d' reads images drawn through camera 'viewer' "
+        "(pass 'surface' of effect 'Shadow mapping'), camera 'cam' (pass 'scene_pass' of effect 'Depth of field'); "
+        "effects that combine must draw through one camera",)

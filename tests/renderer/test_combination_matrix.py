@@ -195,26 +195,25 @@ def check_post(post: str, fx, frames: Frames, key, surface_image: np.ndarray, re
         assert near > 0.005 and mid < 0.6 * near, f"bloom spread: near {near:.3f}, farther {mid:.3f}"
 
 
-# Depth of field turns depth into distance with its own near and far planes, the
-# shared camera's. The tutorial keeps its own camera (near 0.01, far 100) and, being
-# the tutorial, publishes no depth: depth of field then reads its own stand-in's
-# depth, of another view. No merge condition can see that, so the pair is known to
-# give a wrong frame.
-KNOWN_WRONG = {("shadow_mapping", "dof"): "the tutorial's own camera and no published depth"}
+# The tutorial keeps its own camera and, being the tutorial, publishes no depth: depth
+# of field would read its own stand-in's depth, drawn through another camera, so the
+# combination is refused (a pass mixing two views) instead of showing a wrong focus.
+REFUSED = {("shadow_mapping", "dof")}
 
 
 def _pairs():
     for s in SURFACE:
         for p in POST:
-            reason = KNOWN_WRONG.get((s, p))
-            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-            yield pytest.param(s, p, marks=marks, id=f"{s}-{p}")
+            yield pytest.param(s, p, id=f"{s}-{p}")
 
 
 @pytest.mark.gl
 @pytest.mark.parametrize("surface, post", list(_pairs()))
 def test_surface_effect_and_post_effect_both_reach_the_frame(surface, post, frames):
     fx = combined((surface, post))
+    if (surface, post) in REFUSED:
+        assert len(fx.lost) == 1 and "mixes two views" in fx.lost[0]
+        return
     assert fx.lost == ()
     total = len(effect(surface).passes) + len(effect(post).passes)
     assert len(fx.passes) < total if surface in CONVENTION else len(fx.passes) <= total
