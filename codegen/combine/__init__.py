@@ -11,6 +11,8 @@ The package's rooms, in the order combining uses them:
 - :mod:`~codegen.combine.effects`: whole effects (:func:`combine_effects`,
   :func:`combine_into`): one id per camera, light and scene definition,
   renamed textures, inputs resolved by semantic, lifetimes and screen;
+- :mod:`~codegen.combine.chaining` and :mod:`~codegen.combine.retexture`: post
+  effects chained in order, and passes pointed at other textures;
 - :mod:`~codegen.combine.reach`: what reaches the screen once combined:
   dead passes culled (:func:`cull`), effects that are lost reported
   (:func:`losses`);

@@ -23,78 +23,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import NamedTuple
 
+from codegen.combine.chaining import chain_post, rename_stand_in
 from codegen.combine.log import MergeLogEntry
 from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
-from codegen.combine.pass_facts import pass_textures, unite_stage, written
+from codegen.combine.pass_facts import pass_textures, written
 from codegen.combine.reach import cull as cull_dead
 from codegen.combine.reach import losses, mixed_views
-from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
+from codegen.combine.retexture import all_textures, retexture, unique_name
+from codegen.ir import SEMANTICS, Effect, Pass, TextureSpec
 from codegen.lifetimes import pass_lifetimes
-from codegen.rename import Renaming
-
-# --------------------------------------------------------------------------
-# pointing a pass at other textures
-
-
-def _retexture(p: Pass, specs: Mapping[str, TextureSpec]) -> Pass:
-    """Point every use of the textures named in ``specs`` at the given texture.
-
-    Inputs, outputs and the depth buffer take the new spec, and the GLSL of
-    the pass (output code, functions, varying transforms) that names a
-    renamed sampler or output is rewritten.
-    """
-    hits = {}
-    for t in pass_textures(p):
-        new = specs.get(t.name)
-        if new is not None and new != t:
-            hits[t.name] = new
-    if not hits:
-        return p
-    renames = {old: t.name for old, t in hits.items() if t.name != old}
-    renaming = Renaming(renames) if renames else None
-
-    def code(c: str) -> str:
-        return renaming.apply(c) if renaming is not None else c
-
-    inputs: dict[str, InputSpec] = {}
-    for i in p.inputs:
-        t = hits.get(i.texture.name, i.texture)
-        j = i if t is i.texture else replace(i, texture=t)
-        old = inputs.get(t.name)
-        inputs[t.name] = j if old is None else replace(old, stage=unite_stage(old.stage, j.stage))
-    outputs = []
-    for o in p.outputs:
-        t, c = hits.get(o.texture.name, o.texture), code(o.code)
-        outputs.append(o if t is o.texture and c is o.code else replace(o, texture=t, code=c))
-    depth = hits.get(p.depth.name, p.depth) if p.depth is not None else None
-    functions, varyings = p.functions, p.varyings
-    if renaming is not None:
-        functions = tuple(f if not renaming.finds(f.code) else replace(f, code=renaming.apply(f.code))
-                          for f in p.functions)
-        varyings = tuple(v if not (renaming.finds(v.vertex_code) or renaming.finds(v.fragment_code)) else
-                         replace(v, vertex_code=renaming.apply(v.vertex_code),
-                                 fragment_code=renaming.apply(v.fragment_code))
-                         for v in p.varyings)
-    return replace(p, inputs=tuple(inputs.values()), outputs=tuple(outputs), depth=depth,
-                   functions=functions, varyings=varyings)
-
-
-def _all_textures(e: Effect) -> dict[str, TextureSpec]:
-    out = dict(e.textures)
-    for p in e.passes:
-        for t in pass_textures(p):
-            out.setdefault(t.name, t)
-    return out
-
-
-def _unique(name: str, taken) -> str:
-    if name not in taken:
-        return name
-    k = 2
-    while f"{name}_{k}" in taken:
-        k += 1
-    return f"{name}_{k}"
-
 
 def _same_texture(t: TextureSpec, u: TextureSpec) -> bool:
     """Whether two effects' textures of one name are one texture: same semantic or image, same definition."""
@@ -118,7 +55,7 @@ def _canon(value, candidates: Mapping, taken_ids) -> str:
     for key, other in candidates.items():
         if replace(other, id="") == bare:
             return key
-    return _unique(value.id, taken_ids)
+    return unique_name(value.id, taken_ids)
 
 
 def _unify_ids(a: Effect, b: Effect):
@@ -210,83 +147,12 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
             if sub is not None and t.name not in written_before and sub.name != t.name and sub.name not in own:
                 swap[t.name] = sub
         if swap:
-            p = _retexture(p, swap)
+            p = retexture(p, swap)
         out.append(p)
         for t in written(p).values():
             written_before.add(t.name)
             if t.semantic:
                 table[t.semantic] = t
-    return out
-
-
-def _chain_post(a: Effect, b_passes: list[Pass]) -> tuple[list[Pass], TextureSpec | None]:
-    """Point B's post passes at what A shows, so post effects apply in the order given.
-
-    A post pass reads the semantic ``surface`` image (and, like depth of
-    field, the ``depth`` buffer). Alone, an effect's post passes read the
-    ones its own surface stage draws (a stand-in scene for a pure post
-    effect). Combined after A, what they process is A's result: every input
-    of B's post passes with semantic ``surface`` that no earlier post pass
-    of B writes reads A's screen texture instead, and every input with
-    semantic ``depth`` reads the depth buffer A's passes publish under that
-    semantic (the last one), if any. B's stand-in then has no reader and is
-    culled (:func:`codegen.combine.reach.cull`).
-
-    Returns B's passes and A's screen texture when some input now reads it (else None).
-    """
-    shown = _all_textures(a).get(a.screen) if a.screen is not None else None
-    if shown is not None and shown.is_depth:
-        shown = None
-    depth = None
-    for p in a.passes:
-        for t in written(p).values():
-            if t.semantic == "depth" and t.is_depth:
-                depth = t
-    if shown is None and depth is None:
-        return b_passes, None
-    own_post: set[str] = set()
-    out = []
-    hit = None
-    for p in b_passes:
-        if p.semantics == "post":
-            swap = {}
-            for i in p.inputs:
-                t = i.texture
-                if t.name in own_post:
-                    continue
-                new = shown if (t.semantic == "surface" and not t.is_depth) else (
-                    depth if (t.semantic == "depth" and t.is_depth) else None)
-                if new is depth and new is not None and new.samples != t.samples:
-                    new = None  # a multisampled depth buffer needs another sampler: keep the stand-in's
-                if new is not None and new.name != t.name:
-                    swap[t.name] = new
-                if new is shown and shown is not None:
-                    hit = shown
-            if swap:
-                p = _retexture(p, swap)
-            own_post |= set(written(p))
-        out.append(p)
-    return out, hit
-
-
-def _rename_stand_in(placed: list[Placed], shown: TextureSpec, taken: set[str]) -> list[Placed]:
-    """Give B's own unmerged writes of the texture A shows a name of their own.
-
-    A post effect's stand-in scene may write the very texture the effects
-    before it show (the same name and definition is one texture). When the
-    stand-in did not merge, it would draw over their image after them; its
-    post passes now read that image, so the stand-in's copy is renamed and,
-    read by nothing, culled.
-    """
-    if not any(pl.first is not None and shown.name in written(pl.pass_) for pl in placed):
-        return placed
-    new = replace(shown, name=_unique(f"{shown.name}_standin", taken))
-    taken.add(new.name)
-    out = []
-    for pl in placed:
-        if pl.first is None and pl.pass_.semantics != "post" and shown.name in written(pl.pass_):
-            pl = pl._replace(pass_=_retexture(pl.pass_, {shown.name: new}))
-        out.append(pl)
     return out
 
 
@@ -311,20 +177,20 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, membe
     b_passes = [_reid_pass(p, canon_camera, canon_scene, node_map) for p in b.passes]
 
     # 2. B's textures whose names A already uses for another texture get new names
-    tex_a, tex_b = _all_textures(a), _all_textures(b)
+    tex_a, tex_b = all_textures(a), all_textures(b)
     taken = set(tex_a) | set(tex_b)
     tex_renames: dict[str, TextureSpec] = {}
     for n, t in tex_b.items():
         if n in tex_a and not _same_texture(tex_a[n], t):
-            new = _unique(n, taken)
+            new = unique_name(n, taken)
             taken.add(new)
             tex_renames[n] = replace(t, name=new)
     if tex_renames:
-        b_passes = [_retexture(p, tex_renames) for p in b_passes]
+        b_passes = [retexture(p, tex_renames) for p in b_passes]
 
     # 3. post effects chain: B's post passes read the image A shows where they
     # read the 'surface' image of their own surface stage
-    b_passes, chained = _chain_post(a, b_passes)
+    b_passes, chained = chain_post(a, b_passes)
 
     # 4. merge group by group
     drop: dict[str, TextureSpec] = {}
@@ -332,7 +198,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, membe
     for sem in SEMANTICS:
         placed += pair_ranges(_group(a.passes, sem), _group(b_passes, sem), log, labels_a, label_b, drop, owners_a)
     if chained:
-        placed = _rename_stand_in(placed, chained, taken)
+        placed = rename_stand_in(placed, chained, taken)
     # passes of a semantics outside the three groups stay, in order, after them
     placed += [Placed(p, p, None, owners_a.get(p.name, {})) for p in a.passes if p.semantics not in SEMANTICS]
     placed += [Placed(p, None, p, {}) for p in b_passes if p.semantics not in SEMANTICS]
@@ -343,7 +209,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, membe
     names_b: dict[str, str] = {}
     named = []
     for p, src_a, src_b, owners in placed:
-        final = _unique(p.name, used)
+        final = unique_name(p.name, used)
         used.add(final)
         if src_a is not None:
             names_a[src_a.name] = final
@@ -378,7 +244,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, membe
                 seen.add(t.name)
                 t = drop[t.name]
             drop[k] = t
-        passes = [_retexture(p, drop) for p in passes]
+        passes = [retexture(p, drop) for p in passes]
 
     # 7. inputs read what an earlier pass produced under the same semantic
     passes = _resolve_semantics(passes)
