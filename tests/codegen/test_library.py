@@ -378,3 +378,63 @@ def test_a_failing_build_leaves_the_library_as_it_was():
     with pytest.raises(CodegenError, match="cannot build 'fx2\\+y'"):
         fresh.add("x", replace(small(1)[0], name="fx2+y"))
     assert "x" not in fresh and len(fresh) == 0
+
+
+# ---------------------------------------------------------------- the user surface: order, losses, counts
+
+
+def _catalogue_like():
+    """A shadow effect, a second shadow effect and a post effect, as the catalogue's convention builds them."""
+    from combine_samples import CAM, SCENE, p2
+
+    surf = TextureSpec("scene_color", semantic="surface", format="rgba16f")
+
+    def scene_pass(fn: str) -> Pass:
+        f = FunctionSpec("shadow", f"float shadow() {{ return {fn}; }}", "float", priority=10)
+        return Pass("scene_pass", kind="3d", semantics="surface", camera=CAM, scene=SCENE,
+                    outputs=(OutputSpec(surf, "scene_color = vec4(shadow());"),), functions=(f,))
+
+    out = TextureSpec("fx_out")
+    post = p2("fx", inputs=(InputSpec(surf),), outputs=(OutputSpec(out, "fx_out = texture(scene_color, texcoord);"),))
+    stand_in = replace(scene_pass("1.0"), functions=(replace(scene_pass("1.0").functions[0], priority=0),))
+    return {
+        "pcf": Effect("PCF", (scene_pass("0.5"),), screen="scene_color"),
+        "vsm": Effect("VSM", (scene_pass("0.25"),), screen="scene_color"),
+        "fxaa": Effect("FXAA", (stand_in, post), screen="fx_out"),
+    }
+
+
+def test_move_changes_the_order_of_combining_and_is_not_a_cache_hit():
+    lib = EffectLibrary(cache_size=5, cull=True)
+    for k, e in _catalogue_like().items():
+        lib.add(k, e)
+    lib.activate("pcf"), lib.activate("fxaa")
+    assert [p.name for p in lib.current.passes] == ["scene_pass+scene_pass", "p_fx"]
+    assert lib.current.screen == "fx_out" and lib.lost == ()
+    assert lib.move("fxaa", 0) is True and lib.active_ids == ("fxaa", "pcf")
+    assert lib.last_action.action == "move" and lib.last_action.cache == "miss"
+    assert lib.move("fxaa", 0) is False
+    # FXAA first: its pass still runs after the merged surface pass, and reads it
+    assert [p.name for p in lib.current.passes] == ["scene_pass+scene_pass", "p_fx"]
+
+
+def test_pass_counts_give_each_effect_alone_and_in_the_combination():
+    lib = EffectLibrary(cache_size=5, cull=True)
+    for k, e in _catalogue_like().items():
+        lib.add(k, e)
+    lib.activate("pcf"), lib.activate("fxaa")
+    # the merged surface pass counts for both; FXAA's post pass for FXAA only
+    assert lib.pass_counts() == {"pcf": (1, 1), "fxaa": (2, 2)}
+
+
+def test_two_shadow_effects_at_one_priority_are_reported_lost_by_the_library():
+    lib = EffectLibrary(cache_size=5, cull=True)
+    for k, e in _catalogue_like().items():
+        lib.add(k, e)
+    lib.activate("pcf"), lib.activate("vsm")
+    assert len(lib.lost) == 1
+    assert lib.lost[0].startswith("effect PCF does not reach the screen: texture 'scene_color' of its pass "
+                                  "'scene_pass' is replaced by pass 'scene_pass_2' of effect VSM")
+    assert "9 functions: function 'shadow'" in lib.lost[0]
+    lib.deactivate("vsm")
+    assert lib.lost == ()
