@@ -150,6 +150,8 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         data["combined_from"] = [str(p) for p in combined_from]
     if merge_log is not None:
         data["merge_log"] = [dataclasses.asdict(entry) for entry in merge_log]
+    if effect.lost:
+        data["lost"] = list(effect.lost)
     return Plan(data, blobs)
 
 

@@ -277,3 +277,11 @@ def test_render_with_several_graphs_refuses_a_lost_effect(capsys, tmp_path):
     status, _, err = _run(capsys, "render", COOK, OREN, "-o", tmp_path / "x.png")
     assert status == 1 and not (tmp_path / "x.png").exists()
     assert "error: effect Cook-Torrance does not reach the screen" in err
+
+
+def test_a_partial_combination_written_out_keeps_its_diagnostics_in_the_plan(tmp_path, capsys):
+    status, _, _ = _run(capsys, "combine", COOK, OREN, "--allow-partial", "-o", tmp_path)
+    assert status == 0
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert plan["order"] == ["scene_pass_2"] and "scene_pass" in plan["culled"]
+    assert len(plan["lost"]) == 1 and plan["lost"][0].startswith("effect Cook-Torrance does not reach the screen")
