@@ -246,7 +246,16 @@ class LibraryRenderer:
 
     def deactivate(self, effect_id: str) -> bool:
         """Deactivate an effect and show the combination of the others (False: it was not active)."""
-        return self._switch(effect_id, self.library.deactivate, self.library.activate)
+        active = self.library.active_ids
+        old = active.index(effect_id) if effect_id in active else None
+
+        def undo(i):
+            # back where it was: the order of the active effects is the order of combining
+            self.library.activate(i)
+            if old is not None:
+                self.library.move(i, old)
+
+        return self._switch(effect_id, self.library.deactivate, undo)
 
     def move(self, effect_id: str, index: int) -> bool:
         """Move an active effect to ``index`` of the active order and show the result (False: nothing moved)."""
