@@ -348,7 +348,7 @@ def unmerged(effects: list[Effect]) -> Effect:
     """The effects run one after another: every pass marked not mergeable, so combining
     only puts their passes in sequence (textures shared by semantic as in the merged effect)."""
     fixed = [replace(e, passes=tuple(replace(p, mergeable=False) for p in e.passes)) for e in effects]
-    return combine_effects(fixed, name="+".join(e.name for e in effects) + " (unmerged)")[0]
+    return combine_effects(fixed, name="+".join(e.name for e in effects) + " (unmerged)", cull=False)[0]
 
 
 def gpu_frame_ms(ctx, effects: dict[str, Effect], size=(800, 600), frames: int = 60, warmup: int = 5,
@@ -505,6 +505,10 @@ def main(gl_build: Callable | None = None, repeat: int = 25, gl: bool = True, gl
             print_frames(f"GPU time per frame at {size[0]}x{size[1]} (timer queries, median of {frames} frames, "
                          f"merged and unmerged in alternating frames)", timed)
             figures["frames"] = {label: t for label, t in timed}
+            print()
+            from benchmarks import combine_matrix  # the catalogue's effects, pair by pair
+
+            figures["catalogue"] = combine_matrix.main(ctx)
     if ctx is not None:
         from renderer.context import release
 

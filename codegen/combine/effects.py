@@ -21,77 +21,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
+from typing import NamedTuple
 
+from codegen.combine.chaining import chain_post, rename_stand_in
 from codegen.combine.log import MergeLogEntry
 from codegen.combine.merging import Owners, Placed, Slot, label_of, pair_ranges
-from codegen.combine.pass_facts import pass_textures, unite_stage, written
-from codegen.ir import SEMANTICS, Effect, InputSpec, Pass, TextureSpec
+from codegen.combine.pass_facts import pass_textures, written
+from codegen.combine.reach import cull as cull_dead
+from codegen.combine.reach import losses, mixed_views
+from codegen.combine.retexture import all_textures, retexture, unique_name
+from codegen.ir import SEMANTICS, Effect, Pass, TextureSpec
 from codegen.lifetimes import pass_lifetimes
-from codegen.rename import Renaming
-
-# --------------------------------------------------------------------------
-# pointing a pass at other textures
-
-
-def _retexture(p: Pass, specs: Mapping[str, TextureSpec]) -> Pass:
-    """Point every use of the textures named in ``specs`` at the given texture.
-
-    Inputs, outputs and the depth buffer take the new spec, and the GLSL of
-    the pass (output code, functions, varying transforms) that names a
-    renamed sampler or output is rewritten.
-    """
-    hits = {}
-    for t in pass_textures(p):
-        new = specs.get(t.name)
-        if new is not None and new != t:
-            hits[t.name] = new
-    if not hits:
-        return p
-    renames = {old: t.name for old, t in hits.items() if t.name != old}
-    renaming = Renaming(renames) if renames else None
-
-    def code(c: str) -> str:
-        return renaming.apply(c) if renaming is not None else c
-
-    inputs: dict[str, InputSpec] = {}
-    for i in p.inputs:
-        t = hits.get(i.texture.name, i.texture)
-        j = i if t is i.texture else replace(i, texture=t)
-        old = inputs.get(t.name)
-        inputs[t.name] = j if old is None else replace(old, stage=unite_stage(old.stage, j.stage))
-    outputs = []
-    for o in p.outputs:
-        t, c = hits.get(o.texture.name, o.texture), code(o.code)
-        outputs.append(o if t is o.texture and c is o.code else replace(o, texture=t, code=c))
-    depth = hits.get(p.depth.name, p.depth) if p.depth is not None else None
-    functions, varyings = p.functions, p.varyings
-    if renaming is not None:
-        functions = tuple(f if not renaming.finds(f.code) else replace(f, code=renaming.apply(f.code))
-                          for f in p.functions)
-        varyings = tuple(v if not (renaming.finds(v.vertex_code) or renaming.finds(v.fragment_code)) else
-                         replace(v, vertex_code=renaming.apply(v.vertex_code),
-                                 fragment_code=renaming.apply(v.fragment_code))
-                         for v in p.varyings)
-    return replace(p, inputs=tuple(inputs.values()), outputs=tuple(outputs), depth=depth,
-                   functions=functions, varyings=varyings)
-
-
-def _all_textures(e: Effect) -> dict[str, TextureSpec]:
-    out = dict(e.textures)
-    for p in e.passes:
-        for t in pass_textures(p):
-            out.setdefault(t.name, t)
-    return out
-
-
-def _unique(name: str, taken) -> str:
-    if name not in taken:
-        return name
-    k = 2
-    while f"{name}_{k}" in taken:
-        k += 1
-    return f"{name}_{k}"
-
 
 def _same_texture(t: TextureSpec, u: TextureSpec) -> bool:
     """Whether two effects' textures of one name are one texture: same semantic or image, same definition."""
@@ -115,7 +55,7 @@ def _canon(value, candidates: Mapping, taken_ids) -> str:
     for key, other in candidates.items():
         if replace(other, id="") == bare:
             return key
-    return _unique(value.id, taken_ids)
+    return unique_name(value.id, taken_ids)
 
 
 def _unify_ids(a: Effect, b: Effect):
@@ -207,7 +147,7 @@ def _resolve_semantics(passes: list[Pass]) -> list[Pass]:
             if sub is not None and t.name not in written_before and sub.name != t.name and sub.name not in own:
                 swap[t.name] = sub
         if swap:
-            p = _retexture(p, swap)
+            p = retexture(p, swap)
         out.append(p)
         for t in written(p).values():
             written_before.add(t.name)
@@ -222,12 +162,13 @@ def _lifetimes(passes: Sequence[Pass], exclude) -> dict[str, tuple[int, int]]:
     return {n: span for n, span in pass_lifetimes(passes).items() if n not in exclude}
 
 
-def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Effect, log: list,
-                 name: str | None) -> tuple[Effect, dict[str, str], dict[str, Mapping[Slot, str]]]:
+def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, members_a: Mapping[str, tuple[str, ...]],
+                 b: Effect, log: list, name: str | None):
     """Combine effect ``b`` into ``a`` (which may already be a combination).
 
-    Returns the combination, its pass labels and, for its merged passes,
-    which effect gave each function and semantic output (for the log).
+    Returns the combination, its pass labels, for its merged passes which
+    effect gave each function and semantic output (for the log), and the
+    effects each pass came from.
     """
     label_b = b.name
     # 1. one id for each camera, light and scene definition
@@ -236,33 +177,39 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
     b_passes = [_reid_pass(p, canon_camera, canon_scene, node_map) for p in b.passes]
 
     # 2. B's textures whose names A already uses for another texture get new names
-    tex_a, tex_b = _all_textures(a), _all_textures(b)
+    tex_a, tex_b = all_textures(a), all_textures(b)
     taken = set(tex_a) | set(tex_b)
     tex_renames: dict[str, TextureSpec] = {}
     for n, t in tex_b.items():
         if n in tex_a and not _same_texture(tex_a[n], t):
-            new = _unique(n, taken)
+            new = unique_name(n, taken)
             taken.add(new)
             tex_renames[n] = replace(t, name=new)
     if tex_renames:
-        b_passes = [_retexture(p, tex_renames) for p in b_passes]
+        b_passes = [retexture(p, tex_renames) for p in b_passes]
 
-    # 3. merge group by group
+    # 3. post effects chain: B's post passes read the image A shows where they
+    # read the 'surface' image of their own surface stage
+    b_passes, chained = chain_post(a, b_passes)
+
+    # 4. merge group by group
     drop: dict[str, TextureSpec] = {}
     placed: list[Placed] = []
     for sem in SEMANTICS:
         placed += pair_ranges(_group(a.passes, sem), _group(b_passes, sem), log, labels_a, label_b, drop, owners_a)
+    if chained:
+        placed = rename_stand_in(placed, chained, taken)
     # passes of a semantics outside the three groups stay, in order, after them
     placed += [Placed(p, p, None, owners_a.get(p.name, {})) for p in a.passes if p.semantics not in SEMANTICS]
     placed += [Placed(p, None, p, {}) for p in b_passes if p.semantics not in SEMANTICS]
 
-    # 4. unique pass names; 'after' follows the new names
+    # 5. unique pass names; 'after' follows the new names
     used: set[str] = set()
     names_a: dict[str, str] = {}
     names_b: dict[str, str] = {}
     named = []
     for p, src_a, src_b, owners in placed:
-        final = _unique(p.name, used)
+        final = unique_name(p.name, used)
         used.add(final)
         if src_a is not None:
             names_a[src_a.name] = final
@@ -271,6 +218,7 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         named.append((final, p, src_a, src_b, owners))
     passes: list[Pass] = []
     labels: dict[str, str] = {}
+    members: dict[str, tuple[str, ...]] = {}
     owners_out: dict[str, Mapping[Slot, str]] = {}
     for final, p, src_a, src_b, owners in named:
         after = []
@@ -283,10 +231,12 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         passes.append(p)
         la = label_of(labels_a, src_a) if src_a is not None else None
         labels[final] = la if src_b is None else (label_b if la is None or la == label_b else f"{la}+{label_b}")
+        mem = members_a.get(src_a.name, (la,)) if src_a is not None else ()
+        members[final] = tuple(dict.fromkeys(mem + ((b.name,) if src_b is not None else ())))
         if owners:
             owners_out[final] = owners
 
-    # 5. readers of dropped outputs and depth buffers read the kept ones
+    # 6. readers of dropped outputs and depth buffers read the kept ones
     if drop:
         for k in list(drop):  # follow chains: x dropped for y, y dropped for z
             t, seen = drop[k], {k}
@@ -294,12 +244,12 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
                 seen.add(t.name)
                 t = drop[t.name]
             drop[k] = t
-        passes = [_retexture(p, drop) for p in passes]
+        passes = [retexture(p, drop) for p in passes]
 
-    # 6. inputs read what an earlier pass produced under the same semantic
+    # 7. inputs read what an earlier pass produced under the same semantic
     passes = _resolve_semantics(passes)
 
-    # 7. the combined effect's tables
+    # 8. the combined effect's tables
     def kept(n: str | None) -> str | None:
         return drop[n].name if n is not None and n in drop else n
 
@@ -336,10 +286,20 @@ def _combine_two(a: Effect, labels_a: Mapping[str, str], owners_a: Owners, b: Ef
         glsl=a.glsl,
         description="; ".join(d for d in (a.description, b.description) if d),
     )
-    return effect, labels, owners_out
+    return effect, labels, owners_out, members
 
 
-def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple[Effect, list[MergeLogEntry]]:
+class Combination(NamedTuple):
+    """What :func:`combine_into` returns: the combination and what it knows of its passes."""
+
+    effect: Effect
+    labels: dict[str, str]             # pass name -> the effects it came from, joined with '+'
+    log: list[MergeLogEntry]           # this step's merge log
+    members: dict[str, tuple[str, ...]]  # pass name -> the names of the effects it came from
+
+
+def combine_effects(effects: Sequence[Effect], name: str | None = None,
+                    cull: bool = True) -> tuple[Effect, list[MergeLogEntry]]:
     """Combine several effects into one, merging their passes where the thesis allows.
 
     The effects are folded in order: the second is combined into the first,
@@ -347,11 +307,21 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     and scenes with equal definitions (ids made unique where two different
     ones share an id), renames the later effect's textures whose names the
     earlier ones use for other textures (textures with the same semantic and
-    definition are shared), merges the passes group by group with
+    definition are shared), points the later effect's post passes at the
+    image the earlier ones show (post effects chain in the order given),
+    merges the passes group by group with
     :func:`~codegen.combine.merging.merge_ranges`, points readers of
     dropped textures at the kept ones, resolves inputs by semantic against
-    what earlier passes produced, and recomputes lifetimes. The screen is whichever of the effects' screens
-    is written last (the later effect's when they tie).
+    what earlier passes produced, and recomputes lifetimes. The screen is
+    whichever of the effects' screens is written last (the later effect's
+    when they tie).
+
+    Then it checks that every effect still reaches the screen
+    (:func:`codegen.combine.reach.losses`) and that no pass mixes images of
+    two viewer cameras (:func:`codegen.combine.reach.mixed_views`): the
+    diagnostics are in the result's ``lost``, and the caller decides what to do
+    (``passgraph combine`` exits 1). Last, passes nothing shown depends on
+    are culled (their names added to ``culled``).
 
     Parameters
     ----------
@@ -359,6 +329,8 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
         At least one. A single effect is returned as it is.
     name : str, optional
         Name of the result; by default the names joined with ``+``.
+    cull : bool
+        Drop the passes nothing shown depends on (default True).
 
     Returns
     -------
@@ -387,36 +359,68 @@ def combine_effects(effects: Sequence[Effect], name: str | None = None) -> tuple
     first = effects[0]
     if len(effects) == 1:
         return (first if name is None else replace(first, name=name)), []
-    combined, _, log = combine_into(first, None, effects[1:], name)
-    return combined, log
+    combined, _, log, members = combine_into(first, None, effects[1:], name)
+    return finish(combined, members, [e.name for e in effects], cull=cull, log=log), log
+
+
+def finish(effect: Effect, members: Mapping[str, tuple[str, ...]], order: Sequence[str],
+           cull: bool = True, log: Sequence[MergeLogEntry] = ()) -> Effect:
+    """A combination checked for lost effects (``lost``) and, with ``cull``, without its dead passes.
+
+    Parameters
+    ----------
+    effect : Effect
+        What :func:`combine_into` made.
+    members : mapping of pass name to tuple of str
+        :attr:`Combination.members`.
+    order : sequence of str
+        The combined effects' names, in order.
+    cull : bool
+        Drop the passes nothing shown depends on.
+    log : sequence of MergeLogEntry
+        The merge log, to say why a lost pass did not merge.
+    """
+    lost = tuple(loss.format() for loss in losses(effect, members, order, log))
+    lost += tuple(mixed_views(effect, members))
+    if lost:
+        effect = replace(effect, lost=lost)
+    if cull:
+        effect = cull_dead(effect)[0]
+    return effect
 
 
 def combine_into(base: Effect, labels: Mapping[str, str] | None, more: Sequence[Effect],
-                 name: str | None = None) -> tuple[Effect, dict[str, str], list[MergeLogEntry]]:
+                 name: str | None = None, members: Mapping[str, tuple[str, ...]] | None = None) -> Combination:
     """Combine ``more`` into an existing combination ``base`` (the effect library's step 5).
 
     Parameters
     ----------
     base : Effect
-        An effect or an earlier combination.
+        An effect or an earlier combination (not culled: a later effect may
+        still read what an earlier one's culled pass would have drawn).
     labels : mapping of pass name to effect label, or None
         Which effects each pass of ``base`` came from (None: all from ``base.name``).
     more : sequence of Effect
         The effects to add, in order.
     name : str, optional
         Name of the result.
+    members : mapping of pass name to tuple of effect names, or None
+        :attr:`Combination.members` of ``base`` (None: all from ``base.name``).
 
     Returns
     -------
-    (Effect, dict, list of MergeLogEntry)
-        The combination, its pass labels, and the log of this step only.
+    Combination
+        The combination, its pass labels, the log of this step only, and
+        which effects each pass came from.
     """
     log: list[MergeLogEntry] = []
     labels = dict(labels) if labels is not None else {p.name: base.name for p in base.passes}
+    members = dict(members) if members is not None else {p.name: (labels[p.name],) for p in base.passes}
     # which effect gave each function and output of a pass merged in this call;
     # a pass of ``base`` speaks for all its elements through its label
     owners: dict[str, Mapping[Slot, str]] = {}
     acc = base
     for k, e in enumerate(more):
-        acc, labels, owners = _combine_two(acc, labels, owners, e, log, name if k == len(more) - 1 else None)
-    return acc, labels, log
+        acc, labels, owners, members = _combine_two(acc, labels, owners, members, e, log,
+                                                    name if k == len(more) - 1 else None)
+    return Combination(acc, labels, log, members)
