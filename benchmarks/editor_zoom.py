@@ -1,7 +1,7 @@
 """Zooming the editor's canvas: how far a 33-node graph must zoom out to fit, and what a zoom step costs.
 
 ``python -m benchmarks editor_zoom``. Needs an X display; with none it starts
-Xvfb itself. Opens ``examples/deferred.json`` (33 nodes, 36 links) in a
+Xvfb itself. Opens ``examples/deferred.json`` (34 nodes, 37 links) in a
 1600x1000 editor window with the live preview off, and reports:
 
 * the zoom at which opening framed the whole graph, and whether every node

@@ -72,11 +72,11 @@ def test_a_graph_saved_far_off_reopens_visible_and_without_the_previous_pan(edit
     assert ed.navigator.zoom == 1.0 and ed.canvas.view.offset == (0.0, 0.0)
 
 
-def test_zoom_out_fits_the_33_node_deferred_graph_and_a_step_is_quick(editor):
+def test_zoom_out_fits_the_34_node_deferred_graph_and_a_step_is_quick(editor):
     ed = editor
     ed.session.open_example("deferred")
     ed.step(5)
-    assert len(ed.doc.nodes) == 33
+    assert len(ed.doc.nodes) == 34
     assert sorted(visible(ed)) == sorted(ed.doc.nodes) and ed.navigator.zoom < 1.0
     before = {k: n.pos for k, n in ed.doc.nodes.items()}
     # zoomed-out nodes really are smaller: a smaller font and scaled padding
