@@ -18,6 +18,7 @@ this; the renderer takes the result).
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -146,6 +147,22 @@ def compile_document(doc: Document, target: str | None = None) -> CompileResult:
     # What the last compile read from its code is kept, up to a bound, for an editor's next
     # compile; nothing is dropped during this one (see codegen.code_cache).
     trim_code_caches()
+    # The cycle collector is off for the compile: a compile allocates objects in proportion to
+    # the graph and keeps most of them to the end, so each full collection walks a heap that
+    # only grows, and finds little; at 100 000 nodes the collections cost a fifth of the
+    # compile's time, growing faster than the graph. What a compile drops is freed by reference
+    # counting; the few cycles it leaves are collected once the collector is back on.
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return _compile(doc, target)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _compile(doc: Document, target: str | None) -> CompileResult:
+    """:func:`compile_document`'s work, with the code caches trimmed and the collector off."""
     expansion = expanded = None
     try:
         raise_for(limits.document_problems(doc))   # first: a graph past a limit costs no more than reading it
