@@ -108,7 +108,7 @@ class RemoveNodes(Command):
         for nid in self.node_ids:
             doc.node(nid)  # raise before changing anything when an id is unknown
         gone = set(self.node_ids)
-        self._links = [(i, k) for i, k in enumerate(doc.links) if k.src in gone or k.dst in gone]
+        self._links = doc.links.positions(k for nid in gone for k in doc.links.touching(nid))
         self._nodes = [doc.nodes[nid].copy() for nid in self.node_ids]
         for nid in self.node_ids:
             doc.remove_node(nid)
@@ -417,8 +417,6 @@ def _restore_link_order(doc: Document, placed: list[tuple[int, Link]]) -> None:
     """Move re-added links back to their old indices (``add_link`` appends).
 
     Only the order of ``doc.links`` changes, which no signal describes; the
-    content is already right.
+    content is already right. One rebuild of the links for all of them.
     """
-    for index, link in sorted(placed, key=lambda p: p[0]):
-        doc.links.remove(link)
-        doc.links.insert(min(index, len(doc.links)), link)
+    doc.links.place(placed)

@@ -23,6 +23,7 @@ from codegen.diagnostics import Diagnostic
 from codegen.names import is_identifier
 from codegen.targets import DEFAULT_TARGET
 from nodegraph import jsondata
+from nodegraph.links import Links
 from nodegraph.signal import Signal
 from nodes.errors import GraphFormatError
 from nodes.numbers import is_number, number_problem, shown_number
@@ -149,7 +150,7 @@ class Document:
         self.description = description
         self.settings = dict(DEFAULT_SETTINGS if settings is None else settings)
         self.nodes: dict[str, Node] = {}
-        self.links: list[Link] = []
+        self.links = []
         self.path: Path | None = None
         self.node_added = Signal()
         self.node_removed = Signal()
@@ -160,6 +161,16 @@ class Document:
         self.meta_changed = Signal()
         self.changed = Signal()
 
+    @property
+    def links(self) -> Links:
+        """The links in document order: a :class:`nodegraph.links.Links`, which acts as a list
+        and also finds a link, or the links of one node, without scanning them all."""
+        return self._links
+
+    @links.setter
+    def links(self, links: Iterable[Link]) -> None:
+        self._links = Links(links)
+
     # ---- queries -------------------------------------------------------
     def node(self, node_id: str) -> Node:
         try:
@@ -169,10 +180,12 @@ class Document:
             raise GraphFormatError(f"no node with id {_shown(node_id)}", node=named) from None
 
     def links_into(self, node_id: str, pin: str | None = None) -> list[Link]:
-        return [k for k in self.links if k.dst == node_id and (pin is None or k.dst_pin == pin)]
+        """The links into ``node_id`` (into its pin ``pin`` only, when given), in document order."""
+        return self._links.into(node_id, pin)
 
     def links_from(self, node_id: str, pin: str | None = None) -> list[Link]:
-        return [k for k in self.links if k.src == node_id and (pin is None or k.src_pin == pin)]
+        """The links out of ``node_id`` (out of its pin ``pin`` only, when given), in document order."""
+        return self._links.out_of(node_id, pin)
 
     def unique_id(self, base: str, also_taken: Iterable[str] = ()) -> str:
         """An id not yet used: ``base``, else ``base_2``, ``base_3`` ...
@@ -210,7 +223,7 @@ class Document:
     def remove_node(self, node_id: str) -> tuple[Node, list[Link]]:
         """Remove a node and its links; return both so the edit can be undone."""
         node = self.node(node_id)
-        removed = [k for k in self.links if node_id in (k.src, k.dst)]
+        removed = self._links.touching(node_id)
         for k in removed:
             self.links.remove(k)
             self.link_removed.emit(k)
