@@ -10,7 +10,8 @@ Then 10 000 and 100 000 loose nodes (linked to nothing) through the
 document checks and the whole compile; three shapes that once cost time
 growing with the square of their size: 1 000 blur macros in a chain (macro
 expansion), 1 000 passes blending onto one texture (scheduling) and a
-10 000-node chain read from its file (loading); and last how compile time
+10 000-node chain read from its file (loading), a chain of 20 000 links made
+one ``Document.add_link`` at a time (the duplicate test); and last how compile time
 grows: the generated graph at 1 000, 10 000 and 100 000 nodes, each
 compiled with new code every run, and the growth factor per tenfold size
 (goal: at most 12x, and under 10 s for 100 000 nodes). These figures give
@@ -73,8 +74,8 @@ def big_graph(passes: int = 100, tag: str = "") -> Document:
     seen: set[Link] = set()
 
     def link(a, b):
-        # Appended here rather than by Document.add_link, whose duplicate test
-        # scans every link so far: building 10^5 nodes that way takes hours.
+        # Appended here rather than by Document.add_link: its duplicate test scanned every link
+        # so far in versions before the document's link index, and this file times them too.
         k = Link.parse(a, b)
         if k in seen or k.src not in doc.nodes or k.dst not in doc.nodes:
             raise ValueError(f"benchmark graph: bad link {k}")
@@ -177,6 +178,21 @@ def blending_graph(lights: int) -> Document:
     return doc
 
 
+def unlinked_chain(links: int) -> Document:
+    """``links + 1`` function nodes, none linked yet: :func:`link_chain` links them in a row."""
+    doc = Document("linking", "benchmark graph: a chain linked one edit at a time")
+    for i in range(links + 1):
+        doc.add_node(Node(f"f{i}", "function", {"code": "vec4 f(vec4 c) { return c; }"}))
+    return doc
+
+
+def link_chain(doc: Document) -> Document:
+    """Link the nodes of :func:`unlinked_chain` in a row through ``Document.add_link``, as edits do."""
+    for i in range(1, len(doc.nodes)):
+        doc.add_link(Link(f"f{i - 1}", "result", f"f{i}", "c"))
+    return doc
+
+
 #: CPU seconds one run may take before that figure (and those of larger sizes) is given up
 SCALE_LIMIT_S = 60.0
 
@@ -257,7 +273,9 @@ def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 10
         for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
                                ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
                                 schedule),
-                               ("a 10000-node chain, loading its file", lambda k: chain_file, load)):
+                               ("a 10000-node chain, loading its file", lambda k: chain_file, load),
+                               ("a 20000-link chain built through Document.add_link", lambda k: unlinked_chain(20_000),
+                                link_chain)):
             print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
     print(f"scaling: the generated chain, 10 nodes a pass, new code every run "
           f"(medians of {'/'.join(map(str, repeats))} runs):")

@@ -81,7 +81,7 @@ def check_node(node: Node) -> None:
     check_position(node.pos, node.id)
 
 
-@dataclass
+@dataclass(slots=True)
 class Node:
     """One node: its id, type name, parameter values and editor position.
 
@@ -97,7 +97,7 @@ class Node:
         return Node(self.id, self.type, copy.deepcopy(self.params), tuple(self.pos))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Link:
     """A link from an output pin to an input pin: ``src.src_pin -> dst.dst_pin``."""
 

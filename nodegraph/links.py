@@ -7,7 +7,8 @@ in time proportional to what it returns rather than to the whole graph:
 
 * ``link in links``: a hash lookup, where a list compared every link;
 * :meth:`Links.into` and :meth:`Links.out_of`: the links into or out of one
-  node (optionally one pin), in document order, from an index by node;
+  node (optionally one pin), in document order, from an index by node
+  (built when first asked for, so a copy made for a compile builds none);
 * ``append`` and ``remove``: constant time, the index kept in step.
 
 So adding a link (which refuses a duplicate) and removing a node with its
@@ -45,35 +46,57 @@ class Links(MutableSequence):
     (True, ['b.result -> c.value'])
     """
 
-    __slots__ = ("_order", "_next", "_into", "_from", "_list")
+    __slots__ = ("_order", "_next", "_nodes", "_list")
 
     def __init__(self, links: Iterable = ()):
-        self._order: dict = {}                    # link -> a number rising in document order
+        self._order: dict = {}        # link -> a number rising in document order
         self._next = 0
-        self._into: dict[str, dict] = {}          # node id -> its incoming links (link -> None), in order
-        self._from: dict[str, dict] = {}          # node id -> its outgoing links, in order
-        self._list: list | None = None            # the links as a list, kept until the next change
-        for link in links:
-            self.append(link)
+        # node id -> (links into it, links out of it), each a dict link -> None in document order;
+        # None until first asked for: a copy made for a compile never asks, and builds none.
+        self._nodes: dict[str, tuple[dict, dict]] | None = None
+        self._list: list | None = None  # the links as a list, kept until the next change
+        self._replace(links)
 
     # ---- the index -------------------------------------------------------
+    def _by_node(self) -> dict[str, tuple[dict, dict]]:
+        nodes = self._nodes
+        if nodes is None:
+            nodes = self._nodes = {}
+            for link in self._order:
+                self._index(nodes, link)
+        return nodes
+
+    @staticmethod
+    def _index(nodes: dict, link) -> None:
+        entry = nodes.get(link.dst)
+        if entry is None:
+            entry = nodes[link.dst] = ({}, {})
+        entry[0][link] = None
+        entry = nodes.get(link.src)
+        if entry is None:
+            entry = nodes[link.src] = ({}, {})
+        entry[1][link] = None
+
     def into(self, node_id: str, pin: str | None = None) -> list:
         """The links into node ``node_id`` (into its pin ``pin`` only, when given), in document order."""
-        found = self._into.get(node_id)
-        if not found:
+        entry = self._by_node().get(node_id)
+        if entry is None:
             return []
-        return list(found) if pin is None else [k for k in found if k.dst_pin == pin]
+        return list(entry[0]) if pin is None else [k for k in entry[0] if k.dst_pin == pin]
 
     def out_of(self, node_id: str, pin: str | None = None) -> list:
         """The links out of node ``node_id`` (out of its pin ``pin`` only, when given), in document order."""
-        found = self._from.get(node_id)
-        if not found:
+        entry = self._by_node().get(node_id)
+        if entry is None:
             return []
-        return list(found) if pin is None else [k for k in found if k.src_pin == pin]
+        return list(entry[1]) if pin is None else [k for k in entry[1] if k.src_pin == pin]
 
     def touching(self, node_id: str) -> list:
         """Every link into or out of ``node_id``, each once, in document order."""
-        ins, outs = self._into.get(node_id, {}), self._from.get(node_id, {})
+        entry = self._by_node().get(node_id)
+        if entry is None:
+            return []
+        ins, outs = entry
         if not ins or not outs:
             return list(ins or outs)
         return sorted(ins.keys() | outs.keys(), key=self._order.__getitem__)
@@ -85,8 +108,8 @@ class Links(MutableSequence):
             raise ValueError(f"duplicate link {link}")
         self._order[link] = self._next
         self._next += 1
-        self._into.setdefault(link.dst, {})[link] = None
-        self._from.setdefault(link.src, {})[link] = None
+        if self._nodes is not None:
+            self._index(self._nodes, link)
         self._list = None
 
     def extend(self, links: Iterable) -> None:
@@ -99,23 +122,27 @@ class Links(MutableSequence):
             del self._order[link]
         except KeyError:
             raise ValueError(f"link {link} is not in the document") from None
-        for table, nid in ((self._into, link.dst), (self._from, link.src)):
-            entries = table[nid]
-            del entries[link]
-            if not entries:
-                del table[nid]
+        nodes = self._nodes
+        if nodes is not None:
+            for nid, side in ((link.dst, 0), (link.src, 1)):
+                entry = nodes[nid]
+                del entry[side][link]
+                if not entry[0] and not entry[1]:
+                    del nodes[nid]
         self._list = None
 
     def clear(self) -> None:
-        self._order.clear()
-        self._next = 0
-        self._into.clear()
-        self._from.clear()
-        self._list = None
+        self._replace(())
 
-    def _replace(self, links: list) -> None:
-        self.clear()
-        self.extend(links)
+    def _replace(self, links: Iterable) -> None:
+        # all at once, the numbers by zip: building a document's links is no loop of appends
+        items = list(links)
+        order = dict(zip(items, range(len(items))))
+        if len(order) != len(items):
+            seen = set()
+            twice = next(k for k in items if k in seen or seen.add(k))
+            raise ValueError(f"duplicate link {twice}")
+        self._order, self._next, self._nodes, self._list = order, len(items), None, None
 
     def insert(self, index: int, link) -> None:
         """Put ``link`` at ``index`` (as ``list.insert``); rebuilds the set."""
