@@ -214,15 +214,15 @@ def _from_checked(data) -> Document:
     if not isinstance(links, list):
         bad(f"'links' must be a list of {{\"from\": \"node.pin\", \"to\": \"node.pin\"}}, got {_json_kind(links)}")
         links = []
-    read: set[Link] = set()  # a scan of doc.links for each link made loading quadratic
+    read: dict[Link, None] = {}  # a scan of the links for each link made loading quadratic
     for index, entry in enumerate(links):
         link = _read_link(index, entry, doc, bad)
         if link is not None:
             if link in read:
                 bad(f"link {index}: duplicate link {link}", node=link.dst, pin=link.dst_pin)
             else:
-                read.add(link)
-                doc.links.append(link)
+                read[link] = None
+    doc.links = read  # in one go, in the file's order
 
     if problems:
         first = problems[0].message if len(problems) == 1 else f"{len(problems)} problems in the graph file"

@@ -36,7 +36,7 @@ def _imported_in_subprocess(code: str) -> set[str]:
 
 # The road from a graph file to GLSL, and the command line that drives it:
 # none of it may need OpenGL (nodegraph modules that drive the renderer may).
-HEADLESS_NODEGRAPH = ("document", "fileformat", "json_text", "atomic_write", "migrations", "checks", "expand",
+HEADLESS_NODEGRAPH = ("document", "links", "fileformat", "json_text", "atomic_write", "migrations", "checks", "expand",
                       "schedule", "lower", "compiler", "builder", "examples", "cli", "cli_report", "validation",
                       "scene_file", "commands", "undo", "clipboard", "limits", "plan")
 
