@@ -9,7 +9,9 @@ in time proportional to what it returns rather than to the whole graph:
 * :meth:`Links.into` and :meth:`Links.out_of`: the links into or out of one
   node (optionally one pin), in document order, from an index by node
   (built when first asked for, so a copy made for a compile builds none);
-* ``append`` and ``remove``: constant time, the index kept in step.
+* ``append`` and ``remove``: constant time, the index kept in step;
+* ``index`` and :meth:`Links.positions`: a binary search among the numbers
+  that keep the order, no comparison of links.
 
 So adding a link (which refuses a duplicate) and removing a node with its
 links cost the node's degree, not the number of links: building a 20 000-link
@@ -17,8 +19,8 @@ chain through ``Document.add_link`` took minutes when each addition scanned
 every link before it.
 
 What changes the order (``insert``, assigning a slice, deleting by index)
-rebuilds the whole set, once per call: only undo uses it, to put links
-back where they were. A link appears at most once; appending one that is
+rebuilds the whole set, once per call: only undo (putting links back
+where they were) and renaming a node use it. A link appears at most once; appending one that is
 already there raises ``ValueError`` (``Document.add_link`` says which link).
 
 Plain data: no signals here (the document emits them), no node vocabulary.
