@@ -241,8 +241,10 @@ class _PassGenerator:
             kind = sampler_type(t)
             # GLSL ES gives sampler2DShadow no default precision: say it on the declaration
             precision = "highp " if self.target.es and kind != "sampler2D" else ""
-            if kind != "sampler2D":
+            if kind == "sampler2DShadow":
                 what += f", compare {t.compare}"
+            elif kind == "samplerCube":
+                what += " cube"
             rows.append((f"{layout}uniform {precision}{kind} {t.name};", what + (f", node {node}" if node else ""),
                          origin_at(node)))
         aligned(w, rows)

@@ -116,6 +116,8 @@ class TextureSpec:
     compare: str = "none"           # depth textures: the compare function of a sampler2DShadow
     image: str | None = None
     data: DataSource | None = None  # texels made from data (noise, a kernel, a .npy file), not rendered
+    shape: str = "2d"               # "2d", or "cube": six square faces read by direction (samplerCube)
+    faces: tuple[str, ...] = ()     # a cube from six images, +x -x +y -y +z -z (absolute paths)
     srgb: bool = False
     keep: bool = False
     origin: str = ""
@@ -127,13 +129,18 @@ class TextureSpec:
     @property
     def loaded(self) -> bool:
         """True for a texture no pass renders: an image file or data."""
-        return self.image is not None or self.data is not None
+        return self.image is not None or self.data is not None or bool(self.faces)
+
+    @property
+    def is_cube(self) -> bool:
+        """True for a cube texture: six faces, written by a pass face by face, sampled by direction."""
+        return self.shape == "cube"
 
     @property
     def sampler_key(self) -> tuple:
         """Every field of the sampler state: two textures sample alike when their keys are equal."""
         return (self.filter, self.wrap, self.mipmaps, self.min_filter, tuple(self.border_color), self.anisotropy,
-                self.compare)
+                self.compare, self.shape)
 
     @property
     def is_depth(self) -> bool:

@@ -48,6 +48,9 @@ def texture_bytes(spec: TextureSpec, size: tuple[int, int]) -> int:
     320
     """
     texels = sum(w * h for w, h in mip_levels(size, spec.mipmaps))
+    if spec.is_cube:
+        # six faces with their mip levels, and the 2D face each face is drawn in before it is copied
+        return 6 * texels * spec.bytes_per_texel + size[0] * size[1] * spec.bytes_per_texel
     main = texels * spec.bytes_per_texel * max(1, spec.samples)
     resolve = texels * spec.bytes_per_texel if spec.samples else 0
     return main + resolve

@@ -105,6 +105,13 @@ def sampler_state(tex) -> SamplerState:
                         compare_mode=compare_mode, compare_func=tex.compare if shadow else None)
 
 
+# every GLSL sampler type a texture is read as, and so a function parameter may take a texture
+SAMPLER_TYPES = ("sampler2D", "sampler2DShadow", "samplerCube")
+
+
 def sampler_type(tex) -> str:
-    """The GLSL type that reads ``tex``: ``sampler2DShadow`` for a compared depth texture, else ``sampler2D``."""
+    """The GLSL type that reads ``tex``: ``samplerCube`` for a cube texture, ``sampler2DShadow`` for a
+    compared depth texture, else ``sampler2D``."""
+    if getattr(tex, "shape", "2d") == "cube":
+        return "samplerCube"
     return "sampler2DShadow" if tex.is_depth and tex.compare != "none" else "sampler2D"

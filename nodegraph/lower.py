@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import nodes  # noqa: F401  (registers the node types)
+from codegen.cube import cube_pass_problem
 from codegen.diagnostics import CodegenError, Diagnostic
 from codegen.functions import identifiers
 from codegen.glsl_types import CHANNEL_TYPES
@@ -202,12 +203,16 @@ class _Lowering:
         inputs = self._input_specs(parts, outputs)
         after = tuple(k.src for k in self.linked(pass_id, "after"))
         attributes = tuple(p["attributes"]) if kind == "3d" else ()
-        return Pass(
+        lowered = Pass(
             name=pass_id, kind=kind, semantics=p["semantics"], state=state, camera=camera, scene=scene,
             lights=int(p["lights"]), materials=bool(p.get("materials", False)) if kind == "3d" else False,
             attributes=attributes, space=p["space"], inputs=inputs, outputs=outputs, depth=depth,
             uniforms=tuple(parts.uniforms.values()), varyings=tuple(parts.varyings.values()),
             functions=tuple(parts.functions.values()), mergeable=bool(p["mergeable"]), after=after, origin=pass_id)
+        problem = cube_pass_problem(lowered)
+        if problem is not None:
+            raise self.fail(GraphFormatError, problem, pass_id)
+        return lowered
 
     def _view(self, pass_id: str, kind: str) -> tuple[CameraSpec | None, SceneSpec | None]:
         """The camera and scene linked into the pass (both required for a 3D pass)."""

@@ -31,6 +31,7 @@ import re
 from dataclasses import dataclass, field
 
 from codegen import names as reserved
+from codegen.samplers import SAMPLER_TYPES
 from nodes import glsl_types
 from nodes.errors import GraphCycleError, GraphFormatError, PinTypeError
 from nodes.registry import get_type
@@ -74,7 +75,7 @@ def implicit_uniform_name(node_id: str, pin: str) -> str:
 
 _UNDERSCORES = re.compile(r"__+")
 # the parameter types a texture's read pin feeds
-_SAMPLER_TYPES = ("sampler2D", "sampler2DShadow")
+_SAMPLER_TYPES = SAMPLER_TYPES
 
 
 class GeneratedNames:
@@ -280,10 +281,14 @@ class _Composer:
         if want is None or want == "any":
             return code, have
         if want in _SAMPLER_TYPES and have == "texture":
-            # a depth texture with a compare function is declared sampler2DShadow, any other sampler2D
+            # a cube node is declared samplerCube, a depth texture with a compare function
+            # sampler2DShadow, any other sampler2D
             shadow = src.params.get("compare", "none") not in ("none", None)
-            if shadow != (want == "sampler2DShadow"):
-                read_as = "sampler2DShadow (it has a compare function)" if shadow else "sampler2D (compare is none)"
+            have_as = "samplerCube" if src.type == "cube" else "sampler2DShadow" if shadow else "sampler2D"
+            if have_as != want:
+                read_as = {"samplerCube": "samplerCube (it is a cube texture)",
+                           "sampler2DShadow": "sampler2DShadow (it has a compare function)",
+                           "sampler2D": "sampler2D (compare is none)"}[have_as]
                 raise PinTypeError(f"pin '{link.dst_pin}' of node '{link.dst}' expects {want}, got texture "
                                    f"'{link.src}', which is read as {read_as}", node=link.dst, pin=link.dst_pin)
             return code, want

@@ -5,7 +5,7 @@ Pins are typed by a GLSL value type or a structural kind
 
 * structural kinds link to the same kind (``texture -> texture``,
   ``target -> target``, ``pass -> pass`` ...);
-* a ``texture`` also feeds a function's ``sampler2D`` or ``sampler2DShadow`` parameter;
+* a ``texture`` also feeds a function's ``sampler2D``, ``sampler2DShadow`` or ``samplerCube`` parameter;
 * a pass's ``uniforms``/``functions``/``varyings`` pins (kinds ``uniform``,
   ``function``, ``varying``) take the value pin of a node of that type;
 * an ``any`` pin (an output's ``value``) takes any GLSL value;
@@ -41,7 +41,7 @@ def pin_type_problem(src_type_name: str, src_pin_type: str, dst_pin_type: str) -
         if glsl_types.is_value_type(src_pin_type):
             return None
         return f"expects a GLSL value, got {src_pin_type}"
-    if dst_pin_type in ("sampler2D", "sampler2DShadow"):
+    if dst_pin_type in ("sampler2D", "sampler2DShadow", "samplerCube"):
         if src_pin_type == "texture":
             return None
         return f"expects a texture ({dst_pin_type}), got {src_pin_type}"

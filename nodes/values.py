@@ -340,7 +340,7 @@ class Function(NodeType):
                     problems.append(f"default of '{key}' is an empty expression")
                 elif foreign is not None:
                     problems.append(f"default of '{key}': {foreign[1]}")
-            elif p.type in ("sampler2D", "sampler2DShadow"):
+            elif p.type in ("sampler2D", "sampler2DShadow", "samplerCube"):
                 problems.append(f"default of sampler parameter '{key}' must be a texture name, got {val!r}")
             else:
                 why = glsl_types.value_problem(p.type, val)

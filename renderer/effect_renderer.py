@@ -45,6 +45,7 @@ from renderer.camera import Camera, FreeFlyController, OrbitController
 from renderer.context import check_thread
 from renderer.errors import RenderError
 from renderer.frame_cameras import FrameCameras, all_cameras
+from renderer.cube_targets import run_cube_pass
 from renderer.pass_runtime import FrameContext, PassRuntime, attach_targets, make_pass, run_pass
 from renderer.programs import Log, ProgramCache, phase
 from renderer.scene_cache import SceneCache
@@ -220,7 +221,10 @@ class EffectRenderer:
         timer.begin_frame()
         for rt in self._passes:
             timer.begin(rt.index, rt.spec.name, rt.spec.origin)
-            run_pass(rt, frame)
+            if rt.spec.outputs and rt.spec.outputs[0].texture.is_cube:
+                run_cube_pass(rt, frame, run_pass)   # six faces, each through its face camera
+            else:
+                run_pass(rt, frame)
             timer.end()
         self.timings = timer.end_frame()
         self.frame_index += 1

@@ -154,6 +154,10 @@ class FrameCameras:
         self._now[spec.id] = frame
         return frame
 
+    def stand_in(self, camera_id: str, frame: CameraFrame) -> None:
+        """Let ``frame`` be camera ``camera_id``'s in this frame until replaced (a cube pass's face camera)."""
+        self._now[camera_id] = frame
+
     def light_bounds(self, light: LightSpec) -> tuple[np.ndarray, np.ndarray] | None:
         """The bounds of the scenes a light lights (every scene when none names it); None without scenes."""
         effect = self.effect

@@ -87,6 +87,7 @@ class PassRuntime:
     resolves: list = field(default_factory=list)       # (src fbo, dst fbo, size, depth, stencil)
     mipmaps: list = field(default_factory=list)        # (texture, TextureSpec) whose mip levels a draw renews
     camera: CameraSpec | None = None
+    cube: object = None                                # renderer.cube_targets.CubePass of a pass writing cubes
 
     def release(self) -> None:
         """Free the pass's framebuffers, light buffer and vertex array (programs and scenes are shared)."""
@@ -101,6 +102,8 @@ class PassRuntime:
         self.binding.release()
         if self.vao is not None:
             self.vao.release()
+        if self.cube is not None:
+            self.cube.release()
 
 
 @dataclass
@@ -242,7 +245,7 @@ def attach_targets(ctx, rt: PassRuntime, targets: Targets, viewport: tuple[int, 
                                 ctx.framebuffer([], rt.depth.resolved), rt.depth.size, True,
                                 rt.depth.stencil))
     rt.textures = [(unit, targets.sampled(name)) for unit, name in rt.binding.inputs]
-    rt.mipmaps = [(t.resolved, o.texture) for t, o in zip(rt.colors, p.outputs) if o.texture.mipmaps]
+    rt.mipmaps = [(t.resolved, o.texture) for t, o in zip(rt.colors, p.outputs) if o.texture.mipmaps and not o.texture.is_cube]
 
 
 def run_pass(rt: PassRuntime, frame: FrameContext) -> None:

@@ -36,6 +36,7 @@ import moderngl
 from codegen.ir import Effect, Pass, TextureSpec
 from codegen.memory import PRIVATE_DEPTH, pass_needs_private_depth, private_depth_spec, texture_bytes
 from renderer import gl as G
+from renderer.cube_targets import create_cube_target, load_cube
 from renderer.data_textures import upload_data_texture
 from renderer.errors import RenderError
 from renderer.materials import load_image, upload_texture
@@ -146,6 +147,9 @@ def create_texture(ctx, spec: TextureSpec, size: tuple[int, int], samples: int |
         A format the driver refuses, a size above :func:`max_texture_size`,
         or more samples than it supports.
     """
+    if spec.is_cube:
+        check_size(ctx, spec, size)
+        return create_cube_target(ctx, spec, size)
     samples = spec.samples if samples is None else samples
     if samples > ctx.max_samples:
         raise RenderError(f"texture '{spec.name}' asks for {samples} samples; this OpenGL supports at most "
@@ -342,6 +346,11 @@ def plan_aliases(items: list[tuple[str, tuple, int, int]]) -> dict[str, int]:
     return plan
 
 
+def _image_bytes(tex) -> int:
+    faces = 6 if isinstance(tex, moderngl.TextureCube) else 1
+    return faces * tex.size[0] * tex.size[1] * tex.components * int(tex.dtype[1])
+
+
 class Targets:
     """The GPU textures of an effect's rendered and image textures.
 
@@ -444,6 +453,12 @@ class Targets:
                     keep[name] = upload_data_texture(self.ctx, spec)
                     self._image_keys[name] = key
                 continue
+            if spec.is_cube:
+                key = ("cube", spec.faces, spec.image, spec.size, spec.sampler_key, spec.srgb)
+                keep[name] = self.images.pop(name) if self._image_keys.get(name) == key else \
+                    load_cube(self.ctx, spec, self.base_dir)
+                self._image_keys[name] = key
+                continue
             path = Path(spec.image)
             if not path.is_absolute() and self.base_dir is not None:
                 path = Path(self.base_dir) / path
@@ -489,7 +504,7 @@ class Targets:
                 "bytes_unaliased": self.unaliased_bytes,
                 "textures": len(self.by_name),
                 "gpu_textures": len(self.targets),
-                "bytes_images": sum(t.width * t.height * t.components * int(t.dtype[1]) for t in self.images.values())}
+                "bytes_images": sum(_image_bytes(t) for t in self.images.values())}
 
     def release(self) -> None:
         for target in self.targets:
