@@ -40,6 +40,7 @@ from codegen.targets import DEFAULT_TARGET
 from nodegraph.json_text import format_json
 from nodegraph.plan.passes import LIGHT_LAYOUT, MATERIAL_LAYOUT, pass_entry
 from nodegraph.plan.scenes import Scenes, camera_entries, light_entry, scene_entry, used_cameras
+from nodegraph.plan.cubes import cube_faces
 from nodegraph.plan.values import data_file, data_texels, sampling, texture_entry, uniform_data
 from renderer.lights import LIGHT_SIZE
 from renderer.materials import MATERIAL_SIZE
@@ -127,6 +128,9 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         if tex.data is not None:
             blobs[data_file(tex)] = data_texels(tex).tobytes()
     lifetimes = effect.lifetimes if lifetimes is None else lifetimes
+    cameras = camera_entries(effect, used, scenes, size)
+    for entry, p in zip(passes, effect.passes):
+        entry["cube_faces"] = cube_faces(p, cameras.get(p.camera.id) if p.camera is not None else None)
     data = {
         "format": PLAN_FORMAT,
         "graph": effect.name,
@@ -139,7 +143,7 @@ def build_plan(effect: Effect, sources, culled=(), lifetimes=None, target: str =
         "lifetimes": {k: list(v) for k, v in sorted(lifetimes.items())},
         "textures": {name: texture_entry(t, size, directory, ctx["images"])
                      for name, t in sorted(effect.textures.items())},
-        "cameras": camera_entries(effect, used, scenes, size),
+        "cameras": cameras,
         "lights": {lid: light_entry(light) for lid, light in effect.lights.items()},
         "scenes": scene_entries,
         "blocks": {

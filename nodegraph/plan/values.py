@@ -160,6 +160,13 @@ def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, 
              "sampling": sampler_state(tex).as_dict(), "data": None}
     if tex.data is not None:
         entry.update(data_entry(tex))
+    entry["shape"] = tex.shape
+    entry["cube"] = None
+    if tex.is_cube:
+        from nodegraph.plan.cubes import cube_keys
+
+        entry.update(cube_keys(tex, directory))
+        return entry
     if tex.image is not None:
         # An image is uploaded as 8-bit RGBA at the file's own size, whatever the node said.
         width, height = _image_size(tex, image_sizes)
