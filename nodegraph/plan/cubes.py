@@ -1,9 +1,9 @@
-"""The cube entries of ``plan.json``: what a cube texture is made of, and the six face cameras of a cube pass.
+"""The six face cameras of a cube pass in ``plan.json``.
 
-A cube texture's entry (``nodegraph.plan.values.texture_entry``) gains a
-``cube`` object: where its faces come from (``render``, six ``files``, or
-one ``equirect`` image), the face order and ``GL_TEXTURE_CUBE_MAP``. A pass
-writing cubes gains ``cube_faces``: per face, in GL's order, its name, the
+A cube texture's entry gains a ``cube`` object
+(``nodegraph.plan.values.cube_keys``): where its faces come from
+(``render``, six ``files``, or one ``equirect`` image), the face order and
+``GL_TEXTURE_CUBE_MAP``. A pass writing cubes gains ``cube_faces``: per face, in GL's order, its name, the
 direction and up vector of its camera (``codegen.cube.FACES``), the
 90-degree field of view, and the view, projection and view-projection
 matrices at the pass camera's first-frame position (the camera entry's
@@ -12,28 +12,12 @@ matrices at the pass camera's first-frame position (the camera entry's
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from codegen.cube import FACE_FOV_DEG, FACES, is_cube_pass
-from codegen.ir import Pass, TextureSpec
-from nodegraph.plan.values import relative, rows, vec
+from codegen.ir import Pass
+from nodegraph.plan.values import rows, vec
 from renderer.camera import look_at, perspective
-
-
-def cube_keys(tex: TextureSpec, directory: Path) -> dict:
-    """The ``cube`` object of a cube texture's entry, with the size keys of a loaded one."""
-    if tex.faces:
-        source, files = "faces", [relative(f, directory) for f in tex.faces]
-    elif tex.image is not None:
-        source, files = "equirect", [relative(tex.image, directory)]
-    else:
-        source, files = "render", []
-    n = tex.size.width
-    return {"cube": {"source": source, "files": files, "faces": [f.name for f in FACES],
-                     "gl_target": "GL_TEXTURE_CUBE_MAP", "face_pixels": [n, n]},
-            "image": None, "pixels": [n, n]}
 
 
 def cube_faces(p: Pass, camera: dict | None) -> list[dict] | None:

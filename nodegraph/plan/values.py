@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from codegen.cube import FACES
 from codegen.glsl_types import VALUE_TYPES
 from codegen.ir import Size, TextureSpec
 from codegen.data_textures import DataTextureError, texels
@@ -163,8 +164,6 @@ def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, 
     entry["shape"] = tex.shape
     entry["cube"] = None
     if tex.is_cube:
-        from nodegraph.plan.cubes import cube_keys
-
         entry.update(cube_keys(tex, directory))
         return entry
     if tex.image is not None:
@@ -173,6 +172,20 @@ def texture_entry(tex: TextureSpec, viewport: tuple[int, int], directory: Path, 
         entry.update(image=relative(tex.image, directory), format="rgba8", size=[width, height], scale=None,
                      pixels=[width, height], samples=0, gl_format="GL_SRGB8_ALPHA8" if tex.srgb else "GL_RGBA8")
     return entry
+
+
+def cube_keys(tex: TextureSpec, directory: Path) -> dict:
+    """The ``cube`` object of a cube texture's entry, with the size keys of a loaded one."""
+    if tex.faces:
+        source, files = "faces", [relative(f, directory) for f in tex.faces]
+    elif tex.image is not None:
+        source, files = "equirect", [relative(tex.image, directory)]
+    else:
+        source, files = "render", []
+    n = tex.size.width
+    return {"cube": {"source": source, "files": files, "faces": [f.name for f in FACES],
+                     "gl_target": "GL_TEXTURE_CUBE_MAP", "face_pixels": [n, n]},
+            "image": None, "pixels": [n, n]}
 
 
 def data_file(tex: TextureSpec) -> str:
