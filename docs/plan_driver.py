@@ -187,6 +187,8 @@ class PlanDriver:
 
     # -- textures ---------------------------------------------------------------------
     def make_texture(self, tex: dict) -> tuple:
+        if tex.get("cube") is not None:
+            return self.make_cube(tex)
         if tex["image"] is not None:
             return (self.load_image(tex),) * 2
         if tex.get("data") is not None:
@@ -199,6 +201,34 @@ class PlanDriver:
             sampled.build_mipmaps()        # every level exists before a framebuffer is made on the texture
         self.set_sampling(sampled, tex["sampling"])
         return drawn, sampled
+
+    def make_cube(self, tex: dict) -> tuple:
+        """A cube texture: (the 2D face a cube pass draws into, the cube), or (cube, cube) when loaded from files."""
+        cube, n = tex["cube"], tuple(tex["cube"]["face_pixels"])
+        self.gl.glEnable(0x884F)                                     # GL_TEXTURE_CUBE_MAP_SEAMLESS
+        if cube["source"] == "equirect":
+            raise ValueError(f"cube texture '{tex['name']}': this driver loads six face images, not a panorama")
+        if cube["source"] == "faces":
+            from PIL import Image
+
+            sampled = self.ctx.texture_cube(n, 4, internal_format=0x8C43 if tex["srgb"] else None)
+            for i, name in enumerate(cube["files"]):
+                with Image.open(self.folder / name) as img:          # first (top) row first: the face's t = 0
+                    sampled.write(i, np.asarray(img.convert("RGBA").resize(n), np.uint8).tobytes())
+            drawn = sampled
+        else:
+            drawn = self.new_texture(tex["format"], n, 0)
+            sampled = self.ctx.texture_cube(n, drawn.components, dtype=drawn.dtype)
+        if tex["sampling"]["mipmaps"]:
+            sampled.build_mipmaps()
+        self.set_cube_sampling(sampled, tex["sampling"])
+        return drawn, sampled
+
+    def set_cube_sampling(self, tex, s: dict) -> None:
+        tex.filter = (MIN_FILTERS[s["min_filter"]], MIN_FILTERS[s["mag_filter"]])
+        tex.use(0)
+        for wrap in (0x2802, 0x2803, 0x8072):                         # S, T, R: clamp to edge
+            self.gl.glTexParameteri(0x8513, wrap, 0x812F)
 
     def new_texture(self, fmt: str, size, samples: int):
         if fmt in DEPTH_FORMATS:
@@ -346,7 +376,23 @@ class PlanDriver:
     def frame(self, time: float = 0.0, index: int = 0) -> None:
         cameras = {cid: camera_matrices(c, self.size) for cid, c in self.plan["cameras"].items()}
         for rt in self.passes:
-            self.draw_pass(rt, cameras, time, index)
+            faces = rt["plan"]["cube_faces"]
+            if faces is None:
+                self.draw_pass(rt, cameras, time, index)
+                continue
+            # a cube pass: once per face, through the face's camera, the drawn face copied into the cube
+            for face in faces:
+                cam = {"view": np.array(face["view"]), "projection": np.array(face["projection_matrix"]),
+                       "view_projection": np.array(face["view_projection"]), "position": np.array(face["eye"])}
+                self.draw_pass(rt, {**cameras, rt["plan"]["camera"]: cam}, time, index)
+                for k, o in enumerate(rt["plan"]["outputs"]):
+                    drawn, cube = self.textures[o["name"]]
+                    data = rt["fbo"].read(components=drawn.components, attachment=k, dtype=drawn.dtype)
+                    cube.write(face["face"], data)
+            for o in rt["plan"]["outputs"]:
+                if o["sampling"]["mipmaps"]:
+                    self.textures[o["name"]][1].build_mipmaps()
+                    self.set_cube_sampling(self.textures[o["name"]][1], o["sampling"])
 
     def apply_state(self, state: dict) -> None:
         gl = self.gl
@@ -472,7 +518,7 @@ class PlanDriver:
             self.gl.glBlitFramebuffer(0, 0, *size, 0, 0, *size, mask, 0x2600)
             dst.use()                       # so moderngl knows what is bound
         for o in p["outputs"]:
-            if o["name"] in p["after_draw"]["mipmaps"]:
+            if o["name"] in p["after_draw"]["mipmaps"] and o.get("cube") is None:
                 tex = self.textures[o["name"]][1]
                 tex.build_mipmaps()
                 self.set_sampling(tex, o["sampling"])     # moderngl's build_mipmaps sets a trilinear filter

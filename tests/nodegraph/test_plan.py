@@ -434,7 +434,8 @@ def test_the_driver_renders_examples_from_the_plan_as_passgraph_render_does(tmp_
     work.mkdir()
     features = _features_graph(tmp_path / "g")
     cases = {}       # name -> (passgraph argv making the reference, plan folder, driver extra arguments)
-    for name in ("shadow_mapping", "blur", "ssao", "shadow_hw_pcf", "bloom_repeat", "ssao_data"):
+    for name in ("shadow_mapping", "blur", "ssao", "shadow_hw_pcf", "bloom_repeat", "ssao_data", "env_reflection",
+                 "shadow_point"):
         folder = tmp_path / name
         _compile(capsys, EXAMPLES / f"{name}.json", folder)
         cases[name] = (["render", str(EXAMPLES / f"{name}.json"), "-o", str(folder / "ref.png"), "--size", SIZE],
