@@ -106,6 +106,10 @@ def file_problems(effect: Effect) -> list[Diagnostic]:
                 texels(tex)
             except DataTextureError as exc:
                 found.append(Diagnostic(f"data path of node '{tex.origin}': {exc}", node=tex.origin))
+        for face, path in zip(("+x", "-x", "+y", "-y", "+z", "-z"), tex.faces):
+            problem = file_problem(path) or _image_problem(path)
+            if problem is not None:
+                found.append(Diagnostic(f"face {face} path '{path}' of node '{tex.origin}' {problem}", node=tex.origin))
         if tex.image is None:
             continue
         problem = file_problem(tex.image) or _image_problem(tex.image)

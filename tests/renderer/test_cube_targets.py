@@ -144,3 +144,17 @@ def test_bad_cube_parameters_are_named(params, message):
 
     problems = Cube.check({**Cube.defaults(), **params})
     assert any(message in p for p in problems), problems
+
+
+def test_validate_names_a_missing_face_image(tmp_path):
+    from nodegraph.validation import file_problems
+
+    g = probe_graph()
+    faces = [f"sky_{n}.png" for n in ("px", "nx", "py", "ny", "pz", "nz")]
+    g["nodes"]["env"] = {"type": "cube", "params": {"source": "faces", "faces": faces, "size": 8, "keep": True}}
+    for name in faces[:5]:
+        (tmp_path / name).write_bytes((EXAMPLES / "assets" / name).read_bytes())
+    doc = loads(json.dumps(g))
+    doc.path = tmp_path / "g.json"
+    problems = [d.message for d in file_problems(compile_document(doc).effect)]
+    assert len(problems) == 1 and problems[0].startswith("face -z path ") and "'env'" in problems[0], problems
