@@ -16,6 +16,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 
 from codegen.combine.pass_facts import clear_parts, declared_attributes, is_empty, samples, stages, symbols, written
+from codegen.cube import is_cube_pass
 from codegen.ir import ATTRIBUTES, FunctionSpec, Pass, Size, UniformSpec
 
 #: The most colour targets one pass may write (GL_MAX_DRAW_BUFFERS is at least 8).
@@ -421,11 +422,20 @@ def _clear(pr: _Pair) -> str | None:
     return None
 
 
+def _cube(pr: _Pair) -> str | None:
+    # a cube pass draws six faces through face cameras: it merges only with another cube pass
+    a_cube, b_cube = is_cube_pass(pr.a), is_cube_pass(pr.b)
+    if a_cube != b_cube:
+        drawn, flat = (pr.A, pr.B) if a_cube else (pr.B, pr.A)
+        return f"{drawn} draws the six faces of a cube texture and {flat} draws 2D targets"
+    return None
+
+
 _Check = Callable[[_Pair], "str | None"]
 
 # what must agree before the empty-pass rule applies
 _PASS_CHECKS: tuple[tuple[str, _Check], ...] = (
-    ("mergeable", _mergeable), ("kind", _kind), ("semantics", _semantics),
+    ("mergeable", _mergeable), ("kind", _kind), ("semantics", _semantics), ("cube", _cube),
 )
 # the thesis's conditions, then passgraph's two
 _CONTENT_CHECKS: tuple[tuple[str, _Check], ...] = (

@@ -15,9 +15,11 @@ from codegen.ir import (
     InputSpec,
     LightSpec,
     ModelSpec,
+    OutputSpec,
     SceneSpec,
     Size,
     Stencil,
+    TextureSpec,
     UniformSpec,
     VaryingSpec,
 )
@@ -51,6 +53,12 @@ CASES = {
         (p3("a"), p3("b", semantics="pre")),
         (p3("a", semantics="pre"), p3("b", semantics="pre")),
         "pass 'p_a' of effect A is a surface pass and pass 'p_b' of effect B a pre pass",
+    ),
+    "cube": (
+        (p3("a"), p3("b", outputs=(OutputSpec(TextureSpec("out_b", shape="cube", size=Size(64, 64)), "out_b = vec4(1.0);"),))),
+        (p3("a", outputs=(OutputSpec(TextureSpec("out_a", shape="cube", size=Size(64, 64)), "out_a = vec4(1.0);"),)),
+         p3("b", outputs=(OutputSpec(TextureSpec("out_b", shape="cube", size=Size(64, 64)), "out_b = vec4(1.0);"),))),
+        "pass 'p_b' of effect B draws the six faces of a cube texture and pass 'p_a' of effect A draws 2D targets",
     ),
     "1 viewport": (
         (p3("a"), p3("b", outputs=(out("out_b", size=Size(512, 512)),))),
