@@ -355,7 +355,12 @@ class _Lowering:
         passes = tuple(self.lower_pass(pid) for pid in self.schedule.passes)
         screen = None
         if self.schedule.screen is not None:
-            screen = self.texture(self.schedule.screen).name
+            shown_spec = self.texture(self.schedule.screen)
+            if shown_spec.is_cube:
+                raise self.fail(GraphFormatError, f"the screen shows cube texture '{self.schedule.screen}': a frame "
+                                                  f"is one 2D image; draw the cube with a pass (a skybox) and show "
+                                                  f"that", self.schedule.screen)
+            screen = shown_spec.name
         for tid in getattr(self.schedule, "kept", []) or []:
             self.texture(tid)
         textures = {}

@@ -259,7 +259,7 @@ class EffectRenderer:
         check_thread(self.ctx)
         self._require_built()
         name = texture_name or self.screen_name
-        tex = self.targets.sampled(name)
+        tex = self._flat(name)
         if tex.depth:
             data = np.frombuffer(tex.read(), dtype=np.float32).reshape(tex.height, tex.width, 1)
         else:
@@ -278,7 +278,7 @@ class EffectRenderer:
         check_thread(self.ctx)
         self._require_built()
         name = texture_name or self.screen_name
-        tex = self.targets.sampled(name)
+        tex = self._flat(name)
         if not tex.depth and tex.dtype == "f1":
             raw = np.frombuffer(tex.read(), dtype=np.uint8).reshape(tex.height, tex.width, tex.components)[::-1]
         else:
@@ -291,6 +291,14 @@ class EffectRenderer:
         else:
             out[..., :c] = raw
         return out
+
+    def _flat(self, name: str) -> moderngl.Texture:
+        """The 2D texture shaders read for ``name``; a cube texture is refused (it has six faces)."""
+        tex = self.targets.sampled(name)
+        if isinstance(tex, moderngl.TextureCube):
+            raise RenderError(f"texture '{name}' is a cube texture: read one face with "
+                              f"renderer.cube_targets.read_cube_face", node=name)
+        return tex
 
     def save_png(self, path, texture_name: str | None = None) -> Path:
         """Write a texture (the screen by default) as a PNG; returns the path."""

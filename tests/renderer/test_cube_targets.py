@@ -158,3 +158,26 @@ def test_validate_names_a_missing_face_image(tmp_path):
     doc.path = tmp_path / "g.json"
     problems = [d.message for d in file_problems(compile_document(doc).effect)]
     assert len(problems) == 1 and problems[0].startswith("face -z path ") and "'env'" in problems[0], problems
+
+
+def test_the_screen_cannot_show_a_cube():
+    g = probe_graph()
+    g["nodes"]["screen"] = {"type": "screen"}
+    g["links"].append({"from": "probe.read", "to": "screen.image"})
+    with pytest.raises(GraphFormatError, match="the screen shows cube texture 'probe'"):
+        compile_document(loads(json.dumps(g)))
+
+
+@pytest.mark.gl
+def test_reading_a_cube_as_an_image_is_refused_with_the_way_to_read_a_face(ctx):
+    from renderer.effect_renderer import EffectRenderer
+    from renderer.errors import RenderError
+
+    r = EffectRenderer(ctx, compile_document(loads(json.dumps(probe_graph()))).effect, size=(8, 8))
+    try:
+        r.build()
+        r.frame(0.0)
+        with pytest.raises(RenderError, match="is a cube texture: read one face"):
+            r.read("probe")
+    finally:
+        r.release()
