@@ -39,7 +39,7 @@ BUNDLED = "nodegraph.bundled_examples"
 TOP_NOT_SOURCE = {".git", ".venv", "build", "out", ".pytest_cache", ".gl", ".whl"}
 ANYWHERE_NOT_SOURCE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "_failures")
 # files of the source tree that are not in the wheel on purpose
-NOT_SHIPPED = ("examples/assets/make_assets.py",)
+NOT_SHIPPED = ("examples/assets/make_assets.py", "examples/assets/make_cube_assets.py")
 
 
 def _setuptools_can_build() -> str | None:
