@@ -34,7 +34,7 @@ class Cube(NodeType):
     type_name = "cube"
     category = "textures"
     role = "texture"
-    doc = "A cube texture (samplerCube): rendered in six faces by a pass3d, or six images, or one equirectangular image."
+    doc = "A cube texture (samplerCube): six faces drawn by a pass3d, six images, or one equirectangular image."
     params = (
         ParamSpec("name", "str", None, doc="GLSL name (default: the node id)"),
         ParamSpec("source", "enum", "render", choices=SOURCES,

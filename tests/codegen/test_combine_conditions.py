@@ -27,6 +27,10 @@ from codegen.ir import (
 from combine_samples import CAM, out, p2, p3, state, tex
 
 
+def _cube_out(name: str) -> OutputSpec:
+    return OutputSpec(TextureSpec(name, shape="cube", size=Size(64, 64)), f"{name} = vec4(1.0);")
+
+
 def test_base_pair_merges():
     check = can_merge(p3("a"), p3("b"))
     assert check == MergeCheck(True, "", "all conditions hold")
@@ -55,9 +59,8 @@ CASES = {
         "pass 'p_a' of effect A is a surface pass and pass 'p_b' of effect B a pre pass",
     ),
     "cube": (
-        (p3("a"), p3("b", outputs=(OutputSpec(TextureSpec("out_b", shape="cube", size=Size(64, 64)), "out_b = vec4(1.0);"),))),
-        (p3("a", outputs=(OutputSpec(TextureSpec("out_a", shape="cube", size=Size(64, 64)), "out_a = vec4(1.0);"),)),
-         p3("b", outputs=(OutputSpec(TextureSpec("out_b", shape="cube", size=Size(64, 64)), "out_b = vec4(1.0);"),))),
+        (p3("a"), p3("b", outputs=(_cube_out("out_b"),))),
+        (p3("a", outputs=(_cube_out("out_a"),)), p3("b", outputs=(_cube_out("out_b"),))),
         "pass 'p_b' of effect B draws the six faces of a cube texture and pass 'p_a' of effect A draws 2D targets",
     ),
     "1 viewport": (

@@ -63,7 +63,8 @@ def _project(doc, point, size=SIZE) -> tuple[int, int]:
     from renderer.camera import look_at, perspective
 
     cam = doc.nodes["viewer"].params
-    vp = perspective(cam["fov_deg"], size[0] / size[1], cam["near"], cam["far"]) @ look_at(cam["position"], cam["target"])
+    proj = perspective(cam["fov_deg"], size[0] / size[1], cam["near"], cam["far"])
+    vp = proj @ look_at(cam["position"], cam["target"])
     clip = vp @ np.array([*point, 1.0])
     ndc = clip[:3] / clip[3]
     return int((ndc[0] + 1) / 2 * size[0]), int((1 - ndc[1]) / 2 * size[1])

@@ -80,7 +80,8 @@ def test_the_sky_from_six_images_equals_the_sky_from_one_panorama(ctx):
 
     files = tuple(str(EXAMPLES / "assets" / f"sky_{n}.png") for n in ("px", "nx", "py", "ny", "pz", "nz"))
     six = cube_faces(TextureSpec("a", size=Size(64, 64), shape="cube", faces=files))
-    pano = cube_faces(TextureSpec("b", size=Size(64, 64), shape="cube", image=str(EXAMPLES / "assets/sky_equirect.png")))
+    panorama = str(EXAMPLES / "assets" / "sky_equirect.png")
+    pano = cube_faces(TextureSpec("b", size=Size(64, 64), shape="cube", image=panorama))
     for i, (a, b) in enumerate(zip(six, pano)):
         assert a.shape == b.shape == (64, 64, 4)
         diff = np.abs(a.astype(int) - b.astype(int))[..., :3]
@@ -95,7 +96,8 @@ def test_a_cube_takes_six_faces_and_its_drawn_face_in_memory():
 
 
 def test_a_2d_pass_cannot_write_a_cube():
-    g = {"passgraph": 1, "nodes": {"p": {"type": "pass2d"}, "o": {"type": "output", "params": {"code": "c = vec4(1.0);"}},
+    g = {"passgraph": 1, "nodes": {"p": {"type": "pass2d"},
+                                   "o": {"type": "output", "params": {"code": "c = vec4(1.0);"}},
                                    "c": {"type": "cube", "params": {"keep": True}}},
          "links": [{"from": "p.outputs", "to": "o.pass"}, {"from": "o.target", "to": "c.write"}]}
     with pytest.raises(GraphFormatError, match="pass 'p' writes cube texture 'c': .* only a pass3d"):
@@ -123,7 +125,8 @@ def test_a_sampler_parameter_takes_only_the_texture_of_its_shape():
     g = probe_graph()
     g["nodes"]["flat"] = {"type": "texture", "params": {"size": [N, N]}}
     g["nodes"]["show"] = {"type": "pass2d"}
-    g["nodes"]["look"] = {"type": "function", "params": {"code": "vec4 look(sampler2D t) { return texture(t, vec2(0.5)); }"}}
+    look = "vec4 look(sampler2D t) { return texture(t, vec2(0.5)); }"
+    g["nodes"]["look"] = {"type": "function", "params": {"code": look}}
     g["nodes"]["o2"] = {"type": "output"}
     g["nodes"]["screen"] = {"type": "screen"}
     g["links"] += [{"from": "probe.read", "to": "look.t"}, {"from": "look.result", "to": "o2.value"},
