@@ -45,6 +45,7 @@ from renderer.camera import Camera, FreeFlyController, OrbitController
 from renderer.context import check_thread
 from renderer.errors import RenderError
 from renderer.frame_cameras import FrameCameras, all_cameras
+from renderer.cube_targets import run_cube_pass
 from renderer.pass_runtime import FrameContext, PassRuntime, attach_targets, make_pass, run_pass
 from renderer.programs import Log, ProgramCache, phase
 from renderer.scene_cache import SceneCache
@@ -224,7 +225,10 @@ class EffectRenderer:
         timer.begin_frame()
         for rt in self._passes if last is None else self._passes[: last + 1]:
             timer.begin(rt.index, rt.spec.name, rt.spec.origin)
-            run_pass(rt, frame)
+            if rt.spec.outputs and rt.spec.outputs[0].texture.is_cube:
+                run_cube_pass(rt, frame, run_pass)   # six faces, each through its face camera
+            else:
+                run_pass(rt, frame)
             timer.end()
         self.timings = timer.end_frame()
         if last is None:
@@ -266,7 +270,7 @@ class EffectRenderer:
         check_thread(self.ctx)
         self._require_built()
         name = texture_name or self.screen_name
-        tex = self.targets.sampled(name)
+        tex = self._flat(name)
         if tex.depth:
             data = np.frombuffer(tex.read(), dtype=np.float32).reshape(tex.height, tex.width, 1)
         else:
@@ -285,7 +289,7 @@ class EffectRenderer:
         check_thread(self.ctx)
         self._require_built()
         name = texture_name or self.screen_name
-        tex = self.targets.sampled(name)
+        tex = self._flat(name)
         if not tex.depth and tex.dtype == "f1":
             raw = np.frombuffer(tex.read(), dtype=np.uint8).reshape(tex.height, tex.width, tex.components)[::-1]
         else:
@@ -298,6 +302,14 @@ class EffectRenderer:
         else:
             out[..., :c] = raw
         return out
+
+    def _flat(self, name: str) -> moderngl.Texture:
+        """The 2D texture shaders read for ``name``; a cube texture is refused (it has six faces)."""
+        tex = self.targets.sampled(name)
+        if isinstance(tex, moderngl.TextureCube):
+            raise RenderError(f"texture '{name}' is a cube texture: read one face with "
+                              f"renderer.cube_targets.read_cube_face", node=name)
+        return tex
 
     def save_png(self, path, texture_name: str | None = None) -> Path:
         """Write a texture (the screen by default) as a PNG; returns the path."""

@@ -15,14 +15,20 @@ from codegen.ir import (
     InputSpec,
     LightSpec,
     ModelSpec,
+    OutputSpec,
     SceneSpec,
     Size,
     Stencil,
+    TextureSpec,
     UniformSpec,
     VaryingSpec,
 )
 
 from combine_samples import CAM, out, p2, p3, state, tex
+
+
+def _cube_out(name: str) -> OutputSpec:
+    return OutputSpec(TextureSpec(name, shape="cube", size=Size(64, 64)), f"{name} = vec4(1.0);")
 
 
 def test_base_pair_merges():
@@ -51,6 +57,11 @@ CASES = {
         (p3("a"), p3("b", semantics="pre")),
         (p3("a", semantics="pre"), p3("b", semantics="pre")),
         "pass 'p_a' of effect A is a surface pass and pass 'p_b' of effect B a pre pass",
+    ),
+    "cube": (
+        (p3("a"), p3("b", outputs=(_cube_out("out_b"),))),
+        (p3("a", outputs=(_cube_out("out_a"),)), p3("b", outputs=(_cube_out("out_b"),))),
+        "pass 'p_b' of effect B draws the six faces of a cube texture and pass 'p_a' of effect A draws 2D targets",
     ),
     "1 viewport": (
         (p3("a"), p3("b", outputs=(out("out_b", size=Size(512, 512)),))),
