@@ -370,6 +370,14 @@ class ModelSpec:
     ``paths`` is where the files the model names (its MTL and textures,
     glTF buffers and images) may lie: the graph's policy for a graph's
     model, anywhere for an effect built by hand.
+
+    Per-model parameters: ``name`` and ``tags`` let a pass draw a subset
+    (``Pass.models``); ``uniforms`` holds ``(uniform name, numbers)`` pairs
+    a pass declaring that uniform writes while drawing this model;
+    ``material`` holds ``(field, value)`` pairs replacing the fields of every
+    material of the model (``textures``: ``(kind, absolute image path)``
+    pairs); ``cull`` replaces the pass's face culling for this model (None:
+    the pass's); ``flip_normals`` turns its normals round.
     """
 
     source: str
@@ -377,6 +385,12 @@ class ModelSpec:
     rotate_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
     paths: PathPolicy = ANYWHERE
+    name: str = ""
+    tags: tuple[str, ...] = ()
+    uniforms: tuple[tuple[str, tuple], ...] = ()
+    material: tuple[tuple[str, object], ...] = ()
+    cull: str | None = None
+    flip_normals: bool = False
 
 
 @dataclass(frozen=True)
@@ -400,6 +414,8 @@ class Pass:
     ``depth`` is the depth(-stencil) target; None on a 3D pass with depth
     testing means "the renderer adds a private depth buffer".
     ``after`` names passes this one must follow (kept for planning only).
+    ``models`` are the indices of the scene's models a 3D pass draws
+    (None: all of them).
     """
 
     name: str
@@ -421,6 +437,7 @@ class Pass:
     mergeable: bool = True
     after: tuple[str, ...] = ()
     origin: str = ""
+    models: tuple[int, ...] | None = None
 
     @property
     def viewport(self) -> Size:

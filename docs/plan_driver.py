@@ -278,7 +278,8 @@ class PlanDriver:
                 "buffers": {a: (self.ctx.buffer(array(v).tobytes()), v["shape"][1])
                             for a, v in mesh["attributes"].items()},
                 "indices": self.ctx.buffer(array(mesh["indices"]).tobytes()),
-                "matrix": np.array(mesh["matrix"]), "material": materials[mesh["material"]]})
+                "matrix": np.array(mesh["matrix"]), "material": materials[mesh["material"]],
+                "model": mesh["model"]})
         return {"meshes": meshes, "materials": materials}
 
     # -- passes -----------------------------------------------------------------------
@@ -319,6 +320,8 @@ class PlanDriver:
         arrays = []
         if p["draw"] == "scene":
             for mesh in self.scenes[p["scene"]]["meshes"]:
+                if p["models"] is not None and mesh["model"] not in p["models"]:
+                    continue            # the pass draws a subset of the scene's models
                 content = [(buf, f"{n}f", name) for name, (buf, n) in mesh["buffers"].items()
                            if isinstance(program.get(name, None), moderngl.Attribute)]
                 arrays.append((self.ctx.vertex_array(program, content, index_buffer=mesh["indices"],
@@ -457,6 +460,15 @@ class PlanDriver:
                 material["buffer"].bind_to_uniform_block(p["material_block"]["binding"])
             for kind, unit in rt["material_units"]:
                 material["textures"].get(kind, self.white).use(unit)
+            scalars = {u["name"]: u["scalar"] for u in p["uniforms"]}
+            for u in p["model_uniforms"]:     # this model's value, or the pass's own
+                dtype = {"float": "f4", "int": "i4", "bool": "i4", "uint": "u4"}[scalars[u["name"]]]
+                put(u["name"], np.asarray(u["data"][mesh["model"]], dtype).tobytes())
+            if p["model_cull"] is not None:
+                face = p["model_cull"][mesh["model"]]
+                (self.gl.glEnable if face else self.gl.glDisable)(GL_ENUMS["cull_face"])
+                if face:
+                    self.gl.glCullFace(GL_ENUMS[face])
             model = mesh["matrix"]
             mv = cam["view"] @ model
             put("model_matrix", gl_matrix(model))

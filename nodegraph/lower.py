@@ -33,6 +33,7 @@ from codegen.ir import (
 from codegen.paths import ANYWHERE, BUILTIN_PREFIX, PathPolicy, PathRefused, builtin_problem, shown
 from codegen.targets import DEFAULT_TARGET
 from nodegraph.document import Document, with_node_types
+from nodegraph.model_checks import model_uniform_problems, selected_models
 from nodes.compose import GeneratedNames, compose_output, graph_symbols
 from nodes.errors import GraphFormatError, PinTypeError
 from nodes.registry import get_type
@@ -202,12 +203,18 @@ class _Lowering:
         inputs = self._input_specs(parts, outputs)
         after = tuple(k.src for k in self.linked(pass_id, "after"))
         attributes = tuple(p["attributes"]) if kind == "3d" else ()
+        models = None
+        if kind == "3d":
+            models, problem = selected_models(scene, p.get("models"), pass_id)
+            if problem:
+                raise self.fail(GraphFormatError, problem, pass_id)
         return Pass(
             name=pass_id, kind=kind, semantics=p["semantics"], state=state, camera=camera, scene=scene,
             lights=int(p["lights"]), materials=bool(p.get("materials", False)) if kind == "3d" else False,
             attributes=attributes, space=p["space"], inputs=inputs, outputs=outputs, depth=depth,
             uniforms=tuple(parts.uniforms.values()), varyings=tuple(parts.varyings.values()),
-            functions=tuple(parts.functions.values()), mergeable=bool(p["mergeable"]), after=after, origin=pass_id)
+            functions=tuple(parts.functions.values()), mergeable=bool(p["mergeable"]), after=after, origin=pass_id,
+            models=models)
 
     def _view(self, pass_id: str, kind: str) -> tuple[CameraSpec | None, SceneSpec | None]:
         """The camera and scene linked into the pass (both required for a 3D pass)."""
@@ -348,6 +355,11 @@ class _Lowering:
     # ---- the whole effect -----------------------------------------------------------
     def run(self) -> Effect:
         passes = tuple(self.lower_pass(pid) for pid in self.schedule.passes)
+        for scene_id in self.scenes:
+            drawing = [p for p in passes if p.kind == "3d" and p.scene is not None and p.scene.id == scene_id]
+            problems = model_uniform_problems(scene_id, self.params(scene_id)["models"], drawing)
+            if problems:
+                raise self.fail(GraphFormatError, problems[0], scene_id)
         screen = None
         if self.schedule.screen is not None:
             screen = self.texture(self.schedule.screen).name

@@ -20,6 +20,7 @@ STENCIL_OPS = ("keep", "zero", "replace", "incr", "incr_wrap", "decr", "decr_wra
 STENCIL_KEYS = ("func", "ref", "mask", "fail", "depth_fail", "depth_pass", "back", "write_mask")
 CLEAR_KEYS = ("color", "depth", "stencil")
 SPACES = ("world", "view")
+MODEL_SELECTION_KEYS = ("names", "tags")
 
 _COMMON_PARAMS = (
     ParamSpec("scissor", "list", None, doc="[x, y, width, height] in pixels, or null for none"),
@@ -60,6 +61,21 @@ def _check_common(params: dict) -> list[str]:
     return problems
 
 
+def _check_models(selection) -> list[str]:
+    """The shape of a pass3d's ``models`` selection (whether the names and tags exist is the lowering's check)."""
+    if selection is None:
+        return []
+    if not isinstance(selection, dict) or not selection:
+        return [f"models must be null or an object with keys {', '.join(MODEL_SELECTION_KEYS)}, got {selection!r}"]
+    problems = []
+    for key, value in selection.items():
+        if key not in MODEL_SELECTION_KEYS:
+            problems.append(f"models has unknown key '{key}' (expected {', '.join(MODEL_SELECTION_KEYS)})")
+        elif not isinstance(value, list) or not all(isinstance(v, str) and v.strip() for v in value):
+            problems.append(f"models.{key} must be a list of non-empty strings, got {value!r}")
+    return problems
+
+
 @register
 class Pass3D(NodeType):
     """A 3D pass: draws the scene's meshes through a camera."""
@@ -80,6 +96,9 @@ class Pass3D(NodeType):
         ParamSpec("early_depth", "bool", False),
         ParamSpec("materials", "bool", False, doc="add the material block and accessors such as get_diffuse()"),
         ParamSpec("attributes", "list", [], doc=f"standard attributes to interpolate: {', '.join(ATTRIBUTES)}"),
+        ParamSpec("models", "dict", None,
+                  doc="the scene's models drawn: {'names': [...], 'tags': [...]} (a model named or tagged so); "
+                      "null: all"),
         *_COMMON_PARAMS,
     )
     input_pins = (
@@ -109,6 +128,7 @@ class Pass3D(NodeType):
                     problems.append(f"unknown attribute {a!r} (expected one of {', '.join(ATTRIBUTES)})")
             if len(set(map(str, attrs))) != len(attrs):
                 problems.append(f"attributes lists an attribute twice: {attrs!r}")
+        problems.extend(_check_models(params.get("models")))
         st = params.get("stencil")
         if st is not None:
             if not isinstance(st, dict):

@@ -15,12 +15,13 @@ import math
 from nodes.numbers import is_number
 from codegen.ir import CameraSpec, LightSpec, ModelSpec, SceneSpec
 from nodes.glsl_types import float32_problem
+from nodes.model_params import MODEL_PARAM_KEYS, model_fields, model_problems
 from nodes.registry import NodeType, ParamSpec, PinSpec, register
 
 LIGHT_KINDS = ("directional", "point", "spot")
 CAMERA_MODES = ("viewer", "static", "light")
 PROJECTIONS = ("perspective", "orthographic")
-MODEL_KEYS = ("source", "translate", "rotate_deg", "scale")
+MODEL_KEYS = ("source", "translate", "rotate_deg", "scale", *MODEL_PARAM_KEYS)
 CAMERA_VALUE_PINS = {"view_projection": "mat4", "view": "mat4", "projection": "mat4", "position": "vec3"}
 LIGHT_VALUE_PINS = {"position": "vec3", "direction": "vec3"}
 
@@ -51,7 +52,8 @@ class Scene(NodeType):
     doc = "Models (OBJ, glTF/GLB, PLY, STL, OFF or builtin:NAME) and their lights."
     params = (
         ParamSpec("models", "list", [{"source": "builtin:default"}],
-                  doc="list of {source, translate, rotate_deg, scale}; source is a file or builtin:NAME"),
+                  doc="list of {source, translate, rotate_deg, scale, name, tags, uniforms, material, cull, "
+                      "flip_normals}; source is a file or builtin:NAME"),
     )
     input_pins = (PinSpec("lights", "light", multi=True),)
     output_pins = (PinSpec("scene", "scene", multi=True),)
@@ -83,6 +85,7 @@ class Scene(NodeType):
                 too_big = float32_problem(m[key])
                 if too_big:
                     problems.append(f"models[{i}].{key} {too_big}")
+            problems.extend(model_problems(i, m))
         return problems
 
     @classmethod
@@ -95,7 +98,7 @@ class Scene(NodeType):
                 scale = (scale, scale, scale)
             models.append(ModelSpec(source=source, translate=_vec3(m.get("translate", (0, 0, 0))),
                                     rotate_deg=_vec3(m.get("rotate_deg", (0, 0, 0))), scale=_vec3(scale),
-                                    paths=paths))
+                                    paths=paths, **model_fields(node.id, i, m, ctx)))
         lights = tuple(ctx.lowered(link.src).id for link in ctx.linked(node.id, "lights"))
         return SceneSpec(id=node.id, models=tuple(models), lights=lights)
 

@@ -87,6 +87,7 @@ class PassRuntime:
     resolves: list = field(default_factory=list)       # (src fbo, dst fbo, size, depth, stencil)
     mipmaps: list = field(default_factory=list)        # (texture, TextureSpec) whose mip levels a draw renews
     camera: CameraSpec | None = None
+    model_cull: dict = field(default_factory=dict)     # model index -> StateCache cull plan (models with a cull)
 
     def release(self) -> None:
         """Free the pass's framebuffers, light buffer and vertex array (programs and scenes are shared)."""
@@ -170,9 +171,15 @@ def make_pass(ctx, index: int, p: Pass, source: PassSource, program: moderngl.Pr
     rt = PassRuntime(index, p, source, program, key, size, binding, camera=p.camera)
     if p.kind == "3d":
         rt.scene = scene
-        rt.groups = [(material, [(scene.vertex_array(program, mesh, source.bindings.attributes), mesh)
-                                for mesh in meshes])
-                     for material, meshes in scene.groups]
+        drawn = None if p.models is None else set(p.models)
+        groups = [(material, [(scene.vertex_array(program, mesh, source.bindings.attributes), mesh)
+                              for mesh in meshes if drawn is None or mesh.item.model in drawn])
+                  for material, meshes in scene.groups]
+        rt.groups = [(material, items) for material, items in groups if items]
+        models = p.scene.models if p.scene is not None else ()
+        if any(m.cull is not None for m in models):
+            # each model's culling, its own or the pass's, set by difference before its meshes
+            rt.model_cull = {i: state.cull_plan(m.cull or p.state.cull, p.name) for i, m in enumerate(models)}
     else:
         rt.vao = ctx.vertex_array(program, [])
     # Clear rules: colour unless the output blends into its target.
@@ -309,7 +316,7 @@ def run_pass(rt: PassRuntime, frame: FrameContext) -> None:
             b["light_count"].value = rt.light_total
         binding.light_buffer.bind_to_uniform_block(binding.light_block)
     if p.kind == "3d":
-        _draw_scene(rt, cam, view_space, frame.white)
+        _draw_scene(rt, cam, view_space, frame.white, state)
     else:
         if "model_matrix" in b:
             b["model_matrix"].write(_IDENTITY_BYTES)
@@ -326,8 +333,12 @@ def run_pass(rt: PassRuntime, frame: FrameContext) -> None:
 
 
 def _draw_scene(rt: PassRuntime, cam: CameraFrame, view_space: bool,
-                white: Callable[[], moderngl.Texture]) -> None:
-    """Draw every mesh of a 3D pass's scene, material by material, with its per-mesh matrices."""
+                white: Callable[[], moderngl.Texture], state: StateCache) -> None:
+    """Draw the meshes of a 3D pass's scene, material by material, with per-mesh matrices and per-model values.
+
+    A model's uniform values and culling are set before its meshes; the
+    pass's own values go to the models that give none.
+    """
     binding = rt.binding
     b = binding.builtins
     u_model, u_mv, u_mvp, u_nm = (b.get(n) for n in ("model_matrix", "mv_matrix", "mvp_matrix", "normal_matrix"))
@@ -342,6 +353,10 @@ def _draw_scene(rt: PassRuntime, cam: CameraFrame, view_space: bool,
                 tex.use(unit)
                 bound[unit] = tex
         for vao, mesh in items:
+            for uniform, data in binding.model_values.get(mesh.item.model, ()):
+                uniform.write(data)
+            if rt.model_cull:
+                state.apply_plan(rt.model_cull[mesh.item.model])
             model, mv, mvp, nm = cam.mesh_bytes(mesh, view_space)
             if u_model is not None:
                 u_model.write(model)

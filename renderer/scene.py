@@ -15,14 +15,14 @@ files are pure).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from codegen.ir import ModelSpec, SceneSpec
 from codegen.paths import BUILTIN_PREFIX
-from renderer.materials import GpuMaterial, Material
+from renderer.materials import GpuMaterial, Material, TextureLayer
 from renderer.mesh import LAYOUT, TANGENT, MeshData, model_matrix
 from renderer.model_files import load_model_file
 from renderer.primitives import default_scene_meshes, make_primitive
@@ -30,10 +30,11 @@ from renderer.primitives import default_scene_meshes, make_primitive
 
 @dataclass
 class SceneMesh:
-    """A mesh placed in the world by its model's matrix."""
+    """A mesh placed in the world by its model's matrix; ``model`` is that model's index in its scene."""
 
     mesh: MeshData
     matrix: np.ndarray
+    model: int = 0
 
 
 @dataclass
@@ -54,11 +55,36 @@ class Scene:
         return lo, hi
 
 
-def load_model(spec: ModelSpec, base_dir: str | Path | None = None) -> list[SceneMesh]:
+def override_material(material: Material, fields: tuple) -> Material:
+    """``material`` with a model's material fields (``ModelSpec.material``) put in place of its own.
+
+    ``textures`` pairs give a texture kind one layer, the image file named;
+    the material's other texture kinds stay.
+    """
+    if not fields:
+        return material
+    changes = dict(fields)
+    textures = changes.pop("textures", ())
+    if textures:
+        changes["textures"] = {**material.textures, **{kind: [TextureLayer(path=path)] for kind, path in textures}}
+    return replace(material, **changes)
+
+
+def _per_model(mesh: MeshData, spec: ModelSpec) -> MeshData:
+    """A model's mesh with its material override and flipped normals (the mesh itself when it has neither)."""
+    if not spec.material and not spec.flip_normals:
+        return mesh
+    normals = -mesh.normals if spec.flip_normals else mesh.normals
+    return replace(mesh, normals=normals, material=override_material(mesh.material, spec.material))
+
+
+def load_model(spec: ModelSpec, base_dir: str | Path | None = None, index: int = 0) -> list[SceneMesh]:
     """The meshes of one model, each with the model's translate/rotate/scale matrix.
 
     A file source (absolute, or relative to ``base_dir``) is read through
-    the model's path policy (``spec.paths``).
+    the model's path policy (``spec.paths``). The model's material override
+    and ``flip_normals`` are applied to copies of its meshes; ``index`` (the
+    model's place in its scene) is kept on each.
 
     Raises
     ------
@@ -71,17 +97,20 @@ def load_model(spec: ModelSpec, base_dir: str | Path | None = None) -> list[Scen
     if source.startswith(BUILTIN_PREFIX):
         name = source[len(BUILTIN_PREFIX):]
         if name == "default":
-            return [SceneMesh(mesh, matrix @ m) for mesh, m in default_scene_meshes()]
-        return [SceneMesh(make_primitive(name), matrix)]
-    return [SceneMesh(mesh, matrix) for mesh in load_model_file(source, spec.paths, base_dir)]
+            placed = [(mesh, matrix @ m) for mesh, m in default_scene_meshes()]
+        else:
+            placed = [(make_primitive(name), matrix)]
+    else:
+        placed = [(mesh, matrix) for mesh in load_model_file(source, spec.paths, base_dir)]
+    return [SceneMesh(_per_model(mesh, spec), m, index) for mesh, m in placed]
 
 
 def load_scene(spec: SceneSpec, base_dir: str | Path | None = None) -> Scene:
     """All models of a scene; a scene with no models is the built-in default scene."""
     models = spec.models or (ModelSpec("builtin:default"),)
     meshes = []
-    for model in models:
-        meshes.extend(load_model(model, base_dir))
+    for index, model in enumerate(models):
+        meshes.extend(load_model(model, base_dir, index))
     return Scene(meshes)
 
 

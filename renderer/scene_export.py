@@ -39,6 +39,7 @@ class MeshArrays:
     indices: np.ndarray
     matrix: np.ndarray
     material: int
+    model: int = 0              # the index of the scene's model the mesh belongs to
 
 
 @dataclass
@@ -103,5 +104,5 @@ def scene_arrays(spec: SceneSpec, base_dir: str | Path | None = None) -> SceneAr
                 arrays[name] = np.ascontiguousarray(data[:, start:start + count])
                 start += count
             meshes.append(MeshArrays(item.mesh.name, arrays, np.ascontiguousarray(item.mesh.indices, np.uint32),
-                                     np.asarray(item.matrix, np.float64), index))
+                                     np.asarray(item.matrix, np.float64), index, item.model))
     return SceneArrays(meshes, materials, scene.bounds())

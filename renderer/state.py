@@ -130,6 +130,30 @@ class StateCache:
                 current[name] = value
                 self.calls += 1
 
+    def cull_plan(self, cull: str, where: str = "") -> list[tuple]:
+        """The entries setting face culling alone (a model's own ``cull``), for :meth:`apply_plan`.
+
+        Raises
+        ------
+        RenderError
+            An unknown cull mode.
+        """
+        key = ("cull", cull)
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plans[key] = self._cull(cull, where)
+        return plan
+
+    def _cull(self, cull: str, where: str) -> list[tuple]:
+        gl = self.gl
+        if cull == "none":
+            return [(("enable", G.CULL_FACE), False, lambda v: gl.glDisable(G.CULL_FACE))]
+        if cull in _CULL:
+            return [(("enable", G.CULL_FACE), True, lambda v: gl.glEnable(G.CULL_FACE)),
+                    ("cull_face", _CULL[cull], gl.glCullFace)]
+        raise RenderError(f"pass '{where}': cull '{cull}' is unknown; expected none, back, front or both",
+                          node=where)
+
     def _plan(self, state: RenderState, blends: tuple[Blend | None, ...], where: str) -> list[tuple]:
         """The (key, value, issue) entries that make up a pass's global state."""
         gl = self.gl
@@ -139,14 +163,7 @@ class StateCache:
             plan.append((("enable", c), on, lambda v: (gl.glEnable if v else gl.glDisable)(c)))
 
         # Culling.
-        if state.cull == "none":
-            cap(G.CULL_FACE, False)
-        elif state.cull in _CULL:
-            cap(G.CULL_FACE, True)
-            plan.append(("cull_face", _CULL[state.cull], gl.glCullFace))
-        else:
-            raise RenderError(f"pass '{where}': cull '{state.cull}' is unknown; expected none, back, front or both",
-                              node=where)
+        plan += self._cull(state.cull, where)
         # Depth: OpenGL writes no depth while the test is off, so a pass that
         # writes without testing runs the test with "always".
         testing = state.depth_test or state.depth_write

@@ -17,7 +17,7 @@ cameras (the pass writes those values, :mod:`renderer.pass_runtime`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import moderngl
 import numpy as np
@@ -100,6 +100,7 @@ class ProgramBinding:
     light_sourced: list = field(default_factory=list)   # (Uniform, bytes): light values are fixed per effect
     lights: tuple = ()                                  # LightSpecs the LightBlock holds
     light_buffer: moderngl.Buffer | None = None         # the LightBlock's buffer
+    model_values: dict = field(default_factory=dict)    # model index -> [(Uniform, bytes)] written per model
 
     def write_pass_values(self, size: tuple[int, int]) -> None:
         """Write the values fixed for the pass: static values, light value pins, resolution and texel offsets.
@@ -125,6 +126,22 @@ class ProgramBinding:
         if self.light_buffer is not None:
             self.light_buffer.release()
             self.light_buffer = None
+
+
+def _add_model_values(binding: ProgramBinding, p: Pass, spec: UniformSpec, uniform) -> None:
+    """Per-model bytes of a static uniform some model of the pass's scene gives a value.
+
+    Every model then gets an entry for it: its own value, or the pass's, so
+    that a model drawn after another never keeps the other's value.
+    """
+    models = p.scene.models if p.kind == "3d" and p.scene is not None else ()
+    if not any(name == spec.name for m in models for name, _ in m.uniforms):
+        return
+    own = _fit_bytes(static_uniform_bytes(spec), uniform)
+    for i, m in enumerate(models):
+        value = dict(m.uniforms).get(spec.name)
+        data = own if value is None else _fit_bytes(static_uniform_bytes(replace(spec, value=value)), uniform)
+        binding.model_values.setdefault(i, []).append((uniform, data))
 
 
 def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
@@ -195,6 +212,7 @@ def bind_program(ctx, p: Pass, program: moderngl.Program, effect: Effect,
         src = spec.source
         if src is None:
             binding.statics.append((uniform, _fit_bytes(static_uniform_bytes(spec), uniform)))
+            _add_model_values(binding, p, spec, uniform)
             continue
         pins = _CAMERA_PINS if src.node in cameras else _LIGHT_PINS if src.node in effect.lights else None
         if pins is None:

@@ -57,6 +57,9 @@ def _declared(source_text: str) -> tuple[dict[str, str], set[str]]:
     return names, blocks
 
 
+_CULL_FACE = {"none": None, "both": "front_and_back"}   # cull mode -> the gl_state's cull_face
+
+
 def _builtin_entries(p: Pass, stages: dict[str, dict[str, str]], pixels: tuple[int, int], light_count: int) -> list:
     """The built-in uniforms a pass's shaders declare, each with how it is computed."""
     cam = f"cameras.{p.camera.id}" if p.camera is not None else None
@@ -103,7 +106,7 @@ def _gl_state(p: Pass, pixels: tuple[int, int], has_depth: bool) -> dict:
         front = [st.fail, st.depth_fail, st.depth_pass]
         stencil = {"func": st.func, "ref": st.ref, "mask": st.mask, "front": front,
                    "back": list(st.back) if st.back is not None else front, "write_mask": st.write_mask}
-    cull = {"none": None, "both": "front_and_back"}.get(s.cull, s.cull)
+    cull = _CULL_FACE.get(s.cull, s.cull)
     return {
         "viewport": [0, 0, pixels[0], pixels[1]],
         "scissor": list(s.scissor) if s.scissor is not None else None,
@@ -266,4 +269,28 @@ def pass_entry(index: int, p: Pass, source, ctx: dict) -> dict:
         "after_draw": {"resolve": resolve,
                        "mipmaps": [o.texture.name for o in p.outputs if o.texture.mipmaps]},
         "after": list(p.after),
+        **_model_entries(p),
     }
+
+
+def _model_entries(p: Pass) -> dict:
+    """What a 3D pass does per model: which models it draws, their uniform values and their culling.
+
+    ``models`` lists the indices of the scene's models drawn (null: all);
+    ``model_uniforms`` gives, per uniform some model sets, the data written
+    before each model's meshes (the pass's own value for the models that
+    give none); ``model_cull`` the ``cull_face`` set before each model's
+    meshes when some model has a ``cull`` of its own (null: culling off).
+    """
+    models = p.scene.models if p.kind == "3d" and p.scene is not None else ()
+    per_model = []
+    for u in p.uniforms:
+        if u.source is not None or not any(name == u.name for m in models for name, _ in m.uniforms):
+            continue
+        data = [uniform_data(u.type, u.array, dict(m.uniforms).get(u.name, u.value)) for m in models]
+        per_model.append({"name": u.name, "data": data})
+    cull = None
+    if any(m.cull is not None for m in models):
+        cull = [_CULL_FACE.get(m.cull or p.state.cull, m.cull or p.state.cull) for m in models]
+    return {"models": list(p.models) if p.models is not None else None, "model_uniforms": per_model,
+            "model_cull": cull}

@@ -116,7 +116,7 @@ def scene_entry(name: str, spec: SceneSpec, arrays, directory: Path) -> tuple[di
     for mesh in arrays.meshes:
         count = len(mesh.arrays["position"])
         meshes.append({
-            "name": mesh.name, "material": mesh.material, "matrix": rows(mesh.matrix),
+            "name": mesh.name, "material": mesh.material, "model": mesh.model, "matrix": rows(mesh.matrix),
             "vertices": count, "triangles": len(mesh.indices),
             "attributes": {name: put(a, "float32") for name, a in mesh.arrays.items()},
             "indices": put(mesh.indices, "uint32")})
@@ -125,11 +125,33 @@ def scene_entry(name: str, spec: SceneSpec, arrays, directory: Path) -> tuple[di
         source = model.source if model.source.startswith("builtin:") else relative(model.source, directory)
         models.append({"source": source, "translate": vec(model.translate), "rotate_deg": vec(model.rotate_deg),
                        "scale": vec(model.scale),
-                       "matrix": rows(model_matrix(model.translate, model.rotate_deg, model.scale))})
+                       "matrix": rows(model_matrix(model.translate, model.rotate_deg, model.scale)),
+                       **model_parameters(model, directory)})
     lo, hi = arrays.bounds
     entry = {"id": spec.id, "models": models, "lights": list(spec.lights), "geometry": f"scene_{name}.bin",
              "bounds": [vec(lo), vec(hi)], "materials": materials, "meshes": meshes}
     return entry, bytes(blob)
+
+
+def model_parameters(model: ModelSpec, directory: Path) -> dict:
+    """A model's per-model parameters as the plan records them.
+
+    The material override and flipped normals are already in the scene's
+    materials and normals; they are recorded for the reader. The uniform
+    values and the culling are what a driver applies while drawing the
+    model's meshes (each pass lists its own in ``model_uniforms`` and
+    ``model_cull``).
+    """
+    material = {}
+    for key, value in model.material:
+        if key == "textures":
+            value = {kind: relative(path, directory) for kind, path in value}
+        elif isinstance(value, tuple):
+            value = vec(value)
+        material[key] = value
+    return {"name": model.name or None, "tags": list(model.tags),
+            "uniforms": {name: list(values) for name, values in model.uniforms}, "material": material,
+            "cull": model.cull, "flip_normals": model.flip_normals}
 
 
 # ---------------------------------------------------------------------------
