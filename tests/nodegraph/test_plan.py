@@ -429,12 +429,14 @@ def _pixels(path: Path) -> np.ndarray:
 @pytest.mark.gl
 def test_the_driver_renders_examples_from_the_plan_as_passgraph_render_does(tmp_path, capsys):
     """The tutorial, a 2D chain (blur), a deferred-style G-buffer with view-space lights and a textured OBJ
-    (ssao), a combination of effects, and the features graph at another time and frame count."""
+    (ssao), per-model uniform values (light_boxes) and a pass drawing a tagged subset (emissive_only), a
+    combination of effects, and the features graph at another time and frame count."""
     work = tmp_path / "work"
     work.mkdir()
     features = _features_graph(tmp_path / "g")
     cases = {}       # name -> (passgraph argv making the reference, plan folder, driver extra arguments)
-    for name in ("shadow_mapping", "blur", "ssao", "shadow_hw_pcf", "bloom_repeat", "ssao_data"):
+    for name in ("shadow_mapping", "blur", "ssao", "shadow_hw_pcf", "bloom_repeat", "ssao_data", "light_boxes",
+                 "emissive_only"):
         folder = tmp_path / name
         _compile(capsys, EXAMPLES / f"{name}.json", folder)
         cases[name] = (["render", str(EXAMPLES / f"{name}.json"), "-o", str(folder / "ref.png"), "--size", SIZE],
