@@ -351,6 +351,10 @@ def _scene(pr: _Pair) -> str | None:  # 13: as for the camera
         diff = _scene_difference(a.scene, b.scene, pr.lights_a, pr.lights_b)
         if diff is not None:
             return f"{A} draws scene '{a.scene.id}' and {B} scene '{b.scene.id}', which differ in {diff}"
+    if a.models != b.models:     # a pass drawing a subset of the scene's models draws other meshes
+        def shown(p):
+            return "all its models" if p.models is None else f"its models {list(p.models)}"
+        return f"{A} draws {shown(a)} and {B} {shown(b)}"
     return None
 
 

@@ -209,6 +209,7 @@ def _merge(a: Pass, b: Pass) -> tuple[Pass, dict[str, TextureSpec], list[_Contes
         mergeable=True,
         after=after,
         origin=origin,
+        models=a.models,          # equal in both: condition 13
     )
     return merged, drop, contests
 

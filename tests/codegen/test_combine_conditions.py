@@ -230,6 +230,8 @@ def test_condition_holds_and_passes_merge(condition):
      "pass 'p_a' of effect A draws through camera 'cam' and pass 'p_b' of effect B has no camera"),
     ((p3("a", scene=None), p3("b")), "13 scene",
      "pass 'p_b' of effect B draws scene 'scene' and pass 'p_a' of effect A has no scene"),
+    ((p3("a", models=(0,)), p3("b")), "13 scene",
+     "pass 'p_a' of effect A draws its models [0] and pass 'p_b' of effect B all its models"),
 ])
 def test_condition_variants_name_what_differs(refused, condition, reason):
     check = can_merge(*refused)
@@ -284,3 +286,8 @@ def test_a_name_taken_by_an_attribute_of_the_other_pass_refuses():
     check = can_merge(a, b)
     assert (check.condition, check.reason) == (
         "names", "'color' is a texture in pass 'p_b' of effect B and a standard attribute in pass 'p_a' of effect A")
+
+
+def test_passes_drawing_the_same_model_subset_merge_into_a_pass_drawing_it():
+    merged = merge(p3("a", models=(0, 2)), p3("b", models=(0, 2)))
+    assert merged.models == (0, 2)
