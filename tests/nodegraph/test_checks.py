@@ -318,4 +318,5 @@ def test_a_diagnostic_quoting_a_line_break_or_a_surrogate_still_prints_on_one_li
                      '"params": {"models": [{"source": "builtin:cube", "line\\nbreak\\u2028": 1}]}}}}')
     (diag,) = [d for d in check_document(doc) if d.node == "scene"]
     assert diag.format("g.json") == ("g.json: node 'scene' (scene): error: models[0] has unknown key "
-                                     "'line\\nbreak\\u2028' (expected source, translate, rotate_deg, scale)")
+                                     "'line\\nbreak\\u2028' (expected source, translate, rotate_deg, scale, "
+                                     "name, tags, uniforms, material, cull, flip_normals)")
