@@ -19,7 +19,8 @@ from nodes.errors import ParamValueError
 from nodes.glsl_types import flatten
 
 
-def selected_models(scene: SceneSpec, selection: dict | None, pass_id: str) -> tuple[tuple[int, ...] | None, str | None]:
+def selected_models(scene: SceneSpec, selection: dict | None,
+                    pass_id: str) -> tuple[tuple[int, ...] | None, str | None]:
     """The indices of the models a pass draws (None: all) and the problem with its selection, if any."""
     if selection is None:
         return None, None

@@ -14,7 +14,9 @@ difference (:class:`~renderer.state.StateCache`), bind the framebuffer
 (which carries viewport, scissor and masks), clear — colour unless the
 output blends, depth when the pass writes it, stencil — bind textures to
 units, write uniforms (built-ins, static values, values from camera and
-light nodes), draw, then resolve multisampled targets and build mipmaps.
+light nodes), draw (each model's own uniform values and culling before its
+meshes, only the models the pass selects), then resolve multisampled
+targets and build mipmaps.
 
 This module handles one pass at a time; the order of the passes, the
 textures' allocation and the scenes' loading belong to

@@ -216,7 +216,8 @@ def test_the_plan_records_each_models_values_and_each_passes_subset(tmp_path):
     assert p["model_uniforms"] == [{"name": "object_color", "data": [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]}]
     assert p["model_cull"] == ["front", "back"]
     # the override and the flip are in the geometry the plan ships: the left cube's material is green
-    materials = [scene["materials"][m["material"]]["diffuse"] for m in sorted(scene["meshes"], key=lambda m: m["model"])]
+    by_model = sorted(scene["meshes"], key=lambda m: m["model"])
+    materials = [scene["materials"][m["material"]]["diffuse"] for m in by_model]
     assert materials == [[0.0, 1.0, 0.0], [0.8, 0.8, 0.8]]
 
 
