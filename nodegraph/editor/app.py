@@ -40,6 +40,7 @@ from nodegraph.editor.canvas_input import CanvasInput
 from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
+from nodegraph.editor.effects_panel import EffectsPanel
 from nodegraph.editor.frame_inspector import FrameInspector
 from nodegraph.editor.frame_loop import FrameLoop
 from nodegraph.editor.glsl_panel import GlslPanel
@@ -182,6 +183,7 @@ class Editor:
                 self.counts = dpg.add_text("", color=TEXT_DIM)
         self.messages = Messages(self.status, self.hint, self.log_window)
         self.frame_inspector = FrameInspector(self)
+        self.effects = EffectsPanel(self)
         self.loop = FrameLoop(self)
         dpg.set_primary_window(self.window, True)
         # closing the window asks about unsaved changes (the viewport is made with disable_close)

@@ -62,6 +62,7 @@ class MenuBar:
                 dpg.add_menu_item(label="GLSL", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.glsl_tab)))
                 dpg.add_menu_item(label="Log", callback=g(lambda: dpg.set_value(editor.bottom_tabs, editor.log_tab)))
                 dpg.add_menu_item(label="Frame inspector", callback=g(lambda: editor.frame_inspector.open()))
+                dpg.add_menu_item(label="Effects", callback=g(lambda: editor.effects.open()))
                 dpg.add_separator()
                 dpg.add_menu_item(label="Frame selection", shortcut="F", callback=g(lambda: editor.navigator.frame_selection()))
                 dpg.add_menu_item(label="Frame all", shortcut="Home", callback=g(lambda: editor.navigator.frame_all()))

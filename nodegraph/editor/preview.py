@@ -16,6 +16,10 @@ shows it (:mod:`nodegraph.scene_file`): the graph's models dropped from the
 worker's copy, the file on the built-in ground, fitted, and the viewer
 camera fitted to it. The document itself is never changed.
 
+While the Effects panel's stack is on (:meth:`PreviewWorker.set_combination`)
+the worker still compiles the document (its problems and GLSL stay
+current) but renders the effect library's current combination instead.
+
 The worker never touches Dear PyGui or the editor's document: it gets copies
 (``nodegraph.expand.copy_document``) and hands back plain results.
 """
@@ -124,6 +128,7 @@ class PreviewWorker:
         self._render_ok = False
         self._scene_file: str | None = None
         self._renderer_scene: str | None = None   # the scene file the renderer was made for
+        self._combination = None                  # (effect, base_dir) shown instead of the graph's
         #: The effect the preview draws now (after a scene file replaced the graph's scenes), or None.
         self.effect = None
         self._t0 = time.monotonic()
@@ -154,6 +159,16 @@ class PreviewWorker:
         """
         with self._cv:
             self._scene_file = None if path is None else str(path)
+
+    def set_combination(self, effect, base_dir=None) -> None:
+        """Render ``effect`` (an effect library's combination) instead of the graph, from the next build on.
+
+        None renders the graph again. The graph is still compiled (problems,
+        GLSL); relative paths of ``effect`` are read from ``base_dir``.
+        Submit a document to see it.
+        """
+        with self._cv:
+            self._combination = None if effect is None else (effect, None if base_dir is None else Path(base_dir))
 
     @property
     def scene_file(self) -> str | None:
@@ -238,6 +253,10 @@ class PreviewWorker:
         effect = None
         sources = None
         scene_file = self.scene_file
+        with self._cv:
+            combination = self._combination
+        if combination is not None:
+            scene_file = None   # the stack's effects show their own scenes
         try:
             if scene_file is not None:
                 drop_models(doc, scene_file)   # the worker's own copy
@@ -275,7 +294,12 @@ class PreviewWorker:
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
             for d in res.diagnostics:
                 log.append(f"  {d.format()}")
-        if effect is not None and self.render_enabled:
+        if combination is not None and self.render_enabled:
+            effect, base_dir = combination
+            res.passes = pass_list(effect)
+            log.append(f"effects stack: showing '{effect.name}' ({len(effect.passes)} passes) instead of the graph")
+            self._build_renderer(effect, res, log, base_dir, None, None, "effects stack")
+        elif effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
             self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None),
                                  scene_file)

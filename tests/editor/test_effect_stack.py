@@ -1,0 +1,92 @@
+"""The effect stack behind the Effects panel, without a window: effect files compiled, switched on
+and off through the effect library (its cache says hit or miss), kept in the stack's order, and a
+broken file listed with its diagnostic."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from codegen.diagnostics import Diagnostic, PassgraphError
+from codegen.library import HIT, MISS, NONE, PARTIAL
+from nodegraph.editor.effect_stack import EffectStack
+from nodegraph.examples import example_path
+
+
+@pytest.fixture()
+def stack():
+    s = EffectStack(cache_size=4)
+    s.add_file(example_path("combine_lighting"))
+    s.add_file(example_path("combine_shadow"))
+    return s
+
+
+def test_two_effects_are_combined_with_their_pass_counts_and_merge_log(stack):
+    light, shadow = stack.entries
+    assert (light.effect_id, light.passes, shadow.effect_id, shadow.passes) == (
+        "combine_lighting", 1, "combine_shadow", 2)
+    assert stack.library.active_ids == ("combine_lighting", "combine_shadow")
+    assert [p.name for p in stack.current.passes] == ["shadow_pass", "lit+surface"]
+    assert (stack.combined_passes, stack.summed_passes) == (2, 3)
+    assert stack.merge_log() == ["merged 'lit' (Spot lighting) + 'surface' (Spot shadow mapping)"]
+    assert stack.last_change.cache == MISS
+    assert stack.describe_change()[0].startswith("activate combine_shadow: cache miss, 2 on, 2 passes, 1 merged")
+    assert stack.base_dir == Path(example_path("combine_lighting")).parent
+
+
+def test_switching_off_and_on_again_is_a_cache_hit_and_keeps_the_stack_order(stack):
+    off = stack.set_enabled("combine_shadow", False)
+    assert off.cache == NONE and [p.name for p in stack.current.passes] == ["lit"]
+    assert stack.set_enabled("combine_shadow", True).cache == HIT
+    # the top one off and on: the library activates in the stack's order again, from the cache
+    stack.set_enabled("combine_lighting", False)
+    assert stack.library.active_ids == ("combine_shadow",)
+    change = stack.set_enabled("combine_lighting", True)
+    assert stack.library.active_ids == ("combine_lighting", "combine_shadow")
+    assert change.cache == HIT and [a.effect_id for a in change.actions][-1] == "combine_shadow"
+    assert stack.set_enabled("combine_lighting", True).actions == []     # already on: nothing
+
+
+def test_moving_changes_the_order_and_combines_again(stack):
+    stack.add_file(example_path("fxaa"))
+    assert [e.effect_id for e in stack.entries] == ["combine_lighting", "combine_shadow", "fxaa"]
+    change = stack.move("fxaa", -1)
+    assert [e.effect_id for e in stack.entries] == ["combine_lighting", "fxaa", "combine_shadow"]
+    assert stack.library.active_ids == ("combine_lighting", "fxaa", "combine_shadow")
+    # made again from the top: lighting+fxaa combined anew, then shadow added to it
+    assert [a.cache for a in change.actions][-2:] == [MISS, PARTIAL]
+    assert frozenset(stack.library.active_ids) in stack.library.cached
+    assert stack.move("combine_lighting", -1).actions == []   # already at the top
+    stack.remove("fxaa")
+    assert stack.library.active_ids == ("combine_lighting", "combine_shadow") and "fxaa" not in stack.library
+
+
+def test_a_broken_file_is_listed_with_its_diagnostic_and_the_rest_keeps_working(stack, tmp_path):
+    bad = tmp_path / "broken.json"
+    bad.write_text('{"nodes": [', encoding="utf-8")
+    entry = stack.add_file(bad)
+    assert entry.effect is None and not entry.enabled and entry.passes == 0
+    assert entry.error.startswith("error: malformed JSON at line 1") and entry.label == "broken.json"
+    missing = stack.add_file(tmp_path / "missing.json")
+    assert missing.error
+    assert stack.set_enabled("broken", True).actions == []
+    assert stack.library.active_ids == ("combine_lighting", "combine_shadow")
+    assert stack.set_enabled("combine_shadow", False).cache == NONE
+
+
+
+def test_a_refused_combination_leaves_the_effect_off_with_the_message():
+    def build(effect):
+        if "+" in effect.name:
+            raise PassgraphError([Diagnostic("these two cannot combine: rule X")])
+        return effect.name
+
+    from codegen.library import EffectLibrary
+
+    s = EffectStack(EffectLibrary(build=build))
+    s.add_file(example_path("combine_lighting"))
+    s.add_file(example_path("combine_shadow"))
+    assert not s.entry("combine_shadow").enabled
+    assert "rule X" in s.last_change.error and s.library.active_ids == ("combine_lighting",)
+    assert s.describe_change()[-1].startswith("refused: ")
