@@ -254,7 +254,7 @@ class EffectStack:
         lines = []
         for a in change.actions:
             lines.append(f"{a.action} {a.effect_id}: cache {a.cache}, {a.active_effects} on, "
-                         f"{a.active_passes} passes, {a.merged_passes} merged, {a.total_s * 1000:.1f} ms")
+                         f"{a.active_passes} pass{'es' * (a.active_passes != 1)}, {a.merged_passes} merged, {a.total_s * 1000:.1f} ms")
         if change.error:
             lines.append(f"refused: {change.error}")
         return lines

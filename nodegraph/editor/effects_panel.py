@@ -22,7 +22,11 @@ from nodegraph.editor.effect_stack import EffectStack
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK
 from nodegraph.examples import example_path, list_examples
 
-WIDTH = 520
+WIDTH = 640
+
+
+def _passes(n: int) -> str:
+    return f"{n} pass" if n == 1 else f"{n} passes"
 
 
 class EffectsPanel:
@@ -34,7 +38,7 @@ class EffectsPanel:
         self.checkboxes: dict[str, int] = {}      # effect id -> its checkbox, for tests and real clicks
         self.buttons: dict[tuple[str, str], int] = {}   # (effect id, "up" / "down" / "remove") -> button
         g = editor.guard
-        with dpg.window(label="Effects", show=False, width=WIDTH, height=560, pos=(560, 60),
+        with dpg.window(label="Effects", show=False, width=WIDTH, height=560, pos=(250, 60),
                         on_close=g(self._on_close)) as self.window:
             dpg.add_text("Effect files combined through the effect library; the preview shows the "
                          "combination while one is on. The graph is not changed.", wrap=WIDTH - 24, color=TEXT_DIM)
@@ -130,21 +134,23 @@ class EffectsPanel:
             dpg.add_text("(no effects: add a file or an example)", parent=self.list_group, color=TEXT_DIM)
         for i, e in enumerate(s.entries):
             with dpg.group(horizontal=True, parent=self.list_group):
-                self.checkboxes[e.effect_id] = dpg.add_checkbox(
-                    label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=e.effect is not None,
-                    user_data=e.effect_id, callback=g(self._on_checkbox))
-                dpg.add_text(f"{e.passes} passes" if e.effect is not None else "not compiled",
-                             color=TEXT_DIM if e.effect is not None else TEXT_ERROR)
+                # the buttons first: they stay in view whatever the length of the file name
                 for key, label, fn in (("up", "up", lambda s_, a, u: self.move(u, -1)),
                                        ("down", "down", lambda s_, a, u: self.move(u, 1)),
                                        ("remove", "remove", lambda s_, a, u: self.remove(u))):
                     self.buttons[(e.effect_id, key)] = dpg.add_button(label=label, small=True, user_data=e.effect_id,
                                                                       callback=g(fn))
+                self.checkboxes[e.effect_id] = dpg.add_checkbox(
+                    label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=e.effect is not None,
+                    user_data=e.effect_id, callback=g(self._on_checkbox))
+                dpg.add_text(_passes(e.passes) if e.effect is not None else "not compiled",
+                             color=TEXT_DIM if e.effect is not None else TEXT_ERROR)
             if e.error:
                 dpg.add_text(e.error, parent=self.list_group, color=TEXT_ERROR, wrap=WIDTH - 40, indent=24)
         if s.on:
-            dpg.set_value(self.summary, f"combined: {s.combined_passes} passes "
-                                        f"({s.summed_passes} for the {len(s.wanted())} effects one after another)")
+            n = len(s.wanted())
+            dpg.set_value(self.summary, f"combined: {_passes(s.combined_passes)} ({_passes(s.summed_passes)} "
+                                        f"for the {n} effect{'s' * (n != 1)} one after another)")
             dpg.set_value(self.shows, f"the preview shows '{s.current.name}'")
         else:
             dpg.set_value(self.summary, "combined: nothing is on")

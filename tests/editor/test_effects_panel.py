@@ -1,0 +1,131 @@
+"""The Effects panel in the editor window: two effect files combined in the preview, a real click
+on a checkbox switches one off (the image changes) and on again (a cache hit, the same image),
+the up button reorders, a broken file shows its diagnostic. The graph being edited is not changed."""
+
+from __future__ import annotations
+
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+dpg = pytest.importorskip("dearpygui.dearpygui")
+
+
+@pytest.fixture()
+def effects(editor):
+    from nodegraph.editor.effect_stack import EffectStack
+    from nodegraph.editor.preview import PreviewWorker
+
+    old = editor.worker
+    worker = PreviewWorker(size=editor.preview.size, render=True)
+    editor.worker = editor.preview.worker = worker
+    panel = editor.effects
+    panel.stack = EffectStack(cache_size=4)
+    panel.refresh()
+    yield editor
+    panel.close()
+    panel.stack = EffectStack()
+    panel.refresh()
+    worker.stop()
+    editor.worker = editor.preview.worker = old
+
+
+def _until(ed, cond, timeout=30.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        ed.step()
+        if cond():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def _image(ed, frames: int) -> np.ndarray:
+    """The preview image after the latest change (``frames``: the preview's count before it)."""
+    assert ed.wait_for_build() and _until(ed, lambda: ed.preview.frames > frames)
+    ed.step(2)
+    w, h = ed.preview.size
+    return ed.preview.buffer.reshape(h, w, 4)[..., :3].copy()
+
+
+def _checkbox_point(item):
+    x, y = dpg.get_item_rect_min(item)
+    _, h = dpg.get_item_rect_size(item)
+    return (x + h / 2, y + h / 2)     # the box itself, left of the label
+
+
+@pytest.mark.gui
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool is not installed")
+def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library_cache(effects, tmp_path):
+    from nodegraph.examples import example_path
+    from xinput import Driver, centre
+
+    ed = effects
+    panel = ed.effects
+    n = ed.preview.frames
+    assert ed.session.open_path(example_path("phong"), remember=False)
+    graph = _image(ed, n)
+    nodes = sorted(ed.doc.nodes)
+    panel.open()
+    n = ed.preview.frames
+    panel.add_example("combine_lighting")
+    panel.add_example("combine_shadow")
+    ed.step(3)
+    assert dpg.get_value(panel.summary) == "combined: 2 passes (3 passes for the 2 effects one after another)"
+    assert "merged 'lit' (Spot lighting) + 'surface' (Spot shadow mapping)" in dpg.get_value(panel.log_text)
+    assert dpg.get_value(panel.change_text).startswith("activate combine_shadow: cache miss")
+    combined = _image(ed, n)
+    assert "effects stack: showing 'Spot lighting+Spot shadow mapping' (2 passes)" in ed.last_result.log
+    assert np.abs(combined - graph).mean() > 0.01          # the preview shows the stack, not the graph
+
+    d = Driver(ed)
+    box = panel.checkboxes["combine_shadow"]
+    n = ed.preview.frames
+    d.click(*_checkbox_point(box))
+    stack = panel.stack
+    assert not stack.entry("combine_shadow").enabled and dpg.get_value(panel.checkboxes["combine_shadow"]) is False
+    assert stack.library.active_ids == ("combine_lighting",) and stack.last_change.cache == "n/a"
+    assert dpg.get_value(panel.summary) == "combined: 1 pass (1 pass for the 1 effect one after another)"
+    lit = _image(ed, n)
+    # without the shadow effect the shadows go: the image only gets lighter
+    lighter = lit.sum(-1) - combined.sum(-1)
+    assert lighter.min() > -0.02 and (lighter > 0.1).mean() > 0.01
+
+    n = ed.preview.frames
+    d.click(*_checkbox_point(panel.checkboxes["combine_shadow"]))
+    assert stack.entry("combine_shadow").enabled and stack.last_change.cache == "hit"
+    assert dpg.get_value(panel.change_text).startswith("activate combine_shadow: cache hit")
+    again = _image(ed, n)
+    assert np.abs(again - combined).max() < 2 / 255
+
+    # the up button on the second effect puts it first
+    d.click(*centre(panel.buttons[("combine_shadow", "up")]))
+    assert [e.effect_id for e in stack.entries] == ["combine_shadow", "combine_lighting"]
+    assert stack.library.active_ids == ("combine_shadow", "combine_lighting")
+    assert dpg.get_item_label(panel.checkboxes["combine_shadow"]).startswith("1. combine_shadow.json")
+
+    bad = tmp_path / "broken.json"
+    bad.write_text('{"nodes": [', encoding="utf-8")
+    panel.add_file(bad)
+    ed.step(3)
+    texts = [dpg.get_value(t) for t in dpg.get_item_children(panel.list_group, 1)
+             if dpg.get_item_type(t) == "mvAppItemType::mvText"]
+    assert any(t.startswith("error: malformed JSON at line 1") for t in texts)
+    assert stack.library.active_ids == ("combine_shadow", "combine_lighting")
+
+    from PIL import Image
+
+    shot = tmp_path / "effects_panel.png"
+    dpg.output_frame_buffer(str(shot))
+    ed.step(3)
+    with Image.open(shot) as im:     # the window as drawn, the panel included: not blank
+        assert np.asarray(im.convert("L")).std() > 10
+
+    # all off: the preview shows the graph again; the graph itself never changed
+    n = ed.preview.frames
+    for effect_id in ("combine_shadow", "combine_lighting"):
+        panel.set_enabled(effect_id, False)
+    assert np.abs(_image(ed, n) - graph).max() < 2 / 255
+    assert sorted(ed.doc.nodes) == nodes and not ed.actions.stack.dirty
