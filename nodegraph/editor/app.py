@@ -467,6 +467,7 @@ class Editor:
                 self._show_result(result)
         self.preview.on_frame()
         self.frame_inspector.on_frame()
+        self.effects.on_frame()
         self.session.autosave_if_due(now)
         self.messages.on_frame(now)
         self.input.after_frame()

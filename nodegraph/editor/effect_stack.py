@@ -73,6 +73,42 @@ class StackChange:
         return self.actions[-1].cache if self.actions else ""
 
 
+@dataclass(frozen=True)
+class EntryView:
+    """One entry of a :class:`StackView`: what the panel shows for an effect file."""
+
+    effect_id: str
+    label: str
+    enabled: bool
+    passes: int
+    error: str
+
+
+@dataclass(frozen=True)
+class StackView:
+    """A copy of the stack's state as plain values, safe to hand from the preview thread to the UI.
+
+    ``serial`` is the last command it includes (``PreviewWorker.stack_command``);
+    ``change`` the lines of :meth:`EffectStack.describe_change`; ``compiled``
+    the passes whose GL programs the last change compiled (None when the
+    library builds no programs, without OpenGL); ``render_error`` why the
+    combination could not be shown, if it could not.
+    """
+
+    serial: int = 0
+    entries: tuple[EntryView, ...] = ()
+    on: bool = False
+    current_name: str = ""
+    combined_passes: int = 0
+    summed_passes: int = 0
+    active_ids: tuple[str, ...] = ()
+    cache: str = ""
+    change: tuple[str, ...] = ()
+    merge_log: tuple[str, ...] = ()
+    compiled: tuple[str, ...] | None = None
+    render_error: str = ""
+
+
 def _messages(exc: PassgraphError) -> str:
     diags = getattr(exc, "diagnostics", None) or []
     return "\n".join(d.format() for d in diags) or str(exc)
@@ -247,6 +283,15 @@ class EffectStack:
     def merge_log(self) -> list[str]:
         """The library's merge log of the current combination, one readable line per entry."""
         return [e.format() if hasattr(e, "format") else str(e) for e in self.library.last_log]
+
+    def view(self, serial: int = 0, compiled=None, render_error: str = "") -> StackView:
+        """The stack's state as a :class:`StackView` (plain values, for another thread)."""
+        cur = self.current
+        return StackView(serial, tuple(EntryView(e.effect_id, e.label, e.enabled, e.passes, e.error)
+                                       for e in self.entries),
+                         cur is not None, getattr(cur, "name", ""), self.combined_passes, self.summed_passes,
+                         tuple(self.library.active_ids), self.last_change.cache, tuple(self.describe_change()),
+                         tuple(self.merge_log()), None if compiled is None else tuple(compiled), render_error)
 
     def describe_change(self, change: StackChange | None = None) -> list[str]:
         """One line per library action of ``change`` (the last one by default)."""

@@ -8,17 +8,20 @@ combination's pass count against the effects' sum, what the effect library
 did for the last change (cache hit, partial or miss, per action) and the
 merge log of the combination.
 
-While at least one effect is on, the preview renders the library's current
-combination instead of the graph (``PreviewWorker.set_combination``); the
-graph being edited is not changed. All the logic is in ``effect_stack``;
-this module only draws it and forwards clicks.
+The stack itself lives on the preview worker's thread (``stack_host``),
+where the effect library builds its GL programs: this window sends each
+click as a command (``PreviewWorker.stack_command``) and draws the
+``StackView`` that comes back, a frame or so later. While at least one
+effect is on, the preview draws the library's current combination instead
+of the graph; the graph being edited is not changed. All the logic is in
+``effect_stack``; this module only draws it and forwards clicks.
 """
 
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
 
-from nodegraph.editor.effect_stack import EffectStack
+from nodegraph.editor.effect_stack import StackView
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK
 from nodegraph.examples import example_path, list_examples
 
@@ -32,9 +35,11 @@ def _passes(n: int) -> str:
 class EffectsPanel:
     """The Effects window of one editor (see the module notes)."""
 
-    def __init__(self, editor, stack: EffectStack | None = None):
+    def __init__(self, editor):
         self.ed = editor
-        self.stack = stack if stack is not None else EffectStack()
+        self.view = StackView()      # the stack as the worker last reported it
+        self.sent = 0                # the serial of the last command sent
+        self._worker = editor.worker
         self.checkboxes: dict[str, int] = {}      # effect id -> its checkbox, for tests and real clicks
         self.buttons: dict[tuple[str, str], int] = {}   # (effect id, "up" / "down" / "remove") -> button
         g = editor.guard
@@ -55,8 +60,10 @@ class EffectsPanel:
             self.shows = dpg.add_text("", color=TEXT_DIM)
             dpg.add_text("last change", color=TEXT_DIM)
             self.change_text = dpg.add_text("", wrap=WIDTH - 24)
+            self.programs_text = dpg.add_text("", color=TEXT_DIM, wrap=WIDTH - 24)
             dpg.add_text("merge log", color=TEXT_DIM)
             self.log_text = dpg.add_text("", wrap=WIDTH - 24)
+        self._reported: set[str] = set()
         self.refresh()
 
     # ---- window ----------------------------------------------------------------------
@@ -89,50 +96,69 @@ class EffectsPanel:
 
     def add_file(self, path) -> None:
         """Compile ``path`` and add it to the bottom of the stack, switched on when it compiled."""
-        entry = self.stack.add_file(path)
-        if entry.error:
-            self.ed.log(f"effects: {entry.path.name} did not compile", "error")
-        else:
-            self.ed.log(f"effects: added {entry.label}, {entry.passes} passes")
-        self._changed()
+        self._send("add_file", str(path))
 
     def set_enabled(self, effect_id: str, on: bool) -> None:
         """Switch an effect of the stack on or off (what its checkbox does)."""
-        change = self.stack.set_enabled(effect_id, on)
-        if change.error:
-            self.ed.log(f"effects: {effect_id} refused: {change.error}", "error")
-        self._changed()
+        self._send("set_enabled", effect_id, bool(on))
 
     def move(self, effect_id: str, step: int) -> None:
         """Move an effect up (-1) or down (+1) the stack."""
-        self.stack.move(effect_id, step)
-        self._changed()
+        self._send("move", effect_id, int(step))
 
     def remove(self, effect_id: str) -> None:
         """Take an effect out of the stack."""
-        self.stack.remove(effect_id)
-        self._changed()
+        self._send("remove", effect_id)
 
     def _on_checkbox(self, sender, app_data, user_data) -> None:
         self.set_enabled(user_data, bool(app_data))
 
-    def _changed(self) -> None:
+    def _send(self, name: str, *args) -> None:
         worker = self.ed.worker
-        if worker is not None and hasattr(worker, "set_combination"):
-            worker.set_combination(self.stack.current, self.stack.base_dir)
-        self.ed.schedule_build(0.0)
+        if worker is None or not hasattr(worker, "stack_command"):
+            self.ed.log("effects: this preview cannot combine effects", "error")
+            return
+        self.sent = worker.stack_command(name, *args)
+        dpg.set_value(self.shows, "working ...")
+
+    @property
+    def pending(self) -> bool:
+        """Whether a command sent has not been answered yet."""
+        return self.view.serial < self.sent
+
+    def on_frame(self) -> None:
+        """Per frame: draw the stack again when the worker reports a change."""
+        worker = self.ed.worker
+        if worker is not self._worker:
+            # a new worker has a new, empty stack
+            self._worker, self.view, self.sent, self._reported = worker, StackView(), 0, set()
+            self.refresh()
+        view = worker.stack_view() if hasattr(worker, "stack_view") else None
+        if view is None:
+            return
+        was_on, self.view = self.view.on, view
+        for e in view.entries:
+            if e.error and e.effect_id not in self._reported:
+                self._reported.add(e.effect_id)
+                self.ed.log(f"effects: {e.label} did not compile", "error")
+        if view.render_error:
+            self.ed.log(f"effects: {view.render_error}", "error")
+        if view.on != was_on:
+            # the graph's build tells the frame inspector which passes the preview draws now
+            self.ed.schedule_build(0.0)
         self.refresh()
 
     # ---- drawing ---------------------------------------------------------------------
     def refresh(self) -> None:
         """Draw the stack, the pass counts, the last change and the merge log again."""
-        s, g = self.stack, self.ed.guard
+        v, g = self.view, self.ed.guard
         dpg.delete_item(self.list_group, children_only=True)
         self.checkboxes.clear()
         self.buttons.clear()
-        if not s.entries:
+        if not v.entries:
             dpg.add_text("(no effects: add a file or an example)", parent=self.list_group, color=TEXT_DIM)
-        for i, e in enumerate(s.entries):
+        for i, e in enumerate(v.entries):
+            compiled = not e.error
             with dpg.group(horizontal=True, parent=self.list_group):
                 # the buttons first: they stay in view whatever the length of the file name
                 for key, label, fn in (("up", "up", lambda s_, a, u: self.move(u, -1)),
@@ -141,19 +167,26 @@ class EffectsPanel:
                     self.buttons[(e.effect_id, key)] = dpg.add_button(label=label, small=True, user_data=e.effect_id,
                                                                       callback=g(fn))
                 self.checkboxes[e.effect_id] = dpg.add_checkbox(
-                    label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=e.effect is not None,
+                    label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=compiled,
                     user_data=e.effect_id, callback=g(self._on_checkbox))
-                dpg.add_text(_passes(e.passes) if e.effect is not None else "not compiled",
-                             color=TEXT_DIM if e.effect is not None else TEXT_ERROR)
+                dpg.add_text(_passes(e.passes) if compiled else "not compiled",
+                             color=TEXT_DIM if compiled else TEXT_ERROR)
             if e.error:
                 dpg.add_text(e.error, parent=self.list_group, color=TEXT_ERROR, wrap=WIDTH - 40, indent=24)
-        if s.on:
-            n = len(s.wanted())
-            dpg.set_value(self.summary, f"combined: {_passes(s.combined_passes)} ({_passes(s.summed_passes)} "
+        if v.on:
+            n = len(v.active_ids)
+            dpg.set_value(self.summary, f"combined: {_passes(v.combined_passes)} ({_passes(v.summed_passes)} "
                                         f"for the {n} effect{'s' * (n != 1)} one after another)")
-            dpg.set_value(self.shows, f"the preview shows '{s.current.name}'")
+            dpg.set_value(self.shows, f"the preview shows '{v.current_name}'")
         else:
             dpg.set_value(self.summary, "combined: nothing is on")
             dpg.set_value(self.shows, "the preview shows the graph")
-        dpg.set_value(self.change_text, "\n".join(s.describe_change()) or "-")
-        dpg.set_value(self.log_text, "\n".join(s.merge_log()) or "(nothing combined)")
+        if v.render_error:
+            dpg.set_value(self.shows, f"cannot show the combination: {v.render_error}")
+        dpg.set_value(self.change_text, "\n".join(v.change) or "-")
+        if v.compiled is None:
+            dpg.set_value(self.programs_text, "")
+        else:
+            dpg.set_value(self.programs_text, "GL programs compiled for it: "
+                                              + (", ".join(v.compiled) if v.compiled else "none (all cached)"))
+        dpg.set_value(self.log_text, "\n".join(v.merge_log) or "(nothing combined)")

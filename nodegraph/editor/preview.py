@@ -16,9 +16,12 @@ shows it (:mod:`nodegraph.scene_file`): the graph's models dropped from the
 worker's copy, the file on the built-in ground, fitted, and the viewer
 camera fitted to it. The document itself is never changed.
 
-While the Effects panel's stack is on (:meth:`PreviewWorker.set_combination`)
-the worker still compiles the document (its problems and GLSL stay
-current) but renders the effect library's current combination instead.
+The Effects panel's stack lives on this thread too (``stack_host``): the
+panel sends commands (:meth:`PreviewWorker.stack_command`), the worker
+switches effects through the effect library, whose GL programs are built
+on this context, and hands back a ``StackView``. While an effect of the
+stack is on the worker still compiles the document (its problems and GLSL
+stay current) but draws the library's combination instead.
 
 The worker never touches Dear PyGui or the editor's document: it gets copies
 (``nodegraph.expand.copy_document``) and hands back plain results.
@@ -128,7 +131,10 @@ class PreviewWorker:
         self._render_ok = False
         self._scene_file: str | None = None
         self._renderer_scene: str | None = None   # the scene file the renderer was made for
-        self._combination = None                  # (effect, base_dir) shown instead of the graph's
+        self._stack_jobs: list = []               # Effects panel commands not yet run
+        self._stack_sent = 0
+        self._stack_view = None                   # the newest StackView not yet taken
+        self._stack = None                        # stack_host.StackHost, made on the first command
         #: The effect the preview draws now (after a scene file replaced the graph's scenes), or None.
         self.effect = None
         self._t0 = time.monotonic()
@@ -160,15 +166,24 @@ class PreviewWorker:
         with self._cv:
             self._scene_file = None if path is None else str(path)
 
-    def set_combination(self, effect, base_dir=None) -> None:
-        """Render ``effect`` (an effect library's combination) instead of the graph, from the next build on.
+    def stack_command(self, name: str, *args) -> int:
+        """Queue an Effects stack command (an ``EffectStack`` method and its arguments); returns its serial.
 
-        None renders the graph again. The graph is still compiled (problems,
-        GLSL); relative paths of ``effect`` are read from ``base_dir``.
-        Submit a document to see it.
+        The worker runs it, shows the stack's combination when an effect is
+        on (the graph when none is) and publishes a ``StackView`` with that
+        serial (:meth:`stack_view`).
         """
         with self._cv:
-            self._combination = None if effect is None else (effect, None if base_dir is None else Path(base_dir))
+            self._stack_sent += 1
+            self._stack_jobs.append((name, args))
+            self._cv.notify()
+            return self._stack_sent
+
+    def stack_view(self):
+        """The newest ``StackView`` not yet taken, or None."""
+        with self._cv:
+            view, self._stack_view = self._stack_view, None
+        return view
 
     @property
     def scene_file(self) -> str | None:
@@ -222,24 +237,28 @@ class PreviewWorker:
         try:
             while True:
                 with self._cv:
-                    while not (self._stop or self._pending or self._camera or (self.animate and self._render_ok)
-                               or (self.probe.pending and self._render_ok)):
+                    while not (self._stop or self._pending or self._camera or self._stack_jobs
+                               or (self.animate and self._can_render())
+                               or (self.probe.pending and self._can_render())):
                         self._cv.wait()
                     if self._stop:
                         break
                     job, self._pending = self._pending, None
                     moves, self._camera = self._camera, []
+                    stacked, self._stack_jobs, sent = self._stack_jobs, [], self._stack_sent
+                if stacked:
+                    self._run_stack(stacked, sent)
                 if job is not None:
                     result = self._build(*job)
                     with self._cv:
                         self._results.append(result)
-                if moves and self._render_ok:
+                if moves and self._can_render():
                     self._apply_camera(moves)
-                rendering = self._render_ok and (job is not None or moves or self.animate)
+                rendering = self._can_render() and (job is not None or moves or self.animate or bool(stacked))
                 if rendering:
                     self._render(timed=job is not None)
-                probed = self._render_ok and self._probe(rendering)
-                if job is not None or moves or self.animate or probed:
+                probed = self._can_render() and self._probe(rendering)
+                if job is not None or moves or self.animate or probed or stacked:
                     self._notify()   # once per job: the result and its image are shown by one UI frame
                 if rendering and self.animate and not moves and job is None:
                     time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
@@ -252,11 +271,7 @@ class PreviewWorker:
         log: list[str] = [f"graph '{doc.name}': {len(doc.nodes)} nodes, {len(doc.links)} links"]
         effect = None
         sources = None
-        scene_file = self.scene_file
-        with self._cv:
-            combination = self._combination
-        if combination is not None:
-            scene_file = None   # the stack's effects show their own scenes
+        scene_file = None if self._stack_shown() else self.scene_file   # the stack's effects show their own scenes
         try:
             if scene_file is not None:
                 drop_models(doc, scene_file)   # the worker's own copy
@@ -294,11 +309,12 @@ class PreviewWorker:
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
             for d in res.diagnostics:
                 log.append(f"  {d.format()}")
-        if combination is not None and self.render_enabled:
-            effect, base_dir = combination
-            res.passes = pass_list(effect)
-            log.append(f"effects stack: showing '{effect.name}' ({len(effect.passes)} passes) instead of the graph")
-            self._build_renderer(effect, res, log, base_dir, None, None, "effects stack")
+        if self._stack_shown():
+            # the graph is compiled for its problems and GLSL; the preview draws the stack
+            res.passes = pass_list(self._stack.renderer.current)
+            res.rendered = True
+            log.append(f"effects stack: showing '{self._stack.stack.current.name}' "
+                       f"({self._stack.stack.combined_passes} passes) instead of the graph")
         elif effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
             self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None),
@@ -367,8 +383,43 @@ class PreviewWorker:
             if self._ctx is None:
                 self.render_enabled = False
 
+    # ---- the Effects stack ------------------------------------------------------------
+    def _stack_shown(self) -> bool:
+        return self._stack is not None and self._stack.drawn is not None
+
+    def _drawn(self):
+        """The renderer the preview draws: the stack's combination while one is on, else the graph's."""
+        return self._stack.drawn if self._stack_shown() else self._renderer
+
+    def _can_render(self) -> bool:
+        return self._stack_shown() or (self._render_ok and self._renderer is not None)
+
+    def _run_stack(self, commands, serial: int) -> None:
+        from nodegraph.editor.stack_host import StackHost
+
+        try:
+            if self._stack is None:
+                ctx = None
+                if self.render_enabled:
+                    if self._ctx is None:
+                        self._ctx = self.context_fn()
+                    ctx = self._ctx
+                self._stack = StackHost(ctx, self.size)
+            view = self._stack.run(commands, serial, time.monotonic() - self._t0)
+        except Exception as exc:  # a library or renderer bug must not stop the worker: report it
+            from nodegraph.editor.effect_stack import StackView
+
+            view = StackView(serial, render_error=f"internal error: {type(exc).__name__}: {exc}")
+            self.status = f"effects stack failed: {exc}"
+        if view.render_error:
+            self.status = "effects stack: see the Effects panel"
+        elif self.status.startswith("effects stack"):
+            self.status = "ok"
+        with self._cv:
+            self._stack_view = view
+
     def _apply_camera(self, moves) -> None:
-        ctl = getattr(self._renderer, "camera_controller", None)
+        ctl = getattr(self._drawn(), "camera_controller", None)
         if ctl is None:
             return
         for action, a, b in moves:
@@ -381,7 +432,7 @@ class PreviewWorker:
 
     def _probe(self, rendered: bool) -> bool:
         try:
-            return self.probe.answer(self._renderer, time.monotonic() - self._t0, rendered)
+            return self.probe.answer(self._drawn(), time.monotonic() - self._t0, rendered)
         except Exception as exc:  # the inspector's capture must not stop the preview
             self.status = f"frame capture failed: {exc}"
             return False
@@ -389,11 +440,12 @@ class PreviewWorker:
     def _render(self, timed: bool = False) -> None:
         try:
             t0 = time.perf_counter()
+            drawn = self._drawn()
             if timed:   # the first frame of a build is timed pass by pass, for the frame inspector
-                self.probe.time_frame(self._renderer, time.monotonic() - self._t0)
+                self.probe.time_frame(drawn, time.monotonic() - self._t0)
             else:
-                self._renderer.frame(time.monotonic() - self._t0)
-            img = np.asarray(self._renderer.read_float(), dtype=np.float32)
+                drawn.frame(time.monotonic() - self._t0)
+            img = np.asarray(drawn.read_float(), dtype=np.float32)
             self.frame_ms = (time.perf_counter() - t0) * 1000.0
         except Exception as exc:  # keep the last good frame; tell the user why there is no new one
             self.status = f"render failed: {exc}"
@@ -416,6 +468,12 @@ class PreviewWorker:
             callback()
 
     def _release(self) -> None:
+        if self._stack is not None:
+            try:
+                self._stack.release()
+            except Exception:  # releasing at exit: nothing useful to do with a failure
+                pass
+            self._stack = None
         if self._renderer is not None:
             try:
                 self._renderer.release()

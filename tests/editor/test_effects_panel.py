@@ -1,6 +1,7 @@
 """The Effects panel in the editor window: two effect files combined in the preview, a real click
-on a checkbox switches one off (the image changes) and on again (a cache hit, the same image),
-the up button reorders, a broken file shows its diagnostic. The graph being edited is not changed."""
+on a checkbox switches one off (the image changes) and on again (a cache hit that compiles no GL
+program, the same image), the up button reorders, a broken file shows its diagnostic. The graph
+being edited is not changed."""
 
 from __future__ import annotations
 
@@ -15,21 +16,17 @@ dpg = pytest.importorskip("dearpygui.dearpygui")
 
 @pytest.fixture()
 def effects(editor):
-    from nodegraph.editor.effect_stack import EffectStack
     from nodegraph.editor.preview import PreviewWorker
 
     old = editor.worker
     worker = PreviewWorker(size=editor.preview.size, render=True)
     editor.worker = editor.preview.worker = worker
-    panel = editor.effects
-    panel.stack = EffectStack(cache_size=4)
-    panel.refresh()
+    editor.step(2)               # the panel sees the new worker: an empty stack
     yield editor
-    panel.close()
-    panel.stack = EffectStack()
-    panel.refresh()
+    editor.effects.close()
     worker.stop()
     editor.worker = editor.preview.worker = old
+    editor.step(2)
 
 
 def _until(ed, cond, timeout=30.0):
@@ -40,6 +37,12 @@ def _until(ed, cond, timeout=30.0):
             return True
         time.sleep(0.01)
     return False
+
+
+def _answered(ed):
+    assert _until(ed, lambda: not ed.effects.pending)
+    ed.step(2)
+    return ed.effects.view
 
 
 def _image(ed, frames: int) -> np.ndarray:
@@ -72,21 +75,25 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
     n = ed.preview.frames
     panel.add_example("combine_lighting")
     panel.add_example("combine_shadow")
-    ed.step(3)
+    v = _answered(ed)
+    assert [(e.effect_id, e.passes, e.enabled) for e in v.entries] == [
+        ("combine_lighting", 1, True), ("combine_shadow", 2, True)]
     assert dpg.get_value(panel.summary) == "combined: 2 passes (3 passes for the 2 effects one after another)"
     assert "merged 'lit' (Spot lighting) + 'surface' (Spot shadow mapping)" in dpg.get_value(panel.log_text)
     assert dpg.get_value(panel.change_text).startswith("activate combine_shadow: cache miss")
+    # the shadow effect's programs when it was added, then only the merged pass for the combination
+    assert v.compiled[-3:] == ("shadow_pass", "surface", "lit+surface")
     combined = _image(ed, n)
     assert "effects stack: showing 'Spot lighting+Spot shadow mapping' (2 passes)" in ed.last_result.log
     assert np.abs(combined - graph).mean() > 0.01          # the preview shows the stack, not the graph
 
     d = Driver(ed)
-    box = panel.checkboxes["combine_shadow"]
     n = ed.preview.frames
-    d.click(*_checkbox_point(box))
-    stack = panel.stack
-    assert not stack.entry("combine_shadow").enabled and dpg.get_value(panel.checkboxes["combine_shadow"]) is False
-    assert stack.library.active_ids == ("combine_lighting",) and stack.last_change.cache == "n/a"
+    d.click(*_checkbox_point(panel.checkboxes["combine_shadow"]))
+    v = _answered(ed)
+    assert [e.enabled for e in v.entries] == [True, False]
+    assert dpg.get_value(panel.checkboxes["combine_shadow"]) is False
+    assert v.active_ids == ("combine_lighting",) and v.cache == "n/a" and v.compiled == ()
     assert dpg.get_value(panel.summary) == "combined: 1 pass (1 pass for the 1 effect one after another)"
     lit = _image(ed, n)
     # without the shadow effect the shadows go: the image only gets lighter
@@ -95,25 +102,30 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
 
     n = ed.preview.frames
     d.click(*_checkbox_point(panel.checkboxes["combine_shadow"]))
-    assert stack.entry("combine_shadow").enabled and stack.last_change.cache == "hit"
+    v = _answered(ed)
+    assert v.entries[1].enabled and v.cache == "hit"
     assert dpg.get_value(panel.change_text).startswith("activate combine_shadow: cache hit")
+    # the cached combination kept its programs: nothing is compiled
+    assert v.compiled == () and dpg.get_value(panel.programs_text) == "GL programs compiled for it: none (all cached)"
     again = _image(ed, n)
     assert np.abs(again - combined).max() < 2 / 255
 
     # the up button on the second effect puts it first
     d.click(*centre(panel.buttons[("combine_shadow", "up")]))
-    assert [e.effect_id for e in stack.entries] == ["combine_shadow", "combine_lighting"]
-    assert stack.library.active_ids == ("combine_shadow", "combine_lighting")
+    v = _answered(ed)
+    assert [e.effect_id for e in v.entries] == ["combine_shadow", "combine_lighting"]
+    assert v.active_ids == ("combine_shadow", "combine_lighting")
     assert dpg.get_item_label(panel.checkboxes["combine_shadow"]).startswith("1. combine_shadow.json")
 
     bad = tmp_path / "broken.json"
     bad.write_text('{"nodes": [', encoding="utf-8")
     panel.add_file(bad)
-    ed.step(3)
+    v = _answered(ed)
+    assert v.entries[-1].error.startswith("error: malformed JSON at line 1")
     texts = [dpg.get_value(t) for t in dpg.get_item_children(panel.list_group, 1)
              if dpg.get_item_type(t) == "mvAppItemType::mvText"]
     assert any(t.startswith("error: malformed JSON at line 1") for t in texts)
-    assert stack.library.active_ids == ("combine_shadow", "combine_lighting")
+    assert v.active_ids == ("combine_shadow", "combine_lighting")
 
     from PIL import Image
 
@@ -127,5 +139,6 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
     n = ed.preview.frames
     for effect_id in ("combine_shadow", "combine_lighting"):
         panel.set_enabled(effect_id, False)
+    assert not _answered(ed).on and dpg.get_value(panel.shows) == "the preview shows the graph"
     assert np.abs(_image(ed, n) - graph).max() < 2 / 255
     assert sorted(ed.doc.nodes) == nodes and not ed.actions.stack.dirty
