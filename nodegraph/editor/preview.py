@@ -397,20 +397,17 @@ class PreviewWorker:
     def _run_stack(self, commands, serial: int) -> None:
         from nodegraph.editor.stack_host import StackHost
 
+        if self._stack is None:
+            if self.render_enabled and self._ctx is None:
+                try:
+                    self._ctx = self.context_fn()
+                except Exception as exc:  # no OpenGL: the stack still combines
+                    self.status = f"no preview: {exc}"
+            self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
         try:
-            if self._stack is None:
-                ctx = None
-                if self.render_enabled:
-                    if self._ctx is None:
-                        self._ctx = self.context_fn()
-                    ctx = self._ctx
-                self._stack = StackHost(ctx, self.size)
             view = self._stack.run(commands, serial, time.monotonic() - self._t0)
-        except Exception as exc:  # a library or renderer bug must not stop the worker: report it
-            from nodegraph.editor.effect_stack import StackView
-
-            view = StackView(serial, render_error=f"internal error: {type(exc).__name__}: {exc}")
-            self.status = f"effects stack failed: {exc}"
+        except ValueError as exc:   # a command the stack does not know: the panel's mistake, reported
+            view = replace(self._stack.stack.view(serial), render_error=str(exc))
         if view.render_error:
             self.status = "effects stack: see the Effects panel"
         elif self.status.startswith("effects stack"):

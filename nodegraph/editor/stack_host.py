@@ -49,13 +49,30 @@ class StackHost:
         self.shown = False        # the combination is on the LibraryRenderer's screen
 
     def run(self, commands, serial: int, time: float = 0.0) -> StackView:
-        """Apply ``commands`` (``(name, args)`` pairs) in order and show the result; returns the new view."""
+        """Apply ``commands`` (``(name, args)`` pairs) in order and show the result; returns the new view.
+
+        Never raises for what the library or the renderer does: a failure
+        is the view's ``render_error``.
+
+        Raises
+        ------
+        ValueError
+            A command that is not an ``EffectStack`` method the panel may call.
+        """
+        for name, _ in commands:
+            if name not in COMMANDS:
+                raise ValueError(f"unknown effect stack command '{name}'")
+        try:
+            return self._run(commands, serial, time)
+        except Exception as exc:  # a library or renderer bug must not stop the preview thread
+            self.shown = False
+            return self.stack.view(serial, None, f"internal error: {type(exc).__name__}: {exc}")
+
+    def _run(self, commands, serial: int, time: float) -> StackView:
         lr = self.renderer
         if lr is not None:
             lr.last_compiled = []
         for name, args in commands:
-            if name not in COMMANDS:
-                raise ValueError(f"unknown effect stack command '{name}'")
             try:
                 getattr(self.stack, name)(*args)
             except KeyError:      # an entry removed since the panel drew it: nothing to do

@@ -90,3 +90,30 @@ def test_a_refused_combination_leaves_the_effect_off_with_the_message():
     assert not s.entry("combine_shadow").enabled
     assert "rule X" in s.last_change.error and s.library.active_ids == ("combine_lighting",)
     assert s.describe_change()[-1].startswith("refused: ")
+
+
+def test_shadow_mapping_and_fxaa_show_each_pass_count_and_the_combined_one():
+    s = EffectStack()
+    s.add_file(example_path("shadow_mapping"))
+    s.add_file(example_path("fxaa"))
+    counts = {e.effect_id: e.passes for e in s.entries}
+    assert counts == {"shadow_mapping": len(s.library.effect("shadow_mapping").passes),
+                      "fxaa": len(s.library.effect("fxaa").passes)}
+    assert s.summed_passes == sum(counts.values())
+    assert 0 < s.combined_passes <= s.summed_passes
+    assert s.combined_passes == len(s.current.passes)
+    assert len(s.merge_log()) == len(s.library.last_log) > 0
+
+
+def test_the_host_without_opengl_combines_and_reports_a_view():
+    from nodegraph.editor.stack_host import StackHost
+
+    host = StackHost(None)
+    view = host.run([("add_file", (str(example_path("combine_lighting")),)),
+                     ("add_file", (str(example_path("combine_shadow")),)),
+                     ("set_enabled", ("no_such_effect", False))], serial=3)
+    assert view.serial == 3 and view.compiled is None and host.drawn is None
+    assert view.active_ids == ("combine_lighting", "combine_shadow") and view.combined_passes == 2
+    assert view.entries[1].label == "combine_shadow.json (Spot shadow mapping)"
+    with pytest.raises(ValueError, match="unknown effect stack command 'delete_everything'"):
+        host.run([("delete_everything", ())], serial=4)
