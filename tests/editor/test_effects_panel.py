@@ -71,7 +71,13 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
     assert ed.session.open_path(example_path("phong"), remember=False)
     graph = _image(ed, n)
     nodes = sorted(ed.doc.nodes)
-    panel.open()
+    # View > Effects opens the panel
+    view_menu = next(m for m in dpg.get_all_items()
+                     if dpg.get_item_type(m) == "mvAppItemType::mvMenu" and dpg.get_item_label(m) == "View")
+    entry = next(i for i in dpg.get_item_children(view_menu, 1) if dpg.get_item_label(i) == "Effects")
+    dpg.get_item_callback(entry)()
+    ed.step(2)
+    assert panel.shown
     n = ed.preview.frames
     panel.add_example("combine_lighting")
     panel.add_example("combine_shadow")
@@ -134,6 +140,9 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
     ed.step(3)
     with Image.open(shot) as im:     # the window as drawn, the panel included: not blank
         assert np.asarray(im.convert("L")).std() > 10
+
+    d.click(*centre(panel.buttons[("broken", "remove")]))
+    assert [e.effect_id for e in _answered(ed).entries] == ["combine_shadow", "combine_lighting"]
 
     # all off: the preview shows the graph again; the graph itself never changed
     n = ed.preview.frames
