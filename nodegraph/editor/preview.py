@@ -403,7 +403,11 @@ class PreviewWorker:
                     self._ctx = self.context_fn()
                 except Exception as exc:  # no OpenGL: the stack still combines
                     self.status = f"no preview: {exc}"
-            self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
+            try:
+                self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
+            except Exception as exc:  # no library renderer here: the stack still combines
+                self.status = f"effects stack without a preview: {exc}"
+                self._stack = StackHost(None, self.size)
         try:
             view = self._stack.run(commands, serial, time.monotonic() - self._t0)
         except ValueError as exc:   # a command the stack does not know: the panel's mistake, reported

@@ -117,3 +117,32 @@ def test_the_host_without_opengl_combines_and_reports_a_view():
     assert view.entries[1].label == "combine_shadow.json (Spot shadow mapping)"
     with pytest.raises(ValueError, match="unknown effect stack command 'delete_everything'"):
         host.run([("delete_everything", ())], serial=4)
+
+
+def test_the_preview_worker_runs_stack_commands_on_its_thread_and_hands_back_a_view():
+    import time
+
+    from nodegraph.editor.preview import PreviewWorker
+
+    w = PreviewWorker(size=(8, 6), render=False)
+    try:
+        w.stack_command("add_file", str(example_path("combine_lighting")))
+        last = w.stack_command("add_file", str(example_path("combine_shadow")))
+        views = []
+        end = time.monotonic() + 20
+        while time.monotonic() < end and not (views and views[-1].serial == last):
+            view = w.stack_view()
+            if view is not None:
+                views.append(view)
+            time.sleep(0.01)
+        assert views and views[-1].serial == last == 2
+        assert views[-1].active_ids == ("combine_lighting", "combine_shadow") and views[-1].compiled is None
+        assert w.stack_view() is None          # taken
+        w.stack_command("no_such_command")
+        end = time.monotonic() + 20
+        while (view := w.stack_view()) is None and time.monotonic() < end:
+            time.sleep(0.01)
+        assert view.render_error == "unknown effect stack command 'no_such_command'"
+        assert view.active_ids == ("combine_lighting", "combine_shadow")
+    finally:
+        w.stop()
