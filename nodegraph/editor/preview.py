@@ -16,6 +16,13 @@ shows it (:mod:`nodegraph.scene_file`): the graph's models dropped from the
 worker's copy, the file on the built-in ground, fitted, and the viewer
 camera fitted to it. The document itself is never changed.
 
+The Effects panel's stack lives on this thread too (``stack_host``): the
+panel sends commands (:meth:`PreviewWorker.stack_command`), the worker
+switches effects through the effect library, whose GL programs are built
+on this context, and hands back a ``StackView``. While an effect of the
+stack is on the worker still compiles the document (its problems and GLSL
+stay current) but draws the library's combination instead.
+
 The worker never touches Dear PyGui or the editor's document: it gets copies
 (``nodegraph.expand.copy_document``) and hands back plain results.
 """
@@ -124,6 +131,10 @@ class PreviewWorker:
         self._render_ok = False
         self._scene_file: str | None = None
         self._renderer_scene: str | None = None   # the scene file the renderer was made for
+        self._stack_jobs: list = []               # Effects panel commands not yet run
+        self._stack_sent = 0
+        self._stack_view = None                   # the newest StackView not yet taken
+        self._stack = None                        # stack_host.StackHost, made on the first command
         #: The effect the preview draws now (after a scene file replaced the graph's scenes), or None.
         self.effect = None
         self._t0 = time.monotonic()
@@ -154,6 +165,25 @@ class PreviewWorker:
         """
         with self._cv:
             self._scene_file = None if path is None else str(path)
+
+    def stack_command(self, name: str, *args) -> int:
+        """Queue an Effects stack command (an ``EffectStack`` method and its arguments); returns its serial.
+
+        The worker runs it, shows the stack's combination when an effect is
+        on (the graph when none is) and publishes a ``StackView`` with that
+        serial (:meth:`stack_view`).
+        """
+        with self._cv:
+            self._stack_sent += 1
+            self._stack_jobs.append((name, args))
+            self._cv.notify()
+            return self._stack_sent
+
+    def stack_view(self):
+        """The newest ``StackView`` not yet taken, or None."""
+        with self._cv:
+            view, self._stack_view = self._stack_view, None
+        return view
 
     @property
     def scene_file(self) -> str | None:
@@ -207,24 +237,28 @@ class PreviewWorker:
         try:
             while True:
                 with self._cv:
-                    while not (self._stop or self._pending or self._camera or (self.animate and self._render_ok)
-                               or (self.probe.pending and self._render_ok)):
+                    while not (self._stop or self._pending or self._camera or self._stack_jobs
+                               or (self.animate and self._can_render())
+                               or (self.probe.pending and self._can_render())):
                         self._cv.wait()
                     if self._stop:
                         break
                     job, self._pending = self._pending, None
                     moves, self._camera = self._camera, []
+                    stacked, self._stack_jobs, sent = self._stack_jobs, [], self._stack_sent
+                if stacked:
+                    self._run_stack(stacked, sent)
                 if job is not None:
                     result = self._build(*job)
                     with self._cv:
                         self._results.append(result)
-                if moves and self._render_ok:
+                if moves and self._can_render():
                     self._apply_camera(moves)
-                rendering = self._render_ok and (job is not None or moves or self.animate)
+                rendering = self._can_render() and (job is not None or moves or self.animate or bool(stacked))
                 if rendering:
                     self._render(timed=job is not None)
-                probed = self._render_ok and self._probe(rendering)
-                if job is not None or moves or self.animate or probed:
+                probed = self._can_render() and self._probe(rendering)
+                if job is not None or moves or self.animate or probed or stacked:
                     self._notify()   # once per job: the result and its image are shown by one UI frame
                 if rendering and self.animate and not moves and job is None:
                     time.sleep(1 / 30)  # an animated preview at 30 fps at most: leave the CPU to the UI
@@ -237,7 +271,7 @@ class PreviewWorker:
         log: list[str] = [f"graph '{doc.name}': {len(doc.nodes)} nodes, {len(doc.links)} links"]
         effect = None
         sources = None
-        scene_file = self.scene_file
+        scene_file = None if self._stack_shown() else self.scene_file   # the stack's effects show their own scenes
         try:
             if scene_file is not None:
                 drop_models(doc, scene_file)   # the worker's own copy
@@ -275,7 +309,13 @@ class PreviewWorker:
             log.append(f"generating GLSL ... OK ({len(res.sources)} passes)")
             for d in res.diagnostics:
                 log.append(f"  {d.format()}")
-        if effect is not None and self.render_enabled:
+        if self._stack_shown():
+            # the graph is compiled for its problems and GLSL; the preview draws the stack
+            res.passes = pass_list(self._stack.renderer.current)
+            res.rendered = True
+            log.append(f"effects stack: showing '{self._stack.stack.current.name}' "
+                       f"({self._stack.stack.combined_passes} passes) instead of the graph")
+        elif effect is not None and self.render_enabled:
             base_dir = doc.path.parent if doc.path is not None else None
             self._build_renderer(effect, res, log, base_dir, sources, getattr(compiled, "document_node", None),
                                  scene_file)
@@ -343,8 +383,44 @@ class PreviewWorker:
             if self._ctx is None:
                 self.render_enabled = False
 
+    # ---- the Effects stack ------------------------------------------------------------
+    def _stack_shown(self) -> bool:
+        return self._stack is not None and self._stack.drawn is not None
+
+    def _drawn(self):
+        """The renderer the preview draws: the stack's combination while one is on, else the graph's."""
+        return self._stack.drawn if self._stack_shown() else self._renderer
+
+    def _can_render(self) -> bool:
+        return self._stack_shown() or (self._render_ok and self._renderer is not None)
+
+    def _run_stack(self, commands, serial: int) -> None:
+        from nodegraph.editor.stack_host import StackHost
+
+        if self._stack is None:
+            if self.render_enabled and self._ctx is None:
+                try:
+                    self._ctx = self.context_fn()
+                except Exception as exc:  # no OpenGL: the stack still combines
+                    self.status = f"no preview: {exc}"
+            try:
+                self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
+            except Exception as exc:  # no library renderer here: the stack still combines
+                self.status = f"effects stack without a preview: {exc}"
+                self._stack = StackHost(None, self.size)
+        try:
+            view = self._stack.run(commands, serial, time.monotonic() - self._t0)
+        except ValueError as exc:   # a command the stack does not know: the panel's mistake, reported
+            view = replace(self._stack.stack.view(serial), render_error=str(exc))
+        if view.render_error:
+            self.status = "effects stack: see the Effects panel"
+        elif self.status.startswith("effects stack"):
+            self.status = "ok"
+        with self._cv:
+            self._stack_view = view
+
     def _apply_camera(self, moves) -> None:
-        ctl = getattr(self._renderer, "camera_controller", None)
+        ctl = getattr(self._drawn(), "camera_controller", None)
         if ctl is None:
             return
         for action, a, b in moves:
@@ -357,7 +433,7 @@ class PreviewWorker:
 
     def _probe(self, rendered: bool) -> bool:
         try:
-            return self.probe.answer(self._renderer, time.monotonic() - self._t0, rendered)
+            return self.probe.answer(self._drawn(), time.monotonic() - self._t0, rendered)
         except Exception as exc:  # the inspector's capture must not stop the preview
             self.status = f"frame capture failed: {exc}"
             return False
@@ -365,11 +441,12 @@ class PreviewWorker:
     def _render(self, timed: bool = False) -> None:
         try:
             t0 = time.perf_counter()
+            drawn = self._drawn()
             if timed:   # the first frame of a build is timed pass by pass, for the frame inspector
-                self.probe.time_frame(self._renderer, time.monotonic() - self._t0)
+                self.probe.time_frame(drawn, time.monotonic() - self._t0)
             else:
-                self._renderer.frame(time.monotonic() - self._t0)
-            img = np.asarray(self._renderer.read_float(), dtype=np.float32)
+                drawn.frame(time.monotonic() - self._t0)
+            img = np.asarray(drawn.read_float(), dtype=np.float32)
             self.frame_ms = (time.perf_counter() - t0) * 1000.0
         except Exception as exc:  # keep the last good frame; tell the user why there is no new one
             self.status = f"render failed: {exc}"
@@ -392,6 +469,12 @@ class PreviewWorker:
             callback()
 
     def _release(self) -> None:
+        if self._stack is not None:
+            try:
+                self._stack.release()
+            except Exception:  # releasing at exit: nothing useful to do with a failure
+                pass
+            self._stack = None
         if self._renderer is not None:
             try:
                 self._renderer.release()
