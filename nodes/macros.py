@@ -8,8 +8,9 @@ document, so everything downstream sees primitives only.
 This module holds the mechanism, what every macro builds its expansion
 and checks its parameters with (:func:`add_pass`, :func:`spec_problems`,
 :func:`check_color_format`, :func:`check_size`), and one macro, ``blur``
-(a separable Gaussian blur: two 2D passes and an intermediate texture); the
-other effect nodes are in ``nodes.effects``. No document, no OpenGL and no
+(a separable Gaussian blur: two 2D passes and an intermediate texture, or,
+blurring several times, a ``repeat`` node of ``nodes.repeat``); the other
+effect nodes are in ``nodes.effects``. No document, no OpenGL and no
 GUI here: expansions are plain dicts and ``"node.pin"`` strings.
 """
 
@@ -145,18 +146,34 @@ def gaussian_weights(radius: int, sigma: float) -> list[float]:
     return [w / total for w in raw]
 
 
-def blur_function(name: str, radius: int, sigma: float, offset: str, channels: int) -> str:
+def blur_function(name: str, radius: int, sigma: float, offset: str, channels: int,
+                  iteration: bool = False) -> str:
     """GLSL of one direction of the blur: ``T name(sampler2D src, vec2 uv)``.
 
-    ``offset`` is the one-texel step (``tex_offset_hor`` or ``tex_offset_vert``).
-    The taps are unrolled with their weights as literals, so the code needs
-    no uniforms and no loop.
+    ``offset`` is the one-texel step, a GLSL ``vec2`` expression
+    (``tex_offset_hor`` or ``tex_offset_vert``). The taps are unrolled with
+    their weights as literals, so the code needs no uniforms and no loop.
+    With ``iteration`` the function takes a third parameter ``int
+    iteration`` (a ``repeat`` run's index), which ``offset`` may read.
+
+    Example
+    -------
+    >>> print(blur_function("b", 1, 1.0, "tex_offset_hor", 1))
+    float b(sampler2D src, vec2 uv)
+    {
+        // separable Gaussian: radius 1, sigma 1.0, 3 taps
+        vec2 texel = tex_offset_hor;
+        float sum = texture(src, uv).r * 0.45186276;
+        sum += (texture(src, uv + 1.0 * texel).r + texture(src, uv - 1.0 * texel).r) * 0.27406862;
+        return sum;
+    }
     """
     t = CHANNEL_TYPES[channels]
     swz = SWIZZLES[channels]
     w = gaussian_weights(radius, sigma)
+    extra = ", int iteration" if iteration else ""
     lines = [
-        f"{t} {name}(sampler2D src, vec2 uv)",
+        f"{t} {name}(sampler2D src, vec2 uv{extra})",
         "{",
         f"    // separable Gaussian: radius {radius}, sigma {float_literal(round(sigma, 6))}, {2 * radius + 1} taps",
         f"    vec2 texel = {offset};",
@@ -170,9 +187,21 @@ def blur_function(name: str, radius: int, sigma: float, offset: str, channels: i
     return "\n".join(lines)
 
 
+#: The most times one blur node blurs (``iterations``): 128 runs of its repeat, both directions.
+MAX_BLUR_ITERATIONS = 64
+# the one-texel step of a repeat run blurring both directions: horizontal on even runs, vertical on odd ones
+_ALTERNATE = "(iteration % 2 == 0) ? tex_offset_hor : tex_offset_vert"
+
+
 @register
 class Blur(MacroType):
-    """A separable Gaussian blur of a texture (thesis 2.x glow: 2n reads instead of n²)."""
+    """A separable Gaussian blur of a texture (thesis 2.x glow: 2n reads instead of n²).
+
+    With ``iterations`` N > 1 the image is blurred N times, as N blur nodes
+    in a chain would blur it, but through one ``repeat`` node whose runs
+    ping-pong between two GPU textures; N Gaussians of sigma s make one of
+    sigma s * sqrt(N).
+    """
 
     type_name = "blur"
     category = "effects"
@@ -181,6 +210,8 @@ class Blur(MacroType):
         ParamSpec("radius", "int", 4, minimum=1, maximum=32, doc="taps on each side of the centre"),
         ParamSpec("sigma", "float", 0.0, minimum=0.0, doc="standard deviation in texels (0: radius / 2)"),
         ParamSpec("direction", "enum", "both", choices=("both", "horizontal", "vertical")),
+        ParamSpec("iterations", "int", 1, minimum=1, maximum=MAX_BLUR_ITERATIONS,
+                  doc="times to blur (sigma grows with its square root); above 1 a repeat node: two textures"),
         ParamSpec("format", "enum", "rgba8", choices=COLOR_FORMATS),
         ParamSpec("size", "size", "viewport", doc="size of the blurred texture"),
         ParamSpec("semantics", "enum", "post", choices=SEMANTICS),
@@ -190,7 +221,7 @@ class Blur(MacroType):
 
     @classmethod
     def check(cls, params: dict) -> list[str]:
-        problems = spec_problems(cls, params, ("radius", "sigma"))
+        problems = spec_problems(cls, params, ("radius", "sigma", "iterations"))
         fmt = params.get("format")
         if fmt not in COLOR_FORMATS:
             problems.append(f"format must be a colour format, got {fmt!r}")
@@ -207,6 +238,8 @@ class Blur(MacroType):
         sigma = float(p["sigma"]) or radius / 2.0
         channels = TEXTURE_FORMATS[p["format"]][0]
         steps = {"both": ("h", "v"), "horizontal": ("h",), "vertical": ("v",)}[p["direction"]]
+        if int(p["iterations"]) > 1:
+            return cls._repeated(node_id, p, radius, sigma, channels, steps)
         exp = Expansion()
         source_pins: list[str] = []
         previous: str | None = None  # texture the next step reads
@@ -222,5 +255,26 @@ class Blur(MacroType):
                 exp.links.append((f"{previous}.read", f"{fn_id}.src"))
             previous = tex_id
         exp.input_map["image"] = source_pins
+        exp.output_map["read"] = f"{node_id}.read"
+        return exp
+
+    @classmethod
+    def _repeated(cls, node_id: str, p: dict, radius: int, sigma: float, channels: int, steps) -> Expansion:
+        """``iterations`` blurs as one ``repeat`` node of one run per direction per blur, named ``node_id``.
+
+        One function serves every run (with both directions, the run's
+        index picks the step), and each run's texture is read only by the
+        next, so the renderer gives them two GPU textures used in turn. The
+        taps and weights are those of the one-blur expansion, so N blurs
+        here equal N blur nodes chained, pixel for pixel.
+        """
+        offset = {"h": "tex_offset_hor", "v": "tex_offset_vert"}[steps[0]] if len(steps) == 1 else _ALTERNATE
+        code = blur_function(f"{node_id}_blur", radius, sigma, offset, channels, iteration=len(steps) > 1)
+        exp = Expansion()
+        # the repeat keeps the blur's id: its last run writes the texture 'node_id', as the one-blur expansion does
+        exp.nodes[node_id] = {"type": "repeat", "params": {
+            "iterations": int(p["iterations"]) * len(steps), "code": code, "format": p["format"],
+            "size": p["size"], "semantics": p["semantics"]}}
+        exp.input_map["image"] = [f"{node_id}.image"]
         exp.output_map["read"] = f"{node_id}.read"
         return exp

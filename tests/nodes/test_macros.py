@@ -42,6 +42,36 @@ def test_blur_one_direction_makes_one_pass_writing_the_result():
     assert nodes["b"]["params"]["format"] == "r16f"
 
 
+def test_blur_iterations_expand_into_one_repeat_node_keeping_the_id():
+    exp = Blur.expand("soft", Blur.resolved_params({"radius": 2, "iterations": 3, "format": "rgba16f"}))
+    assert list(exp.nodes) == ["soft"] and exp.links == []
+    repeat = exp.nodes["soft"]
+    assert repeat["type"] == "repeat" and repeat["params"]["iterations"] == 6
+    assert (repeat["params"]["format"], repeat["params"]["size"]) == ("rgba16f", "viewport")
+    code = repeat["params"]["code"]
+    assert code.startswith("vec4 soft_blur(sampler2D src, vec2 uv, int iteration)")
+    assert "vec2 texel = (iteration % 2 == 0) ? tex_offset_hor : tex_offset_vert;" in code
+    # the taps and weights of one blur's passes
+    one = Blur.expand("soft", Blur.resolved_params({"radius": 2}))
+    assert code.split("vec2 texel")[1].split("\n", 1)[1] == \
+        one.nodes["soft_h_fn"]["params"]["code"].split("vec2 texel")[1].split("\n", 1)[1]
+    assert exp.input_map == {"image": ["soft.image"]} and exp.output_map == {"read": "soft.read"}
+    doc = make_doc()
+    doc.nodes["soft"].params["iterations"] = 3
+    expanded = expand_document(doc)
+    passes = [n.id for n in expanded.document.nodes.values() if n.type == "pass2d"]
+    assert sorted(passes) == [f"soft_run{i}" for i in range(6)]
+    assert expanded.document.nodes["soft"].type == "texture"      # the last run writes the blur's id
+    assert set(expanded.origins.values()) == {"soft"}
+
+
+def test_blur_iterations_in_one_direction_need_no_iteration_index():
+    exp = Blur.expand("b", Blur.resolved_params({"direction": "horizontal", "iterations": 5, "format": "r8"}))
+    assert exp.nodes["b"]["params"]["iterations"] == 5
+    code = exp.nodes["b"]["params"]["code"]
+    assert code.startswith("float b_blur(sampler2D src, vec2 uv)\n") and "vec2 texel = tex_offset_hor;" in code
+
+
 def test_blur_check_refuses_a_depth_format():
     problems = Blur.check(Blur.resolved_params({"format": "depth32f"}))
     assert problems == ["format must be a colour format, got 'depth32f'"]
