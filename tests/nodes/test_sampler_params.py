@@ -61,8 +61,8 @@ def test_the_shadow_map_of_the_hardware_pcf_example_is_a_bordered_compared_textu
 
 @pytest.mark.parametrize("target", TARGETS, ids=lambda t: t.name)
 def test_a_compared_depth_texture_is_declared_sampler2dshadow_on_every_target(target):
-    surface = next(s for s in compile_file(HW_PCF, target.name).sources if s.name == "surface")
-    decl = [line for line in surface.fragment.text.splitlines() if " shadow_map;" in line and "uniform" in line]
+    scene_pass = next(s for s in compile_file(HW_PCF, target.name).sources if s.name == "scene_pass")
+    decl = [line for line in scene_pass.fragment.text.splitlines() if " shadow_map;" in line and "uniform" in line]
     assert len(decl) == 1
     assert "sampler2DShadow shadow_map;" in decl[0]
     # GLSL ES has no default precision for sampler2DShadow
@@ -87,8 +87,8 @@ def _with_function(code: str, compare: str):
     data["nodes"]["shadow_map"]["params"]["compare"] = compare
     data["nodes"]["probe"] = {"type": "function", "params": {"code": code}}
     data["links"].append({"from": "shadow_map.read", "to": "probe.map"})
-    data["links"] = [lk for lk in data["links"] if lk["to"] != "color_out.value"]
-    data["links"].append({"from": "probe.result", "to": "color_out.value"})
+    data["links"] = [lk for lk in data["links"] if lk["to"] != "scene_pass_out.value"]
+    data["links"].append({"from": "probe.result", "to": "scene_pass_out.value"})
     doc = loads(json.dumps(data))
     doc.path = HW_PCF
     return doc
@@ -99,7 +99,7 @@ def test_a_sampler2dshadow_parameter_takes_a_compared_texture():
                          "lequal")
     result = compile_document(doc)
     assert [d.message for d in result.diagnostics if d.severity == "error"] == []
-    frag = next(s for s in result.sources if s.name == "surface").fragment.text
+    frag = next(s for s in result.sources if s.name == "scene_pass").fragment.text
     assert "probe(shadow_map)" in frag
 
 
