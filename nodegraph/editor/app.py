@@ -13,7 +13,9 @@ lives beside it, one concept a module:
   (:class:`DocumentSession`); the window is its ``SessionWindow``;
 * ``shortcuts`` (the keys), ``menus`` (the menu bar), ``placement`` (where
   dropped, pasted and arranged nodes go), ``dialogs`` (questions and file
-  dialogs), ``messages`` (status bar, toasts, the Log tab).
+  dialogs), ``messages`` (status bar, toasts, the Log tab);
+* ``window`` (the panels' layout, made once) and ``build_results`` (a
+  finished build shown in the panels, with the Effects stack's problems).
 
 Every callback runs through :meth:`Editor.guard`: an exception is shown in
 the log and the status bar, and the document stays as it was. :func:`run`
@@ -35,35 +37,25 @@ import nodes  # noqa: F401  (registers the node types)
 from codegen.diagnostics import Diagnostic
 from nodegraph.document import Document, Link, Node
 from nodegraph.editor.actions import EditActions
-from nodegraph.editor.canvas import Canvas
+from nodegraph.editor.build_results import show_problems, show_result, stack_diagnostics
 from nodegraph.editor.canvas_input import CanvasInput
 from nodegraph.editor.dialogs import FileDialogs
 from nodegraph.editor.display import display_problem, screen_size, window_geometry
 from nodegraph.editor.files import config_dir
-from nodegraph.editor.effects_panel import EffectsPanel
-from nodegraph.editor.frame_inspector import FrameInspector
-from nodegraph.editor.frame_loop import FrameLoop
-from nodegraph.editor.glsl_panel import GlslPanel
 from nodegraph.editor.guard import guarded, guarded_view
-from nodegraph.editor.inspector import Inspector
-from nodegraph.editor.menus import MenuBar
-from nodegraph.editor.messages import Messages
 from nodegraph.editor.navigation import Navigator
-from nodegraph.editor.palette import Palette
 from nodegraph.editor.picking import Picking
 from nodegraph.editor.placement import Placement
-from nodegraph.editor.preview import PreviewPanel, PreviewWorker
-from nodegraph.editor.problems import ProblemsPanel, owner_node
+from nodegraph.editor.preview import PreviewWorker
+from nodegraph.editor.problems import owner_node
 from nodegraph.editor.quick_add import LinkDrag, QuickAdd
 from nodegraph.editor.session import AUTOSAVE_EVERY, DocumentSession
 from nodegraph.editor.shortcuts import Shortcuts
-from nodegraph.editor.theme import TEXT_DIM, Theme
+from nodegraph.editor.theme import Theme
+from nodegraph.editor.window import build_window
 from nodegraph.expand import copy_document
 from nodegraph.undo import UndoStack
 
-PALETTE_W = 210
-SIDE_W = 430
-BOTTOM_H = 210
 BUILD_DELAY = 0.0      # seconds of quiet after an edit before the graph is rebuilt (the worker drops stale builds)
 
 
@@ -105,6 +97,8 @@ class Editor:
                  build_delay: float = BUILD_DELAY, worker: PreviewWorker | None = None):
         self.build_delay = build_delay
         self.diagnostics: list[Diagnostic] = []
+        #: the Effects stack's diagnostics, listed in the Problems tab with the graph's while the stack is on
+        self.stack_problems: list[Diagnostic] = []
         self.build_serial = 0
         self.shown_serial = 0
         self.last_result = None
@@ -154,42 +148,7 @@ class Editor:
 
     # ---- building the window --------------------------------------------------
     def _build_ui(self) -> None:
-        with dpg.window(tag="passgraph_main", no_title_bar=True, no_move=True, no_resize=True,
-                        no_scrollbar=True, no_scroll_with_mouse=True) as self.window:
-            self.menus = MenuBar(self)
-            with dpg.group(horizontal=True):
-                self.palette = Palette(self, dpg.last_container(), width=PALETTE_W, height=-28)
-                with dpg.child_window(width=-SIDE_W, height=-28, border=False) as self.centre:
-                    with dpg.group(horizontal=True):
-                        self.hint = dpg.add_text("", color=TEXT_DIM)
-                    self.canvas = Canvas(self, self.centre, height=-BOTTOM_H)
-                    with dpg.tab_bar() as self.bottom_tabs:
-                        with dpg.tab(label="Problems") as self.problems_tab:
-                            with dpg.child_window(height=-1, border=False) as pw:
-                                self.problems = ProblemsPanel(self, pw)
-                        with dpg.tab(label="GLSL") as self.glsl_tab:
-                            self.glsl = GlslPanel(self, dpg.last_container())
-                            for item in (self.glsl.vertex, self.glsl.fragment, self.glsl.log):
-                                self.register_text_field(item)
-                        with dpg.tab(label="Log") as self.log_tab:
-                            self.log_window = dpg.add_child_window(height=-1, border=False)
-                with dpg.child_window(width=-1, height=-28, border=False) as self.side:
-                    self.preview = PreviewPanel(self, self.side, self.worker, width=SIDE_W - 16)
-                    dpg.add_separator()
-                    self.inspector = Inspector(self, self.side, height=-1)
-            with dpg.group(horizontal=True):
-                self.status = dpg.add_text("ready")
-                dpg.add_spacer(width=30)
-                self.counts = dpg.add_text("", color=TEXT_DIM)
-        self.messages = Messages(self.status, self.hint, self.log_window)
-        self.frame_inspector = FrameInspector(self)
-        self.effects = EffectsPanel(self)
-        self.loop = FrameLoop(self)
-        dpg.set_primary_window(self.window, True)
-        # closing the window asks about unsaved changes (the viewport is made with disable_close)
-        dpg.set_exit_callback(self.guard(self.session.request_quit))
-        with dpg.handler_registry() as self.handlers:
-            self.input.install()
+        build_window(self)
 
     def show_recent(self, paths: list[Path]) -> None:
         """List ``paths`` under File > Open recent."""
@@ -255,7 +214,7 @@ class Editor:
         self.navigator.show_new_document()  # no pan or zoom carried over from the previous one
         self.canvas.attach(doc)
         self.inspector.show(None)
-        self.problems.set([])
+        show_problems(self)
         if dirty:
             self.stack.mark_dirty()
         self._on_stack_changed()
@@ -477,28 +436,14 @@ class Editor:
             dpg.set_value(self.counts, f"{counts[0]} nodes  {counts[1]} links")
 
     def _show_result(self, result) -> None:
-        self.shown_serial = result.serial
-        self.last_result = result
-        self.diagnostics = list(result.diagnostics)
-        self.problems.set(self.diagnostics)
-        errors: dict[str, str] = {}
-        for d in self.diagnostics:
-            owner = owner_node(self.doc, d)
-            if d.severity == "error" and owner is not None and owner not in errors:
-                errors[owner] = d.message
-        self.canvas.set_errors(errors)
-        self.glsl.set(result.sources, result.log)
-        self.frame_inspector.on_result(result)
-        n_err = sum(d.severity == "error" for d in self.diagnostics)
-        if n_err:
-            self.log(f"build {result.serial}: {n_err} error{'s' * (n_err != 1)}", "error")
-        else:
-            self.log(f"build {result.serial}: OK, {len(result.sources)} passes in {result.seconds * 1000:.0f} ms", "ok")
-        shown = self.inspector.node_id
-        problems = tuple(self.problems_for(shown)) if shown is not None else ()
-        if problems != self._inspector_problems:
-            self._inspector_problems = problems
-            self._inspector_stale = True  # the inspector lists the node's problems
+        show_result(self, result)
+
+    def set_stack_problems(self, lines) -> None:
+        """List the Effects stack's ``lost`` lines in the Problems tab beside the graph's problems (empty: none)."""
+        found = stack_diagnostics(lines)
+        if found != self.stack_problems:
+            self.stack_problems = found
+            show_problems(self)
 
     def wait_for_build(self, timeout: float = 20.0) -> bool:
         """Step frames until the latest edit's build is shown (for tests and scripts)."""

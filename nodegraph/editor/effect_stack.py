@@ -12,9 +12,18 @@ The library keeps its active effects in the order they were activated and
 combines in that order; the stack keeps the library's order equal to its
 own, from the top down: switching on an effect above others that are on
 first switches those off and then on again after it (each a library action,
-all reported). The library's cache is keyed by the set of effects, not their
-order, so moving an effect clears the cache before the combination is made
-again in the new order.
+all reported). Moving an effect that is on is one library ``move``: the
+library's cache is keyed by the effects and their order, so the same
+effects in another order combine anew, and the combinations cached in the
+old order stay for when they are wanted again.
+
+After each change the stack reports what the library says about the
+combination shown: each effect's passes alone and in the combination
+(``pass_counts``), the passes culled because nothing on screen depends on
+them, and the ``lost`` diagnostics, one line per effect that no longer
+reaches the screen (naming the effect, its pass and the pass that
+overwrote it). The library culls by default here, as ``passgraph combine``
+does.
 
 This module is plain Python (no Dear PyGui, no OpenGL): the panel
 (``effects_panel``) only shows what it says, and the tests drive it without
@@ -82,6 +91,8 @@ class EntryView:
     enabled: bool
     passes: int
     error: str
+    #: how many passes of the combination shown come from this effect (0 when it is off)
+    in_combination: int = 0
 
 
 @dataclass(frozen=True)
@@ -92,7 +103,9 @@ class StackView:
     ``change`` the lines of :meth:`EffectStack.describe_change`; ``compiled``
     the passes whose GL programs the last change compiled (None when the
     library builds no programs, without OpenGL); ``render_error`` why the
-    combination could not be shown, if it could not.
+    combination could not be shown, if it could not; ``lost`` the library's
+    diagnostics of effects that do not reach the screen; ``culled`` the
+    passes dropped from the combination because nothing shown depends on them.
     """
 
     serial: int = 0
@@ -107,6 +120,8 @@ class StackView:
     merge_log: tuple[str, ...] = ()
     compiled: tuple[str, ...] | None = None
     render_error: str = ""
+    lost: tuple[str, ...] = ()
+    culled: tuple[str, ...] = ()
 
 
 def _messages(exc: PassgraphError) -> str:
@@ -125,11 +140,13 @@ class EffectStack:
         ``compile_fn(path) -> result with .effect``; ``nodegraph.compiler.compile_file`` by default.
     cache_size : int
         The new library's cache size, when ``library`` is not given.
+    cull : bool
+        Whether the new library culls dead passes, when ``library`` is not given.
     """
 
     def __init__(self, library: EffectLibrary | None = None,
-                 compile_fn: Callable = compile_file, cache_size: int = 8):
-        self.library = library if library is not None else EffectLibrary(cache_size=cache_size)
+                 compile_fn: Callable = compile_file, cache_size: int = 8, cull: bool = True):
+        self.library = library if library is not None else EffectLibrary(cache_size=cache_size, cull=cull)
         self.compile_fn = compile_fn
         self.entries: list[StackEntry] = []
         self.last_change = StackChange()
@@ -209,19 +226,26 @@ class EffectStack:
         return change
 
     def move(self, effect_id: str, step: int) -> StackChange:
-        """Move an entry ``step`` places (-1: up, +1: down) and combine again in the new order."""
+        """Move an entry ``step`` places (-1: up, +1: down); an effect that is on moves in the library too.
+
+        The library combines the effects in their new order (its cache
+        knows combinations by their order); one it refuses leaves the stack
+        as it was, with the message in ``StackChange.error``.
+        """
         entry = self.entry(effect_id)
         i = self.entries.index(entry)
         j = max(0, min(len(self.entries) - 1, i + step))
         change = StackChange()
         if i != j:
             self.entries.insert(j, self.entries.pop(i))
-            if self.wanted() != list(self.library.active_ids):
-                # the cache is keyed by the set of effects: a cached one has the old order
-                self.library.clear_cache()
+            want = self.wanted()
+            if effect_id in want and want != list(self.library.active_ids):
+                # only this entry moved: the others keep their order, so one library move suffices
                 try:
-                    self._sync(change, restart=True)
+                    if self.library.move(effect_id, want.index(effect_id)):
+                        change.actions.append(self.library.last_action)
                 except PassgraphError as exc:
+                    self.entries.insert(i, self.entries.pop(j))   # the library stayed as it was
                     change.error = _messages(exc)
             self.serial += 1
         self.last_change = change
@@ -231,20 +255,19 @@ class EffectStack:
         """The ids that should be active, top of the stack first."""
         return [e.effect_id for e in self.entries if e.enabled and e.effect is not None]
 
-    def _sync(self, change: StackChange, restart: bool = False) -> None:
+    def _sync(self, change: StackChange) -> None:
         """Bring the library's active effects to :meth:`wanted`, keeping the longest common prefix."""
         lib, want = self.library, self.wanted()
         have = list(lib.active_ids)
-        if not restart and [i for i in have if i in want] == want:
+        if [i for i in have if i in want] == want:
             # only switching off: the others keep their order
             for effect_id in [i for i in have if i not in want]:
                 if lib.deactivate(effect_id):
                     change.actions.append(lib.last_action)
             return
         keep = 0
-        if not restart:
-            while keep < min(len(have), len(want)) and have[keep] == want[keep]:
-                keep += 1
+        while keep < min(len(have), len(want)) and have[keep] == want[keep]:
+            keep += 1
         for effect_id in reversed(have[keep:]):
             if lib.deactivate(effect_id):
                 change.actions.append(lib.last_action)
@@ -284,14 +307,26 @@ class EffectStack:
         """The library's merge log of the current combination, one readable line per entry."""
         return [e.format() if hasattr(e, "format") else str(e) for e in self.library.last_log]
 
+    @property
+    def lost(self) -> tuple[str, ...]:
+        """The library's diagnostics of effects that are on but do not reach the screen (empty when all do)."""
+        return tuple(self.library.lost)
+
+    @property
+    def culled(self) -> tuple[str, ...]:
+        """The passes the combination shown dropped because nothing on screen depends on them."""
+        return tuple(getattr(self.current, "culled", ()) or ())
+
     def view(self, serial: int = 0, compiled=None, render_error: str = "") -> StackView:
         """The stack's state as a :class:`StackView` (plain values, for another thread)."""
         cur = self.current
-        return StackView(serial, tuple(EntryView(e.effect_id, e.label, e.enabled, e.passes, e.error)
-                                       for e in self.entries),
-                         cur is not None, getattr(cur, "name", ""), self.combined_passes, self.summed_passes,
-                         tuple(self.library.active_ids), self.last_change.cache, tuple(self.describe_change()),
-                         tuple(self.merge_log()), None if compiled is None else tuple(compiled), render_error)
+        counts = self.library.pass_counts()
+        entries = tuple(EntryView(e.effect_id, e.label, e.enabled, e.passes, e.error,
+                                  counts.get(e.effect_id, (0, 0))[1]) for e in self.entries)
+        return StackView(serial, entries, cur is not None, getattr(cur, "name", ""), self.combined_passes,
+                         self.summed_passes, tuple(self.library.active_ids), self.last_change.cache,
+                         tuple(self.describe_change()), tuple(self.merge_log()),
+                         None if compiled is None else tuple(compiled), render_error, self.lost, self.culled)
 
     def describe_change(self, change: StackChange | None = None) -> list[str]:
         """One line per library action of ``change`` (the last one by default)."""

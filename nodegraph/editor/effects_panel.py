@@ -2,11 +2,15 @@
 
 A window (View > Effects) listing the effect files of an
 :class:`~nodegraph.editor.effect_stack.EffectStack`, top first, each with an
-on/off checkbox, up and down buttons, a remove button and its pass count; a
-file that did not compile shows its diagnostics instead. Below: the
-combination's pass count against the effects' sum, what the effect library
-did for the last change (cache hit, partial or miss, per action) and the
-merge log of the combination.
+on/off checkbox, up and down buttons, a remove button and its passes alone
+and in the combination shown; a file that did not compile shows its
+diagnostics instead. Below: the combination's pass count against the
+effects' sum, the passes culled (nothing on screen depends on them), in red
+the effects that no longer reach the screen (the library's ``lost``
+diagnostics: the effect, its pass and the pass that overwrote it; they also
+go to the Problems tab while the stack is on), what the effect library did
+for the last change (cache hit, partial or miss, per action) and the merge
+log of the combination.
 
 The stack itself lives on the preview worker's thread (``stack_host``),
 where the effect library builds its GL programs: this window sends each
@@ -30,6 +34,13 @@ WIDTH = 640
 
 def _passes(n: int) -> str:
     return f"{n} pass" if n == 1 else f"{n} passes"
+
+
+def _counts(e, on: bool) -> str:
+    """An entry's passes alone and, when it is on, in the combination shown."""
+    if not (on and e.enabled):
+        return _passes(e.passes)
+    return f"{_passes(e.passes)} alone, {e.in_combination} in the combination"
 
 
 class EffectsPanel:
@@ -57,6 +68,8 @@ class EffectsPanel:
             self.list_group = dpg.add_group()
             dpg.add_separator()
             self.summary = dpg.add_text("", color=TEXT_OK)
+            self.culled_text = dpg.add_text("", color=TEXT_DIM, wrap=WIDTH - 24)
+            self.lost_text = dpg.add_text("", color=TEXT_ERROR, wrap=WIDTH - 24)
             self.shows = dpg.add_text("", color=TEXT_DIM)
             dpg.add_text("last change", color=TEXT_DIM)
             self.change_text = dpg.add_text("", wrap=WIDTH - 24)
@@ -132,17 +145,23 @@ class EffectsPanel:
         if worker is not self._worker:
             # a new worker has a new, empty stack
             self._worker, self.view, self.sent, self._reported = worker, StackView(), 0, set()
+            self.ed.set_stack_problems(())
             self.refresh()
         view = worker.stack_view() if hasattr(worker, "stack_view") else None
         if view is None:
             return
-        was_on, self.view = self.view.on, view
+        was_on, lost_before, self.view = self.view.on, self.view.lost, view
         for e in view.entries:
             if e.error and e.effect_id not in self._reported:
                 self._reported.add(e.effect_id)
                 self.ed.log(f"effects: {e.label} did not compile", "error")
         if view.render_error:
             self.ed.log(f"effects: {view.render_error}", "error")
+        for line in view.lost:
+            if line not in lost_before:   # logged once, when it appears
+                self.ed.log(f"effects: {line}", "error")
+        # the Problems tab lists what the frame is missing while the combination is shown
+        self.ed.set_stack_problems(view.lost if view.on else ())
         if view.on != was_on:
             # the graph's build tells the frame inspector which passes the preview draws now
             self.ed.schedule_build(0.0)
@@ -169,8 +188,9 @@ class EffectsPanel:
                 self.checkboxes[e.effect_id] = dpg.add_checkbox(
                     label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=compiled,
                     user_data=e.effect_id, callback=g(self._on_checkbox))
-                dpg.add_text(_passes(e.passes) if compiled else "not compiled",
-                             color=TEXT_DIM if compiled else TEXT_ERROR)
+                dpg.add_text(_counts(e, v.on) if compiled else "not compiled",
+                             color=(TEXT_ERROR if e.enabled and v.on and not e.in_combination else TEXT_DIM)
+                             if compiled else TEXT_ERROR)
             if e.error:
                 dpg.add_text(e.error, parent=self.list_group, color=TEXT_ERROR, wrap=WIDTH - 40, indent=24)
         if v.on:
@@ -181,6 +201,9 @@ class EffectsPanel:
         else:
             dpg.set_value(self.summary, "combined: nothing is on")
             dpg.set_value(self.shows, "the preview shows the graph")
+        dpg.set_value(self.culled_text, f"culled (nothing on screen depends on them): {', '.join(v.culled)}"
+                      if v.on and v.culled else "")
+        dpg.set_value(self.lost_text, "\n".join(f"lost: {line}" for line in v.lost) if v.on else "")
         if v.render_error:
             dpg.set_value(self.shows, f"cannot show the combination: {v.render_error}")
         dpg.set_value(self.change_text, "\n".join(v.change) or "-")

@@ -6,8 +6,9 @@ on the preview worker's thread. With OpenGL its library is the one of a
 effect generates its GLSL and compiles its programs, a new combination
 compiles only its new passes, and a cached combination keeps its programs,
 so switching back to it compiles nothing. Without OpenGL (a preview that is
-off) the library only combines, and the panel still shows pass counts and
-the merge log.
+off) the library only combines, and the panel still shows pass counts,
+the merge log and the effects lost. Either way the library culls the passes
+nothing on screen depends on, as ``passgraph combine`` does.
 
 The panel sends commands (the names of ``EffectStack`` methods with their
 arguments); :meth:`StackHost.run` applies them in order and returns a
@@ -41,10 +42,10 @@ class StackHost:
         if ctx is not None:
             from renderer.library import LibraryRenderer
 
-            self.renderer = LibraryRenderer(ctx, size=size, cache_size=CACHE_SIZE)
+            self.renderer = LibraryRenderer(ctx, size=size, cache_size=CACHE_SIZE, cull=True)
             library = self.renderer.library
         else:
-            library = EffectLibrary(cache_size=CACHE_SIZE)
+            library = EffectLibrary(cache_size=CACHE_SIZE, cull=True)
         self.stack = EffectStack(library)
         self.shown = False        # the combination is on the LibraryRenderer's screen
 

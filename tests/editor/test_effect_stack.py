@@ -48,18 +48,64 @@ def test_switching_off_and_on_again_is_a_cache_hit_and_keeps_the_stack_order(sta
     assert stack.set_enabled("combine_lighting", True).actions == []     # already on: nothing
 
 
-def test_moving_changes_the_order_and_combines_again(stack):
+def test_moving_is_one_library_move_and_keeps_the_combinations_cached_in_the_old_order(stack):
     stack.add_file(example_path("fxaa"))
     assert [e.effect_id for e in stack.entries] == ["combine_lighting", "combine_shadow", "fxaa"]
     change = stack.move("fxaa", -1)
     assert [e.effect_id for e in stack.entries] == ["combine_lighting", "fxaa", "combine_shadow"]
     assert stack.library.active_ids == ("combine_lighting", "fxaa", "combine_shadow")
-    # made again from the top: lighting+fxaa combined anew, then shadow added to it
-    assert [a.cache for a in change.actions][-2:] == [MISS, PARTIAL]
-    assert frozenset(stack.library.active_ids) in stack.library.cached
+    # one move in the library; the same three effects in another order are combined anew
+    assert [(a.action, a.effect_id, a.cache) for a in change.actions] == [("move", "fxaa", MISS)]
+    assert stack.describe_change()[0].startswith("move fxaa: cache miss, 3 on")
+    # the cache was kept: the pair cached before the move is a hit when fxaa goes off
+    assert stack.set_enabled("fxaa", False).cache == HIT
     assert stack.move("combine_lighting", -1).actions == []   # already at the top
+    # an entry that is off moves in the stack only
+    assert stack.move("fxaa", 1).actions == [] and stack.entries[-1].effect_id == "fxaa"
+    assert stack.library.active_ids == ("combine_lighting", "combine_shadow")
     stack.remove("fxaa")
     assert stack.library.active_ids == ("combine_lighting", "combine_shadow") and "fxaa" not in stack.library
+
+
+def test_a_refused_move_leaves_the_stack_and_the_library_in_the_old_order():
+    def build(effect):
+        if effect.name.startswith("FXAA+"):
+            raise PassgraphError([Diagnostic("refused in this order")])
+        return effect.name
+
+    from codegen.library import EffectLibrary
+
+    s = EffectStack(EffectLibrary(build=build))
+    s.add_file(example_path("combine_lighting"))
+    s.add_file(example_path("fxaa"))
+    change = s.move("fxaa", -1)
+    assert "refused in this order" in change.error
+    assert [e.effect_id for e in s.entries] == ["combine_lighting", "fxaa"]
+    assert s.library.active_ids == ("combine_lighting", "fxaa")
+
+
+def test_a_lost_effect_is_named_with_its_pass_and_the_pass_that_overwrote_it():
+    s = EffectStack()
+    s.add_file(example_path("cook_torrance"))
+    s.add_file(example_path("oren_nayar"))
+    v = s.view()
+    assert len(v.lost) == 1 and v.lost == s.library.lost
+    assert v.lost[0].startswith("effect Cook-Torrance does not reach the screen: texture 'scene_color' of its "
+                                "pass 'scene_pass' is replaced by pass 'scene_pass_2' of effect Oren-Nayar")
+    # culled (nothing shown depends on it), so the lost effect has no pass in the combination
+    assert v.culled == ("scene_pass",) and v.combined_passes == 1
+    assert [(e.effect_id, e.passes, e.in_combination) for e in v.entries] == [
+        ("cook_torrance", 1, 0), ("oren_nayar", 1, 1)]
+    s.set_enabled("oren_nayar", False)
+    assert s.view().lost == () and s.view().entries[0].in_combination == 1
+
+
+def test_pass_counts_in_the_combination_count_a_merged_pass_for_both_effects(stack):
+    v = stack.view()
+    assert [(e.passes, e.in_combination) for e in v.entries] == [(1, 1), (2, 2)]
+    assert v.lost == () and v.culled == ()
+    assert {k: c for k, c in stack.library.pass_counts().items()} == {
+        "combine_lighting": (1, 1), "combine_shadow": (2, 2)}
 
 
 def test_a_broken_file_is_listed_with_its_diagnostic_and_the_rest_keeps_working(stack, tmp_path):
