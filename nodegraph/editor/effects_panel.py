@@ -53,6 +53,7 @@ class EffectsPanel:
         self._worker = editor.worker
         self.checkboxes: dict[str, int] = {}      # effect id -> its checkbox, for tests and real clicks
         self.buttons: dict[tuple[str, str], int] = {}   # (effect id, "up" / "down" / "remove") -> button
+        self.count_texts: dict[str, int] = {}     # effect id -> the text with its pass counts
         g = editor.guard
         with dpg.window(label="Effects", show=False, width=WIDTH, height=560, pos=(250, 60),
                         on_close=g(self._on_close)) as self.window:
@@ -174,6 +175,7 @@ class EffectsPanel:
         dpg.delete_item(self.list_group, children_only=True)
         self.checkboxes.clear()
         self.buttons.clear()
+        self.count_texts.clear()
         if not v.entries:
             dpg.add_text("(no effects: add a file or an example)", parent=self.list_group, color=TEXT_DIM)
         for i, e in enumerate(v.entries):
@@ -188,7 +190,7 @@ class EffectsPanel:
                 self.checkboxes[e.effect_id] = dpg.add_checkbox(
                     label=f"{i + 1}. {e.label}", default_value=e.enabled, enabled=compiled,
                     user_data=e.effect_id, callback=g(self._on_checkbox))
-                dpg.add_text(_counts(e, v.on) if compiled else "not compiled",
+                self.count_texts[e.effect_id] = dpg.add_text(_counts(e, v.on) if compiled else "not compiled",
                              color=(TEXT_ERROR if e.enabled and v.on and not e.in_combination else TEXT_DIM)
                              if compiled else TEXT_ERROR)
             if e.error:

@@ -151,3 +151,42 @@ def test_toggling_an_effect_in_the_stack_changes_the_preview_through_the_library
     assert not _answered(ed).on and dpg.get_value(panel.shows) == "the preview shows the graph"
     assert np.abs(_image(ed, n) - graph).max() < 2 / 255
     assert sorted(ed.doc.nodes) == nodes and not ed.actions.stack.dirty
+
+
+@pytest.mark.gui
+def test_a_lost_effect_is_shown_in_red_in_the_panel_and_listed_in_the_problems_tab(effects):
+    from nodegraph.editor.problems import describe
+    from nodegraph.editor.theme import TEXT_ERROR
+
+    ed = effects
+    panel = ed.effects
+    panel.open()
+    panel.add_example("cook_torrance")
+    panel.add_example("oren_nayar")
+    v = _answered(ed)
+    assert v.on and len(v.lost) == 1
+    text = dpg.get_value(panel.lost_text)
+    assert text.startswith("lost: effect Cook-Torrance does not reach the screen: texture 'scene_color' of its "
+                           "pass 'scene_pass' is replaced by pass 'scene_pass_2' of effect Oren-Nayar")
+    assert tuple(dpg.get_item_configuration(panel.lost_text)["color"])[:3] == pytest.approx(
+        [c / 255 for c in TEXT_ERROR[:3]], abs=0.01)
+    assert dpg.get_value(panel.culled_text) == "culled (nothing on screen depends on them): scene_pass"
+    # each effect's passes alone and in the combination: the lost one has none left
+    counts = [dpg.get_value(panel.count_texts[i]) for i in ("cook_torrance", "oren_nayar")]
+    assert counts == ["1 pass alone, 0 in the combination", "1 pass alone, 1 in the combination"]
+    # the Problems tab lists it beside the graph's problems, and the log says it once
+    rows = [describe(d) for d in ed.problems.diagnostics]
+    assert any(r.startswith("effects stack: effect Cook-Torrance does not reach the screen") for r in rows)
+    graph_errors = sum(d.severity == "error" for d in ed.diagnostics)     # the graph's own (an empty one here)
+    assert dpg.get_value(ed.problems.summary).startswith(f"{graph_errors + 1} error")
+    # the combination without the second lighting model loses nothing: the problem goes
+    panel.set_enabled("oren_nayar", False)
+    v = _answered(ed)
+    assert v.lost == () and dpg.get_value(panel.lost_text) == ""
+    assert not any(d.message.startswith("effects stack:") for d in ed.problems.diagnostics)
+    # on again (a cache hit) it is back; all off, it goes
+    panel.set_enabled("oren_nayar", True)
+    assert _answered(ed).cache == "hit" and ed.stack_problems
+    for effect_id in ("cook_torrance", "oren_nayar"):
+        panel.set_enabled(effect_id, False)
+    assert not _answered(ed).on and ed.stack_problems == [] and dpg.get_value(panel.lost_text) == ""
