@@ -7,8 +7,8 @@ it (GLSL, diagnostics), builds or updates the renderer (which recompiles only
 the passes whose source changed), renders a frame and reads it back as
 float RGBA. The UI thread picks up results and frames without waiting.
 
-:class:`PreviewPanel` is the Dear PyGui side: a raw float texture, the frame
-time, and orbit / zoom / pan by mouse on the image.
+Its Dear PyGui side, the image with the frame time and orbit / zoom / pan by
+mouse, is :class:`~nodegraph.editor.preview_panel.PreviewPanel`.
 
 A scene file chosen for the preview (View > Preview scene file...,
 :meth:`PreviewPanel.choose_scene`) is shown as ``passgraph render --scene``
@@ -16,8 +16,9 @@ shows it (:mod:`nodegraph.scene_file`): the graph's models dropped from the
 worker's copy, the file on the built-in ground, fitted, and the viewer
 camera fitted to it. The document itself is never changed.
 
-The Effects panel's stack lives on this thread too (``stack_host``): the
-panel sends commands (:meth:`PreviewWorker.stack_command`), the worker
+The Effects panel's stack lives on this thread too (``stack_host``, whose
+:class:`~nodegraph.editor.stack_host.WorkerStack` part of the worker holds
+it): the panel sends commands (:meth:`PreviewWorker.stack_command`), the worker
 switches effects through the effect library, whose GL programs are built
 on this context, and hands back a ``StackView``. While an effect of the
 stack is on the worker still compiles the document (its problems and GLSL
@@ -33,7 +34,6 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -41,6 +41,7 @@ from codegen.diagnostics import Diagnostic, PassgraphError
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document
 from nodegraph.editor.frame_probe import FrameProbe, pass_list
+from nodegraph.editor.stack_host import WorkerStack
 from nodegraph.scene_file import drop_models, show_scene_file
 from nodegraph.validation import merge_passes
 
@@ -94,7 +95,7 @@ def default_renderer(ctx, effect, size, base_dir=None):
     return EffectRenderer(ctx, effect, size, base_dir=base_dir)
 
 
-class PreviewWorker:
+class PreviewWorker(WorkerStack):
     """A thread that compiles and renders the latest submitted document.
 
     Parameters
@@ -131,10 +132,7 @@ class PreviewWorker:
         self._render_ok = False
         self._scene_file: str | None = None
         self._renderer_scene: str | None = None   # the scene file the renderer was made for
-        self._stack_jobs: list = []               # Effects panel commands not yet run
-        self._stack_sent = 0
-        self._stack_view = None                   # the newest StackView not yet taken
-        self._stack = None                        # stack_host.StackHost, made on the first command
+        self._init_stack()
         #: The effect the preview draws now (after a scene file replaced the graph's scenes), or None.
         self.effect = None
         self._t0 = time.monotonic()
@@ -165,25 +163,6 @@ class PreviewWorker:
         """
         with self._cv:
             self._scene_file = None if path is None else str(path)
-
-    def stack_command(self, name: str, *args) -> int:
-        """Queue an Effects stack command (an ``EffectStack`` method and its arguments); returns its serial.
-
-        The worker runs it, shows the stack's combination when an effect is
-        on (the graph when none is) and publishes a ``StackView`` with that
-        serial (:meth:`stack_view`).
-        """
-        with self._cv:
-            self._stack_sent += 1
-            self._stack_jobs.append((name, args))
-            self._cv.notify()
-            return self._stack_sent
-
-    def stack_view(self):
-        """The newest ``StackView`` not yet taken, or None."""
-        with self._cv:
-            view, self._stack_view = self._stack_view, None
-        return view
 
     @property
     def scene_file(self) -> str | None:
@@ -383,42 +362,6 @@ class PreviewWorker:
             if self._ctx is None:
                 self.render_enabled = False
 
-    # ---- the Effects stack ------------------------------------------------------------
-    def _stack_shown(self) -> bool:
-        return self._stack is not None and self._stack.drawn is not None
-
-    def _drawn(self):
-        """The renderer the preview draws: the stack's combination while one is on, else the graph's."""
-        return self._stack.drawn if self._stack_shown() else self._renderer
-
-    def _can_render(self) -> bool:
-        return self._stack_shown() or (self._render_ok and self._renderer is not None)
-
-    def _run_stack(self, commands, serial: int) -> None:
-        from nodegraph.editor.stack_host import StackHost
-
-        if self._stack is None:
-            if self.render_enabled and self._ctx is None:
-                try:
-                    self._ctx = self.context_fn()
-                except Exception as exc:  # no OpenGL: the stack still combines
-                    self.status = f"no preview: {exc}"
-            try:
-                self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
-            except Exception as exc:  # no library renderer here: the stack still combines
-                self.status = f"effects stack without a preview: {exc}"
-                self._stack = StackHost(None, self.size)
-        try:
-            view = self._stack.run(commands, serial, time.monotonic() - self._t0)
-        except ValueError as exc:   # a command the stack does not know: the panel's mistake, reported
-            view = replace(self._stack.stack.view(serial), render_error=str(exc))
-        if view.render_error:
-            self.status = "effects stack: see the Effects panel"
-        elif self.status.startswith("effects stack"):
-            self.status = "ok"
-        with self._cv:
-            self._stack_view = view
-
     def _apply_camera(self, moves) -> None:
         ctl = getattr(self._drawn(), "camera_controller", None)
         if ctl is None:
@@ -487,107 +430,3 @@ class PreviewWorker:
             except Exception:
                 pass
             self._ctx = None
-
-
-class PreviewPanel:
-    """The preview image with its frame time; drag to orbit, wheel to zoom, right-drag to pan."""
-
-    def __init__(self, editor, parent, worker: PreviewWorker | None, width: int | None = None):
-        # imported here: the worker above runs (and is tested) without Dear PyGui
-        import dearpygui.dearpygui as dpg
-
-        self.dpg = dpg
-        self.ed = editor
-        self.worker = worker
-        w, h = worker.size if worker else (448, 336)
-        self.size = (w, h)
-        self.buffer = np.zeros(w * h * 4, np.float32)
-        self.buffer[3::4] = 1.0
-        self.texture = dpg.add_raw_texture(w, h, self.buffer, format=dpg.mvFormat_Float_rgba,
-                                           parent=editor.texture_registry)
-        show_w = width or w
-        with dpg.group(parent=parent):
-            # the renderer's read_float gives the top row first, as Dear PyGui wants it
-            self.image = dpg.add_image(self.texture, width=show_w, height=int(show_w * h / w))
-            with dpg.group(horizontal=True):
-                self.status = dpg.add_text("preview: waiting for the first build", color=(150, 154, 166))
-            with dpg.group(horizontal=True):
-                self.animate = dpg.add_checkbox(label="animate", callback=editor.guard(self._on_animate))
-                dpg.add_text("drag: orbit  wheel: zoom  right-drag: pan", color=(120, 124, 136))
-            with dpg.group(horizontal=True):
-                self.scene_text = dpg.add_text("scene: the graph's", color=(150, 154, 166))
-                self.scene_button = dpg.add_button(label="model file...", small=True,
-                                                   callback=editor.guard(lambda *a: self.choose_scene()))
-                self.scene_clear = dpg.add_button(label="graph's scenes", small=True, show=False,
-                                                  callback=editor.guard(lambda *a: self.set_scene(None)))
-        self._drag: tuple[int, tuple[float, float]] | None = None
-        self._status_text = ""
-        self.frames = 0
-
-    # ---- the scene picker -------------------------------------------------------
-    def choose_scene(self) -> None:
-        """Ask for a model file to show in the preview instead of the graph's scenes (View > Preview scene file...)."""
-        self.ed.files.choose_model("Preview scene file", self.set_scene)
-
-    def set_scene(self, path: str | None) -> None:
-        """Show the model file ``path`` in the preview as ``passgraph render --scene`` shows it; None: the graph's scenes.
-
-        The model stands on the built-in ground, fitted where the built-in
-        objects stand, and the viewer camera is fitted to it
-        (:func:`nodegraph.scene_file.show_scene_file`); the graph is not
-        changed, so saving it keeps its own models.
-        """
-        if self.worker is None:
-            return
-        self.worker.set_scene_file(path)
-        name = Path(path).name if path else None
-        self.dpg.set_value(self.scene_text, f"scene: {name} (fitted)" if name else "scene: the graph's")
-        self.dpg.configure_item(self.scene_clear, show=path is not None)
-        self.ed.log(f"preview: showing {path} on the built-in ground" if path else "preview: the graph's own scenes")
-        self.ed.schedule_build(0.0)
-
-    def _on_animate(self, sender, app_data, user_data=None) -> None:
-        if self.worker:
-            self.worker.set_animate(bool(app_data))
-
-    def on_wheel(self, delta: float) -> None:
-        """A mouse-wheel step: zoom the preview camera when the mouse is over the image."""
-        if self.worker and self.dpg.is_item_hovered(self.image):
-            self.worker.camera("zoom", float(delta))
-
-    def take_frame(self) -> bool:
-        """Copy a new image from the worker into the texture (before a frame draws it); True if one came."""
-        if self.worker is not None and self.worker.take_frame(self.buffer.reshape(self.size[1], self.size[0], 4)):
-            self.frames += 1
-            return True
-        return False
-
-    def on_frame(self) -> None:
-        """Per frame: take a new image from the worker, follow mouse drags on the image."""
-        dpg = self.dpg
-        if self.worker is None:
-            return
-        self.take_frame()
-        # a drag that starts on the image orbits (left) or pans (right) until the button is released
-        if self._drag is None:
-            for button in (dpg.mvMouseButton_Left, dpg.mvMouseButton_Right):
-                if dpg.is_item_hovered(self.image) and dpg.is_mouse_button_down(button):
-                    self._drag = (button, tuple(dpg.get_mouse_pos(local=False)))
-                    break
-        else:
-            button, (x0, y0) = self._drag
-            x, y = dpg.get_mouse_pos(local=False)
-            if (x, y) != (x0, y0):
-                self.worker.camera("rotate" if button == dpg.mvMouseButton_Left else "pan", x - x0, y - y0)
-                self._drag = (button, (x, y))
-            if not dpg.is_mouse_button_down(button):
-                self._drag = None
-        ms = self.worker.frame_ms
-        text = f"preview {self.size[0]}x{self.size[1]}"
-        if ms is not None:
-            text += f"  frame {ms:.1f} ms"
-        if self.worker.status not in ("ok", ""):
-            text += f"  ({self.worker.status})"
-        if text != self._status_text:
-            self._status_text = text
-            dpg.set_value(self.status, text)

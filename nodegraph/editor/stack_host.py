@@ -12,10 +12,19 @@ nothing on screen depends on, as ``passgraph combine`` does.
 
 The panel sends commands (the names of ``EffectStack`` methods with their
 arguments); :meth:`StackHost.run` applies them in order and returns a
-:class:`~nodegraph.editor.effect_stack.StackView`. Nothing here touches Dear PyGui.
+:class:`~nodegraph.editor.effect_stack.StackView`.
+
+:class:`WorkerStack` is the preview worker's side of it (``PreviewWorker``
+is one): the queue of commands the UI thread sends, the host made on the
+first command, and which renderer the preview draws (the stack's
+combination while an effect is on, else the graph's). Nothing here
+touches Dear PyGui.
 """
 
 from __future__ import annotations
+
+import time
+from dataclasses import replace
 
 from codegen.diagnostics import PassgraphError
 from codegen.library import EffectLibrary
@@ -102,3 +111,74 @@ class StackHost:
             self.renderer.release()
             self.renderer = None
         self.shown = False
+
+
+class WorkerStack:
+    """The Effects stack's part of the preview worker: commands in, ``StackView`` out, and what is drawn.
+
+    Mixed into ``PreviewWorker``, which provides ``_cv`` (the condition
+    guarding what the threads share), ``_ctx``, ``context_fn``,
+    ``render_enabled``, ``size``, ``status``, ``_t0`` and the graph's
+    ``_renderer`` / ``_render_ok``, and calls :meth:`_init_stack` in its
+    constructor and :meth:`_run_stack` on its thread.
+    """
+
+    def _init_stack(self) -> None:
+        self._stack_jobs: list = []               # Effects panel commands not yet run
+        self._stack_sent = 0
+        self._stack_view = None                   # the newest StackView not yet taken
+        self._stack = None                        # StackHost, made on the first command
+
+    # ---- UI thread side ---------------------------------------------------
+    def stack_command(self, name: str, *args) -> int:
+        """Queue an Effects stack command (an ``EffectStack`` method and its arguments); returns its serial.
+
+        The worker runs it, shows the stack's combination when an effect is
+        on (the graph when none is) and publishes a ``StackView`` with that
+        serial (:meth:`stack_view`).
+        """
+        with self._cv:
+            self._stack_sent += 1
+            self._stack_jobs.append((name, args))
+            self._cv.notify()
+            return self._stack_sent
+
+    def stack_view(self):
+        """The newest ``StackView`` not yet taken, or None."""
+        with self._cv:
+            view, self._stack_view = self._stack_view, None
+        return view
+
+    # ---- worker thread ------------------------------------------------------
+    def _stack_shown(self) -> bool:
+        return self._stack is not None and self._stack.drawn is not None
+
+    def _drawn(self):
+        """The renderer the preview draws: the stack's combination while one is on, else the graph's."""
+        return self._stack.drawn if self._stack_shown() else self._renderer
+
+    def _can_render(self) -> bool:
+        return self._stack_shown() or (self._render_ok and self._renderer is not None)
+
+    def _run_stack(self, commands, serial: int) -> None:
+        if self._stack is None:
+            if self.render_enabled and self._ctx is None:
+                try:
+                    self._ctx = self.context_fn()
+                except Exception as exc:  # no OpenGL: the stack still combines
+                    self.status = f"no preview: {exc}"
+            try:
+                self._stack = StackHost(self._ctx if self.render_enabled else None, self.size)
+            except Exception as exc:  # no library renderer here: the stack still combines
+                self.status = f"effects stack without a preview: {exc}"
+                self._stack = StackHost(None, self.size)
+        try:
+            view = self._stack.run(commands, serial, time.monotonic() - self._t0)
+        except ValueError as exc:   # a command the stack does not know: the panel's mistake, reported
+            view = replace(self._stack.stack.view(serial), render_error=str(exc))
+        if view.render_error:
+            self.status = "effects stack: see the Effects panel"
+        elif self.status.startswith("effects stack"):
+            self.status = "ok"
+        with self._cv:
+            self._stack_view = view

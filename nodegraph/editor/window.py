@@ -21,7 +21,7 @@ from nodegraph.editor.inspector import Inspector
 from nodegraph.editor.menus import MenuBar
 from nodegraph.editor.messages import Messages
 from nodegraph.editor.palette import Palette
-from nodegraph.editor.preview import PreviewPanel
+from nodegraph.editor.preview_panel import PreviewPanel
 from nodegraph.editor.problems import ProblemsPanel
 from nodegraph.editor.theme import TEXT_DIM
 
