@@ -29,7 +29,7 @@ from nodegraph.editor.effect_stack import StackView
 from nodegraph.editor.theme import TEXT_DIM, TEXT_ERROR, TEXT_OK
 from nodegraph.examples import example_path, list_examples
 
-WIDTH = 640
+WIDTH = 720
 
 
 def _passes(n: int) -> str:
@@ -40,7 +40,7 @@ def _counts(e, on: bool) -> str:
     """An entry's passes alone and, when it is on, in the combination shown."""
     if not (on and e.enabled):
         return _passes(e.passes)
-    return f"{_passes(e.passes)} alone, {e.in_combination} in the combination"
+    return f"{_passes(e.passes)} alone, {e.in_combination} combined"
 
 
 class EffectsPanel:
@@ -203,9 +203,12 @@ class EffectsPanel:
         else:
             dpg.set_value(self.summary, "combined: nothing is on")
             dpg.set_value(self.shows, "the preview shows the graph")
-        dpg.set_value(self.culled_text, f"culled (nothing on screen depends on them): {', '.join(v.culled)}"
-                      if v.on and v.culled else "")
-        dpg.set_value(self.lost_text, "\n".join(f"lost: {line}" for line in v.lost) if v.on else "")
+        culled = f"culled (nothing on screen depends on them): {', '.join(v.culled)}" if v.on and v.culled else ""
+        lost = "\n".join(f"lost: {line}" for line in v.lost) if v.on else ""
+        for item, text in ((self.culled_text, culled), (self.lost_text, lost)):
+            # hidden when empty: an empty text still takes a line
+            dpg.set_value(item, text)
+            dpg.configure_item(item, show=bool(text))
         if v.render_error:
             dpg.set_value(self.shows, f"cannot show the combination: {v.render_error}")
         dpg.set_value(self.change_text, "\n".join(v.change) or "-")

@@ -173,7 +173,7 @@ def test_a_lost_effect_is_shown_in_red_in_the_panel_and_listed_in_the_problems_t
     assert dpg.get_value(panel.culled_text) == "culled (nothing on screen depends on them): scene_pass"
     # each effect's passes alone and in the combination: the lost one has none left
     counts = [dpg.get_value(panel.count_texts[i]) for i in ("cook_torrance", "oren_nayar")]
-    assert counts == ["1 pass alone, 0 in the combination", "1 pass alone, 1 in the combination"]
+    assert counts == ["1 pass alone, 0 combined", "1 pass alone, 1 combined"]
     # the Problems tab lists it beside the graph's problems, and the log says it once
     rows = [describe(d) for d in ed.problems.diagnostics]
     assert any(r.startswith("effects stack: effect Cook-Torrance does not reach the screen") for r in rows)
