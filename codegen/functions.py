@@ -157,6 +157,10 @@ def _match_close(text: str, start: int, open_ch: str, close_ch: str) -> int:
 
 
 _SPACES = re.compile(r"\s+")
+# a whole word of letters, digits and '_' not starting with a digit (ASCII only, as _PARAM reads)
+_PLAIN_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+# words _PARAM reads as qualifiers before a parameter's type
+_QUALIFIER_WORDS = frozenset(_PARAM_QUALIFIERS + _PRECISIONS + ("precise",))
 _ARRAY_TAIL = re.compile(r"\[.*")
 _BEFORE_OPEN = re.compile(r"\s*\[\s*")
 _BEFORE_CLOSE = re.compile(r"\s*\]")
@@ -175,6 +179,16 @@ def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param,
     # One regex match per parameter and nothing else that grows with the list:
     # a signature of a hundred thousand parameters reads in linear time.
     for index, chunk in enumerate(body.split(","), start=1):
+        words = chunk.split()
+        if (len(words) == 2 and words[0] not in _QUALIFIER_WORDS
+                and _PLAIN_WORD.match(words[0]) and _PLAIN_WORD.match(words[1])):
+            # The common 'TYPE NAME' with no qualifier nor array reads without _PARAM, whose
+            # groups and backtracking were most of the cost of reading a signature; _PARAM
+            # gives the same Param for it (the first word is not a qualifier, so it is the type).
+            if words[0] in _NOT_PARAM_TYPES:
+                raise _error(f"{where}: parameter {index} ('{' '.join(words)}') has no type", origin or None, line)
+            append(Param(words[0], words[1]))
+            continue
         m = _PARAM.match(chunk)
         if m is None:
             raise _error(

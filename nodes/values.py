@@ -275,10 +275,19 @@ def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     spec, _ = try_parse(code)
     result_doc = "the function's value, or the function itself for a pass"
     if spec is None:
-        return (), (PinSpec("result", "void", multi=True, doc=result_doc),)
+        return (), _pins("result", "void", True, result_doc)
     ins = tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()")
                 for p in spec.params)
-    return ins, (PinSpec("result", glsl_types.strip_precision(spec.return_type), multi=True, doc=result_doc),)
+    # the result pin depends on the return type only: one shared tuple per type, not one per function
+    return ins, _pins("result", glsl_types.strip_precision(spec.return_type), True, result_doc)
+
+
+@code_cache
+def _signature(code: str, origin: str) -> FunctionSpec | None:
+    # What Function.signature answers, remembered by code and node: composition asks it two or three
+    # times for every call it writes, and the way through try_parse and parse_function cost more than
+    # the answer (the code itself is read once either way).
+    return try_parse(code, origin)[0]
 
 
 @register
@@ -301,8 +310,8 @@ class Function(NodeType):
     @classmethod
     def signature(cls, params: dict, node_id: str = "") -> FunctionSpec | None:
         """The parsed function, or None when the code does not parse."""
-        spec, _ = try_parse(cls.param_value(params, "code"), node_id)
-        return spec
+        code = cls.param_value(params, "code")
+        return _signature(code, node_id) if isinstance(code, str) else None  # not a string: not hashable either
 
     @classmethod
     def _code(cls, params: dict) -> str:
