@@ -37,8 +37,21 @@ def parse_code(code: str, origin: str = "") -> FunctionSpec:
 
 def try_parse(code, origin: str = "") -> tuple[FunctionSpec | None, str | None]:
     """``(spec, None)`` for parseable code, else ``(None, reason)``."""
-    if not isinstance(code, str) or not code.strip():
-        return None, "code is empty: it must hold one whole GLSL function"
+    if not isinstance(code, str):
+        return None, _EMPTY_CODE
+    return _try_parse(code, origin)
+
+
+_EMPTY_CODE = "code is empty: it must hold one whole GLSL function"
+
+
+@code_cache
+def _try_parse(code: str, origin: str) -> tuple[FunctionSpec | None, str | None]:
+    # Remembered by code and node: the checks, the pins and the composition ask two or three times
+    # for every function node, and the way through parse_function cost more than the answer (the code
+    # itself is read once either way); code that does not parse is not read again to say why.
+    if not code.strip():
+        return None, _EMPTY_CODE
     try:
         return parse_code(code, origin), None
     except PassgraphError as exc:
@@ -282,13 +295,6 @@ def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     return ins, _pins("result", glsl_types.strip_precision(spec.return_type), True, result_doc)
 
 
-@code_cache
-def _signature(code: str, origin: str) -> FunctionSpec | None:
-    # What Function.signature answers, remembered by code and node: composition asks it two or three
-    # times for every call it writes, and the way through try_parse and parse_function cost more than
-    # the answer (the code itself is read once either way).
-    return try_parse(code, origin)[0]
-
 
 @register
 class Function(NodeType):
@@ -310,8 +316,8 @@ class Function(NodeType):
     @classmethod
     def signature(cls, params: dict, node_id: str = "") -> FunctionSpec | None:
         """The parsed function, or None when the code does not parse."""
-        code = cls.param_value(params, "code")
-        return _signature(code, node_id) if isinstance(code, str) else None  # not a string: not hashable either
+        spec, _ = try_parse(cls.param_value(params, "code"), node_id)
+        return spec
 
     @classmethod
     def _code(cls, params: dict) -> str:
