@@ -45,10 +45,9 @@ class Writer:
 
     def code(self, code: str, node: str | None, part: str = "", indent: str = "") -> None:
         """User code, dedented and re-indented, each line mapped to its line in the node's code."""
-        for number, text in code_lines(code):
-            origin = LineOrigin(node, number, part) if node else None
-            self.lines.append(f"{indent}{text}" if text else "")
-            self.origins.append(origin)
+        lines, origins = _placed_code(code, node, part, indent)
+        self.lines.extend(lines)
+        self.origins.extend(origins)
 
     def result(self) -> ShaderSource:
         return ShaderSource(self.stage, "\n".join(self.lines) + "\n", tuple(self.origins))
@@ -77,6 +76,16 @@ def code_lines(code: str) -> tuple[tuple[int, str], ...]:
 
 
 @code_cache
+def _placed_code(code: str, node: str | None, part: str, indent: str) -> tuple[tuple[str, ...], tuple]:
+    """:meth:`Writer.code`'s lines and their origins, worked out once for each place a snippet is written
+    (a function goes into both stages of a pass, an output's code into its pass): one origin object
+    for each of its lines was a good part of writing a shader."""
+    numbered = code_lines(code)
+    return (tuple(f"{indent}{text}" if text else "" for _, text in numbered),
+            tuple(origin_at(node, number, part) for number, _ in numbered))
+
+
+@code_cache
 def function_prototype(code: str, node: str) -> tuple[str, int]:
     """The prototype of a user function and the line of its code holding the name."""
     return parse_function(code, node).prototype, signature_line(code)
@@ -100,7 +109,12 @@ def zero(type_name: str) -> str:
     return f"{type_name}(0)" if glsl_types.is_integer_type(type_name) else f"{type_name}(0.0)"
 
 
+@code_cache
 def origin_at(node: str | None, line: int | None = None, part: str = "") -> LineOrigin | None:
-    """The origin of a line written for ``node`` (at ``line`` of its code), or None for a line of no node."""
+    """The origin of a line written for ``node`` (at ``line`` of its code), or None for a line of no node.
+
+    One object for each place (origins are frozen, so the lines of one node share them): making a
+    new one for every generated line cost more than the rest of writing most lines.
+    """
     return LineOrigin(node, line, part) if node else None
 

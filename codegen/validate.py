@@ -139,6 +139,10 @@ def declared_attributes(p: Pass) -> tuple[str, ...]:
 
 def _check_names(p: Pass, out: list[Diagnostic], syms: list[_Symbol]) -> None:
     for s in syms:
+        # the words naming the node are written only for a symbol that has a problem (most have none)
+        if names.is_identifier(s.name) and s.name != "main" and names.glsl_owner(s.name) is None \
+                and names.project_owner(s.name) is None:
+            continue
         of = f" of node '{s.node}'" if s.node else ""
         if not names.is_identifier(s.name):
             out.append(Diagnostic(f"{s.what}{of} is not a GLSL identifier: expected letters, digits and '_', "
@@ -323,16 +327,15 @@ def _check_uses(p: Pass, out: list[Diagnostic], where: str, syms: list[_Symbol],
     own = {sym.name for sym in syms}
     for s in snips:
         used = s.used
-        label = f"the {s.what} (node '{s.node}')"
         if p.lights <= 0 and used & _LIGHT_WORDS:
-            out.append(Diagnostic(f"{label} uses lights[...] but {where} has no lights: set its light count to "
+            out.append(Diagnostic(f"{_label(s)} uses lights[...] but {where} has no lights: set its light count to "
                                   f"1 or more", node=s.node))
         material = sorted(used & _MATERIAL_WORDS)
         if material and not p.materials:
-            out.append(Diagnostic(f"{label} uses the material ({', '.join(material)}) but {where} has materials "
+            out.append(Diagnostic(f"{_label(s)} uses the material ({', '.join(material)}) but {where} has materials "
                                   f"off: turn materials on", node=s.node))
         elif material and s.stage == "vertex" and used & _ACCESSOR_WORDS:
-            out.append(Diagnostic(f"{label} calls a material accessor in the vertex stage; accessors exist in "
+            out.append(Diagnostic(f"{_label(s)} calls a material accessor in the vertex stage; accessors exist in "
                                   f"the fragment stage only", node=s.node))
         if p.kind == "3d":
             need = set(used & _ATTRS_3D["vertex" if s.stage == "vertex" else "fragment"])
@@ -342,22 +345,27 @@ def _check_uses(p: Pass, out: list[Diagnostic], where: str, syms: list[_Symbol],
                         need |= set(attrs_needed)
             for a in sorted(need - attrs - own):
                 if not _declares(s.code, a) or a in _accessor_needs(used):
-                    out.append(Diagnostic(f"{label} uses the attribute '{a}' but {where} does not interpolate it: "
+                    out.append(Diagnostic(f"{_label(s)} uses the attribute '{a}' but {where} does not interpolate it: "
                                           f"add '{a}' to its attributes", node=s.node))
         else:
             for b in sorted(used & _MODEL_WORDS):
-                out.append(Diagnostic(f"{label} uses '{b}' but a 2D pass draws no model; use view_matrix or "
+                out.append(Diagnostic(f"{_label(s)} uses '{b}' but a 2D pass draws no model; use view_matrix or "
                                       f"projection_matrix with a camera", node=s.node))
             if p.camera is None:
                 for b in sorted(used & _CAMERA_WORDS):
-                    out.append(Diagnostic(f"{label} uses '{b}' but 2D {where} has no camera: link one to its "
+                    out.append(Diagnostic(f"{_label(s)} uses '{b}' but 2D {where} has no camera: link one to its "
                                           f"camera pin", node=s.node))
             attrs2d = _ATTRS_2D["vertex" if s.stage == "vertex" else "fragment"]
             for a in sorted((used & attrs2d) - own):
                 if not _declares(s.code, a):
                     extra = " (the full-screen triangle's texcoord is a fragment value)" if a == "texcoord" else ""
-                    out.append(Diagnostic(f"{label} uses the attribute '{a}' but 2D passes draw a full-screen "
+                    out.append(Diagnostic(f"{_label(s)} uses the attribute '{a}' but 2D passes draw a full-screen "
                                           f"triangle without vertex attributes{extra}", node=s.node))
+
+
+def _label(s: Snippet) -> str:
+    """How a diagnostic names a snippet: "the function 'f' (node 'n')"."""
+    return f"the {s.what} (node '{s.node}')"
 
 
 def _accessor_needs(used: frozenset[str]) -> set[str]:
