@@ -241,7 +241,8 @@ class FunctionSpec:
 
     @property
     def prototype(self) -> str:
-        args = ", ".join(" ".join(x for x in (p.qualifier, p.type, p.name) if x) for p in self.params)
+        # filter(None, ...) leaves out the empty words as a generator would, without a frame per parameter
+        args = ", ".join(" ".join(filter(None, (p.qualifier, p.type, p.name))) for p in self.params)
         return f"{self.return_type} {self.name}({args});"
 
 
