@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import pytest
 
+from codegen import functions
 from codegen.diagnostics import CodegenError
 from codegen.functions import foreign_character, identifiers, parse_function, signature_line, strip_comments
 from codegen.ir import Param
@@ -207,3 +209,23 @@ def test_foreign_character_names_an_unprintable_character_by_its_code_point_only
         line, message = foreign_character(f"float f() {{ return 1.0; }}{ch}")
         assert message.startswith(f"character ({point}) is not allowed")
         assert ch not in message  # shown by its code point only: nothing invisible or unwritable
+
+
+
+@pytest.mark.parametrize("chunk", [
+    "vec3 c", "  float   k ", "vec3 in", "float const", "vec2 highp", "void x", "Foo_2 _b9",
+    "in vec3 c", "const float k", "highp vec2 uv", "precise float p", "float w[5]", "float[5] w",
+    "const x", "vec3", "2float x", "float 2x", "vec3 c d", "vec3 c, float k, void q",
+])
+def test_a_plain_parameter_reads_as_the_parameter_pattern_reads_it(chunk, monkeypatch):
+    # 'TYPE NAME' is read by splitting it into words, every other form by _PARAM: both ways agree
+    def read():
+        try:
+            return functions._parse_params(chunk, "function 'f'", "f_node", 1)
+        except CodegenError as exc:
+            return exc.message
+    by_words = read()
+    monkeypatch.setattr(functions, "_PLAIN_WORD", re.compile(r"(?!)"))  # matches nothing: all through _PARAM
+    assert read() == by_words
+    if chunk == "vec3 c":
+        assert by_words == (Param("vec3", "c"),)
