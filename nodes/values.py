@@ -37,8 +37,21 @@ def parse_code(code: str, origin: str = "") -> FunctionSpec:
 
 def try_parse(code, origin: str = "") -> tuple[FunctionSpec | None, str | None]:
     """``(spec, None)`` for parseable code, else ``(None, reason)``."""
-    if not isinstance(code, str) or not code.strip():
-        return None, "code is empty: it must hold one whole GLSL function"
+    if not isinstance(code, str):
+        return None, _EMPTY_CODE
+    return _try_parse(code, origin)
+
+
+_EMPTY_CODE = "code is empty: it must hold one whole GLSL function"
+
+
+@code_cache
+def _try_parse(code: str, origin: str) -> tuple[FunctionSpec | None, str | None]:
+    # Remembered by code and node: the checks, the pins and the composition ask two or three times
+    # for every function node, and the way through parse_function cost more than the answer (the code
+    # itself is read once either way); code that does not parse is not read again to say why.
+    if not code.strip():
+        return None, _EMPTY_CODE
     try:
         return parse_code(code, origin), None
     except PassgraphError as exc:
@@ -275,10 +288,12 @@ def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     spec, _ = try_parse(code)
     result_doc = "the function's value, or the function itself for a pass"
     if spec is None:
-        return (), (PinSpec("result", "void", multi=True, doc=result_doc),)
+        return (), _pins("result", "void", True, result_doc)
     ins = tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()")
                 for p in spec.params)
-    return ins, (PinSpec("result", glsl_types.strip_precision(spec.return_type), multi=True, doc=result_doc),)
+    # the result pin depends on the return type only: one shared tuple per type, not one per function
+    return ins, _pins("result", glsl_types.strip_precision(spec.return_type), True, result_doc)
+
 
 
 @register
