@@ -86,6 +86,13 @@ def _display() -> subprocess.Popen | None:
     return proc
 
 
+def _stop_display(xvfb: subprocess.Popen) -> None:
+    # the next figure starts a display of its own: it must not find this one's name
+    xvfb.terminate()
+    xvfb.wait(timeout=10)
+    os.environ.pop("DISPLAY", None)
+
+
 def measure(ed, doc: Document) -> list[float]:
     """Frame times in milliseconds for ``doc`` shown in the editor."""
     ed.set_document(doc)
@@ -142,8 +149,7 @@ def frame_times() -> None:
         dpg.destroy_context()
     finally:
         if xvfb is not None:
-            xvfb.terminate()
-            xvfb.wait(timeout=10)
+            _stop_display(xvfb)
     base = statistics.median(results[SIZES[0]])
     # the fastest tenth of the frames: the cost when no other job shares the cores
     best_base = _fast(results[SIZES[0]])
@@ -177,8 +183,7 @@ def pacing_figures() -> None:
             runs[mode] = json.loads(line[-1])
     finally:
         if xvfb is not None:
-            xvfb.terminate()
-            xvfb.wait(timeout=10)
+            _stop_display(xvfb)
     print(f"editor on {TUTORIAL.name}, live preview on, mouse still; {IDLE_SECONDS:.0f} s idle, {EDITS} edits")
     print(f"{'loop':<32}{'idle CPU s/s':>13}{'frames/s':>10}{'edit→image ms':>15}{'min':>6}"
           f"{'UI frames':>10}{'worker ms':>10}")
