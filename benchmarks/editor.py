@@ -67,7 +67,8 @@ def make_graph(n_nodes: int) -> Document:
     return doc
 
 
-def _display() -> subprocess.Popen | None:
+def start_display(size: tuple[int, int] = (1600, 1000)) -> subprocess.Popen | None:
+    """Start Xvfb on a free display and point DISPLAY at it, unless there is a display already."""
     if os.environ.get("DISPLAY"):
         return None
     exe = shutil.which("Xvfb")
@@ -76,7 +77,7 @@ def _display() -> subprocess.Popen | None:
     for num in range(140, 180):
         if not Path(f"/tmp/.X11-unix/X{num}").exists() and not Path(f"/tmp/.X{num}-lock").exists():
             break
-    proc = subprocess.Popen([exe, f":{num}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+    proc = subprocess.Popen([exe, f":{num}", "-screen", "0", f"{size[0]}x{size[1]}x24", "-nolisten", "tcp"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     for _ in range(100):
         if Path(f"/tmp/.X11-unix/X{num}").exists():
@@ -86,7 +87,8 @@ def _display() -> subprocess.Popen | None:
     return proc
 
 
-def _stop_display(xvfb: subprocess.Popen) -> None:
+def stop_display(xvfb: subprocess.Popen) -> None:
+    """Stop a display :func:`start_display` started."""
     # the next figure starts a display of its own: it must not find this one's name
     xvfb.terminate()
     xvfb.wait(timeout=10)
@@ -119,7 +121,7 @@ def frame_times() -> None:
 
     from nodegraph.editor.app import Editor
 
-    xvfb = _display()
+    xvfb = start_display()
     try:
         if shutil.which("xdotool"):
             subprocess.run(["xdotool", "mousemove", "1590", "990"], check=False)
@@ -149,7 +151,7 @@ def frame_times() -> None:
         dpg.destroy_context()
     finally:
         if xvfb is not None:
-            _stop_display(xvfb)
+            stop_display(xvfb)
     base = statistics.median(results[SIZES[0]])
     # the fastest tenth of the frames: the cost when no other job shares the cores
     best_base = _fast(results[SIZES[0]])
@@ -171,7 +173,7 @@ def pacing_figures() -> None:
     import json
     import sys
 
-    xvfb = _display()
+    xvfb = start_display()
     try:
         runs = {}
         for mode in ("unpaced", "paced"):
@@ -183,7 +185,7 @@ def pacing_figures() -> None:
             runs[mode] = json.loads(line[-1])
     finally:
         if xvfb is not None:
-            _stop_display(xvfb)
+            stop_display(xvfb)
     print(f"editor on {TUTORIAL.name}, live preview on, mouse still; {IDLE_SECONDS:.0f} s idle, {EDITS} edits")
     print(f"{'loop':<32}{'idle CPU s/s':>13}{'frames/s':>10}{'edit→image ms':>15}{'min':>6}"
           f"{'UI frames':>10}{'worker ms':>10}")

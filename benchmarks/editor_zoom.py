@@ -15,32 +15,15 @@ Xvfb itself. Opens ``examples/deferred.json`` (34 nodes, 37 links) in a
 
 from __future__ import annotations
 
-import os
-import shutil
 import statistics
-import subprocess
 import time
 from pathlib import Path
+
+from benchmarks.editor import start_display, stop_display
 
 FRAMES = 40
 STEPS = 24
 WINDOW = (1600, 1000)
-
-
-def _display() -> subprocess.Popen | None:
-    if os.environ.get("DISPLAY"):
-        return None
-    exe = shutil.which("Xvfb")
-    if exe is None:
-        raise SystemExit("no DISPLAY and no Xvfb: install xvfb or run under an X server")
-    for num in range(181, 220):
-        if not Path(f"/tmp/.X11-unix/X{num}").exists() and not Path(f"/tmp/.X{num}-lock").exists():
-            break
-    proc = subprocess.Popen([exe, f":{num}", "-screen", "0", f"{WINDOW[0]}x{WINDOW[1]}x24"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    os.environ["DISPLAY"] = f":{num}"
-    time.sleep(1.0)
-    return proc
 
 
 def _median_frame(ed, frames: int = FRAMES) -> float:
@@ -112,12 +95,12 @@ def measure() -> dict:
 
 def main() -> None:
     """Print the zoom figures for examples/deferred.json."""
-    xvfb = _display()
+    xvfb = start_display(WINDOW)
     try:
         r = measure()
     finally:
         if xvfb is not None:
-            xvfb.terminate()
+            stop_display(xvfb)
     print(f"examples/deferred.json: {r['nodes']} nodes, {r['links']} links; window {WINDOW[0]}x{WINDOW[1]}")
     print(f"opened framed at zoom {r['fitted']:.2f}: {r['inside']} of {r['nodes']} nodes inside the canvas")
     print(f"frame at zoom {r['fitted']:.2f}: {r['frame_fitted'] * 1000:.1f} ms median; "

@@ -17,8 +17,8 @@ from codegen.samplers import FILTERS, MAX_ANISOTROPY, MIN_FILTERS
 from nodes.errors import GraphFormatError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems
-from nodes.registry import NodeType, ParamSpec, PinSpec, register
-from nodes.textures import sampling_problems
+from nodes.registry import ParamSpec, PinSpec, register
+from nodes.textures import _Sampled, sampling_problems
 
 SOURCES = ("render", "faces", "equirect")
 #: the faces of a cube texture in GL's order (GL_TEXTURE_CUBE_MAP_POSITIVE_X + i)
@@ -28,7 +28,7 @@ MAX_FACE = 16384
 
 
 @register
-class Cube(NodeType):
+class Cube(_Sampled):
     """A cube texture: rendered face by face by a 3D pass, or loaded from six images or one panorama."""
 
     type_name = "cube"
@@ -54,17 +54,6 @@ class Cube(NodeType):
     )
     input_pins = (PinSpec("write", "target", multi=True, doc="from an output's target (source render)"),)
     output_pins = (PinSpec("read", "texture", multi=True, doc="feeds samplerCube parameters"),)
-
-    @classmethod
-    def value_expression(cls, node, pin, ctx):
-        if pin != "read":
-            return None
-        ctx.use_texture(node.id)
-        return glsl_name(node), "texture"
-
-    @classmethod
-    def glsl_symbols(cls, node):
-        return (glsl_name(node),)
 
     @classmethod
     def check(cls, params: dict) -> list[str]:

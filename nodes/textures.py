@@ -57,7 +57,7 @@ def format_kind(fmt: str) -> str:
 
 
 class _Sampled(NodeType):
-    """What every texture node type shares: its ``read`` pin feeds ``sampler2D`` parameters by name."""
+    """What every texture node type shares: its ``read`` pin feeds sampler parameters by name."""
 
     @classmethod
     def value_expression(cls, node, pin, ctx):
