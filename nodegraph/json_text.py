@@ -62,8 +62,24 @@ def jsonable(value, node=None, key=""):
     raise GraphFormatError(f"parameter '{key}' holds {type(value).__name__}, which JSON cannot hold", node=node)
 
 
-def _scalar(value) -> bool:
-    return not isinstance(value, (list, dict))
+_encode_str = json.encoder.encode_basestring  # what json.dumps(..., ensure_ascii=False) writes for a str
+
+
+def _scalar_text(value) -> str:
+    """The JSON of a value that is not a list or an object, as ``json.dumps`` writes it (without its set-up)."""
+    if isinstance(value, str):
+        return _encode_str(value)
+    if value is None:
+        return "null"
+    if value is True:
+        return "true"
+    if value is False:
+        return "false"
+    if type(value) is int:
+        return int.__repr__(value)
+    if type(value) is float and math.isfinite(value):
+        return float.__repr__(value)
+    return json.dumps(value, ensure_ascii=False, allow_nan=False)  # NaN's error, subclasses, other types
 
 
 def _write(value, level: int) -> str:
@@ -71,20 +87,27 @@ def _write(value, level: int) -> str:
         if not value:
             return "{}"
         items = sorted(value.items())
-        if all(_scalar(v) for _, v in items):
-            inline = "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)}: {_write(v, 0)}" for k, v in items) + "}"
+        keys = [_encode_str(k) if isinstance(k, str) else json.dumps(k, ensure_ascii=False) for k, _ in items]
+        if not any(isinstance(v, (list, dict)) for _, v in items):
+            texts = [_scalar_text(v) for _, v in items]
+            inline = "{" + ", ".join([f"{k}: {t}" for k, t in zip(keys, texts)]) + "}"
             if len(inline) <= _INLINE_WIDTH:
                 return inline
+        else:
+            texts = [_write(v, level + 1) for _, v in items]
         pad = "  " * (level + 1)
-        body = ",\n".join(f"{pad}{json.dumps(k, ensure_ascii=False)}: {_write(v, level + 1)}" for k, v in items)
+        body = ",\n".join([f"{pad}{k}: {t}" for k, t in zip(keys, texts)])
         return "{\n" + body + "\n" + "  " * level + "}"
     if isinstance(value, list):
         if not value:
             return "[]"
-        if all(_scalar(v) for v in value):
-            inline = "[" + ", ".join(_write(v, 0) for v in value) + "]"
+        if not any(isinstance(v, (list, dict)) for v in value):
+            texts = [_scalar_text(v) for v in value]
+            inline = "[" + ", ".join(texts) + "]"
             if len(inline) <= _INLINE_WIDTH:
                 return inline
+        else:
+            texts = [_write(v, level + 1) for v in value]
         pad = "  " * (level + 1)
-        return "[\n" + ",\n".join(pad + _write(v, level + 1) for v in value) + "\n" + "  " * level + "]"
-    return json.dumps(value, ensure_ascii=False, allow_nan=False)
+        return "[\n" + ",\n".join([pad + t for t in texts]) + "\n" + "  " * level + "]"
+    return _scalar_text(value)
