@@ -1,7 +1,7 @@
 # passgraph: two commands do all the set-up.
 #   make demo   the main job on the built-in example and scene
 #   make test   the test suite (starts its own Xvfb for the editor tests)
-#   make fuzz   the fuzz tests at length (100 000 cases each; not part of make test)
+#   make fuzz   the fuzz tests at length (100 000 files each, some 100 000 edits; not part of make test)
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -17,10 +17,13 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-# tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N for a shorter run
+# tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N files per file
+# test and FUZZ_EDIT_CASES=N runs of edits for a shorter run
 FUZZ_EXAMPLES ?= 100000
+FUZZ_EDIT_CASES ?= 2500
 fuzz: $(STAMP)
-	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz
+	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) PASSGRAPH_FUZZ_EDIT_CASES=$(FUZZ_EDIT_CASES) \
+	  $(BIN)/python -m pytest -q tests/fuzz --hypothesis-show-statistics
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

@@ -3,10 +3,13 @@
 * ``quick`` (the default, what ``make test`` runs): a few dozen cases per
   test, the same ones every run (derandomized, no example database), a few
   seconds in all;
-* ``long`` (``make fuzz``): 100 000 cases per test, random, failures kept in
-  ``.hypothesis/`` so that the next run tries them first. A case slower than
-  the deadline is reported as a hang. ``PASSGRAPH_FUZZ_EXAMPLES`` sets another
-  number of cases (a shorter run of the long profile).
+* ``long`` (``make fuzz``): 100 000 cases for each file test, random, failures
+  kept in ``.hypothesis/`` so that the next run tries them first. A case
+  slower than the deadline is reported as a hang. ``PASSGRAPH_FUZZ_EXAMPLES``
+  sets another number of cases (a shorter run of the long profile). The
+  editing test's case is a run of up to 50 edits, each saved, reloaded and
+  checked: it runs ``PASSGRAPH_FUZZ_EDIT_CASES`` cases (by default 2 500,
+  some 100 000 steps), and the run's last line gives the count of steps.
 """
 
 from __future__ import annotations
@@ -33,3 +36,12 @@ settings.register_profile("long", max_examples=int(os.environ.get("PASSGRAPH_FUZ
                           suppress_health_check=_CHECKS_THAT_BIG_INPUTS_TRIP, stateful_step_count=50,
                           print_blob=True)
 settings.load_profile(os.environ.get("PASSGRAPH_FUZZ", "quick"))
+
+
+def pytest_terminal_summary(terminalreporter):
+    from tally import COUNTS
+
+    cases, states = COUNTS["editing cases"], COUNTS["editing states"]
+    if cases:
+        terminalreporter.write_line(f"fuzz: editing: {cases} cases, {states - cases} steps (edits, undos, redos, "
+                                    f"pauses, seals), each state saved, reloaded and checked")

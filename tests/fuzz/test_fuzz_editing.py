@@ -14,6 +14,7 @@ leaving the document as it was, and after every step:
 from __future__ import annotations
 
 from diagnostics import assert_well_formed
+from hypothesis import settings
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 from strategies import (
@@ -31,6 +32,7 @@ from strategies import (
     positions,
     to_text,
 )
+from tally import COUNTS, EDIT_CASES, LONG
 
 from codegen.diagnostics import PassgraphError
 from nodegraph import clipboard, fileformat
@@ -82,11 +84,13 @@ class Editing(RuleBasedStateMachine):
         self.doc = fileformat.loads(to_text(EXAMPLE_DATA[name]))
         self.stack = UndoStack(self.doc, clock=self.clock)
         self.done = [fileformat.dumps(self.doc)]
+        COUNTS["editing cases"] += 1
 
     # ---- running one edit ---------------------------------------------------
     def _push(self, make):
         """Make a command with ``make()`` and push it; a refusal must change nothing."""
-        before, steps = fileformat.dumps(self.doc), len(self.stack)
+        # the text now: the invariants after the last step found that the document saves as it
+        before, steps = self.done[-1], len(self.stack)
         try:
             command = make()
             self.stack.push(command)
@@ -220,6 +224,7 @@ class Editing(RuleBasedStateMachine):
             return
         text = fileformat.dumps(self.doc)
         assert text == self.done[-1]
+        COUNTS["editing states"] += 1  # the example opened, then one after each step
         assert fileformat.dumps(fileformat.loads(text)) == text
         assert len(self.done) == len(self.stack) + 1 and len(self.undone) == self.stack.redo_count
 
@@ -230,3 +235,5 @@ class Editing(RuleBasedStateMachine):
 
 
 TestEditing = Editing.TestCase
+if LONG:
+    TestEditing.settings = settings(max_examples=EDIT_CASES)
