@@ -18,7 +18,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 # tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N files per file
-# test and FUZZ_EDIT_CASES=N runs of edits for a shorter run
+# test and FUZZ_EDIT_CASES=N runs of edits for a shorter run; PASSGRAPH_FUZZ_PROGRESS=FILE to follow a long one
 FUZZ_EXAMPLES ?= 100000
 FUZZ_EDIT_CASES ?= 2500
 fuzz: $(STAMP)

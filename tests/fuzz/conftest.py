@@ -41,6 +41,9 @@ settings.load_profile(os.environ.get("PASSGRAPH_FUZZ", "quick"))
 def pytest_terminal_summary(terminalreporter):
     from tally import COUNTS
 
+    for what in sorted(COUNTS):
+        if what.startswith(("mutated examples", "schema files")):
+            terminalreporter.write_line(f"fuzz: {COUNTS[what]} {what}")
     cases, states = COUNTS["editing cases"], COUNTS["editing states"]
     if cases:
         terminalreporter.write_line(f"fuzz: editing: {cases} cases, {states - cases} steps (edits, undos, redos, "

@@ -32,7 +32,7 @@ from strategies import (
     positions,
     to_text,
 )
-from tally import COUNTS, EDIT_CASES, LONG
+from tally import EDIT_CASES, LONG, count
 
 from codegen.diagnostics import PassgraphError
 from nodegraph import clipboard, fileformat
@@ -84,7 +84,7 @@ class Editing(RuleBasedStateMachine):
         self.doc = fileformat.loads(to_text(EXAMPLE_DATA[name]))
         self.stack = UndoStack(self.doc, clock=self.clock)
         self.done = [fileformat.dumps(self.doc)]
-        COUNTS["editing cases"] += 1
+        count("editing cases")
 
     # ---- running one edit ---------------------------------------------------
     def _push(self, make):
@@ -224,7 +224,7 @@ class Editing(RuleBasedStateMachine):
             return
         text = fileformat.dumps(self.doc)
         assert text == self.done[-1]
-        COUNTS["editing states"] += 1  # the example opened, then one after each step
+        count("editing states")  # the example opened, then one after each step
         assert fileformat.dumps(fileformat.loads(text)) == text
         assert len(self.done) == len(self.stack) + 1 and len(self.undone) == self.stack.redo_count
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from diagnostics import assert_well_formed
 from hypothesis import event, given
 from strategies import mutated_examples, schema_files
+from tally import count
 
 from codegen.diagnostics import PassgraphError
 from nodegraph import fileformat
@@ -52,9 +53,13 @@ def _through_the_pipeline(text: str) -> str:
 
 @given(mutated_examples())
 def test_a_mutated_example_is_compiled_or_diagnosed_in_the_documented_form(text):
-    event(_through_the_pipeline(text))
+    outcome = _through_the_pipeline(text)
+    event(outcome)
+    count(f"mutated examples {outcome}")
 
 
 @given(schema_files())
 def test_a_file_drawn_from_the_schema_is_compiled_or_diagnosed_in_the_documented_form(text):
-    event(_through_the_pipeline(text))
+    outcome = _through_the_pipeline(text)
+    event(outcome)
+    count(f"schema files {outcome}")
