@@ -7,11 +7,13 @@ thesis tutorial ``examples/shadow_mapping.json``. Goals: under 100 ms and
 under 5 ms. Headless: no OpenGL.
 
 Then 10 000 and 100 000 loose nodes (linked to nothing) through the
-document checks and the whole compile; three shapes that once cost time
+document checks and the whole compile; shapes that once cost time
 growing with the square of their size: 1 000 blur macros in a chain (macro
 expansion), 1 000 passes blending onto one texture (scheduling) and a
-10 000-node chain read from its file (loading), a chain of 20 000 links made
-one ``Document.add_link`` at a time (the duplicate test); and last how compile time
+10 000-node chain read from its file (loading), the same chain written as
+its file's text (what every save and the editor's autosave copy write),
+a chain of 20 000 links made one ``Document.add_link`` at a time (the
+duplicate test); and last how compile time
 grows: the generated graph at 1 000, 10 000 and 100 000 nodes, each
 compiled with new code every run, and the growth factor per tenfold size
 (goal: at most 12x, and under 10 s for 100 000 nodes). These figures give
@@ -47,7 +49,7 @@ from nodegraph.expand import expand_macros
 from nodegraph.lower import lower
 from nodegraph.schedule import schedule
 from nodegraph.document import Document, Link, Node
-from nodegraph.fileformat import load, save
+from nodegraph.fileformat import dumps, load, save
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -269,11 +271,13 @@ def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 10
             print(f"    {n:>7} nodes: {_figure(figure)}{tail}")
     print("shapes once quadratic, medians of 3 runs:")
     with tempfile.TemporaryDirectory() as tmp:
-        chain_file = save(big_graph(1000), Path(tmp) / "chain.json")
+        chain_doc = big_graph(1000)
+        chain_file = save(chain_doc, Path(tmp) / "chain.json")
         for name, make, fn in (("1000 blur macros in a chain, macro expansion", lambda k: blur_chain(1000), expand_macros),
                                ("1000 passes blending onto one texture, scheduling", lambda k: blending_graph(1000),
                                 schedule),
                                ("a 10000-node chain, loading its file", lambda k: chain_file, load),
+                               ("a 10000-node chain, its file's text (fileformat.dumps)", lambda k: chain_doc, dumps),
                                ("a 20000-link chain built through Document.add_link", lambda k: unlinked_chain(20_000),
                                 link_chain)):
             print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
