@@ -20,7 +20,7 @@ test: $(STAMP)
 # tests/fuzz with the long Hypothesis profile (tests/fuzz/conftest.py); FUZZ_EXAMPLES=N files per file
 # test and FUZZ_EDIT_CASES=N runs of edits for a shorter run; PASSGRAPH_FUZZ_PROGRESS=FILE to follow a long one
 FUZZ_EXAMPLES ?= 100000
-FUZZ_EDIT_CASES ?= 2500
+FUZZ_EDIT_CASES ?= 3000
 fuzz: $(STAMP)
 	PASSGRAPH_FUZZ=long PASSGRAPH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) PASSGRAPH_FUZZ_EDIT_CASES=$(FUZZ_EDIT_CASES) \
 	  $(BIN)/python -m pytest -q tests/fuzz --hypothesis-show-statistics

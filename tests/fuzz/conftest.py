@@ -8,7 +8,7 @@
   slower than the deadline is reported as a hang. ``PASSGRAPH_FUZZ_EXAMPLES``
   sets another number of cases (a shorter run of the long profile). The
   editing test's case is a run of up to 50 edits, each saved, reloaded and
-  checked: it runs ``PASSGRAPH_FUZZ_EDIT_CASES`` cases (by default 2 500,
+  checked: it runs ``PASSGRAPH_FUZZ_EDIT_CASES`` cases (by default 3 000,
   some 100 000 steps), and the run's last line gives the count of steps.
 """
 

@@ -16,7 +16,7 @@ from collections import Counter
 #: True under the long profile (``make fuzz``).
 LONG = os.environ.get("PASSGRAPH_FUZZ") == "long"
 #: Cases of the editing test under the long profile: each a run of up to 50 steps.
-EDIT_CASES = int(os.environ.get("PASSGRAPH_FUZZ_EDIT_CASES", "2500"))
+EDIT_CASES = int(os.environ.get("PASSGRAPH_FUZZ_EDIT_CASES", "3000"))
 
 COUNTS: Counter = Counter()
 _PROGRESS = os.environ.get("PASSGRAPH_FUZZ_PROGRESS")
