@@ -1,7 +1,7 @@
 # passgraph: two commands do all the set-up.
 #   make demo   the main job on the built-in example and scene
 #   make test   the test suite (starts its own Xvfb for the editor tests)
-#   make fuzz   the fuzz tests at length (100 000 files each, some 100 000 edits; not part of make test)
+#   make fuzz   the fuzz tests at length (100 000 files each, some 100 000 edit steps; not part of make test)
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
