@@ -1,4 +1,4 @@
-"""What the catalogue tests share: rendering an example headless and measuring occlusion.
+"""What the catalogue tests share: rendering an example headless, its golden image, measuring occlusion.
 
 Imported by the tests in this folder (pytest puts the folder on the path).
 """
@@ -8,13 +8,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import golden_images
 import numpy as np
 
 from nodegraph.compiler import compile_document
 from nodegraph.document import Document
+from nodegraph.fileformat import dumps, load
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+GOLDEN = Path(__file__).resolve().parent / "golden"
 SIZE = (160, 120)
+
+# Golden comparison: mean absolute difference (0..255, RGB) and the share of
+# pixels whose largest channel difference exceeds PIXEL_TOLERANCE.
+MEAN_TOLERANCE = 1.0
+PIXEL_TOLERANCE = 24
+BAD_SHARE = 0.005
 
 
 def render(ctx, doc: Document, size=SIZE, textures: tuple[str, ...] = ()):
@@ -31,6 +40,21 @@ def render(ctx, doc: Document, size=SIZE, textures: tuple[str, ...] = ()):
     finally:
         r.release()
     return image, extra
+
+
+def assert_matches_golden(ctx, name: str, out_dir: Path, regen: bool) -> None:
+    """Render example ``name`` and compare it with ``golden/NAME.png`` (skipped off llvmpipe; ``regen`` rewrites it)."""
+    golden_images.skip_unless_llvmpipe(ctx)
+    image, _ = render(ctx, load(EXAMPLES / f"{name}.json"))
+    assert image[..., :3].max() > 100, f"{name} renders almost black"
+    golden_images.compare(image, GOLDEN / f"{name}.png", out_dir, regen=regen,
+                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
+
+
+def assert_saved_canonically(name: str) -> None:
+    """Example ``name``'s file is exactly the text a save of it writes."""
+    path = EXAMPLES / f"{name}.json"
+    assert dumps(load(path)) == path.read_text()
 
 
 def luminance(image: np.ndarray) -> np.ndarray:

@@ -16,23 +16,14 @@ from __future__ import annotations
 
 import importlib.util
 import math
-from pathlib import Path
-
-import golden_images
-from catalogue import luminance, render
+from catalogue import EXAMPLES, assert_matches_golden, assert_saved_canonically, luminance, render
 import numpy as np
 import pytest
 
-from nodegraph.fileformat import dumps, load
+from nodegraph.fileformat import load
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-GOLDEN = Path(__file__).resolve().parent / "golden"
 CATALOGUE = ("env_reflection", "shadow_point")
 SIZE = (160, 120)
-
-MEAN_TOLERANCE = 1.0
-PIXEL_TOLERANCE = 24
-BAD_SHARE = 0.005
 
 
 def _sky_module():
@@ -73,17 +64,12 @@ def _project(doc, point, size=SIZE) -> tuple[int, int]:
 @pytest.mark.gl
 @pytest.mark.parametrize("name", CATALOGUE)
 def test_cube_example_matches_its_golden_image(ctx, name, regen_golden, tmp_path):
-    golden_images.skip_unless_llvmpipe(ctx)
-    image, _ = render(ctx, load(EXAMPLES / f"{name}.json"))
-    assert image[..., :3].max() > 100, f"{name} renders almost black"
-    golden_images.compare(image, GOLDEN / f"{name}.png", tmp_path, regen=regen_golden,
-                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
+    assert_matches_golden(ctx, name, tmp_path, regen_golden)
 
 
 @pytest.mark.parametrize("name", CATALOGUE)
 def test_cube_example_file_is_in_the_canonical_saved_form(name):
-    path = EXAMPLES / f"{name}.json"
-    assert dumps(load(path)) == path.read_text()
+    assert_saved_canonically(name)
 
 
 @pytest.mark.gl

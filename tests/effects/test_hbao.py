@@ -14,8 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import golden_images
-from catalogue import luminance, occlusion_regions, render
+from catalogue import assert_matches_golden, luminance, occlusion_regions, render
 import numpy as np
 import pytest
 
@@ -24,11 +23,6 @@ from nodegraph.fileformat import dumps, load
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "hbao.json"
-GOLDEN = Path(__file__).resolve().parent / "golden" / "hbao.png"
-# the same tolerances as the rest of the effect catalogue
-MEAN_TOLERANCE = 1.0
-PIXEL_TOLERANCE = 24
-BAD_SHARE = 0.005
 
 
 def test_example_is_canonical_and_describes_its_technique():
@@ -51,11 +45,7 @@ def test_occlusion_pass_is_a_plain_2d_pass_with_a_function_node():
 
 @pytest.mark.gl
 def test_hbao_matches_its_golden_image(ctx, regen_golden, tmp_path):
-    golden_images.skip_unless_llvmpipe(ctx)
-    image, _ = render(ctx, load(EXAMPLE))
-    assert image[..., :3].max() > 100, "hbao renders almost black"
-    golden_images.compare(image, GOLDEN, tmp_path, regen=regen_golden,
-                          mean_limit=MEAN_TOLERANCE, pixel_limit=PIXEL_TOLERANCE, share_limit=BAD_SHARE)
+    assert_matches_golden(ctx, "hbao", tmp_path, regen_golden)
 
 
 @pytest.mark.gl
