@@ -59,3 +59,28 @@ def render_once(ctx, effect, **kw) -> np.ndarray:
         return r.read()
     finally:
         r.release()
+
+
+def render_graph_float(ctx, graph: dict, size, texture: str = "shown"):
+    """Compile graph-file data ``graph`` and draw one frame at ``size``.
+
+    Returns ``texture`` read as floats, the GPU texture of each named
+    texture (by ``id``: names that share one were aliased), and the
+    compile result.
+    """
+    import json
+
+    from nodegraph.compiler import compile_document
+    from nodegraph.fileformat import loads
+    from renderer.effect_renderer import EffectRenderer
+
+    result = compile_document(loads(json.dumps(graph)))
+    r = EffectRenderer(ctx, result.effect, size=size)
+    try:
+        r.build()
+        r.frame(0.0)
+        image = r.read_float(texture)
+        slots = {name: id(target) for name, target in r.targets.by_name.items()}
+    finally:
+        r.release()
+    return image, slots, result

@@ -12,6 +12,7 @@ import json
 
 import numpy as np
 import pytest
+from renderer_helpers import render_graph_float
 
 from nodegraph.compiler import compile_document
 from nodegraph.fileformat import loads
@@ -70,18 +71,7 @@ def by_hand(n: int) -> dict:
 
 
 def _render(ctx, graph: dict):
-    from renderer.effect_renderer import EffectRenderer
-
-    result = compile_document(loads(json.dumps(graph)))
-    r = EffectRenderer(ctx, result.effect, size=SIZE)
-    try:
-        r.build()
-        r.frame(0.0)
-        image = r.read_float("shown")
-        slots = {name: id(target) for name, target in r.targets.by_name.items()}
-    finally:
-        r.release()
-    return image, slots, result
+    return render_graph_float(ctx, graph, SIZE)
 
 
 @pytest.mark.gl
