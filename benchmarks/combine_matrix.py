@@ -25,6 +25,7 @@ from codegen.combine import combine_effects
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
+# The combination matrix test (tests/renderer/test_combination_matrix.py) checks the images of these sets.
 SURFACE = ("shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "hbao", "cook_torrance", "oren_nayar",
            "phong", "toon", "deferred", "zprepass", "msaa", "ssaa")
 POST = ("fxaa", "mlaa", "dof", "bloom")

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from benchmarks.combine_matrix import LARGER, POST, SURFACE  # the benchmark times these very sets
 from codegen.combine import combine_effects
 from nodegraph.compiler import compile_document, compile_file
 from nodegraph.fileformat import load
@@ -40,17 +41,6 @@ EXAMPLES = ROOT / "examples"
 SIZE = (160, 120)
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
-SURFACE = ("shadow_mapping", "shadow_pcf", "shadow_vsm", "ssao", "hbao", "cook_torrance", "oren_nayar",
-           "phong", "toon", "deferred", "zprepass", "msaa", "ssaa")
-POST = ("fxaa", "mlaa", "dof", "bloom")
-LARGER = (
-    ("shadow_pcf", "ssao", "bloom", "fxaa"),
-    ("deferred", "dof", "fxaa"),
-    ("toon", "dof", "fxaa"),
-    ("cook_torrance", "hbao", "mlaa"),
-    ("shadow_vsm", "cook_torrance", "dof", "mlaa"),
-    ("shadow_pcf", "hbao", "oren_nayar", "bloom", "dof"),
-)
 AA_GAIN = {"fxaa": 0.97, "mlaa": 0.995}
 # already antialiased (MSAA, SSAA) or outlined one pixel wide at every resolution (toon): a
 # supersampled render is no reference for them, so antialiasing is checked to act on edges only
