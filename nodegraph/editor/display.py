@@ -11,6 +11,25 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
+from functools import cache
+
+
+@cache
+def _xlib():
+    """The system's Xlib with the prototypes of the calls made here, or None when it cannot be loaded."""
+    name = ctypes.util.find_library("X11")
+    if name is None:
+        return None
+    try:
+        xlib = ctypes.CDLL(name)
+    except OSError:
+        return None
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    xlib.XDefaultScreen.argtypes = [ctypes.c_void_p]
+    xlib.XDisplayWidth.argtypes = xlib.XDisplayHeight.argtypes = [ctypes.c_void_p, ctypes.c_int]
+    return xlib
 
 
 def display_problem(environ=None) -> str | None:
@@ -35,16 +54,9 @@ def display_problem(environ=None) -> str | None:
     display = environ.get("DISPLAY")
     if not display:
         return "no display (DISPLAY is not set)"
-    name = ctypes.util.find_library("X11")
-    if name is None:
+    xlib = _xlib()
+    if xlib is None:
         return None  # cannot ask the X server: let Dear PyGui try
-    try:
-        xlib = ctypes.CDLL(name)
-    except OSError:
-        return None
-    xlib.XOpenDisplay.restype = ctypes.c_void_p
-    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
     handle = xlib.XOpenDisplay(display.encode())
     if not handle:
         return f"cannot open the display {display!r} (DISPLAY is set, but no X server there accepts a connection)"
@@ -60,18 +72,9 @@ def screen_size(environ=None) -> tuple[int, int] | None:
     """
     environ = os.environ if environ is None else environ
     display = environ.get("DISPLAY")
-    name = ctypes.util.find_library("X11") if display else None
-    if name is None:
+    xlib = _xlib() if display else None
+    if xlib is None:
         return None
-    try:
-        xlib = ctypes.CDLL(name)
-    except OSError:
-        return None
-    xlib.XOpenDisplay.restype = ctypes.c_void_p
-    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
-    xlib.XDefaultScreen.argtypes = [ctypes.c_void_p]
-    xlib.XDisplayWidth.argtypes = xlib.XDisplayHeight.argtypes = [ctypes.c_void_p, ctypes.c_int]
     handle = xlib.XOpenDisplay(display.encode())
     if not handle:
         return None
