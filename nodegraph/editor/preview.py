@@ -412,21 +412,12 @@ class PreviewWorker(WorkerStack):
             callback()
 
     def _release(self) -> None:
-        if self._stack is not None:
-            try:
-                self._stack.release()
-            except Exception:  # releasing at exit: nothing useful to do with a failure
-                pass
-            self._stack = None
-        if self._renderer is not None:
-            try:
-                self._renderer.release()
-            except Exception:  # releasing at exit: nothing useful to do with a failure
-                pass
-            self._renderer = None
-        if self._ctx is not None:
-            try:
-                self._ctx.release()
-            except Exception:
-                pass
-            self._ctx = None
+        # the effect stack and the renderer before the context they live in
+        for attr in ("_stack", "_renderer", "_ctx"):
+            held = getattr(self, attr)
+            if held is not None:
+                try:
+                    held.release()
+                except Exception:  # releasing at exit: nothing useful to do with a failure
+                    pass
+                setattr(self, attr, None)
