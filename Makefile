@@ -2,11 +2,17 @@
 #   make demo   the main job on the built-in example and scene
 #   make test   the test suite (starts its own Xvfb for the editor tests)
 #   make fuzz   the fuzz tests at length (100 000 files each, some 100 000 edit steps; not part of make test)
-PY ?= python3
+# The venv is made with Debian's own python3 where it has venv support (python3-venv, installed
+# below): built with profile-guided and link-time optimisation, it compiles graphs about 1.4x
+# faster than a Python built with default options, such as pyenv's (docs/performance.md).
+# `make PY=python3 ...` makes it with the python3 on PATH instead.
+SYSTEM_PY := /usr/bin/python3
+PY ?= $(shell $(SYSTEM_PY) -c 'import sys, ensurepip; sys.exit(sys.version_info < (3, 11))' 2>/dev/null \
+        && echo $(SYSTEM_PY) || echo python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-APT_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools spirv-tools xvfb xdotool x11-utils
+APT_PACKAGES := python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 glslang-tools spirv-tools xvfb xdotool x11-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: demo test fuzz bench gallery system venv clean
@@ -32,8 +38,8 @@ bench: $(STAMP)
 gallery: $(STAMP)
 	$(BIN)/python -m nodegraph.gallery
 
-# Debian packages: Mesa's EGL (headless OpenGL, no GPU needed), the Khronos
-# GLSL reference compiler, Xvfb and xdotool for the editor tests.
+# Debian packages: venv support for Debian's python3, Mesa's EGL (headless OpenGL, no GPU
+# needed), the Khronos GLSL reference compiler, Xvfb and xdotool for the editor tests.
 system:
 	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then \
