@@ -6,6 +6,7 @@ Usage: ``python -m benchmarks [NAME ...]`` (``make bench`` runs them all).
 from __future__ import annotations
 
 import importlib
+import platform
 import pkgutil
 import sys
 from pathlib import Path
@@ -17,6 +18,11 @@ def modules() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules([str(here)]) if not m.name.startswith("_"))
 
 
+def interpreter() -> str:
+    """Which Python runs the benchmarks: its figures depend on how that interpreter was built."""
+    return f"Python {platform.python_version()} ({sys._base_executable}), on {platform.machine()}"
+
+
 def run(argv: list[str]) -> int:
     known = modules()
     wanted = argv or known
@@ -24,6 +30,7 @@ def run(argv: list[str]) -> int:
     if unknown:
         print(f"unknown benchmark {', '.join(unknown)}: expected one of {', '.join(known)}", file=sys.stderr)
         return 2
+    print(interpreter())
     for name in wanted:
         module = importlib.import_module(f"benchmarks.{name}")
         main = getattr(module, "main", None)
