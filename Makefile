@@ -4,7 +4,7 @@
 #   make fuzz   the fuzz tests at length (100 000 files each, some 100 000 edit steps; not part of make test)
 # The venv is made with Debian's own python3 where it has venv support (python3-venv, installed
 # below): built with profile-guided and link-time optimisation, it compiles graphs about 1.4x
-# faster than a Python built with default options, such as pyenv's (docs/performance.md).
+# faster than a Python built from source with default options, such as pyenv's (README.md).
 # `make PY=python3 ...` makes it with the python3 on PATH instead.
 SYSTEM_PY := /usr/bin/python3
 PY ?= $(shell $(SYSTEM_PY) -c 'import sys, ensurepip; sys.exit(sys.version_info < (3, 11))' 2>/dev/null \
