@@ -18,7 +18,7 @@ from nodes.errors import GraphFormatError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems
 from nodes.registry import ParamSpec, PinSpec, register
-from nodes.textures import _Sampled, sampling_problems
+from nodes.textures import Sampled, sampling_problems
 
 SOURCES = ("render", "faces", "equirect")
 #: the faces of a cube texture in GL's order (GL_TEXTURE_CUBE_MAP_POSITIVE_X + i)
@@ -28,7 +28,7 @@ MAX_FACE = 16384
 
 
 @register
-class Cube(_Sampled):
+class Cube(Sampled):
     """A cube texture: rendered face by face by a 3D pass, or loaded from six images or one panorama."""
 
     type_name = "cube"

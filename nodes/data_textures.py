@@ -15,7 +15,7 @@ from nodes.errors import GraphFormatError, ParamValueError
 from nodes.hooks import glsl_name
 from nodes.params import name_problems, parse_size
 from nodes.registry import ParamSpec, PinSpec, register
-from nodes.textures import _Sampled, format_kind, sampling_fields, sampling_params, sampling_problems
+from nodes.textures import Sampled, format_kind, sampling_fields, sampling_params, sampling_problems
 
 COLOR_FORMATS = tuple(f for f in TEXTURE_FORMATS if format_kind(f) == "color")
 MAX_KERNEL = 1024
@@ -54,7 +54,7 @@ def _data_problems(p: dict) -> list[str]:
 
 
 @register
-class DataTexture(_Sampled):
+class DataTexture(Sampled):
     """A texture whose texels are made from data: seeded noise, an SSAO kernel or a ``.npy`` array."""
 
     type_name = "data_texture"

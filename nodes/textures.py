@@ -8,7 +8,7 @@ by the lowering context (``nodes.hooks.LoweringContext.resolve_path``).
 
 from __future__ import annotations
 
-from codegen.ir import TEXTURE_FORMATS, Size, TextureSpec
+from codegen.ir import TEXTURE_FORMATS, TextureSpec
 from codegen.samplers import COMPARES, FILTERS, MAX_ANISOTROPY, MIN_FILTERS, WRAPS
 from nodes.errors import GraphFormatError, ParamValueError
 from nodes.hooks import glsl_name
@@ -56,7 +56,7 @@ def format_kind(fmt: str) -> str:
     return "depth" if is_depth else "color"
 
 
-class _Sampled(NodeType):
+class Sampled(NodeType):
     """What every texture node type shares: its ``read`` pin feeds sampler parameters by name."""
 
     @classmethod
@@ -72,7 +72,7 @@ class _Sampled(NodeType):
 
 
 @register
-class Texture(_Sampled):
+class Texture(Sampled):
     """A render target: written by passes (through outputs or a depth pin), read by others."""
 
     type_name = "texture"
@@ -130,7 +130,7 @@ class Texture(_Sampled):
 
 
 @register
-class Image(_Sampled):
+class Image(Sampled):
     """A texture loaded from an image file (PNG, JPEG ...), relative to the graph file."""
 
     type_name = "image"

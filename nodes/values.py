@@ -295,7 +295,6 @@ def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     return ins, _pins("result", glsl_types.strip_precision(spec.return_type), True, result_doc)
 
 
-
 @register
 class Function(NodeType):
     """A whole GLSL function; its parameters become input pins and its value the ``result`` pin."""
