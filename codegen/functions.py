@@ -46,6 +46,20 @@ _PARAM = re.compile(
     r"(?:\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)(?P<narr>" + _ARRAY + r"))?\s*\Z"
 )
 
+# The usual shape of a function: a one-word return type and a body with no braces inside it.
+# One match reads it whole, where the general reading takes a dozen steps; what it does not
+# match (precision, arrays, nested blocks, every mistake) takes the general way, which reads
+# the same function from what it does match.
+_SIMPLE = re.compile(
+    r"\s*(?P<ret>[A-Za-z_][A-Za-z0-9_]*)\s+(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*"
+    r"\((?P<params>[^()]*)\)\s*\{[^{}]*\}\s*\Z"
+)
+# a parameter list of nothing but 'TYPE NAME' (see _plain_params)
+_PLAIN_PARAMS = re.compile(
+    r"\s*[A-Za-z_][A-Za-z0-9_]*\s+[A-Za-z_][A-Za-z0-9_]*\s*(?:,\s*[A-Za-z_][A-Za-z0-9_]*\s+[A-Za-z_][A-Za-z0-9_]*\s*)*\Z"
+)
+_PLAIN_PARAM = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s+([A-Za-z_][A-Za-z0-9_]*)")
+
 # a line comment runs to the newline (kept); a block comment to its '*/', or to the end when unclosed
 _COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.DOTALL)
 _NOT_NEWLINE = re.compile(r"[^\n]")
@@ -170,7 +184,28 @@ def _normalise_array(text: str | None) -> str:
     return _SPACES.sub("", text) if text else ""
 
 
+def _plain_params(text: str) -> tuple[Param, ...] | None:
+    """The parameters when each is 'TYPE NAME' and no two share a name, or None.
+
+    What :func:`_params_one_by_one` reads from such a list, without a match per
+    parameter. None for anything else: a qualifier, an array, an empty list, or a
+    type or name that the one-by-one reading refuses, which that reading then names.
+    """
+    if not _PLAIN_PARAMS.match(text):
+        return None
+    pairs = _PLAIN_PARAM.findall(text)
+    if any(t in _QUALIFIER_WORDS or t in _NOT_PARAM_TYPES for t, _ in pairs):
+        return None
+    params = tuple([Param(t, n) for t, n in pairs])
+    return params if len({p.name for p in params}) == len(params) else None
+
+
 def _parse_params(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
+    plain = _plain_params(text)
+    return plain if plain is not None else _params_one_by_one(text, where, origin, line)
+
+
+def _params_one_by_one(text: str, where: str, origin: str, line: int) -> tuple[Param, ...]:
     body = text.strip()
     if body in ("", "void"):
         return ()
@@ -280,9 +315,21 @@ def _parse_code(code: str) -> FunctionSpec | None:
 
 
 def _parse(code: str, origin: str, stage: str, priority: int) -> FunctionSpec:
+    """Read ``code`` as one function: the usual shape in one match, any other by :func:`_parse_general`."""
+    text = strip_comments(code)
+    m = _SIMPLE.match(text)
+    if m is None or m.group("ret") in _NOT_TYPES:
+        return _parse_general(code, text, origin, stage, priority)
+    name = m.group("name")
+    where = f"function '{name}' of node '{origin}'" if origin else f"function '{name}'"
+    params = _parse_params(m.group("params"), where, origin, _line_of(text, m.start("name")))
+    return FunctionSpec(name, code, m.group("ret"), params, stage, priority, origin)
+
+
+def _parse_general(code: str, text: str, origin: str, stage: str, priority: int) -> FunctionSpec:
+    """Read ``code`` (``text``: the code with its comments blanked) as one function, or say what is wrong."""
     where = f"function of node '{origin}'" if origin else "function"
     node = origin or None
-    text = strip_comments(code)
     if not text.strip():
         raise _error(
             f"{where}: the code is empty; expected one GLSL function such as 'float f() {{ return 1.0; }}'", node)

@@ -261,6 +261,12 @@ class Param:
     name: str
     qualifier: str = ""             # "", "in", "out", "inout"
 
+    def __init__(self, type: str, name: str, qualifier: str = "") -> None:
+        # Written straight into the instance, not field by field through object.__setattr__ as the
+        # generated __init__ of a frozen dataclass does: a compile reads one for every parameter it meets.
+        d = self.__dict__
+        d["type"], d["name"], d["qualifier"] = type, name, qualifier
+
 
 @dataclass(frozen=True)
 class FunctionSpec:
@@ -277,6 +283,13 @@ class FunctionSpec:
     stage: str = "fragment"
     priority: int = 0
     origin: str = ""
+
+    def __init__(self, name: str, code: str, return_type: str, params: tuple[Param, ...] = (),
+                 stage: str = "fragment", priority: int = 0, origin: str = "") -> None:
+        # Written straight into the instance (see Param.__init__): one for every function a compile reads.
+        d = self.__dict__
+        d["name"], d["code"], d["return_type"], d["params"] = name, code, return_type, params
+        d["stage"], d["priority"], d["origin"] = stage, priority, origin
 
     @property
     def prototype(self) -> str:

@@ -38,6 +38,12 @@ class LineOrigin:
     line: int | None = None
     part: str = ""
 
+    def __init__(self, node: str, line: int | None = None, part: str = "") -> None:
+        # Written straight into the instance, not field by field through object.__setattr__ as the
+        # generated __init__ of a frozen dataclass does: a compile makes one for every line of user code.
+        d = self.__dict__
+        d["node"], d["line"], d["part"] = node, line, part
+
 
 @dataclass(frozen=True)
 class ShaderSource:

@@ -57,6 +57,12 @@ class Snippet:
     what: str
     defines: str = ""      # the function the snippet defines (not a use of that name)
 
+    def __init__(self, code: str, stage: str, node: str | None, what: str, defines: str = "") -> None:
+        # Written straight into the instance (the generated frozen __init__ goes through
+        # object.__setattr__ for each field): the validation makes one for every snippet of every pass.
+        d = self.__dict__
+        d["code"], d["stage"], d["node"], d["what"], d["defines"] = code, stage, node, what, defines
+
     @property
     def used(self) -> frozenset[str]:
         """Identifiers the snippet uses, its own function's name left out."""

@@ -30,6 +30,12 @@ class PinSpec:
     optional: bool = True
     doc: str = ""
 
+    def __init__(self, name: str, type: str, multi: bool = False, optional: bool = True, doc: str = "") -> None:
+        # Written straight into the instance: the generated __init__ of a frozen dataclass sets each
+        # field through object.__setattr__, and a compile makes a pin for every parameter of every function.
+        d = self.__dict__
+        d["name"], d["type"], d["multi"], d["optional"], d["doc"] = name, type, multi, optional, doc
+
 
 @dataclass(frozen=True)
 class ParamSpec:

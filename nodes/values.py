@@ -50,12 +50,10 @@ def _try_parse(code: str, origin: str) -> tuple[FunctionSpec | None, str | None]
     # Remembered by code and node: the checks, the pins and the composition ask two or three times
     # for every function node, and the way through parse_function cost more than the answer (the code
     # itself is read once either way); code that does not parse is not read again to say why.
-    if not code.strip():
-        return None, _EMPTY_CODE
     try:
-        return parse_code(code, origin), None
+        return parse_function(code, origin), None
     except PassgraphError as exc:
-        return None, exc.message
+        return None, exc.message if code.strip() else _EMPTY_CODE
 
 
 @lru_cache(maxsize=256)
@@ -289,8 +287,7 @@ def _function_pins(code) -> tuple[tuple[PinSpec, ...], tuple[PinSpec, ...]]:
     result_doc = "the function's value, or the function itself for a pass"
     if spec is None:
         return (), _pins("result", "void", True, result_doc)
-    ins = tuple(PinSpec(p.name, glsl_types.strip_precision(p.type), doc=f"parameter {p.name} of {spec.name}()")
-                for p in spec.params)
+    ins = tuple([PinSpec(p.name, glsl_types.strip_precision(p.type)) for p in spec.params])
     # the result pin depends on the return type only: one shared tuple per type, not one per function
     return ins, _pins("result", glsl_types.strip_precision(spec.return_type), True, result_doc)
 

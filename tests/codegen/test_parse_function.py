@@ -6,6 +6,8 @@ import re
 import time
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from codegen import functions
 from codegen.diagnostics import CodegenError
@@ -229,3 +231,60 @@ def test_a_plain_parameter_reads_as_the_parameter_pattern_reads_it(chunk, monkey
     assert read() == by_words
     if chunk == "vec3 c":
         assert by_words == (Param("vec3", "c"),)
+
+
+# ---- the one-match readings agree with the general ones ----------------------------------------
+
+_SPACE = st.sampled_from([" ", "  ", "\n", "\t", " \n  ", "\r\n", "\u00a0"])
+_WORD = st.sampled_from(["vec4", "float", "a", "b", "uv", "t", "in", "const", "void", "highp", "precise",
+                         "return", "mat4", "sampler2D", "f", "tint_2", "_x", "2x", "main"])
+_CHUNK = st.one_of(
+    st.tuples(_SPACE, _WORD, _SPACE, _WORD, _SPACE).map("".join),          # 'TYPE NAME', or a mistake like it
+    st.sampled_from(["in vec3 c", "const float k", "highp vec2 uv", "float w[5]", "float[2] w", "vec3",
+                     "", " ", "void", "vec3 c d", "out vec4 o"]),
+)
+_PARAMS = st.lists(_CHUNK, max_size=5).map(",".join)
+_BODY = st.sampled_from(["", "return a;", " return mix(a, b, t); ", "if (a) { b; }", "{ return a; }",
+                         "return 1.0; } float g() {", "}", "return a; /* } */", "// x\n return b;"])
+
+
+def _outcome(read):
+    """What a reading gives: ("read", its result), or ("refused", the message, the node and line of each diagnostic)."""
+    try:
+        return "read", read()
+    except CodegenError as exc:
+        return "refused", exc.message, [(d.node, d.line) for d in exc.diagnostics]
+
+
+@settings(max_examples=400, deadline=None)
+@given(_PARAMS)
+def test_a_list_of_plain_parameters_reads_as_one_by_one(text):
+    plain = functions._plain_params(text)
+    one_by_one = _outcome(lambda: functions._params_one_by_one(text, "function 'f'", "f_node", 3))
+    if plain is not None:
+        assert ("read", plain) == one_by_one
+    elif one_by_one[0] == "read" and one_by_one[1]:
+        # what the short way leaves to the long one: a qualifier or an array
+        assert any(p.qualifier or "[" in p.type or " " in p.type for p in one_by_one[1])
+
+
+@settings(max_examples=600, deadline=None)
+@given(st.tuples(_SPACE, _WORD, _SPACE, _WORD, _SPACE, _PARAMS, _SPACE, _BODY,
+                 st.sampled_from(["", " ", "\n\n", ";", " x", "/* end */", "// end"])),
+       st.sampled_from(["", "fn_node"]))
+def test_a_function_of_the_usual_shape_reads_as_the_general_reading_reads_it(parts, origin):
+    lead, ret, gap, name, before, params, after, body, tail = parts
+    code = f"{lead}{ret}{gap}{name}{before}({params}){after}{{{body}}}{tail}"
+    text = functions.strip_comments(code)
+    general = _outcome(lambda: functions._parse_general(code, text, origin, "both", 2))
+    assert _outcome(lambda: functions._parse(code, origin, "both", 2)) == general
+
+
+def test_the_usual_shape_takes_one_match_and_the_rest_the_general_way(monkeypatch):
+    general = []
+    real = functions._parse_general
+    monkeypatch.setattr(functions, "_parse_general", lambda *a: general.append(a[0]) or real(*a))
+    simple = functions._parse("vec4 mix1(vec4 a, vec4 b, float t) { return mix(a, b, t); }", "", "fragment", 0)
+    assert simple.params == (Param("vec4", "a"), Param("vec4", "b"), Param("float", "t")) and general == []
+    nested = "float f(float x) { if (x > 0.0) { return x; } return 0.0; }"
+    assert functions._parse(nested, "", "fragment", 0).name == "f" and general == [nested]
