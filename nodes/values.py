@@ -24,17 +24,6 @@ from nodes.params import name_problems
 from nodes.registry import NodeType, ParamSpec, PinSpec, get_type, register
 
 
-def parse_code(code: str, origin: str = "") -> FunctionSpec:
-    """The signature and code of a whole GLSL function, as a :class:`codegen.ir.FunctionSpec`.
-
-    Raises
-    ------
-    PassgraphError
-        (from the parser) when ``code`` is not one GLSL function.
-    """
-    return parse_function(code, origin)
-
-
 def try_parse(code, origin: str = "") -> tuple[FunctionSpec | None, str | None]:
     """``(spec, None)`` for parseable code, else ``(None, reason)``."""
     if not isinstance(code, str):
