@@ -289,7 +289,12 @@ def parse_function(code: str, origin: str = "", stage: str = "fragment", priorit
     >>> f.name, f.return_type, f.prototype
     ('tint', 'vec3', 'vec3 tint(in vec3 c, float k);')
     """
-    return _parse_cached(code.replace("\r\n", "\n"), origin, stage, priority)
+    if "\r" in code:
+        code = code.replace("\r\n", "\n")
+    if not origin and stage == "fragment" and priority == 0:
+        found = _parse_code(code)  # the code's own reading: no second table for the same answer
+        return found if found is not None else _parse(code, origin, stage, priority)  # (which raises)
+    return _parse_cached(code, origin, stage, priority)
 
 
 @code_cache
@@ -299,8 +304,6 @@ def _parse_cached(code: str, origin: str, stage: str, priority: int) -> Function
     found = _parse_code(code)
     if found is None:
         _parse(code, origin, stage, priority)  # raises, with the node named in the message
-    if not origin and stage == "fragment" and priority == 0:
-        return found
     return FunctionSpec(name=found.name, code=code, return_type=found.return_type, params=found.params,
                         stage=stage, priority=priority, origin=origin)
 
