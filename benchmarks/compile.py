@@ -29,7 +29,8 @@ editor recompiling after each edit benefits from. So the big graph is also
 timed with new code in every run (each function renamed), where none of
 those caches can help: the first compile of a graph never seen before.
 
-Run with ``python -m benchmarks compile`` (or ``python -m benchmarks.compile``).
+Run with ``python -m benchmarks compile`` (or ``python -m benchmarks.compile``);
+``python benchmarks/compile.py growth`` prints only how compile time grows.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from __future__ import annotations
 import gc
 import signal
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -257,8 +259,8 @@ def _growth(sizes, found) -> list[str]:
 
 
 def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 100_000)) -> None:
-    """Print the loose-node figures, the shapes that once grew quadratically, and how compile time
-    grows with the size of the graph (last: its biggest graph leaves the most behind)."""
+    """Print the loose-node figures, the shapes that once grew quadratically, and :func:`growth`
+    (last: its biggest graph leaves the most behind)."""
     print("loose nodes (a one-pass effect and nodes linked to nothing), medians of 3 runs:")
     for name, fn in (("checks (check_document)", check_document), ("whole compile (compile_document)", compile_document)):
         figures = []
@@ -281,6 +283,17 @@ def scaling(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3), loose=(10_000, 10
                                ("a 20000-link chain built through Document.add_link", lambda k: unlinked_chain(20_000),
                                 link_chain)):
             print(f"  {name}: {_figure(_seconds(make, fn, 3)).strip()}")
+    growth(sizes, repeats)
+
+
+def growth(sizes=(1_000, 10_000, 100_000), repeats=(7, 5, 3)) -> None:
+    """Print how compile time grows with the size of the generated chain, new code every run.
+
+    Alone, ``python benchmarks/compile.py growth``, it also times older
+    versions put first on ``PYTHONPATH`` whose loader refuses a setting that
+    the shapes above save (``memory_budget_mb`` is newer than some of them):
+    it asks only for ``compile_document``.
+    """
     print(f"scaling: the generated chain, 10 nodes a pass, new code every run "
           f"(medians of {'/'.join(map(str, repeats))} runs):")
     found: list[tuple[float, float] | None] = []
@@ -353,4 +366,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["growth"]:
+        growth()
+    else:
+        main()
